@@ -1,0 +1,1 @@
+# Benchmarks (never pass/fail tests): figures go to BENCHMARKS.md.

@@ -1,0 +1,92 @@
+/*
+ * isf/raa.h: reduced affine arithmetic (rAA) over the cells of the progressive renderer.
+ *
+ * A value is  x = c + u*eu + v*ev + t*et + k*ek  with eu, ev, et in [-1, 1] shared by every value of one
+ * cell evaluation (the cell's image-plane u, v and depth t, Gamito & Maddock 2005, eq. 2) and ek private
+ * to the value (k >= 0).  Its range is [c - R, c + R] with R = |u| + |v| + |t| + k (eq. 3).
+ *
+ * Contract of every operation (tested by tests/property):
+ *   if each operand encloses a set of doubles, the result encloses the double that the point kernel
+ *   computes for every combination of them, and the exact real result too, under round-to-nearest.
+ * Rounding is accounted for explicitly: every coefficient's rounding error, the point kernel's own
+ * rounding (1 ulp for + - * / sqrt, 2 ulps for libm calls) and the error of the approximation are added
+ * to k, which is finally rounded up by a relative 2^-46 plus DBL_MIN.  No rounding-mode switch is needed.
+ *
+ * Special values: a value with any non-finite coefficient is "top", the whole real line (the cell cannot
+ * be excluded; it must be refined).  Every operation returns the canonical top {NaN, 0, 0, 0, inf} when
+ * an operand is top or its own result overflows.
+ *
+ * Booleans (results of comparisons) are tri-state values in the same struct: false = {0,..,k=0},
+ * true = {1,..,k=0}, undecided = {0.5,..,k=0.5}; i.e. the interval [lo, hi] within {0, 1}.
+ *
+ * These functions are compiled natively (the reference interpreter, the runtime) and to LLVM bitcode that
+ * is linked into, and inlined into, every JIT rAA kernel: there is one implementation of each rule.
+ */
+#ifndef ISF_RAA_H
+#define ISF_RAA_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct isf_raa {
+    double c; /* centre */
+    double u; /* shared symbol e_u: image-plane horizontal */
+    double v; /* shared symbol e_v: image-plane vertical */
+    double t; /* shared symbol e_t: depth */
+    double k; /* private symbol, k >= 0 */
+} isf_raa;
+
+/* ---- construction and queries ---- */
+void isf_raa_const(isf_raa *z, double c);
+void isf_raa_top(isf_raa *z);
+int isf_raa_is_top(const isf_raa *x);
+/* An upper bound of R = |u| + |v| + |t| + k (the variance <f> of eq. 3b). */
+double isf_raa_radius(const isf_raa *x);
+/* lo <= every enclosed value <= hi; (-inf, inf) for top. */
+void isf_raa_range(const isf_raa *x, double *lo, double *hi);
+/* 1 when 0 may lie in the range (top included). */
+int isf_raa_may_contain_zero(const isf_raa *x);
+
+/* ---- arithmetic ---- */
+void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_sub(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_neg(isf_raa *z, const isf_raa *x);
+void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_scale(isf_raa *z, const isf_raa *x, double c); /* x * c, c an exact constant */
+void isf_raa_div(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_divc(isf_raa *z, const isf_raa *x, double c); /* x / c, c an exact constant */
+void isf_raa_recip(isf_raa *z, const isf_raa *x);
+void isf_raa_square(isf_raa *z, const isf_raa *x);
+void isf_raa_powi(isf_raa *z, const isf_raa *x, int n); /* x^n by binary powering in the point kernel */
+void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y); /* pow(max(x, 0), y) */
+void isf_raa_sqrt(isf_raa *z, const isf_raa *x);              /* sqrt(max(x, 0)) */
+void isf_raa_exp(isf_raa *z, const isf_raa *x);
+void isf_raa_log(isf_raa *z, const isf_raa *x); /* log(max(x, DBL_MIN)) */
+void isf_raa_sin(isf_raa *z, const isf_raa *x);
+void isf_raa_cos(isf_raa *z, const isf_raa *x);
+void isf_raa_abs(isf_raa *z, const isf_raa *x);
+void isf_raa_min(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_max(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_floor(isf_raa *z, const isf_raa *x);
+void isf_raa_fract(isf_raa *z, const isf_raa *x); /* x - floor(x) */
+
+/* ---- comparisons, logic and selection (tri-state booleans) ---- */
+void isf_raa_lt(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_le(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_gt(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_ge(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_eq(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_ne(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_and(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_or(isf_raa *z, const isf_raa *x, const isf_raa *y);
+void isf_raa_not(isf_raa *z, const isf_raa *x);
+/* cond true: a; false: b; undecided: an affine join that encloses both. */
+void isf_raa_select(isf_raa *z, const isf_raa *cond, const isf_raa *a, const isf_raa *b);
+/* An affine form enclosing both a and b (for any values of the shared symbols). */
+void isf_raa_join(isf_raa *z, const isf_raa *a, const isf_raa *b);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,845 @@
+/*
+ * Reduced affine arithmetic: the rules of every operation (see isf/raa.h for the contract).
+ *
+ * How the rules stay conservative under floating point (round-to-nearest, no mode switch):
+ *  - U = 2^-53 is the unit roundoff.  A coefficient computed by one rounding is off by at most U times
+ *    its magnitude; longer formulas add their own terms explicitly (the magnitudes of their parts, so
+ *    cancellation is covered).
+ *  - The point kernel rounds too: its value of op(p, q) is off the exact one by 1 ulp (2U relative) for
+ *    + - * / sqrt, and by at most 2 ulps (4U) for the libm functions.  Every rule adds that margin, so a
+ *    range encloses both the exact real result and the double the point kernel computes.
+ *  - Non-linear rules use the affine approximation f(x) ~ alpha*x + zeta +- delta.  alpha is any slope
+ *    (the Chebyshev secant, or the derivative on tiny intervals); zeta and delta come from rigorous
+ *    bounds of e(x) = f(x) - alpha*x over the input's interval, computed piece by piece where f is
+ *    convex, concave or linear: on a convex piece e is at most its larger endpoint value and at least
+ *    any tangent line (taken at m, where f'(m) ~ alpha), and mirrored on a concave piece.  Every value of
+ *    f used for those bounds carries its libm error.  No bound is ever taken from samples.
+ *  - finish() adds the relative error over all coefficients, then rounds k up by 2^-46 relative plus
+ *    DBL_MIN, which dominates the rounding of the sums that form k.
+ * A value with a non-finite coefficient is top; every rule maps top (or its own overflow) to top.
+ */
+#include "isf/raa.h"
+
+#include <float.h>
+#include <math.h>
+
+#define U 0x1p-53
+#define LIBM_REL (4 * U) /* glibc's exp, log, sin, cos, pow: within 1 ulp; we allow 2 */
+#define TWO_PI 6.283185307179586
+#define PI 3.141592653589793
+
+/* ---------------------------------------------------------------------------------------------- */
+/* helpers                                                                                        */
+
+static inline double up(double x) { return x * (1.0 + 0x1p-46) + DBL_MIN; }
+static inline double rad(const isf_raa *x) { return fabs(x->u) + fabs(x->v) + fabs(x->t) + x->k; }
+static inline int top_in(const isf_raa *x) { return !(fabs(x->c) + rad(x) < INFINITY); }
+static inline void set_top(isf_raa *z) {
+    z->c = NAN;
+    z->u = z->v = z->t = 0.0;
+    z->k = INFINITY;
+}
+static inline void set_exact(isf_raa *z, double c) {
+    z->c = c;
+    z->u = z->v = z->t = z->k = 0.0;
+}
+/* A double >= s (resp. <= s) as real numbers, for s the rounded value of a real sum. */
+static inline double next_up(double s) { return s + (fabs(s) * 0x1p-50 + 0x1p-1060); }
+static inline double next_down(double s) { return s - (fabs(s) * 0x1p-50 + 0x1p-1060); }
+
+/* Rigorous interval [a, b] of a non-top value. */
+static inline void bounds(const isf_raa *x, double *a, double *b) {
+    double r = rad(x);
+    r = r == 0.0 ? 0.0 : up(r);
+    *a = x->c - r;
+    *b = x->c + r;
+    if (r != 0.0) {
+        *a = next_down(*a);
+        *b = next_up(*b);
+    }
+}
+
+/* z->c, u, v, t are set; kk >= 0 is the private part plus explicit error terms; rel (in units of U)
+ * is added over the magnitude of every coefficient. */
+static inline void finish(isf_raa *z, double kk, double rel) {
+    double mag = fabs(z->c) + fabs(z->u) + fabs(z->v) + fabs(z->t) + kk;
+    z->k = up(kk + rel * U * mag);
+    if (!(fabs(z->c) + rad(z) < INFINITY)) set_top(z);
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* construction and queries                                                                       */
+
+void isf_raa_const(isf_raa *z, double c) {
+    set_exact(z, c);
+    if (!isfinite(c)) set_top(z);
+}
+void isf_raa_top(isf_raa *z) { set_top(z); }
+int isf_raa_is_top(const isf_raa *x) { return top_in(x); }
+double isf_raa_radius(const isf_raa *x) {
+    if (top_in(x)) return INFINITY;
+    double r = rad(x);
+    return r == 0.0 ? 0.0 : up(r);
+}
+void isf_raa_range(const isf_raa *x, double *lo, double *hi) {
+    if (top_in(x)) {
+        *lo = -INFINITY;
+        *hi = INFINITY;
+        return;
+    }
+    bounds(x, lo, hi);
+}
+int isf_raa_may_contain_zero(const isf_raa *x) {
+    if (top_in(x)) return 1;
+    double a, b;
+    bounds(x, &a, &b);
+    return a <= 0.0 && b >= 0.0;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* linear operations                                                                              */
+
+void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    isf_raa r;
+    r.c = x->c + y->c;
+    r.u = x->u + y->u;
+    r.v = x->v + y->v;
+    r.t = x->t + y->t;
+    finish(&r, x->k + y->k, 2); /* U per coefficient; U for the point kernel's rounding */
+    *z = r;
+}
+
+void isf_raa_sub(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    isf_raa r;
+    r.c = x->c - y->c;
+    r.u = x->u - y->u;
+    r.v = x->v - y->v;
+    r.t = x->t - y->t;
+    finish(&r, x->k + y->k, 2);
+    *z = r;
+}
+
+void isf_raa_neg(isf_raa *z, const isf_raa *x) {
+    isf_raa r = {-x->c, -x->u, -x->v, -x->t, x->k}; /* exact */
+    if (top_in(&r)) set_top(&r);
+    *z = r;
+}
+
+void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
+    isf_raa r;
+    r.c = x->c * c;
+    r.u = x->u * c;
+    r.v = x->v * c;
+    r.t = x->t * c;
+    finish(&r, fabs(c) * x->k, 2);
+    if (!isfinite(c)) set_top(&r);
+    *z = r;
+}
+
+void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
+    isf_raa r;
+    r.c = x->c / c;
+    r.u = x->u / c;
+    r.v = x->v / c;
+    r.t = x->t / c;
+    finish(&r, x->k / fabs(c), 2);
+    *z = r;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* products                                                                                       */
+
+void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    if (top_in(x) || top_in(y)) {
+        set_top(z);
+        return;
+    }
+    double pu = x->u * y->u, pv = x->v * y->v, pt = x->t * y->t;
+    double diag = fabs(pu) + fabs(pv) + fabs(pt);
+    double cc = x->c * y->c;
+    isf_raa r;
+    /* The diagonal terms x_i*y_i*e_i^2 lie in x_i*y_i*[0, 1]: their midpoint goes to the centre. */
+    r.c = cc + 0.5 * (pu + pv + pt);
+    double a1 = x->c * y->u, a2 = y->c * x->u;
+    double b1 = x->c * y->v, b2 = y->c * x->v;
+    double c1 = x->c * y->t, c2 = y->c * x->t;
+    r.u = a1 + a2;
+    r.v = b1 + b2;
+    r.t = c1 + c2;
+    double rx = rad(x), ry = rad(y);
+    double rr = rx * ry;
+    /* Off-diagonal products of the deviations, plus half of each diagonal one. */
+    double rest = rr - 0.5 * diag;
+    if (rest < 0.0) rest = 0.0;
+    double kk = fabs(x->c) * y->k + fabs(y->c) * x->k + rest;
+    double err = 2 * U * (fabs(cc) + diag) + U * (fabs(a1) + fabs(a2) + fabs(b1) + fabs(b2) + fabs(c1) + fabs(c2)) +
+                 8 * U * rr;
+    finish(&r, kk + err, 2);
+    *z = r;
+}
+
+void isf_raa_square(isf_raa *z, const isf_raa *x) {
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    /* x = c + d with |d| <= R: x^2 = c^2 + 2c*d + d^2 and d^2 lies in [0, R^2]. */
+    double R = rad(x);
+    R = R == 0.0 ? 0.0 : up(R);
+    double h = 0.5 * (R * R);
+    double cc = x->c * x->c;
+    isf_raa r;
+    r.c = cc + h;
+    double two_c = 2.0 * x->c;
+    r.u = two_c * x->u;
+    r.v = two_c * x->v;
+    r.t = two_c * x->t;
+    double kk = fabs(two_c) * x->k + h;
+    finish(&r, kk + U * cc + 2 * U * h, 2);
+    *z = r;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* the affine approximation of a non-linear function, piece by piece                              */
+
+enum { LINEAR = 0, CONVEX = 1, CONCAVE = -1 };
+
+typedef struct {
+    double lo, hi; /* bounds of e(x) = f(x) - alpha*x collected so far */
+} ebounds;
+
+static inline void eb_init(ebounds *e) {
+    e->lo = INFINITY;
+    e->hi = -INFINITY;
+}
+
+/*
+ * Extends *e to cover e(x) = f(x) - alpha*x for x in [p, q], where f is convex, concave or linear on
+ * [p, q].  fp = f(p), fq = f(q).  For curved pieces, a tangent at m in [p, q]: fm = f(m), dm = f'(m).
+ * rel: the relative error of every f value used here and of the point kernel's own f; fmax >= |f| on
+ * [p, q] (for the point kernel's margin).
+ */
+static void piece(ebounds *e, double p, double q, double alpha, int shape, double fp, double fq, double m,
+                  double fm, double dm, double rel, double fmax) {
+    double ep = fp - alpha * p, eq = fq - alpha * q;
+    double errp = (rel + 4 * U) * (fabs(fp) + fabs(alpha * p));
+    double errq = (rel + 4 * U) * (fabs(fq) + fabs(alpha * q));
+    double end_lo = fmin(ep - errp, eq - errq);
+    double end_hi = fmax(ep + errp, eq + errq);
+    double lo = end_lo, hi = end_hi;
+    if (shape != LINEAR) {
+        /* The line through (m, fm) with slope dm, minus alpha*x, at its extreme over [p, q]. */
+        double t0 = fm - dm * m;
+        double s = dm - alpha;
+        double sp = s * p, sq = s * q;
+        double xmax = fmax(fabs(p), fabs(q));
+        double err = (rel + 4 * U) * (fabs(fm) + fabs(dm * m)) + rel * fabs(dm) * (q - p) +
+                     4 * U * (fabs(dm) + fabs(alpha)) * xmax + 4 * U * (fabs(sp) + fabs(sq));
+        if (shape == CONVEX)
+            lo = t0 + fmin(sp, sq) - err; /* convex f lies above its tangents */
+        else
+            hi = t0 + fmax(sp, sq) + err; /* concave f lies below its tangents */
+    }
+    double margin = rel * fmax;
+    lo -= margin;
+    hi += margin;
+    if (!(lo >= -INFINITY)) lo = -INFINITY; /* NaN: make the result top below */
+    if (!(hi <= INFINITY)) hi = INFINITY;
+    if (lo < e->lo) e->lo = lo;
+    if (hi > e->hi) e->hi = hi;
+}
+
+/* z = alpha*x + zeta +- delta, where [elo, ehi] bounds f(x) - alpha*x over x's range. */
+static void emit(isf_raa *z, const isf_raa *x, double alpha, const ebounds *e) {
+    double zeta = 0.5 * e->lo + 0.5 * e->hi;
+    double delta = 0.5 * e->hi - 0.5 * e->lo;
+    delta += 2 * U * (fabs(zeta) + fabs(delta)); /* covers the rounding of zeta and delta */
+    isf_raa r;
+    double ac = alpha * x->c;
+    r.c = ac + zeta;
+    r.u = alpha * x->u;
+    r.v = alpha * x->v;
+    r.t = alpha * x->t;
+    double kk = fabs(alpha) * x->k + delta + 2 * U * (fabs(ac) + fabs(zeta));
+    finish(&r, kk, 2);
+    if (!(e->lo > -INFINITY && e->hi < INFINITY) || !isfinite(alpha)) set_top(&r);
+    *z = r;
+}
+
+/* Interval [lo, hi] as a value with only the private symbol (hi >= lo, rigorous). */
+static void emit_interval(isf_raa *z, double lo, double hi) {
+    isf_raa r;
+    r.c = 0.5 * lo + 0.5 * hi;
+    r.u = r.v = r.t = 0.0;
+    double kk = 0.5 * hi - 0.5 * lo;
+    finish(&r, kk + 2 * U * (fabs(r.c) + kk), 0);
+    if (!(lo > -INFINITY && hi < INFINITY)) set_top(&r);
+    *z = r;
+}
+
+static inline int tiny_width(double a, double b) { return (b - a) <= 0x1p-20 * (fabs(a) + fabs(b)); }
+static inline double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
+
+/* ---------------------------------------------------------------------------------------------- */
+/* reciprocal and division                                                                        */
+
+/* 1/x on [a, b] with a > 0: convex and decreasing. */
+static void recip_pos(isf_raa *z, const isf_raa *x, double a, double b) {
+    double sa = sqrt(a), sb = sqrt(b);
+    double alpha = -1.0 / (a * b);
+    double m = sa * sb; /* f'(m) = -1/m^2 = alpha */
+    if (!(alpha > -INFINITY) || !(alpha < 0.0)) {
+        /* a*b overflowed or underflowed: use the derivative at an endpoint, a valid slope too */
+        alpha = -1.0 / (b * b);
+        m = b;
+    }
+    m = clampd(m, a, b);
+    ebounds e;
+    eb_init(&e);
+    piece(&e, a, b, alpha, CONVEX, 1.0 / a, 1.0 / b, m, 1.0 / m, -1.0 / (m * m), 2 * U, 1.0 / a);
+    emit(z, x, alpha, &e);
+}
+
+void isf_raa_recip(isf_raa *z, const isf_raa *x) {
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(x, &a, &b);
+    if (a > 0.0) {
+        recip_pos(z, x, a, b);
+    } else if (b < 0.0) {
+        isf_raa nx, r;
+        isf_raa_neg(&nx, x);
+        recip_pos(&r, &nx, -b, -a);
+        isf_raa_neg(z, &r);
+    } else {
+        set_top(z); /* 0 in the divisor: the whole line, never a finite range */
+    }
+}
+
+void isf_raa_div(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    /* x * (1/y): the product encloses the exact quotient; its rounding margin covers the point
+     * kernel's single rounding of x / y. */
+    isf_raa r;
+    isf_raa_recip(&r, y);
+    isf_raa_mul(z, x, &r);
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* sqrt, exp, log                                                                                 */
+
+void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(x, &a, &b);
+    if (b <= 0.0) {
+        set_exact(z, 0.0); /* every value clamps to 0 */
+        return;
+    }
+    ebounds e;
+    eb_init(&e);
+    double sb = sqrt(b);
+    double alpha;
+    if (a >= 0.0) {
+        double sa = sqrt(a);
+        alpha = 1.0 / (sa + sb); /* the secant (sqrt b - sqrt a)/(b - a), without cancellation */
+        double m = clampd(0.25 / (alpha * alpha), a, b);
+        double sm = sqrt(m);
+        piece(&e, a, b, alpha, CONCAVE, sa, sb, m, sm, 0.5 / sm, 2 * U, sb);
+    } else {
+        /* Straddles 0: constant 0 on [a, 0], concave on [0, b]; the secant over [a, b]. */
+        alpha = sb / (b - a);
+        piece(&e, a, 0.0, alpha, LINEAR, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        double m = clampd(0.25 / (alpha * alpha), DBL_MIN, b);
+        double sm = sqrt(m);
+        piece(&e, 0.0, b, alpha, CONCAVE, 0.0, sb, m, sm, 0.5 / sm, 2 * U, sb);
+    }
+    emit(z, x, alpha, &e);
+}
+
+void isf_raa_exp(isf_raa *z, const isf_raa *x) {
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(x, &a, &b);
+    double ea = exp(a), eb = exp(b);
+    if (!(eb < INFINITY)) {
+        set_top(z);
+        return;
+    }
+    double w = b - a, alpha;
+    if (tiny_width(a, b) || w == 0.0)
+        alpha = exp(0.5 * a + 0.5 * b);
+    else if (w < 1.0)
+        alpha = ea * (expm1(w) / w); /* the secant, without cancellation */
+    else
+        alpha = (eb - ea) / w;
+    double m = alpha > 0.0 ? clampd(log(alpha), a, b) : a;
+    double em = exp(m);
+    ebounds e;
+    eb_init(&e);
+    piece(&e, a, b, alpha, CONVEX, ea, eb, m, em, em, LIBM_REL, eb);
+    emit(z, x, alpha, &e);
+}
+
+void isf_raa_log(isf_raa *z, const isf_raa *x) {
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    const double L = log(DBL_MIN); /* log(x) for every x < DBL_MIN (the language's clamp) */
+    double a, b;
+    bounds(x, &a, &b);
+    if (b <= DBL_MIN) {
+        set_exact(z, L);
+        return;
+    }
+    double lb = log(b);
+    ebounds e;
+    eb_init(&e);
+    double alpha, fmax_ = fmax(fabs(lb), fabs(L));
+    if (a >= DBL_MIN) {
+        double la = log(a);
+        if (tiny_width(a, b))
+            alpha = 2.0 / (a + b);
+        else
+            alpha = log1p((b - a) / a) / (b - a);
+        double m = clampd(1.0 / alpha, a, b);
+        piece(&e, a, b, alpha, CONCAVE, la, lb, m, log(m), 1.0 / m, LIBM_REL, fmax(fabs(la), fabs(lb)));
+    } else {
+        alpha = (lb - L) / (b - a);
+        piece(&e, a, DBL_MIN, alpha, LINEAR, L, L, 0, 0, 0, LIBM_REL, fabs(L));
+        double m = clampd(1.0 / alpha, DBL_MIN, b);
+        piece(&e, DBL_MIN, b, alpha, CONCAVE, L, lb, m, log(m), 1.0 / m, LIBM_REL, fmax_);
+    }
+    emit(z, x, alpha, &e);
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* powers                                                                                         */
+
+/* Relative error of x^n computed by binary powering with |n| < 2^31 (at most 62 roundings). */
+static double powi_rel(int n) {
+    unsigned un = n < 0 ? 0u - (unsigned)n : (unsigned)n;
+    int bits = 0;
+    while (un) {
+        bits++;
+        un >>= 1;
+    }
+    return (2.0 * bits + 4.0) * U;
+}
+
+/* Shared by powi and powc: f(x) = x^r on [p, q] within [0, inf), convex or concave; m from alpha. */
+static void power_piece(ebounds *e, double p, double q, double r, double alpha, int shape, double rel) {
+    double fp = pow(p, r), fq = pow(q, r);
+    double m = (p + q) * 0.5;
+    if (alpha > 0.0 && r != 1.0) {
+        double mm = pow(alpha / r, 1.0 / (r - 1.0));
+        if (mm >= 0.0) m = mm;
+    }
+    m = clampd(m, p, q);
+    double fm = pow(m, r), dm = r * pow(m, r - 1.0);
+    if (m == 0.0) dm = r > 1.0 ? 0.0 : (r == 1.0 ? 1.0 : INFINITY);
+    if (!isfinite(dm)) {
+        /* tangent at 0 of a concave x^r (0 < r < 1) is vertical: use the endpoint q instead */
+        m = q;
+        fm = fq;
+        dm = r * pow(q, r - 1.0);
+    }
+    piece(e, p, q, alpha, shape, fp, fq, m, fm, dm, rel, fmax(fabs(fp), fabs(fq)));
+}
+
+void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
+    if (n == 0) {
+        set_exact(z, 1.0);
+        return;
+    }
+    if (n == 1) {
+        *z = *x;
+        if (top_in(z)) set_top(z);
+        return;
+    }
+    if (n == 2) {
+        isf_raa_square(z, x);
+        return;
+    }
+    if (n < 0) {
+        /* the point kernel computes 1 / x^|n| */
+        isf_raa p;
+        isf_raa_powi(&p, x, n == -2147483647 - 1 ? 2147483647 : -n);
+        isf_raa_recip(z, &p);
+        return;
+    }
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(x, &a, &b);
+    double r = (double)n;
+    double rel = fmax(LIBM_REL, powi_rel(n));
+    double fa = pow(a, r), fb = pow(b, r);
+    if (!(fabs(fa) < INFINITY && fabs(fb) < INFINITY)) {
+        set_top(z);
+        return;
+    }
+    double alpha = tiny_width(a, b) ? r * pow(0.5 * a + 0.5 * b, r - 1.0) : (fb - fa) / (b - a);
+    ebounds e;
+    eb_init(&e);
+    int odd = n & 1;
+    if (a >= 0.0) {
+        power_piece(&e, a, b, r, alpha, CONVEX, rel);
+    } else if (b <= 0.0 && odd) {
+        /* x^n = -(-x)^n, concave on (-inf, 0]: bound -e(-x) with the slope alpha on [-b, -a] */
+        ebounds m;
+        eb_init(&m);
+        power_piece(&m, -b, -a, r, alpha, CONVEX, rel);
+        e.lo = -m.hi;
+        e.hi = -m.lo;
+    } else if (b <= 0.0) {
+        /* even n on negative x: x^n = (-x)^n; e(x) = g(-x) + alpha*(-x) with g convex */
+        ebounds m;
+        eb_init(&m);
+        power_piece(&m, -b, -a, r, -alpha, CONVEX, rel);
+        e = m;
+    } else if (odd) {
+        ebounds m;
+        eb_init(&m);
+        power_piece(&m, 0.0, -a, r, alpha, CONVEX, rel);
+        e.lo = -m.hi;
+        e.hi = -m.lo;
+        power_piece(&e, 0.0, b, r, alpha, CONVEX, rel);
+    } else {
+        ebounds m;
+        eb_init(&m);
+        power_piece(&m, 0.0, -a, r, -alpha, CONVEX, rel);
+        e = m;
+        power_piece(&e, 0.0, b, r, alpha, CONVEX, rel);
+    }
+    emit(z, x, alpha, &e);
+}
+
+/* pow(max(x, 0), y) for a variable exponent: exp(y * log(x)) where x > 0, else top. */
+void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    if (top_in(x) || top_in(y)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(x, &a, &b);
+    if (a < DBL_MIN) {
+        set_top(z); /* 0 or a negative base: pow(0, y) is 0, 1 or inf depending on y */
+        return;
+    }
+    if (y->u == 0.0 && y->v == 0.0 && y->t == 0.0 && y->k == 0.0) {
+        /* an exact exponent: x^r directly */
+        double r = y->c;
+        if (r == 0.0) {
+            set_exact(z, 1.0);
+            return;
+        }
+        double fa = pow(a, r), fb = pow(b, r);
+        if (!(fa < INFINITY && fb < INFINITY)) {
+            set_top(z);
+            return;
+        }
+        double alpha = tiny_width(a, b) ? r * pow(0.5 * a + 0.5 * b, r - 1.0) : (fb - fa) / (b - a);
+        int shape = (r > 1.0 || r < 0.0) ? CONVEX : (r == 1.0 ? LINEAR : CONCAVE);
+        ebounds e;
+        eb_init(&e);
+        if (shape == LINEAR)
+            piece(&e, a, b, alpha, LINEAR, fa, fb, 0, 0, 0, LIBM_REL, fmax(fa, fb));
+        else if (r < 0.0) {
+            /* decreasing convex: tangent where r*m^(r-1) = alpha (alpha < 0) */
+            double m = alpha < 0.0 ? pow(alpha / r, 1.0 / (r - 1.0)) : a;
+            m = clampd(m, a, b);
+            piece(&e, a, b, alpha, CONVEX, fa, fb, m, pow(m, r), r * pow(m, r - 1.0), LIBM_REL, fmax(fa, fb));
+        } else
+            power_piece(&e, a, b, r, alpha, shape, LIBM_REL);
+        emit(z, x, alpha, &e);
+        return;
+    }
+    isf_raa l, p;
+    isf_raa_log(&l, x);
+    isf_raa_mul(&p, y, &l);
+    isf_raa_exp(z, &p);
+    if (!top_in(z)) z->k = up(z->k + LIBM_REL * (fabs(z->c) + rad(z))); /* libm pow vs exp(y log x) */
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* sin and cos                                                                                    */
+
+/* f = sin (is_cos = 0) or cos.  Pieces between inflection points (k*pi for sin, pi/2 + k*pi for cos),
+ * on each of which f is concave or convex. */
+static void sinusoid(isf_raa *z, const isf_raa *x, int is_cos) {
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(x, &a, &b);
+    if (!(b - a < TWO_PI) || fabs(a) > 0x1p40 || fabs(b) > 0x1p40) {
+        set_exact(z, 0.0);
+        z->k = 1.0; /* [-1, 1]: libm's sin and cos never leave it */
+        return;
+    }
+#define F(s) (is_cos ? cos(s) : sin(s))
+#define DF(s) (is_cos ? -sin(s) : cos(s))
+    double fa = F(a), fb = F(b);
+    double alpha = tiny_width(a, b) ? DF(0.5 * a + 0.5 * b) : (fb - fa) / (b - a);
+    double phase = is_cos ? 0.5 * PI : 0.0;
+    double j = floor((a - phase) / PI); /* index of the piece that holds a */
+    ebounds e;
+    eb_init(&e);
+    double p = a;
+    double slack = 0.0;
+    for (int guard = 0; guard < 4 && p < b; guard++, j += 1.0) {
+        double edge = phase + (j + 1.0) * PI; /* next inflection point, off by a few ulps */
+        double q = edge < b ? edge : b;
+        if (q < p) q = p;
+        if (edge < b) slack += 0x1p-49 * (fabs(edge) + 1.0);
+        /* sin is concave on (2k pi, (2k+1) pi); cos is concave on (-pi/2 + 2k pi, pi/2 + 2k pi) */
+        int jeven = fmod(fabs(j), 2.0) == 0.0;
+        int concave = is_cos ? !jeven : jeven;
+        /* tangent where f'(m) = alpha (f' is monotone on the piece), m = start + s, s in [0, pi]:
+         * sin: cos(start + s) = +-cos(s) = alpha; cos: -sin(start + s) = -+cos(s) = alpha */
+        double start = phase + j * PI;
+        double target = (is_cos ? !jeven : jeven) ? alpha : -alpha;
+        double m = start + acos(clampd(target, -1.0, 1.0));
+        m = clampd(m, p, q);
+        piece(&e, p, q, alpha, concave ? CONCAVE : CONVEX, F(p), F(q), m, F(m), DF(m), LIBM_REL, 1.0);
+        p = q;
+    }
+#undef F
+#undef DF
+    if (p < b) {
+        set_top(z); /* cannot happen for widths below 2 pi; never guess */
+        return;
+    }
+    /* Inflection points computed in floating point are off by a few ulps: near them the convexity
+     * assumed may be wrong over a sliver, where e moves by at most (1 + |alpha|) times its width. */
+    e.lo -= 2.0 * slack * (1.0 + fabs(alpha));
+    e.hi += 2.0 * slack * (1.0 + fabs(alpha));
+    emit(z, x, alpha, &e);
+}
+
+void isf_raa_sin(isf_raa *z, const isf_raa *x) { sinusoid(z, x, 0); }
+void isf_raa_cos(isf_raa *z, const isf_raa *x) { sinusoid(z, x, 1); }
+
+/* ---------------------------------------------------------------------------------------------- */
+/* abs, min, max, floor, fract                                                                    */
+
+void isf_raa_abs(isf_raa *z, const isf_raa *x) {
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(x, &a, &b);
+    if (a >= 0.0) {
+        *z = *x; /* fabs is exact */
+    } else if (b <= 0.0) {
+        isf_raa_neg(z, x);
+    } else {
+        double alpha = (a + b) / (b - a);
+        ebounds e;
+        eb_init(&e);
+        piece(&e, a, 0.0, alpha, LINEAR, -a, 0.0, 0, 0, 0, 0.0, 0.0);
+        piece(&e, 0.0, b, alpha, LINEAR, 0.0, b, 0, 0, 0, 0.0, 0.0);
+        emit(z, x, alpha, &e);
+    }
+}
+
+static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
+    isf_raa d;
+    isf_raa_sub(&d, x, y);
+    if (top_in(&d)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(&d, &a, &b);
+    if (b <= 0.0) { /* x <= y everywhere */
+        *z = is_max ? *y : *x;
+        return;
+    }
+    if (a >= 0.0) { /* x >= y everywhere */
+        *z = is_max ? *x : *y;
+        return;
+    }
+    /* min = (x + y)/2 - |x - y|/2, max = (x + y)/2 + |x - y|/2 */
+    isf_raa s, ad, r;
+    isf_raa_add(&s, x, y);
+    isf_raa_abs(&ad, &d);
+    if (is_max)
+        isf_raa_add(&r, &s, &ad);
+    else
+        isf_raa_sub(&r, &s, &ad);
+    isf_raa_scale(z, &r, 0.5);
+}
+
+void isf_raa_min(isf_raa *z, const isf_raa *x, const isf_raa *y) { minmax(z, x, y, 0); }
+void isf_raa_max(isf_raa *z, const isf_raa *x, const isf_raa *y) { minmax(z, x, y, 1); }
+
+void isf_raa_floor(isf_raa *z, const isf_raa *x) {
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(x, &a, &b);
+    double fa = floor(a), fb = floor(b);
+    if (fa == fb)
+        set_exact(z, fa);
+    else
+        emit_interval(z, fa, fb);
+}
+
+void isf_raa_fract(isf_raa *z, const isf_raa *x) {
+    if (top_in(x)) {
+        set_top(z);
+        return;
+    }
+    double a, b;
+    bounds(x, &a, &b);
+    double fa = floor(a), fb = floor(b);
+    if (fa == fb) {
+        isf_raa r = *x;
+        r.c = x->c - fa;
+        finish(&r, x->k, 2);
+        *z = r;
+    } else {
+        z->c = 0.5; /* [0, 1]: x - floor(x) rounds to 1 for tiny negative x */
+        z->u = z->v = z->t = 0.0;
+        z->k = 0.5;
+    }
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* comparisons, logic, selection                                                                  */
+
+static inline void set_bool(isf_raa *z, double lo, double hi) {
+    z->c = 0.5 * (lo + hi);
+    z->u = z->v = z->t = 0.0;
+    z->k = 0.5 * (hi - lo);
+}
+static inline void bool_range(const isf_raa *x, double *lo, double *hi) {
+    *lo = x->c - x->k;
+    *hi = x->c + x->k;
+}
+static inline int exact(const isf_raa *x) { return x->u == 0.0 && x->v == 0.0 && x->t == 0.0 && x->k == 0.0; }
+
+/* strict: x < y (else x <= y) */
+static void less(isf_raa *z, const isf_raa *x, const isf_raa *y, int strict) {
+    if (exact(x) && exact(y) && !top_in(x) && !top_in(y)) {
+        int r = strict ? x->c < y->c : x->c <= y->c;
+        set_bool(z, r, r);
+        return;
+    }
+    isf_raa d;
+    isf_raa_sub(&d, x, y);
+    if (top_in(&d)) {
+        set_bool(z, 0, 1);
+        return;
+    }
+    double a, b;
+    bounds(&d, &a, &b);
+    if (strict ? b < 0.0 : b <= 0.0)
+        set_bool(z, 1, 1);
+    else if (strict ? a >= 0.0 : a > 0.0)
+        set_bool(z, 0, 0);
+    else
+        set_bool(z, 0, 1);
+}
+
+void isf_raa_lt(isf_raa *z, const isf_raa *x, const isf_raa *y) { less(z, x, y, 1); }
+void isf_raa_le(isf_raa *z, const isf_raa *x, const isf_raa *y) { less(z, x, y, 0); }
+void isf_raa_gt(isf_raa *z, const isf_raa *x, const isf_raa *y) { less(z, y, x, 1); }
+void isf_raa_ge(isf_raa *z, const isf_raa *x, const isf_raa *y) { less(z, y, x, 0); }
+
+void isf_raa_eq(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    if (exact(x) && exact(y) && !top_in(x) && !top_in(y)) {
+        int r = x->c == y->c;
+        set_bool(z, r, r);
+        return;
+    }
+    isf_raa d;
+    isf_raa_sub(&d, x, y);
+    if (top_in(&d)) {
+        set_bool(z, 0, 1);
+        return;
+    }
+    double a, b;
+    bounds(&d, &a, &b);
+    if (a > 0.0 || b < 0.0)
+        set_bool(z, 0, 0);
+    else
+        set_bool(z, 0, 1);
+}
+
+void isf_raa_ne(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    isf_raa e;
+    isf_raa_eq(&e, x, y);
+    isf_raa_not(z, &e);
+}
+
+void isf_raa_and(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    double l1, h1, l2, h2;
+    bool_range(x, &l1, &h1);
+    bool_range(y, &l2, &h2);
+    set_bool(z, fmin(l1, l2), fmin(h1, h2));
+}
+
+void isf_raa_or(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    double l1, h1, l2, h2;
+    bool_range(x, &l1, &h1);
+    bool_range(y, &l2, &h2);
+    set_bool(z, fmax(l1, l2), fmax(h1, h2));
+}
+
+void isf_raa_not(isf_raa *z, const isf_raa *x) {
+    double l, h;
+    bool_range(x, &l, &h);
+    set_bool(z, 1.0 - h, 1.0 - l);
+}
+
+void isf_raa_join(isf_raa *z, const isf_raa *a, const isf_raa *b) {
+    if (top_in(a) || top_in(b)) {
+        set_top(z);
+        return;
+    }
+    /* Affine join: z = (a + b)/2 in the shared symbols; the half-differences go to k. */
+    isf_raa r;
+    r.c = 0.5 * a->c + 0.5 * b->c;
+    r.u = 0.5 * a->u + 0.5 * b->u;
+    r.v = 0.5 * a->v + 0.5 * b->v;
+    r.t = 0.5 * a->t + 0.5 * b->t;
+    double kk = fmax(a->k, b->k) + 0.5 * (fabs(a->c - b->c) + fabs(a->u - b->u) + fabs(a->v - b->v) +
+                                          fabs(a->t - b->t));
+    finish(&r, kk, 2);
+    /* The interval hull, when narrower (the branches are uncorrelated). */
+    double la, ha, lb, hb;
+    bounds(a, &la, &ha);
+    bounds(b, &lb, &hb);
+    double lo = fmin(la, lb), hi = fmax(ha, hb);
+    if (0.5 * (hi - lo) < rad(&r)) emit_interval(&r, lo, hi);
+    *z = r;
+}
+
+void isf_raa_select(isf_raa *z, const isf_raa *cond, const isf_raa *a, const isf_raa *b) {
+    double lo, hi;
+    bool_range(cond, &lo, &hi);
+    if (lo == 1.0)
+        *z = *a;
+    else if (hi == 0.0)
+        *z = *b;
+    else
+        isf_raa_join(z, a, b);
+}
