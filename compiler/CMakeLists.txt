@@ -1,0 +1,24 @@
+# The compiler: lowering, passes, interpreter, LLVM code generation and JIT, and the isfc driver.
+# Only codegen.cpp and jit.cpp include LLVM headers.
+isf_embed(${CMAKE_CURRENT_BINARY_DIR}/raa_bitcode.cpp isf_raa_bitcode ${ISF_RAA_BC})
+
+add_library(isf_compiler STATIC
+  graph.cpp lower.cpp pipeline.cpp interp.cpp frontend.cpp
+  passes/fold.cpp passes/simplify.cpp passes/cse.cpp passes/dce.cpp
+  codegen.cpp jit.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/raa_bitcode.cpp)
+target_include_directories(isf_compiler PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/compiler)
+target_compile_options(isf_compiler PRIVATE ${ISF_WARNINGS})
+target_link_libraries(isf_compiler PUBLIC isf_lang isf_runtime Threads::Threads)
+
+# LLVM: the shared libLLVM, headers as SYSTEM (quiet), only for the two files that use them.
+target_include_directories(isf_compiler SYSTEM PRIVATE ${LLVM_INCLUDE_DIRS})
+separate_arguments(ISF_LLVM_DEFS NATIVE_COMMAND ${LLVM_DEFINITIONS})
+set_source_files_properties(codegen.cpp jit.cpp PROPERTIES COMPILE_OPTIONS "${ISF_LLVM_DEFS}")
+target_link_libraries(isf_compiler PRIVATE LLVM)
+add_dependencies(isf_compiler isf_raa_bitcode)
+
+add_executable(isfc driver/isfc.cpp)
+target_link_libraries(isfc PRIVATE isf_compiler)
+target_compile_options(isfc PRIVATE ${ISF_WARNINGS})
+set_target_properties(isfc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

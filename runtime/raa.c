@@ -100,6 +100,10 @@ int isf_raa_may_contain_zero(const isf_raa *x) {
 /* linear operations                                                                              */
 
 void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
+        set_top(z);
+        return;
+    }
     isf_raa r;
     r.c = x->c + y->c;
     r.u = x->u + y->u;
@@ -110,6 +114,10 @@ void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
 }
 
 void isf_raa_sub(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
+        set_top(z);
+        return;
+    }
     isf_raa r;
     r.c = x->c - y->c;
     r.u = x->u - y->u;
@@ -126,6 +134,10 @@ void isf_raa_neg(isf_raa *z, const isf_raa *x) {
 }
 
 void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
+    if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
+        set_top(z);
+        return;
+    }
     isf_raa r;
     r.c = x->c * c;
     r.u = x->u * c;
@@ -137,6 +149,10 @@ void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
 }
 
 void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
+    if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
+        set_top(z);
+        return;
+    }
     isf_raa r;
     r.c = x->c / c;
     r.u = x->u / c;
@@ -216,11 +232,12 @@ static inline void eb_init(ebounds *e) {
 /*
  * Extends *e to cover e(x) = f(x) - alpha*x for x in [p, q], where f is convex, concave or linear on
  * [p, q].  fp = f(p), fq = f(q).  For curved pieces, a tangent at m in [p, q]: fm = f(m), dm = f'(m).
- * rel: the relative error of every f value used here and of the point kernel's own f; fmax >= |f| on
+ * rel: the relative error of every f value used here and of the point kernel's own f; fbound >= |f| on
  * [p, q] (for the point kernel's margin).
  */
 static void piece(ebounds *e, double p, double q, double alpha, int shape, double fp, double fq, double m,
-                  double fm, double dm, double rel, double fmax) {
+                  double fm, double dm, double rel, double fbound) {
+    /* (fix: this parameter was named fmax, which shadowed fmax() below and did not compile) */
     double ep = fp - alpha * p, eq = fq - alpha * q;
     double errp = (rel + 4 * U) * (fabs(fp) + fabs(alpha * p));
     double errq = (rel + 4 * U) * (fabs(fq) + fabs(alpha * q));
@@ -240,7 +257,7 @@ static void piece(ebounds *e, double p, double q, double alpha, int shape, doubl
         else
             hi = t0 + fmax(sp, sq) + err; /* concave f lies below its tangents */
     }
-    double margin = rel * fmax;
+    double margin = rel * fbound;
     lo -= margin;
     hi += margin;
     if (!(lo >= -INFINITY)) lo = -INFINITY; /* NaN: make the result top below */
@@ -292,6 +309,16 @@ static void recip_pos(isf_raa *z, const isf_raa *x, double a, double b) {
         /* a*b overflowed or underflowed: use the derivative at an endpoint, a valid slope too */
         alpha = -1.0 / (b * b);
         m = b;
+    }
+    if (!(alpha > -0x1p960)) {
+        /* fix: b*b underflowed too, or the error terms below overflow near |alpha| ~ 2^1023 (a tiny
+         * narrow x, e.g. an exact -0x1.054e4f67f0399p-824 or 0x1.63d00bdd2afffp-512, gave top).
+         * Slope 0: 1/x is monotone, so its endpoint values bound it (the interval [1/b, 1/a]). */
+        ebounds e0;
+        eb_init(&e0);
+        piece(&e0, a, b, 0.0, LINEAR, 1.0 / a, 1.0 / b, 0, 0, 0, 2 * U, 1.0 / a);
+        emit(z, x, 0.0, &e0);
+        return;
     }
     m = clampd(m, a, b);
     ebounds e;
@@ -473,7 +500,15 @@ void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
     if (n < 0) {
         /* the point kernel computes 1 / x^|n| */
         isf_raa p;
-        isf_raa_powi(&p, x, n == -2147483647 - 1 ? 2147483647 : -n);
+        if (n == -2147483647 - 1) {
+            /* fix: |n| = 2^31 does not fit an int (it was replaced by 2^31 - 1, an odd power).  The point
+             * kernel's x^(2^31) is its x^(2^30) squared once more: the square rule covers that rounding. */
+            isf_raa h;
+            isf_raa_powi(&h, x, 1 << 30);
+            isf_raa_square(&p, &h);
+        } else {
+            isf_raa_powi(&p, x, -n);
+        }
         isf_raa_recip(z, &p);
         return;
     }
@@ -600,7 +635,9 @@ static void sinusoid(isf_raa *z, const isf_raa *x, int is_cos) {
     eb_init(&e);
     double p = a;
     double slack = 0.0;
-    for (int guard = 0; guard < 4 && p < b; guard++, j += 1.0) {
+    /* fix: guard == 0 runs the first piece even when a == b (an exact operand), which otherwise
+     * left the bounds empty and made the result NaN, i.e. top */
+    for (int guard = 0; guard < 4 && (p < b || guard == 0); guard++, j += 1.0) {
         double edge = phase + (j + 1.0) * PI; /* next inflection point, off by a few ulps */
         double q = edge < b ? edge : b;
         if (q < p) q = p;
@@ -731,6 +768,11 @@ static inline void set_bool(isf_raa *z, double lo, double hi) {
     z->k = 0.5 * (hi - lo);
 }
 static inline void bool_range(const isf_raa *x, double *lo, double *hi) {
+    if (top_in(x)) { /* fix: a top boolean may be false or true (its NaN bounds were dropped by fmin/fmax) */
+        *lo = 0.0;
+        *hi = 1.0;
+        return;
+    }
     *lo = x->c - x->k;
     *hi = x->c + x->k;
 }

@@ -59,7 +59,7 @@ void isf_raa_divc(isf_raa *z, const isf_raa *x, double c); /* x / c, c an exact 
 void isf_raa_recip(isf_raa *z, const isf_raa *x);
 void isf_raa_square(isf_raa *z, const isf_raa *x);
 void isf_raa_powi(isf_raa *z, const isf_raa *x, int n); /* x^n by binary powering in the point kernel */
-void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y); /* pow(max(x, 0), y) */
+void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y); /* pow(x, y); 0 base for x < 0, non-integer y */
 void isf_raa_sqrt(isf_raa *z, const isf_raa *x);              /* sqrt(max(x, 0)) */
 void isf_raa_exp(isf_raa *z, const isf_raa *x);
 void isf_raa_log(isf_raa *z, const isf_raa *x); /* log(max(x, DBL_MIN)) */

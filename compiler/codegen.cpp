@@ -1,0 +1,397 @@
+// Code generation.
+//
+// Point kernel: straight-line code over doubles; each node gets its value and the three components of
+// its gradient (forward mode), where a component the node cannot have (gradient_deps) is a structural
+// zero that emits nothing.  The formulas are those of the interpreter (interp.cpp), operation for
+// operation, so both give the same doubles.  libm functions are called with `nobuiltin`, so LLVM
+// neither folds nor rewrites them (pow(x, 0.5) stays pow): the kernel computes what the reference says.
+//
+// rAA kernel: each node is a call of its rule in runtime/raa.c (bitcode linked into the module, then
+// inlined), on a 40-byte value in an alloca that SROA turns into registers.  How the rules stay
+// conservative under rounding is written in raa.c: no fast-math flag is ever set, and FP contraction
+// stays off (fmul and fadd are emitted separately; the bitcode was compiled with -ffp-contract=off),
+// so the optimised code rounds exactly as the rules assume.
+#include "codegen.hpp"
+
+#include "raa_form.hpp"
+
+#include <llvm/Bitcode/BitcodeReader.h>
+#include <llvm/IR/IRBuilder.h>
+#include <llvm/IR/Verifier.h>
+#include <llvm/Linker/Linker.h>
+#include <llvm/Passes/PassBuilder.h>
+#include <llvm/Support/MemoryBuffer.h>
+#include <llvm/Support/raw_ostream.h>
+
+#include <array>
+#include <cfloat>
+#include <cmath>
+
+extern const unsigned char isf_raa_bitcode[];
+extern const unsigned long isf_raa_bitcode_size;
+
+namespace isf {
+
+namespace {
+
+// libm functions whose calls must stay calls (bitwise agreement with the interpreter).
+constexpr const char* kLibm[] = {"pow", "exp", "log", "sin", "cos", "expm1", "log1p", "acos", "asin", "fmod"};
+
+class PointGen {
+  public:
+    PointGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g), deps_(gradient_deps(g)) {}
+
+    void build(const std::string& name) {
+        llvm::Type* dbl = b_.getDoubleTy();
+        llvm::Type* ptr = b_.getPtrTy();
+        auto* fty = llvm::FunctionType::get(b_.getVoidTy(), {ptr, ptr, ptr}, false);
+        fn_ = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
+        fn_->addFnAttr(llvm::Attribute::NoUnwind);
+        for (auto& a : fn_->args()) a.addAttr(llvm::Attribute::NoAlias);
+        llvm::Value* p = fn_->getArg(0);
+        llvm::Value* params = fn_->getArg(1);
+        llvm::Value* out = fn_->getArg(2);
+        b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn_));
+        size_t n = g_.size();
+        val_.assign(n, nullptr);
+        grad_.assign(n, {nullptr, nullptr, nullptr});
+        for (uint32_t i = 0; i < n; i++) node(i, p, params);
+        uint32_t o = g_.outputs[0];
+        b_.CreateStore(val_[o], b_.CreateConstGEP1_32(dbl, out, 0));
+        for (int k = 0; k < 3; k++) {
+            llvm::Value* d = grad_[o][k] ? grad_[o][k] : c(0.0);
+            b_.CreateStore(d, b_.CreateConstGEP1_32(dbl, out, 1 + k));
+        }
+        b_.CreateRetVoid();
+    }
+
+  private:
+    llvm::Module& m_;
+    llvm::LLVMContext& ctx_;
+    llvm::IRBuilder<> b_;
+    const Graph& g_;
+    std::vector<uint8_t> deps_;
+    llvm::Function* fn_ = nullptr;
+    std::vector<llvm::Value*> val_;
+    std::vector<std::array<llvm::Value*, 3>> grad_;
+
+    llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
+    llvm::Value* libm(const char* name, llvm::Value* x, llvm::Value* y = nullptr) {
+        llvm::Type* dbl = b_.getDoubleTy();
+        llvm::FunctionType* fty = y ? llvm::FunctionType::get(dbl, {dbl, dbl}, false) : llvm::FunctionType::get(dbl, {dbl}, false);
+        llvm::FunctionCallee f = m_.getOrInsertFunction(name, fty);
+        llvm::CallInst* call = y ? b_.CreateCall(f, {x, y}) : b_.CreateCall(f, {x});
+        call->addFnAttr(llvm::Attribute::NoBuiltin);
+        call->addFnAttr(llvm::Attribute::NoUnwind);
+        return call;
+    }
+    llvm::Value* intrinsic(llvm::Intrinsic::ID id, llvm::Value* x) { return b_.CreateUnaryIntrinsic(id, x); }
+    llvm::Value* isnan(llvm::Value* x) { return b_.CreateFCmpUNO(x, x); }
+
+    void node(uint32_t i, llvm::Value* p, llvm::Value* params) {
+        const Node& nd = g_.nodes[i];
+        llvm::Type* dbl = b_.getDoubleTy();
+        int ar = op_arity(nd.op);
+        llvm::Value* a = ar > 0 ? val_[nd.a] : nullptr;
+        llvm::Value* bv = ar > 1 ? val_[nd.b] : nullptr;
+        llvm::Value* cv = ar > 2 ? val_[nd.c] : nullptr;
+        llvm::Value* v = nullptr;
+        switch (nd.op) {
+        case Op::Const: v = c(nd.value); break;
+        case Op::BConst: v = b_.getInt1(nd.value != 0); break;
+        case Op::Param: v = b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, params, nd.iarg)); break;
+        case Op::VarX:
+        case Op::VarY:
+        case Op::VarZ: v = b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, p, int(nd.op) - int(Op::VarX))); break;
+        case Op::Neg: v = b_.CreateFNeg(a); break;
+        case Op::Add: v = b_.CreateFAdd(a, bv); break;
+        case Op::Sub: v = b_.CreateFSub(a, bv); break;
+        case Op::Mul: v = b_.CreateFMul(a, bv); break;
+        case Op::Div: v = b_.CreateFDiv(a, bv); break;
+        case Op::Square: v = b_.CreateFMul(a, a); break;
+        case Op::PowI: v = powi(a, nd.iarg); break;
+        case Op::Pow: {
+            // C pow, with a negative base and a non-integer exponent counted as base 0
+            llvm::Value* nonint = b_.CreateFCmpUNE(intrinsic(llvm::Intrinsic::floor, bv), bv);
+            llvm::Value* clamp = b_.CreateAnd(b_.CreateFCmpOLT(a, c(0.0)), nonint);
+            v = libm("pow", b_.CreateSelect(clamp, c(0.0), a), bv);
+            break;
+        }
+        case Op::Sqrt: v = b_.CreateSelect(b_.CreateFCmpOLT(a, c(0.0)), c(0.0), intrinsic(llvm::Intrinsic::sqrt, a)); break;
+        case Op::Exp: v = libm("exp", a); break;
+        case Op::Log:
+            v = b_.CreateSelect(b_.CreateFCmpOLT(a, c(DBL_MIN)), c(std::log(DBL_MIN)), libm("log", a));
+            break;
+        case Op::Sin: v = libm("sin", a); break;
+        case Op::Cos: v = libm("cos", a); break;
+        case Op::Abs: v = intrinsic(llvm::Intrinsic::fabs, a); break;
+        case Op::Min: v = b_.CreateSelect(min_cond(a, bv), bv, a); break;
+        case Op::Max: v = b_.CreateSelect(max_cond(a, bv), bv, a); break;
+        case Op::Floor: v = intrinsic(llvm::Intrinsic::floor, a); break;
+        case Op::Fract: v = b_.CreateFSub(a, intrinsic(llvm::Intrinsic::floor, a)); break;
+        case Op::Lt: v = b_.CreateFCmpOLT(a, bv); break;
+        case Op::Le: v = b_.CreateFCmpOLE(a, bv); break;
+        case Op::Gt: v = b_.CreateFCmpOGT(a, bv); break;
+        case Op::Ge: v = b_.CreateFCmpOGE(a, bv); break;
+        case Op::Eq: v = b_.CreateFCmpOEQ(a, bv); break;
+        case Op::Ne: v = b_.CreateFCmpUNE(a, bv); break;
+        case Op::And: v = b_.CreateAnd(a, bv); break;
+        case Op::Or: v = b_.CreateOr(a, bv); break;
+        case Op::Not: v = b_.CreateNot(a); break;
+        case Op::Select: v = b_.CreateSelect(a, bv, cv); break;
+        }
+        val_[i] = v;
+        uint8_t mask = deps_[i];
+        for (int k = 0; k < 3; k++) {
+            if (!((mask >> k) & 1)) continue;
+            llvm::Value* da = ar > 0 ? grad_[nd.a][k] : nullptr;
+            llvm::Value* db = ar > 1 ? grad_[nd.b][k] : nullptr;
+            llvm::Value* dc = ar > 2 ? grad_[nd.c][k] : nullptr;
+            grad_[i][k] = derivative(nd, a, bv, v, da, db, dc);
+        }
+    }
+
+    // (b < a || isnan(a)): min picks b
+    llvm::Value* min_cond(llvm::Value* a, llvm::Value* b) { return b_.CreateOr(b_.CreateFCmpOLT(b, a), isnan(a)); }
+    llvm::Value* max_cond(llvm::Value* a, llvm::Value* b) { return b_.CreateOr(b_.CreateFCmpOGT(b, a), isnan(a)); }
+
+    // binary powering, as point_ops.hpp's powi
+    llvm::Value* powi(llvm::Value* x, int n) {
+        unsigned e = n < 0 ? 0u - unsigned(n) : unsigned(n);
+        llvm::Value* r = c(1.0);
+        llvm::Value* base = x;
+        while (e) {
+            if (e & 1u) r = b_.CreateFMul(r, base);
+            e >>= 1;
+            if (e) base = b_.CreateFMul(base, base);
+        }
+        return n < 0 ? b_.CreateFDiv(c(1.0), r) : r;
+    }
+
+    // The derivative rules of interp.cpp; a null derivative is a structural zero.
+    llvm::Value* derivative(const Node& nd, llvm::Value* a, llvm::Value* b, llvm::Value* v, llvm::Value* da,
+                            llvm::Value* db, llvm::Value* dc) {
+        auto zero_or = [&](llvm::Value* d) { return d ? d : c(0.0); };
+        switch (nd.op) {
+        case Op::VarX:
+        case Op::VarY:
+        case Op::VarZ: return c(1.0);
+        case Op::Neg: return b_.CreateFNeg(da);
+        case Op::Add: return da && db ? b_.CreateFAdd(da, db) : da ? da : db;
+        case Op::Sub: return da && db ? b_.CreateFSub(da, db) : da ? da : b_.CreateFNeg(db);
+        case Op::Mul:
+            if (da && db) return b_.CreateFAdd(b_.CreateFMul(da, b), b_.CreateFMul(a, db));
+            return da ? b_.CreateFMul(da, b) : b_.CreateFMul(a, db);
+        case Op::Div:
+            if (db) {
+                llvm::Value* t = b_.CreateFMul(v, db);
+                return da ? b_.CreateFDiv(b_.CreateFSub(da, t), b) : b_.CreateFDiv(b_.CreateFNeg(t), b);
+            }
+            return b_.CreateFDiv(da, b);
+        case Op::Square: return b_.CreateFMul(b_.CreateFAdd(a, a), da);
+        case Op::PowI: return b_.CreateFMul(b_.CreateFMul(c(double(nd.iarg)), powi(a, nd.iarg - 1)), da);
+        case Op::Pow: {
+            llvm::Value* nonint = b_.CreateFCmpUNE(intrinsic(llvm::Intrinsic::floor, b), b);
+            llvm::Value* clamped = b_.CreateAnd(b_.CreateFCmpOLT(a, c(0.0)), nonint);
+            llvm::Value* base = b_.CreateSelect(clamped, c(0.0), a);
+            llvm::Value* ta = nullptr;
+            llvm::Value* tb = nullptr;
+            if (da) {
+                llvm::Value* t = b_.CreateFMul(b_.CreateFMul(b, libm("pow", base, b_.CreateFSub(b, c(1.0)))), da);
+                ta = b_.CreateSelect(clamped, c(0.0), t);
+            }
+            if (db) {
+                llvm::Value* t = b_.CreateFMul(b_.CreateFMul(v, libm("log", base)), db);
+                tb = b_.CreateSelect(b_.CreateFCmpOGT(base, c(0.0)), t, c(0.0));
+            }
+            return ta && tb ? b_.CreateFAdd(ta, tb) : ta ? ta : tb;
+        }
+        case Op::Sqrt:
+            return b_.CreateSelect(b_.CreateFCmpOGT(a, c(0.0)), b_.CreateFMul(da, b_.CreateFDiv(c(0.5), v)), c(0.0));
+        case Op::Exp: return b_.CreateFMul(da, v);
+        case Op::Log: return b_.CreateSelect(b_.CreateFCmpOLT(a, c(DBL_MIN)), c(0.0), b_.CreateFDiv(da, a));
+        case Op::Sin: return b_.CreateFMul(da, libm("cos", a));
+        case Op::Cos: return b_.CreateFMul(da, b_.CreateFNeg(libm("sin", a)));
+        case Op::Abs: return b_.CreateSelect(b_.CreateFCmpOLT(a, c(0.0)), b_.CreateFNeg(da), da);
+        case Op::Min: return b_.CreateSelect(min_cond(a, b), zero_or(db), zero_or(da));
+        case Op::Max: return b_.CreateSelect(max_cond(a, b), zero_or(db), zero_or(da));
+        case Op::Fract: return da;
+        case Op::Select: return b_.CreateSelect(a, zero_or(db), zero_or(dc));
+        case Op::Const:
+        case Op::BConst:
+        case Op::Param:
+        case Op::Floor:
+        case Op::Lt:
+        case Op::Le:
+        case Op::Gt:
+        case Op::Ge:
+        case Op::Eq:
+        case Op::Ne:
+        case Op::And:
+        case Op::Or:
+        case Op::Not: return c(0.0);
+        }
+        return c(0.0);
+    }
+};
+
+class RaaGen {
+  public:
+    RaaGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
+
+    void build(const std::string& name) {
+        llvm::Type* ptr = b_.getPtrTy();
+        llvm::Type* dbl = b_.getDoubleTy();
+        raa_ty_ = llvm::ArrayType::get(dbl, 5);
+        auto* fty = llvm::FunctionType::get(b_.getVoidTy(), {ptr, ptr, ptr}, false);
+        llvm::Function* fn = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
+        fn->addFnAttr(llvm::Attribute::NoUnwind);
+        for (auto& a : fn->args()) a.addAttr(llvm::Attribute::NoAlias);
+        llvm::Value* xyz = fn->getArg(0);
+        llvm::Value* params = fn->getArg(1);
+        llvm::Value* out = fn->getArg(2);
+        b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn));
+        size_t n = g_.size();
+        std::vector<llvm::Value*> slot(n, nullptr);
+        for (uint32_t i = 0; i < n; i++) slot[i] = b_.CreateAlloca(raa_ty_, nullptr, "v" + std::to_string(i));
+        for (uint32_t i = 0; i < n; i++) {
+            const Node& nd = g_.nodes[i];
+            llvm::Value* z = slot[i];
+            int ar = op_arity(nd.op);
+            llvm::Value* a = ar > 0 ? slot[nd.a] : nullptr;
+            llvm::Value* bb = ar > 1 ? slot[nd.b] : nullptr;
+            llvm::Value* cc = ar > 2 ? slot[nd.c] : nullptr;
+            switch (raa_form(g_, nd)) {
+            case RaaForm::ScaleB: call("isf_raa_scale", {z, a, c(g_.nodes[nd.b].value)}); continue;
+            case RaaForm::ScaleA: call("isf_raa_scale", {z, bb, c(g_.nodes[nd.a].value)}); continue;
+            case RaaForm::DivC: call("isf_raa_divc", {z, a, c(g_.nodes[nd.b].value)}); continue;
+            case RaaForm::Generic: break;
+            }
+            switch (nd.op) {
+            case Op::Const: call("isf_raa_const", {z, c(nd.value)}); break;
+            case Op::BConst: store_exact(z, c(nd.value)); break;
+            case Op::Param:
+                call("isf_raa_const", {z, b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, params, nd.iarg))});
+                break;
+            case Op::VarX:
+            case Op::VarY:
+            case Op::VarZ: {
+                llvm::Value* src = b_.CreateConstGEP1_32(raa_ty_, xyz, int(nd.op) - int(Op::VarX));
+                b_.CreateMemCpy(z, llvm::MaybeAlign(8), src, llvm::MaybeAlign(8), 40);
+                break;
+            }
+            case Op::PowI: call("isf_raa_powi", {z, a, b_.getInt32(nd.iarg)}); break;
+            default: {
+                const char* sym = op_raa_symbol(nd.op);
+                if (ar == 1) call(sym, {z, a});
+                else if (ar == 2) call(sym, {z, a, bb});
+                else call(sym, {z, a, bb, cc});
+            }
+            }
+        }
+        b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot[g_.outputs[0]], llvm::MaybeAlign(8), 40);
+        b_.CreateRetVoid();
+    }
+
+  private:
+    llvm::Module& m_;
+    llvm::LLVMContext& ctx_;
+    llvm::IRBuilder<> b_;
+    const Graph& g_;
+    llvm::Type* raa_ty_ = nullptr;
+
+    llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
+    void store_exact(llvm::Value* z, llvm::Value* v) {
+        llvm::Type* dbl = b_.getDoubleTy();
+        b_.CreateStore(v, b_.CreateConstGEP1_32(dbl, z, 0));
+        for (int k = 1; k < 5; k++) b_.CreateStore(c(0.0), b_.CreateConstGEP1_32(dbl, z, k));
+    }
+    void call(const char* sym, std::initializer_list<llvm::Value*> args) {
+        llvm::Function* f = m_.getFunction(sym);
+        if (!f) {
+            std::vector<llvm::Type*> tys;
+            for (llvm::Value* a : args) tys.push_back(a->getType());
+            f = llvm::Function::Create(llvm::FunctionType::get(b_.getVoidTy(), tys, false), llvm::Function::ExternalLinkage,
+                                       sym, m_);
+        }
+        b_.CreateCall(f, args);
+    }
+};
+
+} // namespace
+
+std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
+                                            std::string& err) {
+    auto m = std::make_unique<llvm::Module>("isf_kernels", ctx);
+    PointGen(*m, g).build(names.point);
+    RaaGen(*m, g).build(names.raa);
+
+    // Link the rAA rules: only the functions the kernel calls.
+    llvm::MemoryBufferRef buf(
+        llvm::StringRef(reinterpret_cast<const char*>(isf_raa_bitcode), size_t(isf_raa_bitcode_size)), "raa.bc");
+    auto lib = llvm::parseBitcodeFile(buf, ctx);
+    if (!lib) {
+        err = "cannot read the rAA bitcode: " + llvm::toString(lib.takeError());
+        return nullptr;
+    }
+    (*lib)->setDataLayout(m->getDataLayout());
+    (*lib)->setTargetTriple(m->getTargetTriple());
+    if (llvm::Linker::linkModules(*m, std::move(*lib), llvm::Linker::Flags::LinkOnlyNeeded)) {
+        err = "cannot link the rAA bitcode";
+        return nullptr;
+    }
+    for (llvm::Function& f : *m) {
+        if (f.isDeclaration()) continue;
+        if (f.getName().starts_with("isf_raa_")) {
+            f.setLinkage(llvm::GlobalValue::InternalLinkage);
+            f.removeFnAttr(llvm::Attribute::NoInline);
+            f.removeFnAttr(llvm::Attribute::OptimizeNone);
+            f.addFnAttr(llvm::Attribute::AlwaysInline);
+        }
+        // the host's CPU and features are set by the JIT's target machine on every function
+        f.removeFnAttr("target-cpu");
+        f.removeFnAttr("target-features");
+        f.removeFnAttr("tune-cpu");
+    }
+    // libm calls stay calls, with the semantics the interpreter sees
+    for (llvm::Function& f : *m)
+        for (llvm::BasicBlock& bb : f)
+            for (llvm::Instruction& inst : bb)
+                if (auto* call = llvm::dyn_cast<llvm::CallInst>(&inst))
+                    if (llvm::Function* callee = call->getCalledFunction())
+                        for (const char* name : kLibm)
+                            if (callee->getName() == name) call->addFnAttr(llvm::Attribute::NoBuiltin);
+    std::string verr;
+    llvm::raw_string_ostream os(verr);
+    if (llvm::verifyModule(*m, &os)) {
+        err = "internal error: invalid kernel IR: " + os.str();
+        return nullptr;
+    }
+    return m;
+}
+
+void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level) {
+    for (llvm::Function& f : m) {
+        if (f.isDeclaration()) continue;
+        f.addFnAttr("target-cpu", tm.getTargetCPU());
+        f.addFnAttr("target-features", tm.getTargetFeatureString());
+    }
+    llvm::LoopAnalysisManager lam;
+    llvm::FunctionAnalysisManager fam;
+    llvm::CGSCCAnalysisManager cgam;
+    llvm::ModuleAnalysisManager mam;
+    llvm::PassBuilder pb(&tm);
+    pb.registerModuleAnalyses(mam);
+    pb.registerCGSCCAnalyses(cgam);
+    pb.registerFunctionAnalyses(fam);
+    pb.registerLoopAnalyses(lam);
+    pb.crossRegisterProxies(lam, fam, cgam, mam);
+    llvm::OptimizationLevel ol = level <= 0   ? llvm::OptimizationLevel::O0
+                                 : level == 1 ? llvm::OptimizationLevel::O1
+                                 : level == 2 ? llvm::OptimizationLevel::O2
+                                              : llvm::OptimizationLevel::O3;
+    llvm::ModulePassManager mpm = level <= 0 ? pb.buildO0DefaultPipeline(ol) : pb.buildPerModuleDefaultPipeline(ol);
+    mpm.run(m, mam);
+}
+
+} // namespace isf

@@ -1,0 +1,28 @@
+// LLVM code generation of the two kernels of a graph (see runtime/include/isf/kernel.h for their ABI).
+// One of the two files (with jit.cpp) that include LLVM headers.
+#pragma once
+#include "graph.hpp"
+
+#include <llvm/IR/LLVMContext.h>
+#include <llvm/IR/Module.h>
+#include <llvm/Target/TargetMachine.h>
+
+#include <memory>
+#include <string>
+
+namespace isf {
+
+struct KernelNames {
+    std::string point = "isf_kernel_point";
+    std::string raa = "isf_kernel_raa"; // (names starting isf_raa_ are the rAA rules)
+};
+
+// Builds a module holding both kernels, with the rAA rules (runtime/raa.c as bitcode) linked in and
+// marked for inlining.  Returns nullptr with err set on failure (an internal error).
+std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
+                                            std::string& err);
+
+// Optimises the module for tm (the new pass manager, O2 by default).
+void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level = 2);
+
+} // namespace isf

@@ -1,0 +1,133 @@
+#include "jit.hpp"
+
+#include "codegen.hpp"
+
+#include <llvm/ExecutionEngine/Orc/ExecutionUtils.h>
+#include <llvm/ExecutionEngine/Orc/JITTargetMachineBuilder.h>
+#include <llvm/ExecutionEngine/Orc/LLJIT.h>
+#include <llvm/ExecutionEngine/Orc/ThreadSafeModule.h>
+#include <llvm/IR/LLVMContext.h>
+#include <llvm/Support/TargetSelect.h>
+#include <llvm/Support/raw_ostream.h>
+
+#include <chrono>
+#include <map>
+#include <mutex>
+
+namespace isf {
+
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+} // namespace
+
+struct Jit::Impl {
+    std::unique_ptr<llvm::orc::LLJIT> jit;
+    std::unique_ptr<llvm::TargetMachine> tm;
+    std::mutex mu;
+    uint64_t next = 1;
+    std::map<uint64_t, llvm::orc::ResourceTrackerSP> trackers;
+};
+
+Jit::Jit() : impl_(std::make_unique<Impl>()) {}
+Jit::~Jit() = default;
+
+std::unique_ptr<Jit> Jit::create(std::string& err) {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        llvm::InitializeNativeTarget();
+        llvm::InitializeNativeTargetAsmPrinter();
+    });
+    auto jtmb = llvm::orc::JITTargetMachineBuilder::detectHost();
+    if (!jtmb) {
+        err = "cannot detect the host target: " + llvm::toString(jtmb.takeError());
+        return nullptr;
+    }
+    jtmb->setCodeGenOptLevel(llvm::CodeGenOptLevel::Default);
+    auto tm = jtmb->createTargetMachine();
+    if (!tm) {
+        err = "cannot create a target machine: " + llvm::toString(tm.takeError());
+        return nullptr;
+    }
+    auto jit = llvm::orc::LLJITBuilder().setJITTargetMachineBuilder(*jtmb).create();
+    if (!jit) {
+        err = "cannot create the JIT: " + llvm::toString(jit.takeError());
+        return nullptr;
+    }
+    // libm (exp, log, pow, sin, cos, ...) comes from the process
+    auto gen = llvm::orc::DynamicLibrarySearchGenerator::GetForCurrentProcess((*jit)->getDataLayout().getGlobalPrefix());
+    if (!gen) {
+        err = "cannot search the process for symbols: " + llvm::toString(gen.takeError());
+        return nullptr;
+    }
+    (*jit)->getMainJITDylib().addGenerator(std::move(*gen));
+    std::unique_ptr<Jit> j(new Jit());
+    j->impl_->jit = std::move(*jit);
+    j->impl_->tm = std::move(*tm);
+    return j;
+}
+
+std::string Jit::cpu() const { return impl_->tm->getTargetCPU().str(); }
+
+bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* timings, const JitOptions& opt) {
+    std::lock_guard<std::mutex> lock(impl_->mu);
+    auto t0 = std::chrono::steady_clock::now();
+    uint64_t id = impl_->next++;
+    KernelNames names{"isf_kernel_point_" + std::to_string(id), "isf_kernel_raa_" + std::to_string(id)};
+    auto ctx = std::make_unique<llvm::LLVMContext>();
+    auto m = build_kernels(*ctx, g, names, err);
+    if (!m) return false;
+    m->setDataLayout(impl_->jit->getDataLayout());
+    m->setTargetTriple(impl_->tm->getTargetTriple().str());
+    if (timings) timings->build_ms = ms_since(t0);
+    auto t1 = std::chrono::steady_clock::now();
+    optimize_module(*m, *impl_->tm, opt.opt_level);
+    if (timings) timings->optimize_ms = ms_since(t1);
+    auto t2 = std::chrono::steady_clock::now();
+    auto& jd = impl_->jit->getMainJITDylib();
+    auto rt = jd.createResourceTracker();
+    if (auto e = impl_->jit->addIRModule(rt, llvm::orc::ThreadSafeModule(std::move(m), std::move(ctx)))) {
+        err = "JIT: " + llvm::toString(std::move(e));
+        return false;
+    }
+    auto p = impl_->jit->lookup(names.point);
+    if (!p) {
+        err = "JIT lookup: " + llvm::toString(p.takeError());
+        return false;
+    }
+    auto r = impl_->jit->lookup(names.raa);
+    if (!r) {
+        err = "JIT lookup: " + llvm::toString(r.takeError());
+        return false;
+    }
+    out.point = p->toPtr<isf_point_fn>();
+    out.raa = r->toPtr<isf_raa_fn>();
+    out.handle = id;
+    impl_->trackers[id] = rt;
+    if (timings) timings->codegen_ms = ms_since(t2);
+    return true;
+}
+
+void Jit::release(uint64_t handle) {
+    std::lock_guard<std::mutex> lock(impl_->mu);
+    auto it = impl_->trackers.find(handle);
+    if (it == impl_->trackers.end()) return;
+    if (auto e = it->second->remove()) llvm::consumeError(std::move(e));
+    impl_->trackers.erase(it);
+}
+
+bool Jit::emit_llvm(const Graph& g, std::string& ir, std::string& err, const JitOptions& opt) {
+    std::lock_guard<std::mutex> lock(impl_->mu);
+    llvm::LLVMContext ctx;
+    auto m = build_kernels(ctx, g, KernelNames{}, err);
+    if (!m) return false;
+    m->setDataLayout(impl_->jit->getDataLayout());
+    m->setTargetTriple(impl_->tm->getTargetTriple().str());
+    optimize_module(*m, *impl_->tm, opt.opt_level);
+    llvm::raw_string_ostream os(ir);
+    m->print(os, nullptr);
+    return true;
+}
+
+} // namespace isf

@@ -1,0 +1,52 @@
+// The ORC LLJIT that turns a graph into its two kernels.  No LLVM type appears in this header.
+#pragma once
+#include "graph.hpp"
+
+#include "isf/kernel.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace isf {
+
+struct JitTimings {
+    double build_ms = 0;    // IR construction and linking the rAA rules
+    double optimize_ms = 0; // the new pass manager
+    double codegen_ms = 0;  // machine code and linking in the JIT
+};
+
+struct Kernels {
+    isf_point_fn point = nullptr;
+    isf_raa_fn raa = nullptr;
+    uint64_t handle = 0; // for Jit::release
+};
+
+struct JitOptions {
+    int opt_level = 2; // 0..3 for the IR optimiser
+};
+
+class Jit {
+  public:
+    // One per process is enough; thread-safe.  Returns nullptr with err set when the host has no
+    // usable target.
+    static std::unique_ptr<Jit> create(std::string& err);
+    ~Jit();
+
+    // Compiles both kernels of g (outputs[0]).  Returns false with err on an internal error.
+    bool compile(const Graph& g, Kernels& out, std::string& err, JitTimings* timings = nullptr,
+                 const JitOptions& opt = {});
+    // Frees the code of a compiled pair.
+    void release(uint64_t handle);
+    // The optimised LLVM IR of both kernels, as text (isfc emit-llvm).
+    bool emit_llvm(const Graph& g, std::string& ir, std::string& err, const JitOptions& opt = {});
+    // The host CPU the code is generated for.
+    std::string cpu() const;
+
+  private:
+    Jit();
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+} // namespace isf
