@@ -27,7 +27,6 @@ set(ISF_WARNINGS -Wall -Wextra -Wno-unused-parameter -Werror=switch -Werror=retu
 
 # ---- Dependencies (all from Debian packages; scripts/setup.sh installs them) ----
 find_package(LLVM 19.1 REQUIRED CONFIG HINTS /usr/lib/llvm-19/lib/cmake/llvm)
-find_program(ISF_CLANG NAMES clang-19 HINTS ${LLVM_TOOLS_BINARY_DIR} REQUIRED)
 
 find_package(OpenImageIO CONFIG QUIET)
 if(TARGET OpenImageIO::OpenImageIO)

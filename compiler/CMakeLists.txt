@@ -1,12 +1,9 @@
 # The compiler: lowering, passes, interpreter, LLVM code generation and JIT, and the isfc driver.
 # Only codegen.cpp and jit.cpp include LLVM headers.
-isf_embed(${CMAKE_CURRENT_BINARY_DIR}/raa_bitcode.cpp isf_raa_bitcode ${ISF_RAA_BC})
-
 add_library(isf_compiler STATIC
-  graph.cpp lower.cpp pipeline.cpp interp.cpp frontend.cpp
+  graph.cpp lower.cpp pipeline.cpp interp.cpp interval.cpp frontend.cpp
   passes/fold.cpp passes/simplify.cpp passes/cse.cpp passes/dce.cpp
-  codegen.cpp jit.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/raa_bitcode.cpp)
+  codegen.cpp jit.cpp)
 target_include_directories(isf_compiler PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/compiler)
 target_compile_options(isf_compiler PRIVATE ${ISF_WARNINGS})
 target_link_libraries(isf_compiler PUBLIC isf_lang isf_runtime Threads::Threads)
@@ -16,7 +13,6 @@ target_include_directories(isf_compiler SYSTEM PRIVATE ${LLVM_INCLUDE_DIRS})
 separate_arguments(ISF_LLVM_DEFS NATIVE_COMMAND ${LLVM_DEFINITIONS})
 set_source_files_properties(codegen.cpp jit.cpp PROPERTIES COMPILE_OPTIONS "${ISF_LLVM_DEFS}")
 target_link_libraries(isf_compiler PRIVATE LLVM)
-add_dependencies(isf_compiler isf_raa_bitcode)
 
 add_executable(isfc driver/isfc.cpp)
 target_link_libraries(isfc PRIVATE isf_compiler)

@@ -6,19 +6,17 @@
 // operation, so both give the same doubles.  libm functions are called with `nobuiltin`, so LLVM
 // neither folds nor rewrites them (pow(x, 0.5) stays pow): the kernel computes what the reference says.
 //
-// rAA kernel: each node is a call of its rule in runtime/raa.c (bitcode linked into the module, then
-// inlined), on a 40-byte value in an alloca that SROA turns into registers.  How the rules stay
-// conservative under rounding is written in raa.c: no fast-math flag is ever set, and FP contraction
-// stays off (fmul and fadd are emitted separately; the bitcode was compiled with -ffp-contract=off),
-// so the optimised code rounds exactly as the rules assume.
+// rAA kernel: each node is a call of its rule in runtime/raa.c, compiled natively into the runtime
+// (the JIT resolves isf_raa_* to it; an ahead-of-time kernel links the runtime library), on a 40-byte
+// value in a stack slot.  How the rules stay conservative under rounding is written in raa.c; the
+// kernel itself only moves values between the calls.  (Inlining the rules, from LLVM bitcode of raa.c,
+// was measured: kernels no faster, compiles 10-15 times slower; see BENCHMARKS.md.)
 #include "codegen.hpp"
 
 #include "raa_form.hpp"
 
-#include <llvm/Bitcode/BitcodeReader.h>
 #include <llvm/IR/IRBuilder.h>
 #include <llvm/IR/Verifier.h>
-#include <llvm/Linker/Linker.h>
 #include <llvm/Passes/PassBuilder.h>
 #include <llvm/Support/MemoryBuffer.h>
 #include <llvm/Support/raw_ostream.h>
@@ -27,15 +25,12 @@
 #include <cfloat>
 #include <cmath>
 
-extern const unsigned char isf_raa_bitcode[];
-extern const unsigned long isf_raa_bitcode_size;
-
 namespace isf {
 
 namespace {
 
 // libm functions whose calls must stay calls (bitwise agreement with the interpreter).
-constexpr const char* kLibm[] = {"pow", "exp", "log", "sin", "cos", "expm1", "log1p", "acos", "asin", "fmod"};
+constexpr const char* kLibm[] = {"pow", "exp", "log", "sin", "cos"};
 
 class PointGen {
   public:
@@ -325,34 +320,6 @@ std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph&
     auto m = std::make_unique<llvm::Module>("isf_kernels", ctx);
     PointGen(*m, g).build(names.point);
     RaaGen(*m, g).build(names.raa);
-
-    // Link the rAA rules: only the functions the kernel calls.
-    llvm::MemoryBufferRef buf(
-        llvm::StringRef(reinterpret_cast<const char*>(isf_raa_bitcode), size_t(isf_raa_bitcode_size)), "raa.bc");
-    auto lib = llvm::parseBitcodeFile(buf, ctx);
-    if (!lib) {
-        err = "cannot read the rAA bitcode: " + llvm::toString(lib.takeError());
-        return nullptr;
-    }
-    (*lib)->setDataLayout(m->getDataLayout());
-    (*lib)->setTargetTriple(m->getTargetTriple());
-    if (llvm::Linker::linkModules(*m, std::move(*lib), llvm::Linker::Flags::LinkOnlyNeeded)) {
-        err = "cannot link the rAA bitcode";
-        return nullptr;
-    }
-    for (llvm::Function& f : *m) {
-        if (f.isDeclaration()) continue;
-        if (f.getName().starts_with("isf_raa_")) {
-            f.setLinkage(llvm::GlobalValue::InternalLinkage);
-            f.removeFnAttr(llvm::Attribute::NoInline);
-            f.removeFnAttr(llvm::Attribute::OptimizeNone);
-            f.addFnAttr(llvm::Attribute::AlwaysInline);
-        }
-        // the host's CPU and features are set by the JIT's target machine on every function
-        f.removeFnAttr("target-cpu");
-        f.removeFnAttr("target-features");
-        f.removeFnAttr("tune-cpu");
-    }
     // libm calls stay calls, with the semantics the interpreter sees
     for (llvm::Function& f : *m)
         for (llvm::BasicBlock& bb : f)

@@ -14,11 +14,11 @@ namespace isf {
 
 struct KernelNames {
     std::string point = "isf_kernel_point";
-    std::string raa = "isf_kernel_raa"; // (names starting isf_raa_ are the rAA rules)
+    std::string raa = "isf_kernel_raa";
 };
 
-// Builds a module holding both kernels, with the rAA rules (runtime/raa.c as bitcode) linked in and
-// marked for inlining.  Returns nullptr with err set on failure (an internal error).
+// Builds a module holding both kernels; the rAA kernel calls the rules isf_raa_* of runtime/raa.c.
+// Returns nullptr with err set on failure (an internal error).
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
                                             std::string& err);
 

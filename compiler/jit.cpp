@@ -2,6 +2,8 @@
 
 #include "codegen.hpp"
 
+#include "isf/raa.h"
+
 #include <llvm/ExecutionEngine/Orc/ExecutionUtils.h>
 #include <llvm/ExecutionEngine/Orc/JITTargetMachineBuilder.h>
 #include <llvm/ExecutionEngine/Orc/LLJIT.h>
@@ -62,6 +64,21 @@ std::unique_ptr<Jit> Jit::create(std::string& err) {
         return nullptr;
     }
     (*jit)->getMainJITDylib().addGenerator(std::move(*gen));
+    // the rAA rules: the kernels call the natively compiled runtime
+    llvm::orc::SymbolMap rules;
+    auto& es = (*jit)->getExecutionSession();
+    auto def = [&](const char* name, auto* fn) {
+        rules[es.intern(name)] = {llvm::orc::ExecutorAddr::fromPtr(fn), llvm::JITSymbolFlags::Exported};
+    };
+#define RULE(name) def("isf_raa_" #name, &isf_raa_##name);
+    RULE(const) RULE(scale) RULE(divc) RULE(powi) RULE(neg) RULE(add) RULE(sub) RULE(mul) RULE(div) RULE(square)
+    RULE(pow) RULE(sqrt) RULE(exp) RULE(log) RULE(sin) RULE(cos) RULE(abs) RULE(min) RULE(max) RULE(floor)
+    RULE(fract) RULE(lt) RULE(le) RULE(gt) RULE(ge) RULE(eq) RULE(ne) RULE(and) RULE(or) RULE(not) RULE(select)
+#undef RULE
+    if (auto e = (*jit)->getMainJITDylib().define(llvm::orc::absoluteSymbols(std::move(rules)))) {
+        err = "cannot define the rAA rules: " + llvm::toString(std::move(e));
+        return nullptr;
+    }
     std::unique_ptr<Jit> j(new Jit());
     j->impl_->jit = std::move(*jit);
     j->impl_->tm = std::move(*tm);

@@ -11,7 +11,7 @@
 namespace isf {
 
 struct JitTimings {
-    double build_ms = 0;    // IR construction and linking the rAA rules
+    double build_ms = 0;    // IR construction
     double optimize_ms = 0; // the new pass manager
     double codegen_ms = 0;  // machine code and linking in the JIT
 };

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   cmake ninja-build g++ make pkg-config ccache
-  llvm-19-dev clang-19          # JIT (libLLVM.so) and the bitcode of the rAA op library
+  llvm-19-dev                   # the JIT (the shared libLLVM.so)
   libzstd-dev zlib1g-dev        # LLVMConfig.cmake checks for them
   libopenimageio-dev openimageio-tools   # image output (tools: the CMake config checks for them)
   catch2                        # tests (Catch2 v2)

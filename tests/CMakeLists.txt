@@ -1,14 +1,25 @@
 # Tests, one executable per kind; each kind is a CTest label (ctest -L property, ...).
+#   unit      lexer, parser, resolution, lowering, passes, conformance of the JIT against the interpreter
+#   property  soundness of the rAA rules and kernels (random cells, sampled points), gradients
+#   error     tests/error/*.isf: each file carries its expected diagnostics in comments
+#   cli       the isfc command line
 function(isf_test_kind kind)
   add_executable(test_${kind} ${ARGN})
-  target_link_libraries(test_${kind} PRIVATE Catch2::Catch2WithMain ${ISF_TEST_LIBS})
+  target_link_libraries(test_${kind} PRIVATE Catch2::Catch2WithMain isf_compiler)
   target_compile_options(test_${kind} PRIVATE ${ISF_WARNINGS})
   target_include_directories(test_${kind} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${kind} PRIVATE
-    ISF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISF_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    ISF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISF_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    ISFC_PATH="$<TARGET_FILE:isfc>")
   catch_discover_tests(test_${kind} PROPERTIES LABELS ${kind})
 endfunction()
 
-set(ISF_TEST_LIBS isf_runtime)
-file(GLOB ISF_PROPERTY_TESTS CONFIGURE_DEPENDS property/*.cpp)
-isf_test_kind(property ${ISF_PROPERTY_TESTS})
+foreach(kind unit property error cli)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${kind}/*.cpp)
+  if(_srcs)
+    isf_test_kind(${kind} ${_srcs})
+  endif()
+endforeach()
+if(TARGET test_cli)
+  add_dependencies(test_cli isfc)
+endif()

@@ -1,0 +1,65 @@
+// Shared by the tests: compile isf source to a graph and kernels, read files, run isfc.
+#pragma once
+#include "compiler/frontend.hpp"
+#include "compiler/interp.hpp"
+#include "compiler/jit.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace isf::test {
+
+// One JIT for the whole test process.
+inline Jit& jit() {
+    static std::unique_ptr<Jit> j = [] {
+        std::string err;
+        auto p = Jit::create(err);
+        if (!p) throw std::runtime_error("cannot create the JIT: " + err);
+        return p;
+    }();
+    return *j;
+}
+
+// Compiles source; throws with the diagnostics when it does not compile.
+inline std::unique_ptr<FrontendResult> compile_ok(const std::string& source, const std::string& name = "test.isf") {
+    auto r = compile_source(name, source);
+    if (!r->ok) throw std::runtime_error("does not compile:\n" + r->messages());
+    return r;
+}
+
+// The diagnostics of source that must fail to compile ("" if it compiled).
+inline std::string compile_errors(const std::string& source, const std::string& name = "test.isf") {
+    auto r = compile_source(name, source);
+    return r->ok ? std::string() : r->messages();
+}
+
+inline Kernels kernels(const Graph& g) {
+    Kernels k;
+    std::string err;
+    if (!jit().compile(g, k, err)) throw std::runtime_error("JIT: " + err);
+    return k;
+}
+
+inline std::string read_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error("cannot read " + path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+inline std::string source_path(const std::string& rel) { return std::string(ISF_SOURCE_DIR) + "/" + rel; }
+
+// The default param values of a graph.
+inline std::vector<double> default_params(const Graph& g) {
+    std::vector<double> v;
+    for (const auto& p : g.params) v.push_back(p.value);
+    v.push_back(0); // never an empty array
+    return v;
+}
+
+} // namespace isf::test
