@@ -27,6 +27,11 @@
 #define LIBM_REL (4 * U) /* glibc's exp, log, sin, cos, pow: within 1 ulp; we allow 2 */
 #define TWO_PI 6.283185307179586
 #define PI 3.141592653589793
+/* An interval image replaces an affine result only when the affine radius exceeds it by this factor:
+ * the affine form keeps the correlation that later operations need (bench/tightness measured the
+ * interval taken whenever merely narrower: 0.165 -> 0.947 of the interval width on examples/blend),
+ * but on wide cells of strongly curved functions (x^-6 on [-4.2, -2.7]) the interval is far better. */
+#define IV_FACTOR 2.0
 
 /* ---------------------------------------------------------------------------------------------- */
 /* helpers                                                                                        */
@@ -66,6 +71,9 @@ static inline void finish(isf_raa *z, double kk, double rel) {
     z->k = up(kk + rel * U * mag);
     if (!(fabs(z->c) + rad(z) < INFINITY)) set_top(z);
 }
+
+static void emit_interval(isf_raa *z, double lo, double hi);
+static inline void widen(double *lo, double *hi, double rel);
 
 /* ---------------------------------------------------------------------------------------------- */
 /* construction and queries                                                                       */
@@ -191,6 +199,14 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     double err = 2 * U * (fabs(cc) + diag) + U * (fabs(a1) + fabs(a2) + fabs(b1) + fabs(b2) + fabs(c1) + fabs(c2)) +
                  8 * U * rr;
     finish(&r, kk + err, 2);
+    /* the interval product of the two ranges, when much narrower (wide uncorrelated operands) */
+    double lx, hx, ly, hy;
+    bounds(x, &lx, &hx);
+    bounds(y, &ly, &hy);
+    double p1 = lx * ly, p2 = lx * hy, p3 = hx * ly, p4 = hx * hy;
+    double lo = fmin(fmin(p1, p2), fmin(p3, p4)), hi = fmax(fmax(p1, p2), fmax(p3, p4));
+    widen(&lo, &hi, 2 * U);
+    if (lo > -INFINITY && hi < INFINITY && !(rad(&r) <= IV_FACTOR * (0.5 * hi - 0.5 * lo))) emit_interval(&r, lo, hi);
     *z = r;
 }
 
@@ -220,8 +236,11 @@ void isf_raa_square(isf_raa *z, const isf_raa *x) {
 
 enum { LINEAR = 0, CONVEX = 1, CONCAVE = -1 };
 
+/* Bounds of e(x) = f(x) - alpha*(x - c0) collected piece by piece.  Measuring the linear part from c0
+ * (the operand's centre) keeps every error term proportional to the cell's radius, not to the size of
+ * its coordinates: a planet-sized x with centimetre cells stays tight. */
 typedef struct {
-    double lo, hi; /* bounds of e(x) = f(x) - alpha*x collected so far */
+    double lo, hi;
 } ebounds;
 
 static inline void eb_init(ebounds *e) {
@@ -230,32 +249,35 @@ static inline void eb_init(ebounds *e) {
 }
 
 /*
- * Extends *e to cover e(x) = f(x) - alpha*x for x in [p, q], where f is convex, concave or linear on
- * [p, q].  fp = f(p), fq = f(q).  For curved pieces, a tangent at m in [p, q]: fm = f(m), dm = f'(m).
- * rel: the relative error of every f value used here and of the point kernel's own f; fbound >= |f| on
- * [p, q] (for the point kernel's margin).
+ * Extends *e to cover e(x) = f(x) - alpha*(x - c0) for x in [p, q], on which f is convex, concave or
+ * linear.  fp = f(p), fq = f(q); for curved pieces a tangent at m in [p, q]: fm = f(m), dm = f'(m).
+ * rel: the relative error of every f value used here and of the point kernel's own f; fbound >= |f|
+ * on [p, q] (for the point kernel's margin).
  */
-static void piece(ebounds *e, double p, double q, double alpha, int shape, double fp, double fq, double m,
+static void piece(ebounds *e, double c0, double p, double q, double alpha, int shape, double fp, double fq, double m,
                   double fm, double dm, double rel, double fbound) {
-    /* (fix: this parameter was named fmax, which shadowed fmax() below and did not compile) */
-    double ep = fp - alpha * p, eq = fq - alpha * q;
-    double errp = (rel + 4 * U) * (fabs(fp) + fabs(alpha * p));
-    double errq = (rel + 4 * U) * (fabs(fq) + fabs(alpha * q));
-    double end_lo = fmin(ep - errp, eq - errq);
-    double end_hi = fmax(ep + errp, eq + errq);
-    double lo = end_lo, hi = end_hi;
+    double sp = p - c0, sq = q - c0; /* each off by at most U times itself */
+    double ap = alpha * sp, aq = alpha * sq;
+    double ep = fp - ap, eq = fq - aq;
+    double errp = (rel + 4 * U) * (fabs(fp) + fabs(ap)) + 2 * U * fabs(ap);
+    double errq = (rel + 4 * U) * (fabs(fq) + fabs(aq)) + 2 * U * fabs(aq);
+    double lo = fmin(ep - errp, eq - errq);
+    double hi = fmax(ep + errp, eq + errq);
     if (shape != LINEAR) {
-        /* The line through (m, fm) with slope dm, minus alpha*x, at its extreme over [p, q]. */
-        double t0 = fm - dm * m;
+        /* The line through (m, fm) with slope dm, minus alpha*(x - c0), at its extreme over [p, q]:
+         * fm + dm*(x - m) - alpha*(x - c0) = (fm - dm*(m - c0)) + (dm - alpha)*(x - c0). */
+        double sm = m - c0;
+        double dsm = dm * sm;
+        double t0 = fm - dsm;
         double s = dm - alpha;
-        double sp = s * p, sq = s * q;
-        double xmax = fmax(fabs(p), fabs(q));
-        double err = (rel + 4 * U) * (fabs(fm) + fabs(dm * m)) + rel * fabs(dm) * (q - p) +
-                     4 * U * (fabs(dm) + fabs(alpha)) * xmax + 4 * U * (fabs(sp) + fabs(sq));
+        double tp = s * sp, tq = s * sq;
+        double smax = fmax(fabs(sp), fabs(sq));
+        double err = (rel + 4 * U) * (fabs(fm) + fabs(dsm)) + 2 * U * fabs(dsm) + rel * fabs(dm) * (q - p) +
+                     4 * U * (fabs(dm) + fabs(alpha)) * smax + 4 * U * (fabs(tp) + fabs(tq));
         if (shape == CONVEX)
-            lo = t0 + fmin(sp, sq) - err; /* convex f lies above its tangents */
+            lo = t0 + fmin(tp, tq) - err; /* convex f lies above its tangents */
         else
-            hi = t0 + fmax(sp, sq) + err; /* concave f lies below its tangents */
+            hi = t0 + fmax(tp, tq) + err; /* concave f lies below its tangents */
     }
     double margin = rel * fbound;
     lo -= margin;
@@ -264,23 +286,6 @@ static void piece(ebounds *e, double p, double q, double alpha, int shape, doubl
     if (!(hi <= INFINITY)) hi = INFINITY;
     if (lo < e->lo) e->lo = lo;
     if (hi > e->hi) e->hi = hi;
-}
-
-/* z = alpha*x + zeta +- delta, where [elo, ehi] bounds f(x) - alpha*x over x's range. */
-static void emit(isf_raa *z, const isf_raa *x, double alpha, const ebounds *e) {
-    double zeta = 0.5 * e->lo + 0.5 * e->hi;
-    double delta = 0.5 * e->hi - 0.5 * e->lo;
-    delta += 2 * U * (fabs(zeta) + fabs(delta)); /* covers the rounding of zeta and delta */
-    isf_raa r;
-    double ac = alpha * x->c;
-    r.c = ac + zeta;
-    r.u = alpha * x->u;
-    r.v = alpha * x->v;
-    r.t = alpha * x->t;
-    double kk = fabs(alpha) * x->k + delta + 2 * U * (fabs(ac) + fabs(zeta));
-    finish(&r, kk, 2);
-    if (!(e->lo > -INFINITY && e->hi < INFINITY) || !isfinite(alpha)) set_top(&r);
-    *z = r;
 }
 
 /* Interval [lo, hi] as a value with only the private symbol (hi >= lo, rigorous). */
@@ -294,6 +299,33 @@ static void emit_interval(isf_raa *z, double lo, double hi) {
     *z = r;
 }
 
+/* [lo, hi] widened by rel relative (the libm error of the values and the point kernel's rounding). */
+static inline void widen(double *lo, double *hi, double rel) {
+    *lo -= 2 * rel * fabs(*lo) + DBL_MIN;
+    *hi += 2 * rel * fabs(*hi) + DBL_MIN;
+}
+
+/*
+ * z = alpha*(x - x.c) + zeta +- delta, where [e->lo, e->hi] bounds f(x) - alpha*(x - x.c) over x's
+ * range (the pieces were measured from c0 = x.c).  [ilo, ihi], when ilo <= ihi, is a rigorous interval
+ * image of f over the same range: taken instead when it is much narrower (IV_FACTOR).
+ */
+static void emit(isf_raa *z, const isf_raa *x, double alpha, const ebounds *e, double ilo, double ihi) {
+    double zeta = 0.5 * e->lo + 0.5 * e->hi;
+    double delta = 0.5 * e->hi - 0.5 * e->lo;
+    delta += 2 * U * (fabs(zeta) + fabs(delta)); /* covers the rounding of zeta and delta */
+    isf_raa r;
+    r.c = zeta;
+    r.u = alpha * x->u;
+    r.v = alpha * x->v;
+    r.t = alpha * x->t;
+    finish(&r, fabs(alpha) * x->k + delta, 2);
+    if (!(e->lo > -INFINITY && e->hi < INFINITY) || !isfinite(alpha)) set_top(&r);
+    if (ilo <= ihi && ilo > -INFINITY && ihi < INFINITY && !(rad(&r) <= IV_FACTOR * (0.5 * ihi - 0.5 * ilo)))
+        emit_interval(&r, ilo, ihi);
+    *z = r;
+}
+
 static inline int tiny_width(double a, double b) { return (b - a) <= 0x1p-20 * (fabs(a) + fabs(b)); }
 static inline double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
@@ -302,29 +334,30 @@ static inline double clampd(double x, double lo, double hi) { return x < lo ? lo
 
 /* 1/x on [a, b] with a > 0: convex and decreasing. */
 static void recip_pos(isf_raa *z, const isf_raa *x, double a, double b) {
-    double sa = sqrt(a), sb = sqrt(b);
+    double fa = 1.0 / a, fb = 1.0 / b;
+    double ilo = fb, ihi = fa;
+    widen(&ilo, &ihi, U);
     double alpha = -1.0 / (a * b);
-    double m = sa * sb; /* f'(m) = -1/m^2 = alpha */
+    double m = sqrt(a) * sqrt(b); /* f'(m) = -1/m^2 = alpha */
     if (!(alpha > -INFINITY) || !(alpha < 0.0)) {
         /* a*b overflowed or underflowed: use the derivative at an endpoint, a valid slope too */
         alpha = -1.0 / (b * b);
         m = b;
     }
     if (!(alpha > -0x1p960)) {
-        /* fix: b*b underflowed too, or the error terms below overflow near |alpha| ~ 2^1023 (a tiny
-         * narrow x, e.g. an exact -0x1.054e4f67f0399p-824 or 0x1.63d00bdd2afffp-512, gave top).
-         * Slope 0: 1/x is monotone, so its endpoint values bound it (the interval [1/b, 1/a]). */
+        /* b*b underflowed too, or the error terms would overflow near |alpha| ~ 2^1023 (a tiny narrow
+         * x): slope 0, i.e. the interval [1/b, 1/a] (1/x is monotone). */
         ebounds e0;
         eb_init(&e0);
-        piece(&e0, a, b, 0.0, LINEAR, 1.0 / a, 1.0 / b, 0, 0, 0, 2 * U, 1.0 / a);
-        emit(z, x, 0.0, &e0);
+        piece(&e0, x->c, a, b, 0.0, LINEAR, fa, fb, 0, 0, 0, 2 * U, fa);
+        emit(z, x, 0.0, &e0, ilo, ihi);
         return;
     }
     m = clampd(m, a, b);
     ebounds e;
     eb_init(&e);
-    piece(&e, a, b, alpha, CONVEX, 1.0 / a, 1.0 / b, m, 1.0 / m, -1.0 / (m * m), 2 * U, 1.0 / a);
-    emit(z, x, alpha, &e);
+    piece(&e, x->c, a, b, alpha, CONVEX, fa, fb, m, 1.0 / m, -1.0 / (m * m), 2 * U, fa);
+    emit(z, x, alpha, &e, ilo, ihi);
 }
 
 void isf_raa_recip(isf_raa *z, const isf_raa *x) {
@@ -372,21 +405,24 @@ void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
     eb_init(&e);
     double sb = sqrt(b);
     double alpha;
+    double ilo = a > 0.0 ? sqrt(a) : 0.0, ihi = sb;
+    widen(&ilo, &ihi, U);
+    if (ilo < 0.0) ilo = 0.0;
     if (a >= 0.0) {
         double sa = sqrt(a);
         alpha = 1.0 / (sa + sb); /* the secant (sqrt b - sqrt a)/(b - a), without cancellation */
         double m = clampd(0.25 / (alpha * alpha), a, b);
         double sm = sqrt(m);
-        piece(&e, a, b, alpha, CONCAVE, sa, sb, m, sm, 0.5 / sm, 2 * U, sb);
+        piece(&e, x->c, a, b, alpha, CONCAVE, sa, sb, m, sm, 0.5 / sm, 2 * U, sb);
     } else {
         /* Straddles 0: constant 0 on [a, 0], concave on [0, b]; the secant over [a, b]. */
         alpha = sb / (b - a);
-        piece(&e, a, 0.0, alpha, LINEAR, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        piece(&e, x->c, a, 0.0, alpha, LINEAR, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         double m = clampd(0.25 / (alpha * alpha), DBL_MIN, b);
         double sm = sqrt(m);
-        piece(&e, 0.0, b, alpha, CONCAVE, 0.0, sb, m, sm, 0.5 / sm, 2 * U, sb);
+        piece(&e, x->c, 0.0, b, alpha, CONCAVE, 0.0, sb, m, sm, 0.5 / sm, 2 * U, sb);
     }
-    emit(z, x, alpha, &e);
+    emit(z, x, alpha, &e, ilo, ihi);
 }
 
 void isf_raa_exp(isf_raa *z, const isf_raa *x) {
@@ -410,10 +446,13 @@ void isf_raa_exp(isf_raa *z, const isf_raa *x) {
         alpha = (eb - ea) / w;
     double m = alpha > 0.0 ? clampd(log(alpha), a, b) : a;
     double em = exp(m);
+    double ilo = ea, ihi = eb;
+    widen(&ilo, &ihi, LIBM_REL);
+    if (ilo < 0.0) ilo = 0.0;
     ebounds e;
     eb_init(&e);
-    piece(&e, a, b, alpha, CONVEX, ea, eb, m, em, em, LIBM_REL, eb);
-    emit(z, x, alpha, &e);
+    piece(&e, x->c, a, b, alpha, CONVEX, ea, eb, m, em, em, LIBM_REL, eb);
+    emit(z, x, alpha, &e, ilo, ihi);
 }
 
 void isf_raa_log(isf_raa *z, const isf_raa *x) {
@@ -431,40 +470,43 @@ void isf_raa_log(isf_raa *z, const isf_raa *x) {
     double lb = log(b);
     ebounds e;
     eb_init(&e);
-    double alpha, fmax_ = fmax(fabs(lb), fabs(L));
+    double alpha, ilo, ihi = lb;
     if (a >= DBL_MIN) {
         double la = log(a);
+        ilo = la;
         if (tiny_width(a, b))
             alpha = 2.0 / (a + b);
         else
             alpha = log1p((b - a) / a) / (b - a);
         double m = clampd(1.0 / alpha, a, b);
-        piece(&e, a, b, alpha, CONCAVE, la, lb, m, log(m), 1.0 / m, LIBM_REL, fmax(fabs(la), fabs(lb)));
+        piece(&e, x->c, a, b, alpha, CONCAVE, la, lb, m, log(m), 1.0 / m, LIBM_REL, fmax(fabs(la), fabs(lb)));
     } else {
+        ilo = L;
         alpha = (lb - L) / (b - a);
-        piece(&e, a, DBL_MIN, alpha, LINEAR, L, L, 0, 0, 0, LIBM_REL, fabs(L));
+        piece(&e, x->c, a, DBL_MIN, alpha, LINEAR, L, L, 0, 0, 0, LIBM_REL, fabs(L));
         double m = clampd(1.0 / alpha, DBL_MIN, b);
-        piece(&e, DBL_MIN, b, alpha, CONCAVE, L, lb, m, log(m), 1.0 / m, LIBM_REL, fmax_);
+        piece(&e, x->c, DBL_MIN, b, alpha, CONCAVE, L, lb, m, log(m), 1.0 / m, LIBM_REL, fmax(fabs(lb), fabs(L)));
     }
-    emit(z, x, alpha, &e);
+    widen(&ilo, &ihi, LIBM_REL);
+    emit(z, x, alpha, &e, ilo, ihi);
 }
 
 /* ---------------------------------------------------------------------------------------------- */
 /* powers                                                                                         */
 
-/* Relative error of x^n computed by binary powering with |n| < 2^31 (at most 62 roundings). */
+/* Relative error of x^n computed by binary powering (point_ops.hpp), |n| <= 2^31: the k-th squaring
+ * doubles the relative error of the running square, so the factor for bit k carries (2^k - 1) U, and
+ * the products add one rounding per set bit: at most (|n| + bits) U. */
 static double powi_rel(int n) {
     unsigned un = n < 0 ? 0u - (unsigned)n : (unsigned)n;
     int bits = 0;
-    while (un) {
-        bits++;
-        un >>= 1;
-    }
-    return (2.0 * bits + 4.0) * U;
+    for (unsigned v = un; v; v >>= 1) bits++;
+    return ((double)un + 2.0 * bits + 4.0) * U;
 }
 
-/* Shared by powi and powc: f(x) = x^r on [p, q] within [0, inf), convex or concave; m from alpha. */
-static void power_piece(ebounds *e, double p, double q, double r, double alpha, int shape, double rel) {
+/* Shared by powi and pow: f(y) = y^r on [p, q] within [0, inf), convex or concave, measured from c0;
+ * m from alpha. */
+static void power_piece(ebounds *e, double c0, double p, double q, double r, double alpha, int shape, double rel) {
     double fp = pow(p, r), fq = pow(q, r);
     double m = (p + q) * 0.5;
     if (alpha > 0.0 && r != 1.0) {
@@ -475,12 +517,12 @@ static void power_piece(ebounds *e, double p, double q, double r, double alpha, 
     double fm = pow(m, r), dm = r * pow(m, r - 1.0);
     if (m == 0.0) dm = r > 1.0 ? 0.0 : (r == 1.0 ? 1.0 : INFINITY);
     if (!isfinite(dm)) {
-        /* tangent at 0 of a concave x^r (0 < r < 1) is vertical: use the endpoint q instead */
+        /* tangent at 0 of a concave y^r (0 < r < 1) is vertical: use the endpoint q instead */
         m = q;
         fm = fq;
         dm = r * pow(q, r - 1.0);
     }
-    piece(e, p, q, alpha, shape, fp, fq, m, fm, dm, rel, fmax(fabs(fp), fabs(fq)));
+    piece(e, c0, p, q, alpha, shape, fp, fq, m, fm, dm, rel, fmax(fabs(fp), fabs(fq)));
 }
 
 void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
@@ -501,8 +543,8 @@ void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
         /* the point kernel computes 1 / x^|n| */
         isf_raa p;
         if (n == -2147483647 - 1) {
-            /* fix: |n| = 2^31 does not fit an int (it was replaced by 2^31 - 1, an odd power).  The point
-             * kernel's x^(2^31) is its x^(2^30) squared once more: the square rule covers that rounding. */
+            /* |n| = 2^31 does not fit an int.  The point kernel's x^(2^31) is its x^(2^30) squared once
+             * more: the square rule covers that rounding. */
             isf_raa h;
             isf_raa_powi(&h, x, 1 << 30);
             isf_raa_square(&p, &h);
@@ -519,49 +561,54 @@ void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
     double a, b;
     bounds(x, &a, &b);
     double r = (double)n;
-    double rel = fmax(LIBM_REL, powi_rel(n));
+    double rel = LIBM_REL + powi_rel(n);
     double fa = pow(a, r), fb = pow(b, r);
     if (!(fabs(fa) < INFINITY && fabs(fb) < INFINITY)) {
         set_top(z);
         return;
     }
     double alpha = tiny_width(a, b) ? r * pow(0.5 * a + 0.5 * b, r - 1.0) : (fb - fa) / (b - a);
+    int odd = n & 1;
+    /* the interval image: monotone for odd n; for even n, its minimum is at the point nearest 0 */
+    double ilo, ihi;
+    if (odd) ilo = fa, ihi = fb;
+    else if (a >= 0.0) ilo = fa, ihi = fb;
+    else if (b <= 0.0) ilo = fb, ihi = fa;
+    else ilo = 0.0, ihi = fmax(fa, fb);
+    widen(&ilo, &ihi, rel);
+    if (!odd && ilo < 0.0) ilo = 0.0;
+    /* For negative x the mirror y = -x is used: x - c = -(y - (-c)), so pieces of y are measured from
+     * -c; for odd n, x^n = -y^n and e(x) = -e_y(y) with the same slope; for even n, x^n = y^n and
+     * e(x) = e_y(y) with the slope -alpha. */
     ebounds e;
     eb_init(&e);
-    int odd = n & 1;
+    double c = x->c;
     if (a >= 0.0) {
-        power_piece(&e, a, b, r, alpha, CONVEX, rel);
+        power_piece(&e, c, a, b, r, alpha, CONVEX, rel);
     } else if (b <= 0.0 && odd) {
-        /* x^n = -(-x)^n, concave on (-inf, 0]: bound -e(-x) with the slope alpha on [-b, -a] */
         ebounds m;
         eb_init(&m);
-        power_piece(&m, -b, -a, r, alpha, CONVEX, rel);
+        power_piece(&m, -c, -b, -a, r, alpha, CONVEX, rel);
         e.lo = -m.hi;
         e.hi = -m.lo;
     } else if (b <= 0.0) {
-        /* even n on negative x: x^n = (-x)^n; e(x) = g(-x) + alpha*(-x) with g convex */
-        ebounds m;
-        eb_init(&m);
-        power_piece(&m, -b, -a, r, -alpha, CONVEX, rel);
-        e = m;
+        power_piece(&e, -c, -b, -a, r, -alpha, CONVEX, rel);
     } else if (odd) {
         ebounds m;
         eb_init(&m);
-        power_piece(&m, 0.0, -a, r, alpha, CONVEX, rel);
+        power_piece(&m, -c, 0.0, -a, r, alpha, CONVEX, rel);
         e.lo = -m.hi;
         e.hi = -m.lo;
-        power_piece(&e, 0.0, b, r, alpha, CONVEX, rel);
+        power_piece(&e, c, 0.0, b, r, alpha, CONVEX, rel);
     } else {
-        ebounds m;
-        eb_init(&m);
-        power_piece(&m, 0.0, -a, r, -alpha, CONVEX, rel);
-        e = m;
-        power_piece(&e, 0.0, b, r, alpha, CONVEX, rel);
+        power_piece(&e, -c, 0.0, -a, r, -alpha, CONVEX, rel);
+        power_piece(&e, c, 0.0, b, r, alpha, CONVEX, rel);
     }
-    emit(z, x, alpha, &e);
+    emit(z, x, alpha, &e, ilo, ihi);
 }
 
-/* pow(max(x, 0), y) for a variable exponent: exp(y * log(x)) where x > 0, else top. */
+/* pow(x, y) (a negative base with a non-integer y counts as 0): for a base that may be 0 or negative,
+ * top; an exact exponent r: x^r directly; otherwise exp(y * log(x)). */
 void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     if (top_in(x) || top_in(y)) {
         set_top(z);
@@ -574,7 +621,6 @@ void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         return;
     }
     if (y->u == 0.0 && y->v == 0.0 && y->t == 0.0 && y->k == 0.0) {
-        /* an exact exponent: x^r directly */
         double r = y->c;
         if (r == 0.0) {
             set_exact(z, 1.0);
@@ -587,18 +633,21 @@ void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         }
         double alpha = tiny_width(a, b) ? r * pow(0.5 * a + 0.5 * b, r - 1.0) : (fb - fa) / (b - a);
         int shape = (r > 1.0 || r < 0.0) ? CONVEX : (r == 1.0 ? LINEAR : CONCAVE);
+        double ilo = fmin(fa, fb), ihi = fmax(fa, fb); /* monotone on (0, inf) */
+        widen(&ilo, &ihi, LIBM_REL);
+        if (ilo < 0.0) ilo = 0.0;
         ebounds e;
         eb_init(&e);
         if (shape == LINEAR)
-            piece(&e, a, b, alpha, LINEAR, fa, fb, 0, 0, 0, LIBM_REL, fmax(fa, fb));
+            piece(&e, x->c, a, b, alpha, LINEAR, fa, fb, 0, 0, 0, LIBM_REL, fmax(fa, fb));
         else if (r < 0.0) {
             /* decreasing convex: tangent where r*m^(r-1) = alpha (alpha < 0) */
             double m = alpha < 0.0 ? pow(alpha / r, 1.0 / (r - 1.0)) : a;
             m = clampd(m, a, b);
-            piece(&e, a, b, alpha, CONVEX, fa, fb, m, pow(m, r), r * pow(m, r - 1.0), LIBM_REL, fmax(fa, fb));
+            piece(&e, x->c, a, b, alpha, CONVEX, fa, fb, m, pow(m, r), r * pow(m, r - 1.0), LIBM_REL, fmax(fa, fb));
         } else
-            power_piece(&e, a, b, r, alpha, shape, LIBM_REL);
-        emit(z, x, alpha, &e);
+            power_piece(&e, x->c, a, b, r, alpha, shape, LIBM_REL);
+        emit(z, x, alpha, &e, ilo, ihi);
         return;
     }
     isf_raa l, p;
@@ -612,7 +661,8 @@ void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y) {
 /* sin and cos                                                                                    */
 
 /* f = sin (is_cos = 0) or cos.  Pieces between inflection points (k*pi for sin, pi/2 + k*pi for cos),
- * on each of which f is concave or convex. */
+ * on each of which f is concave or convex; the extremum of f inside a piece (where f' = 0) gives the
+ * interval image. */
 static void sinusoid(isf_raa *z, const isf_raa *x, int is_cos) {
     if (top_in(x)) {
         set_top(z);
@@ -631,12 +681,12 @@ static void sinusoid(isf_raa *z, const isf_raa *x, int is_cos) {
     double alpha = tiny_width(a, b) ? DF(0.5 * a + 0.5 * b) : (fb - fa) / (b - a);
     double phase = is_cos ? 0.5 * PI : 0.0;
     double j = floor((a - phase) / PI); /* index of the piece that holds a */
+    double ilo = fmin(fa, fb), ihi = fmax(fa, fb);
     ebounds e;
     eb_init(&e);
     double p = a;
     double slack = 0.0;
-    /* fix: guard == 0 runs the first piece even when a == b (an exact operand), which otherwise
-     * left the bounds empty and made the result NaN, i.e. top */
+    /* guard == 0 runs the first piece even when a == b (an exact operand) */
     for (int guard = 0; guard < 4 && (p < b || guard == 0); guard++, j += 1.0) {
         double edge = phase + (j + 1.0) * PI; /* next inflection point, off by a few ulps */
         double q = edge < b ? edge : b;
@@ -651,7 +701,14 @@ static void sinusoid(isf_raa *z, const isf_raa *x, int is_cos) {
         double target = (is_cos ? !jeven : jeven) ? alpha : -alpha;
         double m = start + acos(clampd(target, -1.0, 1.0));
         m = clampd(m, p, q);
-        piece(&e, p, q, alpha, concave ? CONCAVE : CONVEX, F(p), F(q), m, F(m), DF(m), LIBM_REL, 1.0);
+        double fp = F(p), fq = F(q), dp = DF(p), dq = DF(q);
+        piece(&e, x->c, p, q, alpha, concave ? CONCAVE : CONVEX, fp, fq, m, F(m), DF(m), LIBM_REL, 1.0);
+        /* an extremum inside (f' changes sign, or nearly vanishes at an end): +1 on a concave piece,
+         * -1 on a convex one */
+        if (dp * dq <= 0.0 || fabs(dp) < 1e-7 || fabs(dq) < 1e-7) {
+            if (concave) ihi = 1.0;
+            else ilo = -1.0;
+        }
         p = q;
     }
 #undef F
@@ -664,7 +721,10 @@ static void sinusoid(isf_raa *z, const isf_raa *x, int is_cos) {
      * assumed may be wrong over a sliver, where e moves by at most (1 + |alpha|) times its width. */
     e.lo -= 2.0 * slack * (1.0 + fabs(alpha));
     e.hi += 2.0 * slack * (1.0 + fabs(alpha));
-    emit(z, x, alpha, &e);
+    widen(&ilo, &ihi, LIBM_REL);
+    ilo = fmax(ilo - slack, -1.0);
+    ihi = fmin(ihi + slack, 1.0);
+    emit(z, x, alpha, &e, ilo, ihi);
 }
 
 void isf_raa_sin(isf_raa *z, const isf_raa *x) { sinusoid(z, x, 0); }
@@ -688,16 +748,16 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
         double alpha = (a + b) / (b - a);
         ebounds e;
         eb_init(&e);
-        piece(&e, a, 0.0, alpha, LINEAR, -a, 0.0, 0, 0, 0, 0.0, 0.0);
-        piece(&e, 0.0, b, alpha, LINEAR, 0.0, b, 0, 0, 0, 0.0, 0.0);
-        emit(z, x, alpha, &e);
+        piece(&e, x->c, a, 0.0, alpha, LINEAR, -a, 0.0, 0, 0, 0, 0.0, 0.0);
+        piece(&e, x->c, 0.0, b, alpha, LINEAR, 0.0, b, 0, 0, 0, 0.0, 0.0);
+        emit(z, x, alpha, &e, 0.0, fmax(-a, b));
     }
 }
 
 static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     isf_raa d;
     isf_raa_sub(&d, x, y);
-    if (top_in(&d)) {
+    if (top_in(&d) || top_in(x) || top_in(y)) {
         set_top(z);
         return;
     }
@@ -720,6 +780,12 @@ static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     else
         isf_raa_sub(&r, &s, &ad);
     isf_raa_scale(z, &r, 0.5);
+    /* the interval image [min(lo), min(hi)] (or max), when narrower: min and max round nothing */
+    double lx, hx, ly, hy;
+    bounds(x, &lx, &hx);
+    bounds(y, &ly, &hy);
+    double lo = is_max ? fmax(lx, ly) : fmin(lx, ly), hi = is_max ? fmax(hx, hy) : fmin(hx, hy);
+    if (!(rad(z) <= 0.5 * hi - 0.5 * lo)) emit_interval(z, lo, hi);
 }
 
 void isf_raa_min(isf_raa *z, const isf_raa *x, const isf_raa *y) { minmax(z, x, y, 0); }

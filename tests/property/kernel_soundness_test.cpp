@@ -5,6 +5,8 @@
 #include "random_graph.hpp"
 #include "support.hpp"
 
+#include "compiler/interval.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -114,4 +116,42 @@ TEST_CASE("rAA kernels of every example enclose every sample", "[property][sound
     INFO("examples " << n_examples << ", cells " << st.cells << ", samples " << st.samples << ", top " << st.top);
     CHECK(n_examples >= 1);
     CHECK(st.violations == 0);
+}
+
+TEST_CASE("The interval baseline encloses every sample too", "[property][soundness]") {
+    // bench/tightness compares rAA with it: an unsound baseline would make that comparison unfair.
+    Rng rng(4242);
+    long cells = 0, violations = 0;
+    for (int gi = 0; gi < 20 && violations == 0; gi++) {
+        GraphGen gen(rng, 2);
+        Graph g = gen.make(6);
+        Kernels k = kernels(g);
+        std::vector<double> params = default_params(g);
+        for (int ci = 0; ci < 500 && violations == 0; ci++) {
+            isf_raa cell[3];
+            random_cell(rng, log_uniform(rng, 1e-2, 1e2), log_uniform(rng, 1e-9, 1e2), cell);
+            Interval box[3];
+            for (int i = 0; i < 3; i++) {
+                double R = std::fabs(cell[i].u) + std::fabs(cell[i].v) + std::fabs(cell[i].t) + cell[i].k;
+                R += 8 * 0x1p-53 * (std::fabs(cell[i].c) + R) + 1e-300;
+                box[i] = {cell[i].c - R, cell[i].c + R};
+            }
+            Interval iv = eval_interval(g, box, params.data());
+            cells++;
+            for (const auto& e : cell_samples(rng, 8)) {
+                double p[3], out[4];
+                sample_point(cell, e.data(), p);
+                k.point(p, params.data(), out);
+                if (std::isnan(out[0])) continue;
+                if (!(iv.lo <= out[0] && out[0] <= iv.hi)) {
+                    violations++;
+                    FAIL_CHECK("interval [" << iv.lo << ", " << iv.hi << "] misses " << out[0] << "\ngraph:\n" << print_graph(g));
+                    break;
+                }
+            }
+        }
+        jit().release(k.handle);
+    }
+    CHECK(violations == 0);
+    CHECK(cells >= 10000);
 }
