@@ -16,6 +16,7 @@
 #include "raa_form.hpp"
 
 #include <llvm/IR/IRBuilder.h>
+#include <llvm/IR/LegacyPassManager.h>
 #include <llvm/IR/Verifier.h>
 #include <llvm/Passes/PassBuilder.h>
 #include <llvm/Support/MemoryBuffer.h>
@@ -359,6 +360,21 @@ void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level) {
                                               : llvm::OptimizationLevel::O3;
     llvm::ModulePassManager mpm = level <= 0 ? pb.buildO0DefaultPipeline(ol) : pb.buildPerModuleDefaultPipeline(ol);
     mpm.run(m, mam);
+}
+
+} // namespace isf
+
+namespace isf {
+
+bool emit_object(llvm::Module& m, llvm::TargetMachine& tm, llvm::SmallVectorImpl<char>& out, std::string& err) {
+    llvm::raw_svector_ostream os(out);
+    llvm::legacy::PassManager pm;
+    if (tm.addPassesToEmitFile(pm, os, nullptr, llvm::CodeGenFileType::ObjectFile)) {
+        err = "the target cannot emit object files";
+        return false;
+    }
+    pm.run(m);
+    return true;
 }
 
 } // namespace isf

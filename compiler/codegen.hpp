@@ -25,4 +25,7 @@ std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph&
 // Optimises the module for tm (the new pass manager, O2 by default).
 void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level = 2);
 
+// Machine code for the module, as an object file in memory.  Returns false with err on failure.
+bool emit_object(llvm::Module& m, llvm::TargetMachine& tm, llvm::SmallVectorImpl<char>& out, std::string& err);
+
 } // namespace isf

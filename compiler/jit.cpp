@@ -9,6 +9,7 @@
 #include <llvm/ExecutionEngine/Orc/LLJIT.h>
 #include <llvm/ExecutionEngine/Orc/ThreadSafeModule.h>
 #include <llvm/IR/LLVMContext.h>
+#include <llvm/Support/SmallVectorMemoryBuffer.h>
 #include <llvm/Support/TargetSelect.h>
 #include <llvm/Support/raw_ostream.h>
 
@@ -24,9 +25,16 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 }
 } // namespace
 
+// The backend's time grows faster than linearly with the size of a kernel's one basic block (measured:
+// 6800 nodes, 1.9 s at the default level against 0.15 s without optimisation), while on small kernels
+// the optimised code is some 20% faster: big kernels are compiled by a target machine that does not
+// optimise (the IR optimiser still runs on every kernel).
+constexpr size_t kFastCodegenNodes = 2000;
+
 struct Jit::Impl {
     std::unique_ptr<llvm::orc::LLJIT> jit;
-    std::unique_ptr<llvm::TargetMachine> tm;
+    std::unique_ptr<llvm::TargetMachine> tm;      // optimising backend
+    std::unique_ptr<llvm::TargetMachine> tm_fast; // non-optimising backend, for big kernels
     std::mutex mu;
     uint64_t next = 1;
     std::map<uint64_t, llvm::orc::ResourceTrackerSP> trackers;
@@ -46,10 +54,12 @@ std::unique_ptr<Jit> Jit::create(std::string& err) {
         err = "cannot detect the host target: " + llvm::toString(jtmb.takeError());
         return nullptr;
     }
+    jtmb->setCodeGenOptLevel(llvm::CodeGenOptLevel::None);
+    auto tm_fast = jtmb->createTargetMachine();
     jtmb->setCodeGenOptLevel(llvm::CodeGenOptLevel::Default);
     auto tm = jtmb->createTargetMachine();
-    if (!tm) {
-        err = "cannot create a target machine: " + llvm::toString(tm.takeError());
+    if (!tm || !tm_fast) {
+        err = "cannot create a target machine: " + llvm::toString(tm ? tm_fast.takeError() : tm.takeError());
         return nullptr;
     }
     auto jit = llvm::orc::LLJITBuilder().setJITTargetMachineBuilder(*jtmb).create();
@@ -82,6 +92,7 @@ std::unique_ptr<Jit> Jit::create(std::string& err) {
     std::unique_ptr<Jit> j(new Jit());
     j->impl_->jit = std::move(*jit);
     j->impl_->tm = std::move(*tm);
+    j->impl_->tm_fast = std::move(*tm_fast);
     return j;
 }
 
@@ -102,9 +113,13 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     optimize_module(*m, *impl_->tm, opt.opt_level);
     if (timings) timings->optimize_ms = ms_since(t1);
     auto t2 = std::chrono::steady_clock::now();
+    llvm::SmallVector<char, 0> obj;
+    llvm::TargetMachine& tm = g.size() > kFastCodegenNodes ? *impl_->tm_fast : *impl_->tm;
+    if (!emit_object(*m, tm, obj, err)) return false;
     auto& jd = impl_->jit->getMainJITDylib();
     auto rt = jd.createResourceTracker();
-    if (auto e = impl_->jit->addIRModule(rt, llvm::orc::ThreadSafeModule(std::move(m), std::move(ctx)))) {
+    auto buf = std::make_unique<llvm::SmallVectorMemoryBuffer>(std::move(obj), names.point + ".o", false);
+    if (auto e = impl_->jit->addObjectFile(rt, std::move(buf))) {
         err = "JIT: " + llvm::toString(std::move(e));
         return false;
     }

@@ -123,12 +123,14 @@ class Lowerer {
     }
 
     // ---- diagnostics inside (possibly inlined) code ----
-    void error(Span span, const std::string& msg) {
-        if (!reported_.insert({span.file, span.begin, msg}).second) return;
+    // Returns false when the same error was reported already (the caller then adds no notes).
+    bool error(Span span, const std::string& msg) {
+        if (!reported_.insert({span.file, span.begin, msg}).second) return false;
         diags_.error(span, msg);
         size_t shown = 0;
         for (size_t i = calls_.size(); i-- > 0 && shown < 3; shown++)
             diags_.note(calls_[i].site, "in this call of '" + calls_[i].fn->name + "'");
+        return true;
     }
 
     // ---- items ----
@@ -222,23 +224,44 @@ class Lowerer {
                 error(at, std::string("'") + s.key + "' must be " + what);
                 return false;
             };
+            auto nonzero = [&]() {
+                if (v[0] != 0 || v[1] != 0 || v[2] != 0) return true;
+                error(at, "'" + s.key + "' is a direction: it must not be the zero vector");
+                return false;
+            };
+            auto nonnegative = [&](int n) {
+                for (int i = 0; i < n; i++)
+                    if (v[i] < 0) {
+                        error(at, "'" + s.key + "' must not be negative");
+                        return false;
+                    }
+                return true;
+            };
             const std::string& k = s.key;
             switch (b.kind) {
             case SettingsBlock::Kind::Camera:
                 if (k == "eye") scene_.eye = v3;
                 else if (k == "target") scene_.target = v3;
-                else if (k == "up") scene_.up = v3;
+                else if (k == "up") {
+                    if (nonzero()) scene_.up = v3;
+                }
                 else if (k == "fov") {
                     if (!(v[0] > 0 && v[0] < 180)) error(at, "'fov' is the vertical field of view in degrees: it must lie between 0 and 180");
                     else scene_.fov_deg = v[0];
                 }
                 break;
             case SettingsBlock::Kind::Light:
-                if (k == "direction") scene_.light_dir = v3;
-                else if (k == "color" || k == "colour") scene_.light_color = v3;
-                else if (k == "albedo") scene_.albedo = v3;
-                else if (k == "ambient") scene_.ambient = v[0];
-                else if (k == "specular") scene_.specular = v[0];
+                if (k == "direction") {
+                    if (nonzero()) scene_.light_dir = v3;
+                } else if (k == "color" || k == "colour") {
+                    if (nonnegative(3)) scene_.light_color = v3;
+                } else if (k == "albedo") {
+                    if (nonnegative(3)) scene_.albedo = v3;
+                } else if (k == "ambient") {
+                    if (nonnegative(1)) scene_.ambient = v[0];
+                } else if (k == "specular") {
+                    if (nonnegative(1)) scene_.specular = v[0];
+                }
                 else if (k == "shininess") {
                     if (positive("positive")) scene_.shininess = v[0];
                 }
@@ -253,13 +276,16 @@ class Lowerer {
                         scene_.height = int(v[0]);
                     }
                 } else if (k == "background") {
-                    scene_.background = v3;
+                    if (nonnegative(3)) scene_.background = v3;
                 }
                 break;
             case SettingsBlock::Kind::BoundsSphere:
                 scene_.bounds = Scene::Bounds::Sphere;
                 if (k == "center") scene_.bounds_center = v3, have_center = true;
-                else if (k == "radius" && positive("positive")) scene_.bounds_radius = v[0], have_radius = true;
+                else if (k == "radius") {
+                    have_radius = true; // (an invalid value is reported here, not again below)
+                    if (positive("positive")) scene_.bounds_radius = v[0];
+                }
                 break;
             case SettingsBlock::Kind::BoundsBox:
                 scene_.bounds = Scene::Bounds::Box;
@@ -285,7 +311,19 @@ class Lowerer {
         }
         if (b.kind == SettingsBlock::Kind::Camera) {
             Vec3d d{scene_.target[0] - scene_.eye[0], scene_.target[1] - scene_.eye[1], scene_.target[2] - scene_.eye[2]};
-            if (d[0] == 0 && d[1] == 0 && d[2] == 0) error(b.span, "the camera's 'eye' and 'target' are the same point");
+            if (d[0] == 0 && d[1] == 0 && d[2] == 0) {
+                error(b.span, "the camera's 'eye' and 'target' are the same point");
+            } else {
+                // up parallel to the view direction: the renderer picks another up; say so
+                const Vec3d& u = scene_.up;
+                Vec3d c{d[1] * u[2] - d[2] * u[1], d[2] * u[0] - d[0] * u[2], d[0] * u[1] - d[1] * u[0]};
+                double cl = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+                double dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                double ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+                if (cl <= 1e-9 * dl * ul)
+                    diags_.warning(b.span, "the camera's 'up' is parallel to its view direction; another up direction "
+                                           "will be used");
+            }
         }
     }
 
@@ -434,9 +472,9 @@ class Lowerer {
                 return poison();
             }
             if (prm.type && *prm.type != args[i].type) {
-                error(e.args[i]->span, "argument '" + prm.name + "' of '" + fn.name + "' must be a " +
-                                           type_name(*prm.type) + ", not a " + type_name(args[i].type));
-                diags_.note(prm.span, "the parameter is declared here");
+                if (error(e.args[i]->span, "argument '" + prm.name + "' of '" + fn.name + "' must be a " +
+                                               type_name(*prm.type) + ", not a " + type_name(args[i].type)))
+                    diags_.note(prm.span, "the parameter is declared here");
                 return poison();
             }
         }
@@ -563,7 +601,7 @@ bool const_value(const Graph& g, uint32_t node, double& value, std::string& why)
         const Node& n = g.nodes[i];
         double a = op_arity(n.op) > 0 ? val[n.a] : 0, b = op_arity(n.op) > 1 ? val[n.b] : 0,
                c = op_arity(n.op) > 2 ? val[n.c] : 0;
-        val[i] = point_op(n, a, b, c);
+        val[i] = fold_op(n, a, b, c);
     }
     value = val[node];
     return true;

@@ -64,4 +64,12 @@ inline double point_op(const Node& n, double a, double b, double c) {
     return NAN;
 }
 
+// The value of an op whose arguments are all constants, as constant folding and constant evaluation
+// compute it: point_op, except for the language rule that pow with a constant integer exponent is
+// binary powering (passes/simplify.cpp rewrites the non-constant cases to powi).
+inline double fold_op(const Node& n, double a, double b, double c) {
+    if (n.op == Op::Pow && b == std::floor(b) && std::fabs(b) <= 2147483647.0) return powi(a, int(b));
+    return point_op(n, a, b, c);
+}
+
 } // namespace isf

@@ -22,6 +22,18 @@ void Diagnostics::note(Span span, std::string message) {
     list_.back().notes.push_back({Severity::Note, span, std::move(message), {}});
 }
 
+// Whether a valid UTF-8 sequence starts at s[i] (or s[i] continues one that started before).
+static bool valid_utf8_at(std::string_view s, size_t i) {
+    size_t start = i;
+    while (start > 0 && i - start < 3 && (uint8_t(s[start]) & 0xC0) == 0x80) start--;
+    unsigned char c = uint8_t(s[start]);
+    size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || start + n <= i || start + n > s.size()) return false;
+    for (size_t k = 1; k < n; k++)
+        if ((uint8_t(s[start + k]) & 0xC0) != 0x80) return false;
+    return true;
+}
+
 static void format_one(std::string& out, const SourceManager& sm, const Diagnostic& d, bool color) {
     const char* label = d.severity == Severity::Error ? "error" : d.severity == Severity::Warning ? "warning" : "note";
     const char* label_color = d.severity == Severity::Error ? "\033[1;31m" : d.severity == Severity::Warning ? "\033[1;35m" : "\033[1;36m";
@@ -50,13 +62,29 @@ static void format_one(std::string& out, const SourceManager& sm, const Diagnost
         LineCol end = sm.line_col(d.span.file, d.span.end);
         span_cols = end.line == lc.line && end.col > lc.col ? end.col - lc.col : 1;
     }
-    for (size_t i = 0; i < line.size() && shown.size() < 400; i++) {
+    // A column beyond the part shown: show the line from a little before it, after "...", so that
+    // the caret stays under the right character.
+    size_t from = 0;
+    if (lc.col > 300) {
+        uint32_t skip = lc.col - 60, seen = 0;
+        while (from < line.size()) {
+            if ((uint8_t(line[from]) & 0xC0) != 0x80 && seen++ == skip) break;
+            from++;
+        }
+        shown = caret = "...";
+        col = skip + 1;
+        for (char& c : caret) c = ' ';
+    }
+    for (size_t i = from; i < line.size() && shown.size() < 400; i++) {
         unsigned char ch = uint8_t(line[i]);
         bool lead = (ch & 0xC0) != 0x80;
         if (ch == '\t') {
             shown += '\t';
         } else if (ch < 0x20 || ch == 0x7f) {
             shown += ' ';
+        } else if (ch >= 0x80 && !valid_utf8_at(line, i)) {
+            shown += '?'; // never echo a broken sequence to the terminal
+            lead = true;
         } else {
             shown += char(ch);
         }
@@ -89,15 +117,19 @@ std::string format_diagnostics(const SourceManager& sm, const Diagnostics& diags
     return out;
 }
 
+// Optimal string alignment distance: insertions, deletions, substitutions and swaps of two adjacent
+// characters each count 1 (so "fvo" is 1 from "fov").
 size_t edit_distance(std::string_view a, std::string_view b) {
-    std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+    std::vector<size_t> prev2(b.size() + 1), prev(b.size() + 1), cur(b.size() + 1);
     for (size_t j = 0; j <= b.size(); j++) prev[j] = j;
     for (size_t i = 1; i <= a.size(); i++) {
         cur[0] = i;
         for (size_t j = 1; j <= b.size(); j++) {
             size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
             cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) cur[j] = std::min(cur[j], prev2[j - 2] + 1);
         }
+        std::swap(prev2, prev);
         std::swap(prev, cur);
     }
     return prev[b.size()];

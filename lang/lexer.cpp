@@ -1,5 +1,6 @@
 #include "lexer.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -89,6 +90,7 @@ std::vector<Token> lex(const SourceManager& sm, uint32_t file, Diagnostics& diag
     }
 
     size_t i = 0;
+    if (s.substr(0, 3) == "\xEF\xBB\xBF") i = 3; // a UTF-8 byte-order mark
     while (true) {
         // whitespace and comments
         while (i < s.size()) {
@@ -137,15 +139,33 @@ std::vector<Token> lex(const SourceManager& sm, uint32_t file, Diagnostics& diag
             double v = 0;
             auto res = std::from_chars(digits.data(), digits.data() + digits.size(), v);
             if (res.ec == std::errc::result_out_of_range) {
-                // from_chars reports both overflow and underflow; only overflow is an error
-                bool nonzero_mantissa = false;
-                for (char ch : digits) {
-                    if (ch == 'e' || ch == 'E') break;
-                    if (ch >= '1' && ch <= '9') nonzero_mantissa = true;
-                }
+                // from_chars reports both overflow and underflow; only overflow is an error.  Tell
+                // them apart by the decimal exponent of the leading non-zero digit (overflow: >= 308,
+                // underflow: <= -308), not by the sign of the written exponent: 0.000...01 and
+                // 0.000...01e+5 underflow too.
                 size_t epos = digits.find_first_of("eE");
-                bool negative_exp = epos != std::string_view::npos && epos + 1 < digits.size() && digits[epos + 1] == '-';
-                if (nonzero_mantissa && !negative_exp) {
+                std::string_view mant = digits.substr(0, epos);
+                long long exp10 = 0;
+                if (epos != std::string_view::npos) {
+                    size_t j = epos + 1;
+                    bool neg = j < digits.size() && digits[j] == '-';
+                    if (j < digits.size() && (digits[j] == '+' || digits[j] == '-')) j++;
+                    for (; j < digits.size(); j++) exp10 = std::min(exp10 * 10 + (digits[j] - '0'), 1000000000LL);
+                    if (neg) exp10 = -exp10;
+                }
+                size_t dot = mant.find('.');
+                long long int_digits = (long long)(dot == std::string_view::npos ? mant.size() : dot);
+                long long leading_zeros = 0;
+                bool nonzero_mantissa = false;
+                for (char ch : mant) {
+                    if (ch == '.') continue;
+                    if (ch != '0') {
+                        nonzero_mantissa = true;
+                        break;
+                    }
+                    leading_zeros++;
+                }
+                if (nonzero_mantissa && int_digits - 1 - leading_zeros + exp10 > 0) {
                     diags.error(span(b, i), "number is too large for a double (the largest is about 1.8e308)");
                     v = 0;
                 } else {
@@ -214,7 +234,9 @@ std::vector<Token> lex(const SourceManager& sm, uint32_t file, Diagnostics& diag
         }
         t.span = span(b, i);
         t.text = s.substr(b, i - b);
-        if (t.kind != Tok::Error) out.push_back(t);
+        // Tok::Error tokens stay in the stream (already reported): the parser stops at them quietly
+        // instead of reporting a second error about the token after them.
+        out.push_back(t);
     }
     out.push_back({Tok::End, span(s.size(), s.size()), {}, 0});
     return out;

@@ -60,9 +60,13 @@ class Parser {
         Program prog;
         while (!at(Tok::End)) {
             size_t before = pos_;
+            item_start_ = pos_;
+            partial_.reset();
             try {
                 item(prog);
             } catch (ParseError&) {
+                if (partial_) prog.items.push_back(std::move(*partial_));
+                partial_.reset();
                 synchronize();
             }
             if (pos_ == before) pos_++; // always make progress
@@ -77,6 +81,11 @@ class Parser {
     ParseLimits limits_;
     uint32_t depth_ = 0;
     bool depth_reported_ = false;
+    size_t item_start_ = 0; // the first token of the item being parsed
+    // A top-level let, param or fn whose name (and parameters) were read before a syntax error: it is
+    // kept with a placeholder value, so that its uses do not also report "unknown name".  (Only
+    // reached with errors, so the placeholder is never lowered.)
+    std::optional<Item> partial_;
 
     const Token& peek(size_t k = 0) const { return toks_[std::min(pos_ + k, toks_.size() - 1)]; }
     bool at(Tok t) const { return peek().kind == t; }
@@ -90,10 +99,22 @@ class Parser {
         advance();
         return true;
     }
-    [[noreturn]] void fail(Span span, std::string msg) {
+    // Reports an error, except at an invalid token: the lexer has reported that one already.
+    void report(Span span, std::string msg) {
+        if (at(Tok::Error) && span.begin == peek().span.begin) return;
         diags_.error(span, std::move(msg));
+    }
+    [[noreturn]] void fail(Span span, std::string msg) {
+        report(span, std::move(msg));
         throw ParseError{};
     }
+    // Keywords that begin a top-level item; all but 'let' never occur inside an expression.
+    bool at_item_keyword(bool with_let) const {
+        Tok k = peek().kind;
+        return (with_let && k == Tok::KwLet) || k == Tok::KwFn || k == Tok::KwParam || k == Tok::KwSurface ||
+               k == Tok::KwCamera || k == Tok::KwLight || k == Tok::KwImage || k == Tok::KwBounds;
+    }
+    ExprPtr placeholder(Span at) { return make(Expr::Kind::Number, at); }
     std::string found() const {
         const Token& t = peek();
         if (t.kind == Tok::End) return "end of file";
@@ -104,22 +125,27 @@ class Parser {
         if (!at(t)) fail(peek().span, std::string("expected ") + token_name(t) + " " + context + ", found " + found());
         return advance();
     }
-    // Skips to the start of the next item: past a ';' or '}' at nesting level 0, or to a keyword
-    // that begins an item.
+    // Skips to the start of the next item: past a ';' outside braces or a '}' that closes the braces
+    // (counting those the failed item opened already), or to a keyword that begins an item ('let'
+    // only outside braces: blocks hold lets).  A ';' never occurs inside '(' or '['.
     void synchronize() {
-        int nest = 0;
+        int braces = 0;
+        for (size_t i = item_start_; i < pos_; i++) {
+            if (toks_[i].kind == Tok::LBrace) braces++;
+            if (toks_[i].kind == Tok::RBrace && braces > 0) braces--;
+        }
         while (!at(Tok::End)) {
-            Tok k = peek().kind;
-            if (nest == 0 && (k == Tok::KwLet || k == Tok::KwFn || k == Tok::KwParam || k == Tok::KwSurface ||
-                              k == Tok::KwCamera || k == Tok::KwLight || k == Tok::KwImage || k == Tok::KwBounds))
-                return;
-            advance();
-            if (k == Tok::LParen || k == Tok::LBracket || k == Tok::LBrace) nest++;
-            if (k == Tok::RParen || k == Tok::RBracket || k == Tok::RBrace) {
-                if (nest > 0) nest--;
-                if (nest == 0 && k == Tok::RBrace) return;
+            if (at_item_keyword(braces == 0)) return;
+            Tok k = advance().kind;
+            if (k == Tok::LBrace) braces++;
+            if (k == Tok::RBrace) {
+                if (braces > 0) braces--;
+                if (braces == 0) {
+                    accept(Tok::Semi);
+                    return;
+                }
             }
-            if (k == Tok::Semi && nest == 0) return;
+            if (k == Tok::Semi && braces == 0) return;
         }
     }
 
@@ -162,7 +188,7 @@ class Parser {
     // item := let | param | fn | surface | settings
     void item(Program& prog) {
         switch (peek().kind) {
-        case Tok::KwLet: prog.items.emplace_back(let_decl()); return;
+        case Tok::KwLet: prog.items.emplace_back(let_decl(true)); return;
         case Tok::KwParam: prog.items.emplace_back(param_decl()); return;
         case Tok::KwFn: prog.items.emplace_back(fn_decl()); return;
         case Tok::KwSurface: prog.items.emplace_back(surface_decl()); return;
@@ -177,10 +203,11 @@ class Parser {
     }
 
     // let := 'let' IDENT '=' expr ';'
-    LetDecl let_decl() {
+    LetDecl let_decl(bool top = false) {
         Span kw = advance().span;
         const Token& name = expect(Tok::Ident, "after 'let'");
         LetDecl d{std::string(name.text), name.span, nullptr, kw};
+        if (top) partial_ = LetDecl{d.name, d.name_span, placeholder(d.name_span), kw};
         expect(Tok::Assign, "after the name of the binding");
         d.value = expr();
         d.span = Span::merge(kw, d.value->span);
@@ -193,6 +220,7 @@ class Parser {
         Span kw = advance().span;
         const Token& name = expect(Tok::Ident, "after 'param'");
         ParamDecl d{std::string(name.text), name.span, nullptr, kw};
+        partial_ = ParamDecl{d.name, d.name_span, placeholder(d.name_span), kw};
         expect(Tok::Assign, "after the name of the param (a param needs a default value)");
         d.value = expr();
         d.span = Span::merge(kw, d.value->span);
@@ -224,6 +252,7 @@ class Parser {
             } while (accept(Tok::Comma));
         }
         expect(Tok::RParen, "after the parameters");
+        partial_ = FnDecl{f.name, f.name_span, f.params, placeholder(f.name_span), kw};
         if (at(Tok::LBrace)) {
             f.body = block();
         } else {
@@ -265,7 +294,7 @@ class Parser {
         }
         }
         expect(Tok::LBrace, (std::string("after '") + settings_name(b.kind) + "'").c_str());
-        while (!at(Tok::RBrace) && !at(Tok::End)) {
+        while (!at(Tok::RBrace) && !at(Tok::End) && !at_item_keyword(true)) {
             try {
                 const Token& key = expect(Tok::Ident, "(a setting name)");
                 Setting s{std::string(key.text), key.span, nullptr};
@@ -275,11 +304,16 @@ class Parser {
                 b.fields.push_back(std::move(s));
             } catch (ParseError&) {
                 // skip to the end of this setting
-                while (!at(Tok::Semi) && !at(Tok::RBrace) && !at(Tok::End)) advance();
+                while (!at(Tok::Semi) && !at(Tok::RBrace) && !at(Tok::End) && !at_item_keyword(true)) advance();
                 accept(Tok::Semi);
             }
         }
-        expect(Tok::RBrace, (std::string("to close '") + settings_name(b.kind) + "'").c_str());
+        if (!at(Tok::RBrace)) {
+            // a missing '}': keep the settings read so far and go on with the next item
+            report(peek().span, std::string("expected '}' to close '") + settings_name(b.kind) + "', found " + found());
+            return b;
+        }
+        advance();
         return b;
     }
 
@@ -298,10 +332,8 @@ class Parser {
     }
 
     // expr := or
-    ExprPtr expr() {
-        DepthGuard g(*this, peek().span);
-        return or_expr();
-    }
+    // (Every construct that nests, '(' '[' '{' calls 'if' 'not' '-' '^', counts one level of depth.)
+    ExprPtr expr() { return or_expr(); }
 
     // or := and ('or' and)*
     ExprPtr or_expr() {

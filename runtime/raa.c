@@ -199,14 +199,18 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     double err = 2 * U * (fabs(cc) + diag) + U * (fabs(a1) + fabs(a2) + fabs(b1) + fabs(b2) + fabs(c1) + fabs(c2)) +
                  8 * U * rr;
     finish(&r, kk + err, 2);
-    /* the interval product of the two ranges, when much narrower (wide uncorrelated operands) */
-    double lx, hx, ly, hy;
-    bounds(x, &lx, &hx);
-    bounds(y, &ly, &hy);
-    double p1 = lx * ly, p2 = lx * hy, p3 = hx * ly, p4 = hx * hy;
-    double lo = fmin(fmin(p1, p2), fmin(p3, p4)), hi = fmax(fmax(p1, p2), fmax(p3, p4));
-    widen(&lo, &hi, 2 * U);
-    if (lo > -INFINITY && hi < INFINITY && !(rad(&r) <= IV_FACTOR * (0.5 * hi - 0.5 * lo))) emit_interval(&r, lo, hi);
+    /* The interval product of the two ranges, when much narrower (wide uncorrelated operands).  It
+     * can only be when the product of the radii is comparable to the linear part (otherwise both are
+     * about |x.c| ry + |y.c| rx): the test spares the common case its cost. */
+    if (rr >= 0.5 * (fabs(x->c) * ry + fabs(y->c) * rx)) {
+        double lx, hx, ly, hy;
+        bounds(x, &lx, &hx);
+        bounds(y, &ly, &hy);
+        double p1 = lx * ly, p2 = lx * hy, p3 = hx * ly, p4 = hx * hy;
+        double lo = fmin(fmin(p1, p2), fmin(p3, p4)), hi = fmax(fmax(p1, p2), fmax(p3, p4));
+        widen(&lo, &hi, 2 * U);
+        if (lo > -INFINITY && hi < INFINITY && !(rad(&r) <= IV_FACTOR * (0.5 * hi - 0.5 * lo))) emit_interval(&r, lo, hi);
+    }
     *z = r;
 }
 
@@ -403,13 +407,12 @@ void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
     }
     ebounds e;
     eb_init(&e);
-    double sb = sqrt(b);
+    double sb = sqrt(b), sa = a > 0.0 ? sqrt(a) : 0.0;
     double alpha;
-    double ilo = a > 0.0 ? sqrt(a) : 0.0, ihi = sb;
+    double ilo = sa, ihi = sb;
     widen(&ilo, &ihi, U);
     if (ilo < 0.0) ilo = 0.0;
     if (a >= 0.0) {
-        double sa = sqrt(a);
         alpha = 1.0 / (sa + sb); /* the secant (sqrt b - sqrt a)/(b - a), without cancellation */
         double m = clampd(0.25 / (alpha * alpha), a, b);
         double sm = sqrt(m);
@@ -607,8 +610,11 @@ void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
     emit(z, x, alpha, &e, ilo, ihi);
 }
 
-/* pow(x, y) (a negative base with a non-integer y counts as 0): for a base that may be 0 or negative,
- * top; an exact exponent r: x^r directly; otherwise exp(y * log(x)). */
+/* pow(x, y) (a negative base with a non-integer y counts as 0).  An exact exponent r (a constant or a
+ * param): an integer r is x^r with its sign, the rule of powi (whose margins cover C's pow, within an
+ * ulp of the exact power, as well as binary powering); a non-integer r is max(x, 0)^r, piece by piece.
+ * A variable exponent: exp(y * log(x)) for a base above DBL_MIN, else top (pow(0, y) may be 0, 1 or
+ * inf). */
 void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     if (top_in(x) || top_in(y)) {
         set_top(z);
@@ -616,38 +622,53 @@ void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     }
     double a, b;
     bounds(x, &a, &b);
-    if (a < DBL_MIN) {
-        set_top(z); /* 0 or a negative base: pow(0, y) is 0, 1 or inf depending on y */
-        return;
-    }
     if (y->u == 0.0 && y->v == 0.0 && y->t == 0.0 && y->k == 0.0) {
         double r = y->c;
-        if (r == 0.0) {
-            set_exact(z, 1.0);
+        if (r == floor(r) && fabs(r) <= 2147483647.0) {
+            isf_raa_powi(z, x, (int)r);
             return;
         }
-        double fa = pow(a, r), fb = pow(b, r);
+        if (r < 0.0 && a < DBL_MIN) {
+            set_top(z); /* the pole at 0 */
+            return;
+        }
+        if (b <= 0.0) {
+            set_exact(z, 0.0); /* every base counts as 0, and 0^r = 0 for r > 0 */
+            return;
+        }
+        double fa = a > 0.0 ? pow(a, r) : 0.0, fb = pow(b, r);
         if (!(fa < INFINITY && fb < INFINITY)) {
             set_top(z);
             return;
         }
-        double alpha = tiny_width(a, b) ? r * pow(0.5 * a + 0.5 * b, r - 1.0) : (fb - fa) / (b - a);
-        int shape = (r > 1.0 || r < 0.0) ? CONVEX : (r == 1.0 ? LINEAR : CONCAVE);
-        double ilo = fmin(fa, fb), ihi = fmax(fa, fb); /* monotone on (0, inf) */
+        int shape = (r > 1.0 || r < 0.0) ? CONVEX : CONCAVE;
+        double ilo = fmin(fa, fb), ihi = fmax(fa, fb); /* monotone on [0, inf) */
         widen(&ilo, &ihi, LIBM_REL);
         if (ilo < 0.0) ilo = 0.0;
         ebounds e;
         eb_init(&e);
-        if (shape == LINEAR)
-            piece(&e, x->c, a, b, alpha, LINEAR, fa, fb, 0, 0, 0, LIBM_REL, fmax(fa, fb));
-        else if (r < 0.0) {
-            /* decreasing convex: tangent where r*m^(r-1) = alpha (alpha < 0) */
-            double m = alpha < 0.0 ? pow(alpha / r, 1.0 / (r - 1.0)) : a;
-            m = clampd(m, a, b);
-            piece(&e, x->c, a, b, alpha, CONVEX, fa, fb, m, pow(m, r), r * pow(m, r - 1.0), LIBM_REL, fmax(fa, fb));
-        } else
-            power_piece(&e, x->c, a, b, r, alpha, shape, LIBM_REL);
+        double alpha;
+        if (a < 0.0) {
+            /* 0 on [a, 0], y^r on [0, b]: the secant from (a, 0) to (b, b^r) */
+            alpha = fb / (b - a);
+            piece(&e, x->c, a, 0.0, alpha, LINEAR, 0.0, 0.0, 0, 0, 0, 0.0, 0.0);
+            power_piece(&e, x->c, 0.0, b, r, alpha, shape, LIBM_REL);
+        } else {
+            alpha = tiny_width(a, b) ? r * pow(0.5 * a + 0.5 * b, r - 1.0) : (fb - fa) / (b - a);
+            if (r < 0.0) {
+                /* decreasing convex: tangent where r*m^(r-1) = alpha (alpha < 0) */
+                double m = alpha < 0.0 ? pow(alpha / r, 1.0 / (r - 1.0)) : a;
+                m = clampd(m, a, b);
+                piece(&e, x->c, a, b, alpha, CONVEX, fa, fb, m, pow(m, r), r * pow(m, r - 1.0), LIBM_REL, fmax(fa, fb));
+            } else {
+                power_piece(&e, x->c, a, b, r, alpha, shape, LIBM_REL);
+            }
+        }
         emit(z, x, alpha, &e, ilo, ihi);
+        return;
+    }
+    if (a < DBL_MIN) {
+        set_top(z);
         return;
     }
     isf_raa l, p;

@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <vector>
 
@@ -53,6 +54,19 @@ bool color_default() { return isatty(2); }
 
 // Reads a whole file; "" and an error message on failure.
 bool read_file(const std::string& path, std::string& text, std::string& err) {
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0) {
+        err = "cannot read '" + path + "': " + std::strerror(errno);
+        return false;
+    }
+    if (S_ISDIR(st.st_mode)) {
+        err = "cannot read '" + path + "': it is a directory";
+        return false;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        err = "cannot read '" + path + "': not a regular file";
+        return false;
+    }
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         err = "cannot read '" + path + "': " + std::strerror(errno);
@@ -78,16 +92,18 @@ bool read_file(const std::string& path, std::string& text, std::string& err) {
     return true;
 }
 
+// A finite number (underflow to a subnormal or zero is fine; overflow is not).
 bool parse_double(const std::string& s, double& v) {
-    if (s.empty()) return false;
+    if (s.empty() || std::isspace(uint8_t(s[0]))) return false;
     char* end = nullptr;
     errno = 0;
     v = std::strtod(s.c_str(), &end);
-    return end && *end == '\0' && errno != ERANGE && std::isfinite(v);
+    return end && *end == '\0' && std::isfinite(v);
 }
 
 struct Args {
     std::string command;
+    std::vector<std::string> given; // the options given, to reject those the command does not take
     std::vector<std::string> positional;
     bool timings = false, after_each = false;
     int opt_level = 2;
@@ -106,6 +122,7 @@ Args parse_args(int argc, char** argv) {
             if (i + 1 >= argc) usage_error("option '" + s + "' needs " + what);
             return argv[++i];
         };
+        if (s.size() > 1 && s[0] == '-' && !std::isdigit(uint8_t(s[1])) && s[1] != '.') a.given.push_back(s);
         if (s == "--timings") a.timings = true;
         else if (s == "--after-each") a.after_each = true;
         else if (s == "--color") a.color = true;
@@ -169,7 +186,17 @@ std::vector<double> param_values(const isf::Graph& g, const Args& a, bool& ok) {
     return v;
 }
 
+// Rejects the options that the command does not take.
+void only_options(const Args& a, std::initializer_list<const char*> allowed) {
+    for (const std::string& g : a.given) {
+        bool ok = g == "--color" || g == "--no-color";
+        for (const char* o : allowed) ok |= g == o;
+        if (!ok) usage_error("'" + a.command + "' does not take the option '" + g + "'");
+    }
+}
+
 int cmd_check(const Args& a) {
+    only_options(a, {"--timings"});
     if (a.positional.size() > 1) usage_error("'check' takes one FILE");
     auto t0 = std::chrono::steady_clock::now();
     auto r = front(a);
@@ -203,6 +230,7 @@ int cmd_check(const Args& a) {
 }
 
 int cmd_emit_ir(const Args& a) {
+    only_options(a, {"--after-each"});
     if (a.positional.size() > 1) usage_error("'emit-ir' takes one FILE");
     isf::FrontendOptions opt;
     if (a.after_each)
@@ -216,6 +244,7 @@ int cmd_emit_ir(const Args& a) {
 }
 
 int cmd_emit_llvm(const Args& a) {
+    only_options(a, {"-O"});
     if (a.positional.size() > 1) usage_error("'emit-llvm' takes one FILE");
     auto r = front(a);
     if (!r) return 1;
@@ -230,6 +259,7 @@ int cmd_emit_llvm(const Args& a) {
 }
 
 int cmd_eval(const Args& a) {
+    only_options(a, {"--radius", "--param"});
     if (a.positional.size() != 4) usage_error("'eval' takes FILE X Y Z");
     double p[3];
     for (int i = 0; i < 3; i++)

@@ -7,7 +7,6 @@
 
 #include "compiler/point_ops.hpp"
 
-#include <cmath>
 
 namespace isf {
 
@@ -21,9 +20,7 @@ Graph fold_constants(const Graph& g) {
         for (int k = 0; k < ar; k++) all_const &= is_const(arg(n, k));
         if (all_const) {
             double a = rb.out(n.a).value, b = ar > 1 ? rb.out(n.b).value : 0, c = ar > 2 ? rb.out(n.c).value : 0;
-            double v = point_op(n, a, b, c);
-            // the language rule: pow with a constant integer exponent is binary powering (simplify.cpp)
-            if (n.op == Op::Pow && b == std::floor(b) && std::fabs(b) <= 2147483647.0) v = powi(a, int32_t(b));
+            double v = fold_op(n, a, b, c);
             rb.map[i] = rb.add({op_is_bool(n.op) ? Op::BConst : Op::Const, 0, 0, 0, 0, v});
             continue;
         }

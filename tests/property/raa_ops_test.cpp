@@ -76,10 +76,9 @@ double powi(double x, int n) {
     }
     return n < 0 ? 1.0 / r : r;
 }
-double pow(double x, double y) { return std::pow(x < 0 ? 0.0 : x, y); }
-// The variant that isf/raa.h's comment now documents (and compiler/point_ops.hpp computes): a negative
-// base is kept for an integer exponent.  Checked too, so the rule is known to enclose both.
-double pow_int_neg(double x, double y) { return std::pow((x < 0 && std::floor(y) != y) ? 0.0 : x, y); }
+// The language's pow (compiler/point_ops.hpp): C's pow, except that a negative base with a non-integer
+// exponent counts as 0 (so an integer exponent keeps the sign of a negative base).
+double pow(double x, double y) { return std::pow((x < 0 && std::floor(y) != y) ? 0.0 : x, y); }
 double sqrt(double x) { return x < 0 ? 0.0 : std::sqrt(x); }
 double log(double x) { return x < DBL_MIN ? std::log(DBL_MIN) : std::log(x); }
 double exp(double x) { return std::exp(x); }
@@ -594,8 +593,7 @@ TEST_CASE("rAA powi/pow enclose every sample", "[property][raa][power]") {
         [](Case &, isf_raa *in, isf_raa &z) { isf_raa_pow(&z, &in[0], &in[1]); },
         [](const Case &, const double *x, double *o) {
             o[0] = pt::pow(x[0], x[1]);
-            o[1] = pt::pow_int_neg(x[0], x[1]);
-            return 2;
+            return 1;
         });
 }
 
