@@ -25,6 +25,7 @@ demo: build
 	$(BUILD)/isfc check examples/sphere.isf --timings
 
 bench: build
+	$(BUILD)/bench/jit_bench examples/*.isf
 	$(BUILD)/bench/tightness examples/*.isf
 
 clean:
