@@ -23,6 +23,8 @@ test: build
 
 demo: build
 	$(BUILD)/isfc check examples/sphere.isf --timings
+	$(BUILD)/isfc render examples/sphere.isf -o $(BUILD)/sphere.png --stats $(BUILD)/sphere.json
+	@echo "make demo: the image is $(BUILD)/sphere.png (statistics: $(BUILD)/sphere.json)"
 
 bench: build
 	$(BUILD)/bench/jit_bench examples/*.isf

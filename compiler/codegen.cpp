@@ -61,6 +61,25 @@ class PointGen {
         b_.CreateRetVoid();
     }
 
+    // The value kernel: the same code without the gradient (isf_value_fn).
+    void build_value(const std::string& name) {
+        llvm::Type* dbl = b_.getDoubleTy();
+        llvm::Type* ptr = b_.getPtrTy();
+        auto* fty = llvm::FunctionType::get(dbl, {ptr, ptr}, false);
+        fn_ = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
+        fn_->addFnAttr(llvm::Attribute::NoUnwind);
+        for (auto& a : fn_->args()) a.addAttr(llvm::Attribute::NoAlias);
+        b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn_));
+        size_t n = g_.size();
+        std::vector<uint8_t> saved = deps_;
+        deps_.assign(n, 0); // no gradient component at all
+        val_.assign(n, nullptr);
+        grad_.assign(n, {nullptr, nullptr, nullptr});
+        for (uint32_t i = 0; i < n; i++) node(i, fn_->getArg(0), fn_->getArg(1));
+        deps_ = std::move(saved);
+        b_.CreateRet(val_[g_.outputs[0]]);
+    }
+
   private:
     llvm::Module& m_;
     llvm::LLVMContext& ctx_;
@@ -320,6 +339,7 @@ std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph&
                                             std::string& err) {
     auto m = std::make_unique<llvm::Module>("isf_kernels", ctx);
     PointGen(*m, g).build(names.point);
+    PointGen(*m, g).build_value(names.value);
     RaaGen(*m, g).build(names.raa);
     // libm calls stay calls, with the semantics the interpreter sees
     for (llvm::Function& f : *m)

@@ -15,9 +15,10 @@ namespace isf {
 struct KernelNames {
     std::string point = "isf_kernel_point";
     std::string raa = "isf_kernel_raa";
+    std::string value = "isf_kernel_value";
 };
 
-// Builds a module holding both kernels; the rAA kernel calls the rules isf_raa_* of runtime/raa.c.
+// Builds a module holding the kernels (point, value, rAA); the rAA kernel calls the rules isf_raa_* of runtime/raa.c.
 // Returns nullptr with err set on failure (an internal error).
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
                                             std::string& err);

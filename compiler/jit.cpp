@@ -102,7 +102,8 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     std::lock_guard<std::mutex> lock(impl_->mu);
     auto t0 = std::chrono::steady_clock::now();
     uint64_t id = impl_->next++;
-    KernelNames names{"isf_kernel_point_" + std::to_string(id), "isf_kernel_raa_" + std::to_string(id)};
+    KernelNames names{"isf_kernel_point_" + std::to_string(id), "isf_kernel_raa_" + std::to_string(id),
+                      "isf_kernel_value_" + std::to_string(id)};
     auto ctx = std::make_unique<llvm::LLVMContext>();
     auto m = build_kernels(*ctx, g, names, err);
     if (!m) return false;
@@ -133,8 +134,14 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         err = "JIT lookup: " + llvm::toString(r.takeError());
         return false;
     }
+    auto v = impl_->jit->lookup(names.value);
+    if (!v) {
+        err = "JIT lookup: " + llvm::toString(v.takeError());
+        return false;
+    }
     out.point = p->toPtr<isf_point_fn>();
     out.raa = r->toPtr<isf_raa_fn>();
+    out.value = v->toPtr<isf_value_fn>();
     out.handle = id;
     impl_->trackers[id] = rt;
     if (timings) timings->codegen_ms = ms_since(t2);

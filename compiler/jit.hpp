@@ -19,7 +19,8 @@ struct JitTimings {
 struct Kernels {
     isf_point_fn point = nullptr;
     isf_raa_fn raa = nullptr;
-    uint64_t handle = 0; // for Jit::release
+    isf_value_fn value = nullptr; // the point kernel's value alone
+    uint64_t handle = 0;          // for Jit::release
 };
 
 struct JitOptions {

@@ -11,7 +11,7 @@ struct Scene {
     Vec3d eye{0, 0, -4}, target{0, 0, 0}, up{0, 1, 0};
     double fov_deg = 40;
     // light (direction points towards the light)
-    Vec3d light_dir{-0.5, 0.7, -0.6}, light_color{1, 1, 1}, albedo{0.85, 0.8, 0.75};
+    Vec3d light_dir{0.5, 0.7, -0.6}, light_color{1, 1, 1}, albedo{0.85, 0.8, 0.75};
     double ambient = 0.12, specular = 0.0, shininess = 32;
     // image
     int width = 800, height = 600;

@@ -14,7 +14,7 @@ function(isf_test_kind kind)
   catch_discover_tests(test_${kind} PROPERTIES LABELS ${kind})
 endfunction()
 
-foreach(kind unit property error cli)
+foreach(kind unit property error cli golden)
   file(GLOB _srcs CONFIGURE_DEPENDS ${kind}/*.cpp)
   if(_srcs)
     isf_test_kind(${kind} ${_srcs})

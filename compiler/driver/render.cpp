@@ -1,0 +1,347 @@
+// isfc render: compile a scene, render it progressively (or with the ray-casting baseline), write the
+// image, its AOVs, snapshots and statistics.  Every output is checked before the render starts and
+// written atomically; the input is never overwritten.
+#include "cli.hpp"
+#include "image_io.hpp"
+#include "jit.hpp"
+
+#include "isf/render.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <set>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace isf::cli {
+
+namespace {
+
+std::atomic<isf_renderer*> g_rendering{nullptr};
+std::atomic<int> g_interrupted{0};
+
+extern "C" void on_sigint(int) {
+    g_interrupted.store(1);
+    if (isf_renderer* r = g_rendering.load()) isf_renderer_cancel(r);
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Aov {
+    std::string name, path;
+};
+
+// The buffers of one snapshot.
+struct Frame {
+    int w = 0, h = 0;
+    std::vector<float> rgb, depth, normal, variance, coverage;
+    void alloc(int width, int height, bool aovs) {
+        w = width, h = height;
+        size_t n = size_t(w) * h;
+        rgb.assign(3 * n, 0);
+        if (aovs) {
+            depth.assign(n, 0);
+            normal.assign(3 * n, 0);
+            variance.assign(n, 0);
+            coverage.assign(n, 0);
+        }
+    }
+    isf_image image() {
+        return {rgb.data(), depth.empty() ? nullptr : depth.data(), normal.empty() ? nullptr : normal.data(),
+                variance.empty() ? nullptr : variance.data(), coverage.empty() ? nullptr : coverage.data()};
+    }
+};
+
+// An AOV as written: raw floats for float formats; scaled to 0..1 for the others (depth: near is
+// bright, background 0; normal: 0.5 + n/2; variance: divided by its largest finite value).
+std::string write_aov(const Aov& aov, const Frame& f) {
+    size_t n = size_t(f.w) * f.h;
+    bool raw = image_format_is_float(aov.path);
+    if (aov.name == "normal") {
+        if (raw) return write_image(aov.path, f.w, f.h, 3, f.normal.data());
+        std::vector<float> v(3 * n);
+        for (size_t p = 0; p < n; p++) {
+            bool bg = f.coverage[p] == 0;
+            for (int i = 0; i < 3; i++) v[3 * p + i] = bg ? 0.0f : 0.5f + 0.5f * f.normal[3 * p + i];
+        }
+        return write_image(aov.path, f.w, f.h, 3, v.data());
+    }
+    const std::vector<float>& src = aov.name == "depth" ? f.depth : aov.name == "variance" ? f.variance : f.coverage;
+    if (raw || aov.name == "coverage") return write_image(aov.path, f.w, f.h, 1, src.data());
+    std::vector<float> v(n, 0.0f);
+    float lo = INFINITY, hi = -INFINITY;
+    for (size_t p = 0; p < n; p++)
+        if (std::isfinite(src[p]) && f.coverage[p] != 0) lo = std::min(lo, src[p]), hi = std::max(hi, src[p]);
+    for (size_t p = 0; p < n; p++) {
+        if (!(std::isfinite(src[p]) && f.coverage[p] != 0)) continue;
+        if (aov.name == "depth") v[p] = hi > lo ? 1.0f - 0.9f * (src[p] - lo) / (hi - lo) : 1.0f;
+        else v[p] = hi > 0 ? src[p] / hi : 0.0f;
+    }
+    return write_image(aov.path, f.w, f.h, 1, v.data());
+}
+
+std::string json_number(double v) {
+    if (!std::isfinite(v)) return v > 0 ? "1e999" : (v < 0 ? "-1e999" : "null");
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+std::string stats_json(const isf_stats& s, const std::string& scene, double compile_ms, const float* curve, size_t ncurve,
+                       uint64_t curve_every) {
+    auto u = [](uint64_t v) { return std::to_string(v); };
+    std::string j = "{\n";
+    j += "  \"scene\": \"" + scene + "\",\n";
+    j += "  \"method\": \"" + std::string(s.method == ISF_METHOD_RAYCAST ? "raycast" : "progressive") + "\",\n";
+    j += "  \"width\": " + std::to_string(s.width) + ",\n  \"height\": " + std::to_string(s.height) + ",\n";
+    j += "  \"done\": " + std::string(s.done ? "true" : "false") + ",\n";
+    j += "  \"cancelled\": " + std::string(s.cancelled ? "true" : "false") + ",\n";
+    j += "  \"iterations\": " + u(s.iterations) + ",\n";
+    j += "  \"seconds\": " + json_number(s.seconds) + ",\n";
+    j += "  \"compile_ms\": " + json_number(compile_ms) + ",\n";
+    j += "  \"cells_pushed\": " + u(s.cells_pushed) + ",\n";
+    j += "  \"cells_discarded\": " + u(s.cells_discarded) + ",\n";
+    j += "  \"leaves\": " + u(s.leaves) + ",\n";
+    j += "  \"march_steps\": " + u(s.march_steps) + ",\n";
+    j += "  \"raa_evals\": " + u(s.raa_evals) + ",\n";
+    j += "  \"point_evals\": " + u(s.point_evals) + ",\n";
+    j += "  \"peak_queue\": " + u(s.peak_queue) + ",\n";
+    j += "  \"peak_queue_bytes\": " + u(s.peak_queue_bytes) + ",\n";
+    j += "  \"queue_dropped\": " + u(s.queue_dropped) + ",\n";
+    j += "  \"cell_bytes\": " + u(s.cell_bytes) + ",\n";
+    j += "  \"t_near\": " + json_number(s.t_near) + ",\n";
+    j += "  \"t_far\": " + json_number(s.t_far);
+    if (curve_every) {
+        j += ",\n  \"variance_every\": " + u(curve_every) + ",\n  \"variance_curve\": [";
+        for (size_t i = 0; i < ncurve; i++) j += (i ? ", " : "") + json_number(curve[i]);
+        j += "]";
+    }
+    j += "\n}\n";
+    return j;
+}
+
+} // namespace
+
+int cmd_render(const Args& a) {
+    a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
+            "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet"});
+    if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
+    if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
+    const std::string input = a.positional[0];
+    const std::string out_path = a.value("-o");
+    std::string method = a.value("--method", "progressive");
+    if (method != "progressive" && method != "raycast")
+        usage_error("'--method' is progressive or raycast, not '" + method + "'");
+    uint64_t width = a.count("--width", 0, ISF_MAX_SIDE), height = a.count("--height", 0, ISF_MAX_SIDE);
+    if ((a.has("--width") && width == 0) || (a.has("--height") && height == 0))
+        usage_error("an image needs at least one pixel in each direction");
+    uint64_t max_iterations = a.count("--max-iterations", 0, UINT64_MAX / 2);
+    double time_limit = a.number("--time-limit", 0, 0, 1e9);
+    double leaf_depth = a.number("--leaf-depth", 1.0, 0, 1e6);
+    double ray_tolerance = a.number("--ray-tolerance", 1.0 / 16, 1e-6, 1e6);
+    uint64_t variance_every = a.count("--variance-every", 0, UINT64_MAX / 2);
+    bool quiet = a.has("-q") || a.has("--quiet");
+    std::vector<Aov> aovs;
+    for (const std::string& spec : a.values("--aov")) {
+        size_t eq = spec.find('=');
+        std::string name = eq == std::string::npos ? spec : spec.substr(0, eq);
+        if (eq == std::string::npos || eq + 1 >= spec.size())
+            usage_error("'--aov' takes NAME=FILE (NAME: depth, normal, variance or coverage), not '" + spec + "'");
+        if (name != "depth" && name != "normal" && name != "variance" && name != "coverage")
+            usage_error("unknown AOV '" + name + "' (the AOVs are depth, normal, variance and coverage)");
+        aovs.push_back({name, spec.substr(eq + 1)});
+    }
+    std::string snap_dir = a.value("--snapshots");
+    std::set<uint64_t> snap_at;
+    uint64_t every = a.count("--every", 0, UINT64_MAX / 2);
+    if (a.has("--every") && every == 0) usage_error("'--every' needs a positive number of iterations");
+    for (const std::string& list : a.values("--at")) {
+        size_t start = 0;
+        while (start <= list.size()) {
+            size_t comma = list.find(',', start);
+            std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+            uint64_t n;
+            if (!parse_uint(item, UINT64_MAX / 2, n) || n == 0)
+                usage_error("'--at' takes positive iteration counts separated by commas, not '" + list + "'");
+            snap_at.insert(n);
+            if (comma == std::string::npos) break;
+            start = comma + 1;
+        }
+    }
+    if ((every || !snap_at.empty()) && snap_dir.empty()) usage_error("'--every' and '--at' need '--snapshots DIR'");
+    if (!snap_dir.empty() && !every && snap_at.empty()) usage_error("'--snapshots' needs '--every N' or '--at N1,N2,...'");
+    std::string stats_path = a.value("--stats");
+
+    // every output is checked before any work, and no two are the same file
+    std::set<std::string> outputs;
+    auto check_out = [&](const std::string& p, bool image) {
+        std::string why = image ? check_output_path(p, input) : check_output_file(p, input);
+        if (!why.empty()) {
+            std::fprintf(stderr, "isfc: error: %s\n", why.c_str());
+            return false;
+        }
+        if (!outputs.insert(p).second) {
+            std::fprintf(stderr, "isfc: error: '%s' is given as two outputs\n", p.c_str());
+            return false;
+        }
+        return true;
+    };
+    if (!check_out(out_path, true)) return 1;
+    for (const Aov& v : aovs)
+        if (!check_out(v.path, true)) return 1;
+    if (!stats_path.empty() && !check_out(stats_path, false)) return 1;
+    if (!snap_dir.empty()) {
+        struct stat st;
+        if (::stat(snap_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+            std::fprintf(stderr, "isfc: error: the snapshot directory '%s' does not exist\n", snap_dir.c_str());
+            return 1;
+        }
+        if (::access(snap_dir.c_str(), W_OK) != 0) {
+            std::fprintf(stderr, "isfc: error: the snapshot directory '%s' is not writable\n", snap_dir.c_str());
+            return 1;
+        }
+    }
+
+    // compile
+    auto t0 = std::chrono::steady_clock::now();
+    auto fr = front(a);
+    if (!fr) return 1;
+    std::vector<double> params;
+    if (!param_values(fr->graph, a, params)) return 1;
+    std::string err;
+    auto jit = Jit::create(err);
+    Kernels k;
+    if (!jit || !jit->compile(fr->graph, k, err)) {
+        std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
+        return 1;
+    }
+    double compile_ms = ms_since(t0);
+
+    // the renderer
+    const Scene& sc = fr->scene;
+    isf_view view;
+    for (int i = 0; i < 3; i++) view.eye[i] = sc.eye[i], view.target[i] = sc.target[i], view.up[i] = sc.up[i];
+    view.fov_deg = sc.fov_deg;
+    view.width = width ? int(width) : sc.width;
+    view.height = height ? int(height) : sc.height;
+    isf_shading sh;
+    for (int i = 0; i < 3; i++) {
+        sh.light_dir[i] = sc.light_dir[i];
+        sh.light_color[i] = sc.light_color[i];
+        sh.albedo[i] = sc.albedo[i];
+        sh.background[i] = sc.background[i];
+    }
+    sh.ambient = sc.ambient;
+    sh.specular = sc.specular;
+    sh.shininess = sc.shininess;
+    isf_bounds bounds{};
+    bounds.kind = sc.bounds == Scene::Bounds::Sphere ? ISF_BOUNDS_SPHERE : sc.bounds == Scene::Bounds::Box ? ISF_BOUNDS_BOX : ISF_BOUNDS_NONE;
+    for (int i = 0; i < 3; i++) {
+        bounds.center[i] = sc.bounds_center[i];
+        bounds.min[i] = sc.bounds_min[i];
+        bounds.max[i] = sc.bounds_max[i];
+    }
+    bounds.radius = sc.bounds_radius;
+    isf_render_options ro;
+    isf_render_options_default(&ro);
+    ro.method = method == "raycast" ? ISF_METHOD_RAYCAST : ISF_METHOD_PROGRESSIVE;
+    ro.leaf_depth = leaf_depth;
+    ro.ray_tolerance = ray_tolerance;
+    ro.variance_every = variance_every;
+    isf_surface surf{k.point, k.raa, params.data(), int(params.size()), k.value};
+    char rerr[256];
+    isf_renderer* r = isf_renderer_create(&view, &sh, &bounds, &surf, &ro, rerr, sizeof rerr);
+    if (!r) {
+        std::fprintf(stderr, "isfc: error: cannot render %s: %s\n", input.c_str(), rerr);
+        return 1;
+    }
+    Frame frame;
+    frame.alloc(view.width, view.height, !aovs.empty());
+
+    // steps, snapshots, progress
+    g_rendering.store(r);
+    auto old = std::signal(SIGINT, on_sigint);
+    bool tty = isatty(2) && !quiet;
+    auto start = std::chrono::steady_clock::now();
+    auto last_bar = start;
+    isf_stats st;
+    isf_renderer_stats(r, &st);
+    std::string failure;
+    auto snapshot = [&](uint64_t it) {
+        char name[64];
+        std::snprintf(name, sizeof name, "/snapshot_%09llu.png", (unsigned long long)it);
+        Frame f;
+        f.alloc(view.width, view.height, false);
+        isf_image img = f.image();
+        isf_renderer_snapshot(r, &img);
+        std::string e = write_image(snap_dir + name, f.w, f.h, 3, f.rgb.data());
+        if (!e.empty() && failure.empty()) failure = e;
+    };
+    bool done = false;
+    while (!done) {
+        uint64_t chunk = 4096;
+        if (max_iterations) chunk = std::min<uint64_t>(chunk, max_iterations - st.iterations);
+        if (every) chunk = std::min<uint64_t>(chunk, every - st.iterations % every);
+        auto next = snap_at.upper_bound(st.iterations);
+        if (next != snap_at.end()) chunk = std::min<uint64_t>(chunk, *next - st.iterations);
+        double slice = 0.1;
+        if (time_limit > 0) slice = std::min(slice, std::max(1e-4, time_limit - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()));
+        done = isf_renderer_step(r, chunk, slice);
+        isf_renderer_stats(r, &st);
+        bool at_snapshot = !snap_dir.empty() && ((every && st.iterations % every == 0 && st.iterations > 0) ||
+                                                 snap_at.count(st.iterations));
+        if (at_snapshot && !done) snapshot(st.iterations);
+        if (st.cancelled) break;
+        if (max_iterations && st.iterations >= max_iterations) break;
+        double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (time_limit > 0 && elapsed >= time_limit) break;
+        if (tty && std::chrono::duration<double>(std::chrono::steady_clock::now() - last_bar).count() > 0.1) {
+            last_bar = std::chrono::steady_clock::now();
+            if (st.method == ISF_METHOD_RAYCAST)
+                std::fprintf(stderr, "\r  raycast  %5.1f%%  %llu rays  %.2f s   ", 100.0 * st.iterations / (double(st.width) * st.height),
+                             (unsigned long long)st.iterations, elapsed);
+            else
+                std::fprintf(stderr, "\r  progressive  %llu iterations  queue %llu  top <f> %.3g  %.2f s   ",
+                             (unsigned long long)st.iterations, (unsigned long long)st.peak_queue, st.top_variance, elapsed);
+        }
+    }
+    if (tty) std::fprintf(stderr, "\r%80s\r", "");
+    if (!snap_dir.empty()) snapshot(st.iterations); // the final state (completion, or where it stopped)
+    isf_image img = frame.image();
+    isf_renderer_snapshot(r, &img);
+    isf_renderer_stats(r, &st);
+    g_rendering.store(nullptr);
+    std::signal(SIGINT, old);
+
+    std::string e = write_image(out_path, frame.w, frame.h, 3, frame.rgb.data());
+    if (!e.empty() && failure.empty()) failure = e;
+    for (const Aov& v : aovs) {
+        e = write_aov(v, frame);
+        if (!e.empty() && failure.empty()) failure = e;
+    }
+    if (!stats_path.empty()) {
+        size_t n = 0;
+        const float* curve = isf_renderer_variance_curve(r, &n);
+        e = write_text_file(stats_path, stats_json(st, input, compile_ms, curve, n, variance_every));
+        if (!e.empty() && failure.empty()) failure = e;
+    }
+    isf_renderer_destroy(r);
+    jit->release(k.handle);
+    if (!failure.empty()) {
+        std::fprintf(stderr, "isfc: error: %s\n", failure.c_str());
+        return 1;
+    }
+    if (!quiet)
+        std::fprintf(stderr, "isfc: wrote %s (%d x %d, %s, %llu %s, %.3f s%s)\n", out_path.c_str(), frame.w, frame.h,
+                     method.c_str(), (unsigned long long)st.iterations, st.method == ISF_METHOD_RAYCAST ? "rays" : "iterations",
+                     st.seconds, st.done ? "" : ", stopped early: the current estimate");
+    return g_interrupted.load() ? 130 : 0;
+}
+
+} // namespace isf::cli

@@ -1,0 +1,178 @@
+/*
+ * isf/render.h: the renderers of isf, in C.
+ *
+ * The progressive refinement renderer of Gamito & Maddock (2005): the view frustum is split into cells
+ * (k-d splits along the image-plane u, v and the depth t), a priority queue keeps the cells that may hold
+ * the surface in order of their rAA variance <f> (the radius of f over the cell, eq. 3b), depth marching
+ * skips the empty cells behind, and after every iteration the image holds the best estimate so far.
+ * And a baseline: a ray caster with one ray per pixel centre, its first intersection isolated with the
+ * rAA kernel along the ray and refined with the point kernel.  Both fill the same buffers.
+ *
+ * The renderers call the surface only through the kernels of isf/kernel.h.
+ *
+ * Threads: one thread steps a renderer (isf_renderer_step, or isf_refiner_start); any other thread may
+ * call isf_renderer_snapshot, isf_renderer_stats and isf_renderer_cancel at any time: a snapshot always
+ * shows the buffers as they were between two steps.  isf_display_start runs such a reader at a fixed
+ * rate (the two-thread model of the paper, section 2.5).
+ */
+#ifndef ISF_RENDER_H
+#define ISF_RENDER_H
+
+#include "isf/kernel.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The largest image: width * height (the buffers are 4 bytes a pixel, the snapshot more). */
+#define ISF_MAX_PIXELS (1L << 25)
+#define ISF_MAX_SIDE 16384
+
+typedef struct isf_view {
+    double eye[3], target[3], up[3];
+    double fov_deg; /* vertical field of view, 0 < fov < 180 */
+    int width, height;
+} isf_view;
+
+typedef struct isf_shading {
+    double light_dir[3]; /* towards the light; need not be unit */
+    double light_color[3];
+    double albedo[3];
+    double background[3];
+    double ambient, specular, shininess;
+} isf_shading;
+
+enum { ISF_BOUNDS_NONE = 0, ISF_BOUNDS_SPHERE = 1, ISF_BOUNDS_BOX = 2 };
+typedef struct isf_bounds {
+    int kind;
+    double center[3], radius; /* sphere */
+    double min[3], max[3];    /* box */
+} isf_bounds;
+
+/* The camera of section 2.2, in unit pixels: a point of the frustum is o + t * (u*pu + v*pv + pt),
+ * where pixel (i, j) has its centre at (u, v) = (i + 1/2, j + 1/2), j = 0 being the top row, and t is
+ * the depth along the view direction (world units).  pu and pv are a pixel's width and height at
+ * depth 1; pt goes from the eye to the image's top-left corner at depth 1. */
+typedef struct isf_camera {
+    double o[3], pu[3], pv[3], pt[3];
+    double forward[3]; /* unit view direction */
+    int width, height;
+    int up_replaced; /* 1 when the given up was parallel to the view and another was chosen */
+} isf_camera;
+
+/* Builds the camera; returns 0, or -1 for an invalid view (message in err). */
+int isf_camera_make(const isf_view *view, isf_camera *cam, char *err, size_t errlen);
+
+/* The rAA coordinates (eq. 7 and 8) of the cell [ua, ub] x [va, vb] x [ta, tb], enclosing the cell
+ * under floating-point rounding too. */
+void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, double vb, double ta, double tb,
+                     isf_raa xyz[3]);
+
+enum { ISF_METHOD_PROGRESSIVE = 0, ISF_METHOD_RAYCAST = 1 };
+
+typedef struct isf_render_options {
+    int method;
+    /* Depth planes; when t_far <= t_near they are derived (from the bounds, or else by rAA tests of
+     * the frustum in depth slices). */
+    double t_near, t_far;
+    /* Progressive: a leaf cell also has a depth extent (w_t of eq. 9c) of at most this many pixel
+     * footprints (0: the paper's leaf rule, eq. 10, alone). */
+    double leaf_depth;
+    /* Progressive: a leaf is shaded where the ray through the pixel centre it covers meets the surface
+     * inside the leaf (a few secant steps with the value kernel), not at the leaf's centre; 0: at the
+     * centre, as the paper does. */
+    int refine_leaves;
+    /* Ray caster: the isolated root interval is at most this many pixel footprints long before the
+     * point kernel refines it (the accuracy setting of the baseline). */
+    double ray_tolerance;
+    /* Record the top-of-queue variance every this many iterations (0: off); the curve of fig. 5. */
+    uint64_t variance_every;
+    /* Cells kept in the queue at most (0: a default from the image size). */
+    uint64_t max_queue;
+} isf_render_options;
+
+/* The defaults: progressive, derived depth planes, leaf_depth 1, refine_leaves 1, ray_tolerance 1/16. */
+void isf_render_options_default(isf_render_options *o);
+
+typedef struct isf_surface {
+    isf_point_fn point;   /* value and gradient: shading, and the ray caster's root refinement */
+    isf_raa_fn raa;       /* range over a cell */
+    const double *params; /* copied by isf_renderer_create */
+    int nparams;
+    isf_value_fn value;   /* optional (NULL: the point kernel's value): root refinement */
+} isf_surface;
+
+typedef struct isf_stats {
+    int method;
+    int done;       /* 1 when the image is complete */
+    int cancelled;  /* 1 when cancelled */
+    int width, height;
+    uint64_t iterations;      /* progressive: cells taken from the queue; ray caster: rays */
+    uint64_t cells_pushed;    /* into the queue */
+    uint64_t cells_discarded; /* tested and excluded (0 not in the range) */
+    uint64_t leaves;          /* leaf cells rendered */
+    uint64_t march_steps;     /* cells tested while marching in depth */
+    uint64_t raa_evals, point_evals;
+    uint64_t peak_queue, peak_queue_bytes;
+    uint64_t queue_dropped;   /* cells not kept because the queue was full */
+    double seconds;           /* spent in steps */
+    double t_near, t_far;
+    double top_variance;      /* <f> of the cell at the top of the queue now (0 when empty) */
+    size_t cell_bytes;        /* sizeof the queue's cell */
+} isf_stats;
+
+typedef struct isf_renderer isf_renderer;
+
+/* Creates a renderer; returns NULL with a message in err on invalid input (never aborts). */
+isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shading, const isf_bounds *bounds,
+                                  const isf_surface *surface, const isf_render_options *options, char *err,
+                                  size_t errlen);
+void isf_renderer_destroy(isf_renderer *r); /* NULL is fine */
+
+/* Runs until max_iterations more iterations (0: no limit) or max_seconds (<= 0: no limit) have passed,
+ * the image is complete, or it is cancelled.  Returns 1 when complete, 0 otherwise. */
+int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_seconds);
+/* Makes the running step (and every later one) return soon; thread-safe. */
+void isf_renderer_cancel(isf_renderer *r);
+void isf_renderer_stats(isf_renderer *r, isf_stats *s);
+const isf_camera *isf_renderer_camera(const isf_renderer *r);
+
+/* The top-of-queue variance recorded every variance_every iterations: *n values; pointer valid until
+ * the next step. */
+const float *isf_renderer_variance_curve(isf_renderer *r, size_t *n);
+
+/* A snapshot of the buffers, resolved per pixel (row-major, row 0 at the top).  Every array is the
+ * caller's, width*height (rgb and normal: 3 floats a pixel) or NULL to skip it.
+ *   rgb:      the shaded image (linear, 0..1)
+ *   depth:    Euclidean distance from the eye to the centre of the cell that last wrote the pixel
+ *             (the ray caster: to the hit); +inf for background
+ *   normal:   unit normal there (the gradient's direction); 0 for background
+ *   variance: <f> of that cell; 0 for background
+ *   coverage: 1 where a cell that may hold the surface covers the pixel, else 0 */
+typedef struct isf_image {
+    float *rgb, *depth, *normal, *variance, *coverage;
+} isf_image;
+void isf_renderer_snapshot(isf_renderer *r, const isf_image *out);
+
+/* ---- the two-thread model ---- */
+
+/* A refiner thread: steps r until it is complete or cancelled. */
+typedef struct isf_refiner isf_refiner;
+isf_refiner *isf_refiner_start(isf_renderer *r);
+/* Waits for the refiner to finish (after isf_renderer_cancel, soon). */
+void isf_refiner_join(isf_refiner *t);
+
+/* A display thread: every 1/hz seconds takes a snapshot of r into the buffers of out and calls
+ * frame(user, stats); sleeps in between, so that the refiner has the CPU. */
+typedef struct isf_display isf_display;
+typedef void (*isf_frame_fn)(void *user, const isf_image *image, const isf_stats *stats);
+isf_display *isf_display_start(isf_renderer *r, double hz, const isf_image *out, isf_frame_fn frame, void *user);
+void isf_display_stop(isf_display *d); /* stops and joins; NULL is fine */
+
+#ifdef __cplusplus
+}
+#endif
+#endif

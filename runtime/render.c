@@ -1,0 +1,789 @@
+/*
+ * The progressive refinement renderer (Gamito & Maddock 2005, sections 2.2 to 2.5) and the ray-casting
+ * baseline.
+ *
+ * Buffers: each pixel holds the index of a shading record (4 bytes a pixel); a record is written once,
+ * for every cell that is rendered (its shade, depth, normal and variance at its centre), and record 0 is
+ * the background.  Rendering a cell writes its record's index into the pixels whose centres lie in its
+ * projection, so children overwrite their parent and the buffer always holds the best image so far; a
+ * snapshot resolves indices into the AOVs.  Records live in chunks that never move, so a reader needs
+ * only the index buffer to be consistent.
+ *
+ * Cells (32 bytes): the image-plane intervals [ua, ub] x [va, vb] as floats (they are dyadic fractions of
+ * the image size, exact in a float), the variance <f> (the priority) and the depth as a node of the
+ * binary tree of t-splits: level L, index i, t in [t_near + i h, t_near + (i + 1) h], h = (t_far - t_near)
+ * / 2^L.  Depth marching walks that tree (fig. 3) without rounding drift.
+ */
+#include "isf/render.h"
+
+#include <float.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define MAX_LEVEL 52 /* t-tree depth: index * h stays exact in a double */
+#define CHUNK_BITS 16
+#define CHUNK (1u << CHUNK_BITS)
+
+typedef struct cell {
+    float ua, ub, va, vb;
+    float var;
+    uint32_t level;
+    uint64_t index;
+} cell;
+
+typedef struct record {
+    float rgb[3];
+    float depth;
+    float normal[3];
+    float variance;
+} record;
+
+struct isf_renderer {
+    isf_camera cam;
+    isf_shading shade;
+    isf_render_options opt;
+    isf_point_fn point;
+    isf_raa_fn raa;
+    isf_value_fn value;
+    double *params;
+    double pu_len;     /* |pu|: a pixel's width at depth 1 */
+    double light[3];   /* unit, towards the light */
+    double t_near, t_far;
+    int empty;         /* nothing can be in view */
+
+    uint32_t *pix;     /* record index per pixel */
+    record **chunks;
+    size_t nchunks, nrecords;
+
+    cell *heap;
+    size_t heap_n, heap_cap, max_queue;
+
+    uint64_t ray_next; /* ray caster: the next pixel */
+
+    float *curve;
+    size_t curve_n, curve_cap;
+
+    isf_stats st;
+    pthread_mutex_t mu;
+    atomic_int cancel;
+    int started;
+};
+
+/* ---------------------------------------------------------------------------------------------- */
+/* small helpers                                                                                  */
+
+static double now_seconds(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static double norm3(const double a[3]) { return sqrt(dot3(a, a)); }
+
+void isf_render_options_default(isf_render_options *o) {
+    memset(o, 0, sizeof *o);
+    o->method = ISF_METHOD_PROGRESSIVE;
+    o->leaf_depth = 1.0;
+    o->refine_leaves = 1;
+    o->ray_tolerance = 1.0 / 16;
+}
+
+const isf_camera *isf_renderer_camera(const isf_renderer *r) { return &r->cam; }
+
+/* ---------------------------------------------------------------------------------------------- */
+/* records and pixels                                                                             */
+
+static record *rec_at(isf_renderer *r, uint32_t i) { return &r->chunks[i >> CHUNK_BITS][i & (CHUNK - 1)]; }
+
+/* A new record; returns its index, or 0 (the background) when out of memory or indices. */
+static uint32_t rec_new(isf_renderer *r) {
+    if (r->nrecords >= 0xFFFFFFF0u) return 0;
+    size_t c = r->nrecords >> CHUNK_BITS;
+    if (c >= r->nchunks) {
+        record **n = realloc(r->chunks, (r->nchunks * 2 + 16) * sizeof *n);
+        if (!n) return 0;
+        memset(n + r->nchunks, 0, (r->nchunks + 16) * sizeof *n);
+        r->chunks = n;
+        r->nchunks = r->nchunks * 2 + 16;
+    }
+    if (!r->chunks[c]) {
+        /* the chunk array is read by snapshots under the lock only, so growing it here is safe */
+        r->chunks[c] = malloc(CHUNK * sizeof(record));
+        if (!r->chunks[c]) return 0;
+    }
+    return (uint32_t)r->nrecords++;
+}
+
+/* pixels whose centres (i + 1/2) lie in [a, b) */
+static void pixel_span(double a, double b, int n, int *lo, int *hi) {
+    int l = (int)ceil(a - 0.5), h = (int)ceil(b - 0.5);
+    if (l < 0) l = 0;
+    if (h > n) h = n;
+    *lo = l;
+    *hi = h;
+}
+
+static void fill(isf_renderer *r, double ua, double ub, double va, double vb, uint32_t rec) {
+    int i0, i1, j0, j1;
+    pixel_span(ua, ub, r->cam.width, &i0, &i1);
+    pixel_span(va, vb, r->cam.height, &j0, &j1);
+    for (int j = j0; j < j1; j++) {
+        uint32_t *row = r->pix + (size_t)j * r->cam.width;
+        for (int i = i0; i < i1; i++) row[i] = rec;
+    }
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* values along a ray                                                                             */
+
+/* f at o + t d, by the value kernel (or the point kernel's value). */
+static double value_at(isf_renderer *r, const double d[3], double t) {
+    double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
+    r->st.point_evals++;
+    if (r->value) return r->value(x, r->params);
+    double out[4];
+    r->point(x, r->params, out);
+    return out[0];
+}
+
+/* A root of f along o + t d in [a, b], where fa = f(a) and fb = f(b) have opposite signs: the Illinois
+ * variant of regula falsi (bisection where the secant leaves the bracket), until the bracket is at
+ * most tol long or after maxit evaluations. */
+static double refine_root(isf_renderer *r, const double d[3], double a, double b, double fa, double fb, double tol,
+                          int maxit) {
+    int side = 0;
+    double c = 0.5 * (a + b);
+    for (int it = 0; it < maxit && b - a > tol; it++) {
+        c = (a * fb - b * fa) / (fb - fa);
+        if (!(c > a && c < b)) c = 0.5 * (a + b);
+        if (!(c > a && c < b)) break; /* the bracket is down to adjacent doubles */
+        double fc = value_at(r, d, c);
+        if (fc == 0 || isnan(fc)) return c;
+        if ((fc < 0) == (fb < 0)) {
+            b = c, fb = fc;
+            if (side == -1) fa *= 0.5;
+            side = -1;
+        } else {
+            a = c, fa = fc;
+            if (side == 1) fb *= 0.5;
+            side = 1;
+        }
+    }
+    return fabs(fa) < fabs(fb) ? a : b;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* shading (section 2.4)                                                                          */
+
+/* Shades the point x with the gradient g; writes a record. */
+static uint32_t shade_point(isf_renderer *r, const double x[3], const double g[3], double variance) {
+    uint32_t idx = rec_new(r);
+    if (idx == 0) return 0;
+    record *rec = rec_at(r, idx);
+    double to_eye[3] = {r->cam.o[0] - x[0], r->cam.o[1] - x[1], r->cam.o[2] - x[2]};
+    double dist = norm3(to_eye);
+    double V[3];
+    for (int i = 0; i < 3; i++) V[i] = dist > 0 ? to_eye[i] / dist : -r->cam.forward[i];
+    double gl = norm3(g);
+    double n[3] = {0, 0, 0};
+    double ns[3];
+    if (gl > 0 && isfinite(gl)) {
+        for (int i = 0; i < 3; i++) n[i] = g[i] / gl;
+        double s = dot3(n, V) < 0 ? -1.0 : 1.0; /* two-sided: the side that faces the eye */
+        for (int i = 0; i < 3; i++) ns[i] = s * n[i];
+    } else {
+        for (int i = 0; i < 3; i++) ns[i] = V[i]; /* no usable gradient: face the eye */
+    }
+    double diff = dot3(ns, r->light);
+    if (diff < 0) diff = 0;
+    double spec = 0;
+    if (r->shade.specular > 0 && diff > 0) {
+        double h[3] = {r->light[0] + V[0], r->light[1] + V[1], r->light[2] + V[2]};
+        double hl = norm3(h);
+        double nh = hl > 0 ? dot3(ns, h) / hl : 0;
+        if (nh > 0) spec = r->shade.specular * pow(nh, r->shade.shininess);
+    }
+    for (int i = 0; i < 3; i++) {
+        double c = r->shade.albedo[i] * (r->shade.ambient + diff * r->shade.light_color[i]) + spec * r->shade.light_color[i];
+        rec->rgb[i] = isfinite(c) ? (float)c : 0.0f;
+        rec->normal[i] = (float)n[i];
+    }
+    rec->depth = (float)dist;
+    rec->variance = isfinite(variance) ? (float)variance : FLT_MAX;
+    return idx;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* cells                                                                                          */
+
+static void cell_t(const isf_renderer *r, uint32_t level, uint64_t index, double *ta, double *tb) {
+    double h = ldexp(r->t_far - r->t_near, -(int)level);
+    *ta = r->t_near + (double)index * h;
+    *tb = (index + 1 == (1ull << level)) ? r->t_far : r->t_near + (double)(index + 1) * h;
+}
+
+/* Evaluates the rAA kernel over a cell; returns 1 when 0 may lie in the range; *var = <f>. */
+static int test_cell(isf_renderer *r, double ua, double ub, double va, double vb, double ta, double tb, float *var) {
+    isf_raa xyz[3], f;
+    isf_cell_coords(&r->cam, ua, ub, va, vb, ta, tb, xyz);
+    r->raa(xyz, r->params, &f);
+    r->st.raa_evals++;
+    double rad = isf_raa_radius(&f);
+    *var = (float)rad;
+    if (isf_raa_may_contain_zero(&f)) return 1;
+    r->st.cells_discarded++;
+    return 0;
+}
+
+static int test(isf_renderer *r, cell *c) {
+    double ta, tb;
+    cell_t(r, c->level, c->index, &ta, &tb);
+    return test_cell(r, c->ua, c->ub, c->va, c->vb, ta, tb, &c->var);
+}
+
+/* Renders a cell into a record that its pixels then show: shaded at its centre (eq. 11); a leaf (with
+ * refine_leaves) where the ray through the one pixel centre it covers meets the surface inside it. */
+static void render_cell(isf_renderer *r, const cell *c, int leaf) {
+    int i0, i1, j0, j1;
+    pixel_span(c->ua, c->ub, r->cam.width, &i0, &i1);
+    pixel_span(c->va, c->vb, r->cam.height, &j0, &j1);
+    if (i0 >= i1 || j0 >= j1) return; /* no pixel centre inside: nothing to show */
+    double ta, tb;
+    cell_t(r, c->level, c->index, &ta, &tb);
+    double u0 = 0.5 * ((double)c->ua + c->ub), v0 = 0.5 * ((double)c->va + c->vb), t0 = 0.5 * (ta + tb);
+    if (leaf && r->opt.refine_leaves && i1 == i0 + 1 && j1 == j0 + 1) {
+        u0 = i0 + 0.5;
+        v0 = j0 + 0.5;
+        double d[3];
+        for (int i = 0; i < 3; i++) d[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
+        /* Every depth in front of the leaf was excluded, so the first root along this ray lies at
+         * ta or behind; as ranges are conservative, a leaf that passes its test often lies a little in
+         * front of the surface.  Look for the sign change in the leaf, then in 1, 2 and 4 leaf depths
+         * behind it. */
+        double len = tb - ta, a = ta, fa = value_at(r, d, ta);
+        for (int k = 0; k < 4 && !isnan(fa); k++) {
+            double b = ta + len * (double)(1 << k), fb = value_at(r, d, b);
+            if (isnan(fb)) break;
+            if ((fa < 0) != (fb < 0)) {
+                t0 = refine_root(r, d, a, b, fa, fb, 1e-3 * len, 8);
+                break;
+            }
+            a = b, fa = fb;
+        }
+    }
+    double x[3];
+    for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t0 * (u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i]);
+    double out[4];
+    r->point(x, r->params, out);
+    r->st.point_evals++;
+    uint32_t rec = shade_point(r, x, out + 1, c->var);
+    fill(r, c->ua, c->ub, c->va, c->vb, rec);
+}
+
+/* The extents of eq. 9 (without the factors of 2), and the pixel footprint at the cell's depth. */
+static void extents(const isf_renderer *r, const cell *c, double *wu, double *wv, double *wt, double *foot) {
+    double ta, tb;
+    cell_t(r, c->level, c->index, &ta, &tb);
+    double u0 = 0.5 * ((double)c->ua + c->ub), v0 = 0.5 * ((double)c->va + c->vb);
+    double t0 = 0.5 * (ta + tb), te = 0.5 * (tb - ta);
+    double d0[3];
+    for (int i = 0; i < 3; i++) d0[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
+    *wu = t0 * 0.5 * ((double)c->ub - c->ua) * r->pu_len;
+    *wv = t0 * 0.5 * ((double)c->vb - c->va) * r->pu_len; /* |pv| = |pu| */
+    *wt = te * norm3(d0);
+    *foot = t0 * r->pu_len;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* the priority queue: a binary max-heap on <f>                                                   */
+
+static void heap_push(isf_renderer *r, const cell *c) {
+    if (r->heap_n >= r->max_queue) {
+        r->st.queue_dropped++; /* full: the cell stays as it was rendered, at its coarser level */
+        return;
+    }
+    if (r->heap_n == r->heap_cap) {
+        size_t cap = r->heap_cap ? r->heap_cap * 2 : 1024;
+        if (cap > r->max_queue) cap = r->max_queue;
+        cell *h = realloc(r->heap, cap * sizeof *h);
+        if (!h) {
+            r->st.queue_dropped++;
+            return;
+        }
+        r->heap = h;
+        r->heap_cap = cap;
+    }
+    size_t i = r->heap_n++;
+    while (i > 0) {
+        size_t p = (i - 1) / 2;
+        if (!(r->heap[p].var < c->var)) break;
+        r->heap[i] = r->heap[p];
+        i = p;
+    }
+    r->heap[i] = *c;
+    r->st.cells_pushed++;
+    if (r->heap_n > r->st.peak_queue) {
+        r->st.peak_queue = r->heap_n;
+        r->st.peak_queue_bytes = r->heap_n * sizeof(cell);
+    }
+}
+
+static cell heap_pop(isf_renderer *r) {
+    cell top = r->heap[0];
+    cell last = r->heap[--r->heap_n];
+    size_t i = 0, n = r->heap_n;
+    while (1) {
+        size_t l = 2 * i + 1;
+        if (l >= n) break;
+        size_t m = (l + 1 < n && r->heap[l + 1].var > r->heap[l].var) ? l + 1 : l;
+        if (!(r->heap[m].var > last.var)) break;
+        r->heap[i] = r->heap[m];
+        i = m;
+    }
+    if (n > 0) r->heap[i] = last;
+    return top;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* depth marching (section 2.3, fig. 3)                                                           */
+
+/* c, at level L and index i, cannot hold the surface.  Finds the first cell behind it, at the same
+ * level and with the same image-plane extent, that may: depth first along the t-tree, testing the
+ * largest block that starts where the search stands and skipping the whole block when it is empty.
+ * Returns 1 with c updated, or 0 when nothing lies behind. */
+static int march(isf_renderer *r, cell *c) {
+    uint32_t k = c->level;
+    uint64_t end = 1ull << k;
+    uint64_t j = c->index + 1;
+    while (j < end) {
+        uint32_t l = k;
+        uint64_t jj = j;
+        while (l > 0 && (jj & 1) == 0) {
+            jj >>= 1;
+            l--;
+        }
+        while (1) {
+            double ta, tb;
+            cell_t(r, l, jj, &ta, &tb);
+            float var;
+            r->st.march_steps++;
+            if (test_cell(r, c->ua, c->ub, c->va, c->vb, ta, tb, &var)) {
+                if (l == k) {
+                    c->index = jj;
+                    c->var = var;
+                    return 1;
+                }
+                l++;
+                jj <<= 1;
+            } else {
+                j = (jj + 1) << (k - l);
+                break;
+            }
+        }
+    }
+    return 0;
+}
+
+/* A child that passed its test, or that marching found: render it, then queue it unless it is a leaf. */
+static void accept(isf_renderer *r, cell *c) {
+    double wu, wv, wt, foot;
+    extents(r, c, &wu, &wv, &wt, &foot);
+    int uv_leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f;
+    int t_leaf = r->opt.leaf_depth <= 0 || 2 * wt <= r->opt.leaf_depth * foot || c->level >= MAX_LEVEL;
+    int leaf = uv_leaf && t_leaf;
+    render_cell(r, c, leaf);
+    if (leaf)
+        r->st.leaves++;
+    else
+        heap_push(r, c);
+}
+
+/* A child that failed its test: march behind it; paint the background where nothing is found. */
+static void reject(isf_renderer *r, cell *c) {
+    if (march(r, c))
+        accept(r, c);
+    else
+        fill(r, c->ua, c->ub, c->va, c->vb, 0);
+}
+
+/* One iteration: the cell at the top of the queue, split (eq. 9), its children processed. */
+static void iterate(isf_renderer *r) {
+    if (r->opt.variance_every && r->st.iterations % r->opt.variance_every == 0) {
+        if (r->curve_n == r->curve_cap) {
+            size_t cap = r->curve_cap ? 2 * r->curve_cap : 256;
+            float *c = realloc(r->curve, cap * sizeof *c);
+            if (c) r->curve = c, r->curve_cap = cap;
+        }
+        if (r->curve_n < r->curve_cap) r->curve[r->curve_n++] = r->heap[0].var;
+    }
+    cell c = heap_pop(r);
+    r->st.iterations++;
+    double wu, wv, wt, foot;
+    extents(r, &c, &wu, &wv, &wt, &foot);
+    int split_u = 0, split_v = 0;
+    int uv_leaf = (c.ub - c.ua) <= 1.0f && (c.vb - c.va) <= 1.0f;
+    if (uv_leaf || c.level >= MAX_LEVEL) {
+        /* queued only for its depth (or at the level cap): split in t, or in the image plane when the
+         * tree is at its deepest */
+        if (c.level >= MAX_LEVEL) {
+            if (uv_leaf) {
+                r->st.leaves++;
+                return;
+            }
+            split_u = wu >= wv;
+            split_v = !split_u;
+        }
+    } else if (wt >= wu && wt >= wv) {
+        /* t */
+    } else if (wu >= wv) {
+        split_u = 1;
+    } else {
+        split_v = 1;
+    }
+    if (split_u || split_v) {
+        cell a = c, b = c;
+        if (split_u) {
+            float m = 0.5f * (c.ua + c.ub);
+            a.ub = m;
+            b.ua = m;
+        } else {
+            float m = 0.5f * (c.va + c.vb);
+            a.vb = m;
+            b.va = m;
+        }
+        /* side by side: both processed */
+        if (test(r, &a)) accept(r, &a);
+        else reject(r, &a);
+        if (test(r, &b)) accept(r, &b);
+        else reject(r, &b);
+    } else {
+        cell front = c, back = c;
+        front.level = back.level = c.level + 1;
+        front.index = 2 * c.index;
+        back.index = 2 * c.index + 1;
+        /* the front occludes the back: the back is looked at only when the front is empty */
+        if (test(r, &front)) accept(r, &front);
+        else if (test(r, &back)) accept(r, &back);
+        else reject(r, &back);
+    }
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* the ray caster                                                                                 */
+
+/* One ray through the centre of pixel p: the first t-interval, front to back, that the rAA kernel
+ * cannot exclude and that is at most ray_tolerance pixel footprints long; a sign change inside is then
+ * refined by bisection with the point kernel. */
+static void cast_ray(isf_renderer *r, uint64_t p) {
+    int i = (int)(p % r->cam.width), j = (int)(p / r->cam.width);
+    double u = i + 0.5, v = j + 0.5;
+    double d[3];
+    for (int k = 0; k < 3; k++) d[k] = u * r->cam.pu[k] + v * r->cam.pv[k] + r->cam.pt[k];
+    double dl = norm3(d);
+    struct {
+        double a, b;
+    } stack[2 * MAX_LEVEL + 8];
+    int sp = 0;
+    stack[sp].a = r->t_near;
+    stack[sp].b = r->t_far;
+    sp++;
+    while (sp > 0) {
+        sp--;
+        double ta = stack[sp].a, tb = stack[sp].b;
+        float var;
+        if (!test_cell(r, u, u, v, v, ta, tb, &var)) continue;
+        double tol = r->opt.ray_tolerance * tb * r->pu_len;
+        double mid = 0.5 * (ta + tb);
+        if (tb - ta <= tol || !(mid > ta && mid < tb) || sp + 2 > (int)(sizeof stack / sizeof stack[0])) {
+            double t = mid;
+            double fa = value_at(r, d, ta), fb = value_at(r, d, tb);
+            if ((fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb))
+                t = refine_root(r, d, ta, tb, fa, fb, 1e-12 * tb, 64); /* to near machine precision */
+            double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
+            double out[4];
+            r->point(x, r->params, out);
+            r->st.point_evals++;
+            uint32_t rec = shade_point(r, x, out + 1, var);
+            if (rec) rec_at(r, rec)->depth = (float)(t * dl);
+            r->pix[p] = rec;
+            return;
+        }
+        stack[sp].a = mid;
+        stack[sp].b = tb;
+        sp++;
+        stack[sp].a = ta;
+        stack[sp].b = mid;
+        sp++;
+    }
+    r->pix[p] = 0;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* depth planes                                                                                   */
+
+/* From the bounds: the range of depths along the view direction of the bounding sphere or box. */
+static int planes_from_bounds(isf_renderer *r, const isf_bounds *b) {
+    const double *f = r->cam.forward, *o = r->cam.o;
+    double lo, hi, scale;
+    if (b->kind == ISF_BOUNDS_SPHERE) {
+        double c[3] = {b->center[0] - o[0], b->center[1] - o[1], b->center[2] - o[2]};
+        double d = dot3(c, f);
+        lo = d - b->radius;
+        hi = d + b->radius;
+        scale = b->radius;
+    } else if (b->kind == ISF_BOUNDS_BOX) {
+        lo = INFINITY, hi = -INFINITY;
+        for (int k = 0; k < 8; k++) {
+            double c[3] = {((k & 1) ? b->max[0] : b->min[0]) - o[0], ((k & 2) ? b->max[1] : b->min[1]) - o[1],
+                           ((k & 4) ? b->max[2] : b->min[2]) - o[2]};
+            double d = dot3(c, f);
+            if (d < lo) lo = d;
+            if (d > hi) hi = d;
+        }
+        scale = 0;
+        for (int i = 0; i < 3; i++) scale += b->max[i] - b->min[i];
+    } else {
+        return 0;
+    }
+    /* widen a little for the rounding of the projection; never at or behind the eye */
+    double pad = 1e-9 * (fabs(lo) + fabs(hi) + scale);
+    lo -= pad;
+    hi += pad;
+    double eps = 1e-7 * scale;
+    if (lo < eps) lo = eps;
+    if (!(hi > lo)) {
+        r->empty = 1; /* behind the eye */
+        hi = lo * 2;
+    }
+    r->t_near = lo;
+    r->t_far = hi;
+    return 1;
+}
+
+/* Without bounds: rAA tests of the whole frustum in depth slices, a quarter octave each, from 1e-4 to
+ * 1e4 times the distance to the target.  A slice is empty when its frustum slab, or each of its tiles
+ * (the image cut into up to 8 x 8), excludes 0.  The planes bracket the slices that are not empty. */
+static void planes_from_slices(isf_renderer *r, const isf_view *view) {
+    double D = 0;
+    for (int i = 0; i < 3; i++) D += (view->target[i] - view->eye[i]) * (view->target[i] - view->eye[i]);
+    D = sqrt(D);
+    double lo_t = 1e-4 * D, ratio = pow(2.0, 0.25);
+    int nslices = (int)ceil(log(1e8) / log(ratio));
+    double first = -1, last = -1;
+    double W = r->cam.width, H = r->cam.height;
+    for (int s = 0; s < nslices; s++) {
+        double ta = lo_t * pow(ratio, s), tb = lo_t * pow(ratio, s + 1);
+        int occupied = 0;
+        for (int level = 0; level <= 3 && !occupied; level++) {
+            int n = 1 << level, any = 0;
+            for (int a = 0; a < n; a++)
+                for (int b = 0; b < n; b++) {
+                    float var;
+                    if (test_cell(r, W * a / n, W * (a + 1) / n, H * b / n, H * (b + 1) / n, ta, tb, &var)) any = 1;
+                }
+            if (!any) break;      /* every tile excludes 0: empty */
+            if (level == 3) occupied = 1;
+        }
+        if (occupied) {
+            if (first < 0) first = ta;
+            last = tb;
+        }
+    }
+    r->st.cells_discarded = 0; /* these tests are not the renderer's */
+    if (first < 0) {
+        r->empty = 1;
+        r->t_near = lo_t;
+        r->t_far = 2 * lo_t;
+        return;
+    }
+    r->t_near = first;
+    r->t_far = last;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* the renderer                                                                                   */
+
+isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shading, const isf_bounds *bounds,
+                                  const isf_surface *surface, const isf_render_options *options, char *err,
+                                  size_t errlen) {
+    char dummy[8];
+    if (!err || errlen == 0) err = dummy, errlen = sizeof dummy;
+    err[0] = 0;
+    if (!view || !shading || !surface || !surface->point || !surface->raa) {
+        snprintf(err, errlen, "a renderer needs a view, shading and both kernels of a surface");
+        return NULL;
+    }
+    isf_render_options o;
+    if (options)
+        o = *options;
+    else
+        isf_render_options_default(&o);
+    if (o.method != ISF_METHOD_PROGRESSIVE && o.method != ISF_METHOD_RAYCAST) {
+        snprintf(err, errlen, "unknown rendering method %d", o.method);
+        return NULL;
+    }
+    if (!(o.ray_tolerance > 0) || !isfinite(o.ray_tolerance) || !(o.leaf_depth >= 0) || !isfinite(o.leaf_depth)) {
+        snprintf(err, errlen, "invalid renderer options (ray tolerance %g, leaf depth %g)", o.ray_tolerance, o.leaf_depth);
+        return NULL;
+    }
+    if (surface->nparams < 0 || (surface->nparams > 0 && !surface->params)) {
+        snprintf(err, errlen, "invalid params");
+        return NULL;
+    }
+    isf_renderer *r = calloc(1, sizeof *r);
+    if (!r) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    if (isf_camera_make(view, &r->cam, err, errlen) != 0) {
+        free(r);
+        return NULL;
+    }
+    r->shade = *shading;
+    r->opt = o;
+    r->point = surface->point;
+    r->raa = surface->raa;
+    r->value = surface->value;
+    r->params = calloc((size_t)surface->nparams + 1, sizeof(double));
+    size_t npix = (size_t)r->cam.width * r->cam.height;
+    r->pix = calloc(npix, sizeof *r->pix);
+    if (!r->params || !r->pix) {
+        snprintf(err, errlen, "out of memory for a %d x %d image", r->cam.width, r->cam.height);
+        isf_renderer_destroy(r);
+        return NULL;
+    }
+    if (surface->nparams) memcpy(r->params, surface->params, surface->nparams * sizeof(double));
+    pthread_mutex_init(&r->mu, NULL);
+    atomic_init(&r->cancel, 0);
+    r->pu_len = norm3(r->cam.pu);
+    double ll = norm3(shading->light_dir);
+    for (int i = 0; i < 3; i++) r->light[i] = ll > 0 ? shading->light_dir[i] / ll : -r->cam.forward[i];
+    r->max_queue = o.max_queue ? o.max_queue : 8 * npix + 4096;
+    /* record 0: the background */
+    rec_new(r);
+    if (r->nrecords != 1) {
+        snprintf(err, errlen, "out of memory");
+        isf_renderer_destroy(r);
+        return NULL;
+    }
+    record *bg = rec_at(r, 0);
+    for (int i = 0; i < 3; i++) {
+        bg->rgb[i] = (float)shading->background[i];
+        bg->normal[i] = 0;
+    }
+    bg->depth = INFINITY;
+    bg->variance = 0;
+
+    r->st.method = o.method;
+    r->st.width = r->cam.width;
+    r->st.height = r->cam.height;
+    r->st.cell_bytes = sizeof(cell);
+    if (o.t_far > o.t_near && o.t_near > 0) {
+        r->t_near = o.t_near;
+        r->t_far = o.t_far;
+    } else if (!bounds || !planes_from_bounds(r, bounds)) {
+        planes_from_slices(r, view);
+    }
+    r->st.t_near = r->t_near;
+    r->st.t_far = r->t_far;
+    r->st.raa_evals = 0;
+    return r;
+}
+
+void isf_renderer_destroy(isf_renderer *r) {
+    if (!r) return;
+    for (size_t i = 0; i < r->nchunks; i++) free(r->chunks[i]);
+    free(r->chunks);
+    free(r->heap);
+    free(r->pix);
+    free(r->params);
+    free(r->curve);
+    if (r->st.width) pthread_mutex_destroy(&r->mu);
+    free(r);
+}
+
+/* The first iteration's set-up: the root cell (the whole frustum). */
+static void start(isf_renderer *r) {
+    r->started = 1;
+    if (r->opt.method != ISF_METHOD_PROGRESSIVE || r->empty) return;
+    cell root = {0.0f, (float)r->cam.width, 0.0f, (float)r->cam.height, 0.0f, 0, 0};
+    if (test(r, &root)) accept(r, &root);
+}
+
+int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_seconds) {
+    if (!r) return 1;
+    pthread_mutex_lock(&r->mu);
+    double t0 = now_seconds();
+    if (!r->started) start(r);
+    uint64_t n = 0;
+    int done = r->st.done;
+    while (!done) {
+        if (r->opt.method == ISF_METHOD_PROGRESSIVE) {
+            if (r->heap_n == 0) {
+                done = 1;
+                break;
+            }
+            iterate(r);
+        } else {
+            if (r->empty || r->ray_next >= (uint64_t)r->cam.width * r->cam.height) {
+                done = 1;
+                break;
+            }
+            cast_ray(r, r->ray_next++);
+            r->st.iterations++;
+        }
+        n++;
+        if (max_iterations && n >= max_iterations) break;
+        if ((n & 63) == 0) {
+            if (atomic_load(&r->cancel)) {
+                r->st.cancelled = 1;
+                break;
+            }
+            if (max_seconds > 0 && now_seconds() - t0 >= max_seconds) break;
+        }
+    }
+    if (r->opt.method == ISF_METHOD_PROGRESSIVE && r->heap_n == 0) done = 1;
+    if (atomic_load(&r->cancel)) r->st.cancelled = 1;
+    r->st.done = done;
+    r->st.top_variance = r->heap_n ? r->heap[0].var : 0;
+    r->st.seconds += now_seconds() - t0;
+    pthread_mutex_unlock(&r->mu);
+    return done;
+}
+
+void isf_renderer_cancel(isf_renderer *r) {
+    if (r) atomic_store(&r->cancel, 1);
+}
+
+void isf_renderer_stats(isf_renderer *r, isf_stats *s) {
+    pthread_mutex_lock(&r->mu);
+    *s = r->st;
+    pthread_mutex_unlock(&r->mu);
+}
+
+const float *isf_renderer_variance_curve(isf_renderer *r, size_t *n) {
+    *n = r->curve_n;
+    return r->curve;
+}
+
+void isf_renderer_snapshot(isf_renderer *r, const isf_image *out) {
+    pthread_mutex_lock(&r->mu);
+    size_t npix = (size_t)r->cam.width * r->cam.height;
+    for (size_t p = 0; p < npix; p++) {
+        uint32_t idx = r->pix[p];
+        const record *rec = rec_at(r, idx);
+        if (out->rgb)
+            for (int i = 0; i < 3; i++) out->rgb[3 * p + i] = rec->rgb[i];
+        if (out->depth) out->depth[p] = rec->depth;
+        if (out->normal)
+            for (int i = 0; i < 3; i++) out->normal[3 * p + i] = rec->normal[i];
+        if (out->variance) out->variance[p] = rec->variance;
+        if (out->coverage) out->coverage[p] = idx != 0 ? 1.0f : 0.0f;
+    }
+    pthread_mutex_unlock(&r->mu);
+}

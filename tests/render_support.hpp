@@ -1,0 +1,125 @@
+// Shared by the renderer tests: render a compiled scene in memory, and the exact sphere.
+#pragma once
+#include "support.hpp"
+
+#include "isf/render.h"
+
+#include <cmath>
+#include <vector>
+
+namespace isf::test {
+
+struct Rendered {
+    int w = 0, h = 0;
+    std::vector<float> rgb, depth, normal, variance, coverage;
+    isf_stats stats{};
+    isf_camera cam{};
+};
+
+inline isf_view view_of(const Scene& sc, int w, int h) {
+    isf_view v;
+    for (int i = 0; i < 3; i++) v.eye[i] = sc.eye[i], v.target[i] = sc.target[i], v.up[i] = sc.up[i];
+    v.fov_deg = sc.fov_deg;
+    v.width = w ? w : sc.width;
+    v.height = h ? h : sc.height;
+    return v;
+}
+
+inline isf_shading shading_of(const Scene& sc) {
+    isf_shading s;
+    for (int i = 0; i < 3; i++)
+        s.light_dir[i] = sc.light_dir[i], s.light_color[i] = sc.light_color[i], s.albedo[i] = sc.albedo[i],
+        s.background[i] = sc.background[i];
+    s.ambient = sc.ambient, s.specular = sc.specular, s.shininess = sc.shininess;
+    return s;
+}
+
+inline isf_bounds bounds_of(const Scene& sc) {
+    isf_bounds b{};
+    b.kind = sc.bounds == Scene::Bounds::Sphere ? ISF_BOUNDS_SPHERE : sc.bounds == Scene::Bounds::Box ? ISF_BOUNDS_BOX : ISF_BOUNDS_NONE;
+    for (int i = 0; i < 3; i++) b.center[i] = sc.bounds_center[i], b.min[i] = sc.bounds_min[i], b.max[i] = sc.bounds_max[i];
+    b.radius = sc.bounds_radius;
+    return b;
+}
+
+// Snapshot of r into a Rendered.
+inline void take(isf_renderer* r, Rendered& out) {
+    const isf_camera* cam = isf_renderer_camera(r);
+    out.cam = *cam;
+    out.w = cam->width, out.h = cam->height;
+    size_t n = size_t(out.w) * out.h;
+    out.rgb.assign(3 * n, 0), out.depth.assign(n, 0), out.normal.assign(3 * n, 0), out.variance.assign(n, 0),
+        out.coverage.assign(n, 0);
+    isf_image img{out.rgb.data(), out.depth.data(), out.normal.data(), out.variance.data(), out.coverage.data()};
+    isf_renderer_snapshot(r, &img);
+    isf_renderer_stats(r, &out.stats);
+}
+
+// A renderer for a compiled scene (the caller destroys it); view, method and options may be overridden.
+struct SceneRenderer {
+    std::unique_ptr<FrontendResult> fr;
+    Kernels k;
+    std::vector<double> params;
+    isf_renderer* r = nullptr;
+
+    SceneRenderer(const std::string& source, int w, int h, int method = ISF_METHOD_PROGRESSIVE,
+                  const isf_render_options* opt = nullptr, const isf_view* view = nullptr) {
+        fr = compile_ok(source);
+        k = kernels(fr->graph);
+        params = default_params(fr->graph);
+        isf_view v = view ? *view : view_of(fr->scene, w, h);
+        isf_shading s = shading_of(fr->scene);
+        isf_bounds b = bounds_of(fr->scene);
+        isf_render_options o;
+        if (opt) o = *opt;
+        else isf_render_options_default(&o);
+        o.method = method;
+        isf_surface surf{k.point, k.raa, params.data(), int(params.size()), k.value};
+        char err[256];
+        r = isf_renderer_create(&v, &s, &b, &surf, &o, err, sizeof err);
+        if (!r) throw std::runtime_error(std::string("cannot create a renderer: ") + err);
+    }
+    ~SceneRenderer() {
+        isf_renderer_destroy(r);
+        jit().release(k.handle);
+    }
+    Rendered finish() {
+        while (!isf_renderer_step(r, 0, 0)) {
+        }
+        Rendered out;
+        take(r, out);
+        return out;
+    }
+};
+
+inline Rendered render(const std::string& source, int w, int h, int method = ISF_METHOD_PROGRESSIVE,
+                       const isf_render_options* opt = nullptr, const isf_view* view = nullptr) {
+    SceneRenderer sr(source, w, h, method, opt, view);
+    return sr.finish();
+}
+
+// The ray through the centre of pixel (i, j) and its hit with the sphere |x - c| = R: the distance
+// along the unit ray, or -1; *miss_px is how far (in pixels, roughly) the ray passes outside it.
+inline double sphere_hit(const isf_camera& cam, int i, int j, const double c[3], double R, double* miss_px = nullptr) {
+    double d[3], o[3];
+    for (int k = 0; k < 3; k++) d[k] = (i + 0.5) * cam.pu[k] + (j + 0.5) * cam.pv[k] + cam.pt[k], o[k] = cam.o[k] - c[k];
+    double dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    for (double& x : d) x /= dl;
+    double b = o[0] * d[0] + o[1] * d[1] + o[2] * d[2];
+    double cc = o[0] * o[0] + o[1] * o[1] + o[2] * o[2] - R * R;
+    double disc = b * b - cc;
+    if (miss_px) {
+        // distance from the centre to the ray, minus R, in pixel footprints at the closest point
+        double closest = std::sqrt(std::max(0.0, (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) - b * b));
+        double t = -b;
+        double pix = std::sqrt(cam.pu[0] * cam.pu[0] + cam.pu[1] * cam.pu[1] + cam.pu[2] * cam.pu[2]) * std::max(t, 1e-9);
+        *miss_px = (closest - R) / pix;
+    }
+    if (disc < 0) return -1;
+    double s = std::sqrt(disc);
+    double t = -b - s;
+    if (t < 0) t = -b + s;
+    return t >= 0 ? t : -1;
+}
+
+} // namespace isf::test
