@@ -226,8 +226,9 @@ TEST_CASE("isfc emit-llvm", "[cli]") {
     Run r = isfc({"emit-llvm", kSphere});
     CHECK(r.status == 0);
     CHECK(r.err.empty());
-    CHECK(count_lines_starting(r.out, "define ") == 2);
+    CHECK(count_lines_starting(r.out, "define ") == 3);
     CHECK(count_lines_starting(r.out, "define void @isf_kernel_point(") == 1);
+    CHECK(count_lines_starting(r.out, "define double @isf_kernel_value(") == 1);
     CHECK(count_lines_starting(r.out, "define void @isf_kernel_raa(") == 1);
     Run o0 = isfc({"emit-llvm", kSphere, "-O", "0"});
     CHECK(o0.status == 0);
