@@ -5,7 +5,7 @@
 #   cli       the isfc command line
 function(isf_test_kind kind)
   add_executable(test_${kind} ${ARGN})
-  target_link_libraries(test_${kind} PRIVATE Catch2::Catch2WithMain isf_compiler)
+  target_link_libraries(test_${kind} PRIVATE Catch2::Catch2WithMain isf_compiler isf_image)
   target_compile_options(test_${kind} PRIVATE ${ISF_WARNINGS})
   target_include_directories(test_${kind} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${kind} PRIVATE

@@ -4,6 +4,7 @@
 
 #include "isf/render.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -121,5 +122,58 @@ inline double sphere_hit(const isf_camera& cam, int i, int j, const double c[3],
     if (t < 0) t = -b + s;
     return t >= 0 ? t : -1;
 }
+
+// The renderer against an exact sphere: coverage (missed and extra pixels, how far outside the
+// silhouette the extra ones are) and depth error in pixel footprints.
+struct Compare {
+    long exact_hits = 0, missed = 0, extra = 0;
+    double max_dilation_px = 0; // how far outside the silhouette an extra pixel's ray passes
+    double max_depth_err = 0, mean_depth_err = 0, p99_depth_err = 0; // in pixel footprints at that depth
+    double max_depth_err_facing = 0; // where the ray meets the surface at more than 10 degrees
+    long depth_n = 0;
+};
+
+inline Compare compare_with_sphere(const Rendered& im, const double centre[3] = nullptr, double R = 1.0) {
+    static const double origin[3] = {0, 0, 0};
+    if (!centre) centre = origin;
+    Compare c;
+    std::vector<double> errs;
+    double pu = std::sqrt(im.cam.pu[0] * im.cam.pu[0] + im.cam.pu[1] * im.cam.pu[1] + im.cam.pu[2] * im.cam.pu[2]);
+    for (int j = 0; j < im.h; j++)
+        for (int i = 0; i < im.w; i++) {
+            size_t p = size_t(j) * im.w + i;
+            double miss;
+            double t = sphere_hit(im.cam, i, j, centre, R, &miss);
+            bool hit = t >= 0, cov = im.coverage[p] != 0;
+            if (hit) c.exact_hits++;
+            if (hit && !cov) c.missed++;
+            if (!hit && cov) {
+                c.extra++;
+                c.max_dilation_px = std::max(c.max_dilation_px, miss);
+            }
+            if (hit && cov) {
+                // the footprint at the hit: its distance along the ray, times a pixel at depth 1
+                double err = std::fabs(im.depth[p] - t) / (t * pu);
+                c.max_depth_err = std::max(c.max_depth_err, err);
+                c.mean_depth_err += err;
+                errs.push_back(err);
+                // the angle between the ray and the surface: sin = |n . d| at the hit
+                double d[3], x[3];
+                for (int k = 0; k < 3; k++) d[k] = (i + 0.5) * im.cam.pu[k] + (j + 0.5) * im.cam.pv[k] + im.cam.pt[k];
+                double dl = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+                for (int k = 0; k < 3; k++) x[k] = im.cam.o[k] + t * d[k] / dl;
+                double s = std::fabs((x[0] - centre[0]) * d[0] + (x[1] - centre[1]) * d[1] + (x[2] - centre[2]) * d[2]) / (dl * R);
+                if (s > std::sin(10 * M_PI / 180)) c.max_depth_err_facing = std::max(c.max_depth_err_facing, err);
+                c.depth_n++;
+            }
+        }
+    if (c.depth_n) c.mean_depth_err /= c.depth_n;
+    if (!errs.empty()) {
+        std::sort(errs.begin(), errs.end());
+        c.p99_depth_err = errs[size_t(0.99 * (errs.size() - 1))];
+    }
+    return c;
+}
+
 
 } // namespace isf::test

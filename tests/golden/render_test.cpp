@@ -1,0 +1,306 @@
+// The renderers: progressive against the ray caster on every example, refinement over snapshots,
+// golden images, special views (nothing in view, the eye inside, the surface partly behind the eye),
+// the two-thread model, cancellation and statistics.
+#include "render_support.hpp"
+
+#include "compiler/driver/image_io.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+
+using namespace isf;
+using namespace isf::test;
+
+namespace {
+
+std::vector<std::string> example_files() {
+    std::vector<std::string> out;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("examples")))
+        if (e.path().extension() == ".isf") out.push_back(e.path().string());
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// Pixels where a and b differ in coverage, and those of them farther than `near` pixels from any
+// pixel where b's coverage changes (its silhouettes); *only_b counts pixels that b covers and a not.
+void coverage_diff(const Rendered& a, const Rendered& b, int near, long& diff, long& far_from_edge, long* only_b = nullptr) {
+    diff = far_from_edge = 0;
+    if (only_b) *only_b = 0;
+    for (int j = 0; j < a.h; j++)
+        for (int i = 0; i < a.w; i++) {
+            size_t p = size_t(j) * a.w + i;
+            if ((a.coverage[p] != 0) == (b.coverage[p] != 0)) continue;
+            diff++;
+            if (only_b && b.coverage[p] != 0) ++*only_b;
+            bool edge = false;
+            for (int dj = -near; dj <= near && !edge; dj++)
+                for (int di = -near; di <= near && !edge; di++) {
+                    int x = i + di, y = j + dj;
+                    if (x < 0 || y < 0 || x >= a.w || y >= a.h) continue;
+                    edge = (b.coverage[size_t(y) * a.w + x] != 0) != (b.coverage[p] != 0);
+                }
+            if (!edge) far_from_edge++;
+        }
+}
+
+long covered(const Rendered& r) {
+    long n = 0;
+    for (float c : r.coverage) n += c != 0;
+    return n;
+}
+
+} // namespace
+
+TEST_CASE("Progressive and ray-cast renders agree on every example", "[golden][agreement]") {
+    for (const std::string& f : example_files()) {
+        std::string src = read_text(f);
+        Rendered prog = render(src, 200, 150), ray = render(src, 200, 150, ISF_METHOD_RAYCAST);
+        long diff, far, ray_only;
+        coverage_diff(prog, ray, 2, diff, far, &ray_only);
+        long cov = covered(ray);
+        // depth where both see the surface: in pixel footprints of the ray caster's depth
+        double pu = std::sqrt(prog.cam.pu[0] * prog.cam.pu[0] + prog.cam.pu[1] * prog.cam.pu[1] + prog.cam.pu[2] * prog.cam.pu[2]);
+        long both = 0, close = 0;
+        for (size_t p = 0; p < prog.coverage.size(); p++) {
+            if (!(prog.coverage[p] != 0 && ray.coverage[p] != 0)) continue;
+            both++;
+            double foot = ray.depth[p] * pu; // (depth along the ray ~ distance; a footprint at that distance)
+            if (std::fabs(prog.depth[p] - ray.depth[p]) <= 0.5 * foot) close++;
+        }
+        INFO(f << ": covered " << cov << ", coverage differs at " << diff << " pixels (" << ray_only
+               << " seen by the ray caster alone; " << far
+               << " more than 2 pixels from a silhouette); depth within half a footprint at " << close << " of " << both);
+
+        CHECK(prog.stats.done);
+        CHECK(ray.stats.done);
+        // Measured at 200x150: the progressive renderer never misses a pixel that the ray caster sees; it
+        // dilates silhouettes (ranges are conservative and its leaves are about a pixel, against the
+        // ray caster's 1/16 of a pixel): 1.4% (sphere) to 8.4% (csg, min/max edges) of the covered
+        // pixels, all within 2 pixels of a silhouette.  Depth agrees within half a footprint at 95.6%
+        // (csg) to 99.7% of the pixels both cover; the rest are dilated pixels and sharp creases.
+        CHECK(cov > 100);
+        CHECK(ray_only == 0);             // nothing missed
+        CHECK(far == 0);                  // differences only at silhouettes
+        CHECK(diff <= 0.10 * cov);        // and few of them
+        CHECK(close >= 0.95 * both);      // the same depth almost everywhere
+    }
+}
+
+TEST_CASE("Snapshots refine: coverage error against the final image never grows", "[golden][progressive]") {
+    for (const char* name : {"examples/sphere.isf", "examples/csg.isf", "examples/gyroid.isf"}) {
+        SceneRenderer sr(read_text(source_path(name)), 200, 150);
+        std::vector<Rendered> shots;
+        uint64_t n = 100;
+        while (true) {
+            bool done = isf_renderer_step(sr.r, n, 0);
+            shots.emplace_back();
+            take(sr.r, shots.back());
+            if (done) break;
+            n *= 2;
+        }
+        const Rendered& fin = shots.back();
+        REQUIRE(shots.size() >= 5);
+        long prev = LONG_MAX;
+        for (size_t k = 0; k < shots.size(); k++) {
+            long diff, far;
+            coverage_diff(shots[k], fin, 0, diff, far);
+            INFO(name << ": snapshot " << k << " after " << shots[k].stats.iterations << " iterations differs at " << diff);
+            CHECK(diff <= prev);
+            prev = diff;
+        }
+        CHECK(prev == 0);
+    }
+}
+
+TEST_CASE("Golden images: every example at 160x120 against the stored reference", "[golden][images]") {
+    // Compared with a tolerance (never exact pixels): RMSE of the shaded image and the share of pixels
+    // off by more than 0.1.  ISF_UPDATE_GOLDEN=1 rewrites the references (an explicit request only).
+    bool update = std::getenv("ISF_UPDATE_GOLDEN") && std::string(std::getenv("ISF_UPDATE_GOLDEN")) == "1";
+    for (const std::string& f : example_files()) {
+        std::string name = std::filesystem::path(f).stem().string();
+        std::string ref = source_path("tests/golden/images/" + name + ".png");
+        Rendered im = render(read_text(f), 160, 120);
+        std::vector<float> rgb(im.rgb.size());
+        for (size_t i = 0; i < rgb.size(); i++) rgb[i] = std::min(1.0f, std::max(0.0f, im.rgb[i]));
+        if (update) {
+            std::filesystem::create_directories(std::filesystem::path(ref).parent_path());
+            REQUIRE(write_image(ref, im.w, im.h, 3, rgb.data()) == "");
+            WARN("rewrote " << ref);
+            continue;
+        }
+        int w, h, ch;
+        std::vector<float> want;
+        INFO(f << " against " << ref);
+        REQUIRE(read_image(ref, w, h, ch, want) == "");
+        REQUIRE(w == im.w);
+        REQUIRE(h == im.h);
+        REQUIRE(ch == 3);
+        double se = 0;
+        long off = 0;
+        for (size_t i = 0; i < rgb.size(); i++) {
+            double d = rgb[i] - want[i];
+            se += d * d;
+            if (std::fabs(d) > 0.1) off++;
+        }
+        double rmse = std::sqrt(se / rgb.size());
+        INFO("RMSE " << rmse << ", channels off by more than 0.1: " << off);
+        CHECK(rmse <= 0.02);
+        CHECK(off <= 0.01 * rgb.size());
+    }
+}
+
+TEST_CASE("A scene with nothing in view gives the background", "[golden][views]") {
+    // the sphere behind the camera, and beside it
+    for (const char* cam : {"camera { eye = [0, 0, -4]; target = [0, 0, -8]; }", "camera { eye = [0, 0, -4]; target = [10, 0, -4]; fov = 20; }"}) {
+        std::string src = std::string("surface = length(p) - 1;\nimage { background = [0.2, 0.3, 0.4]; }\n") + cam;
+        for (int method : {ISF_METHOD_PROGRESSIVE, ISF_METHOD_RAYCAST}) {
+            Rendered im = render(src, 80, 60, method);
+            INFO(cam << " method " << method);
+            CHECK(im.stats.done);
+            CHECK(covered(im) == 0);
+            bool bg = true;
+            for (size_t p = 0; p < im.coverage.size(); p++)
+                bg &= im.rgb[3 * p] == 0.2f && im.rgb[3 * p + 1] == 0.3f && im.rgb[3 * p + 2] == 0.4f && std::isinf(im.depth[p]);
+            CHECK(bg);
+        }
+    }
+}
+
+TEST_CASE("The eye inside the surface sees its inside everywhere", "[golden][views]") {
+    // inside a sphere of radius 2, looking out: every pixel covered, at distance 2
+    std::string src = "surface = length(p) - 2;\ncamera { eye = [0, 0, 0]; target = [0, 0, 1]; fov = 60; }\n";
+    for (int method : {ISF_METHOD_PROGRESSIVE, ISF_METHOD_RAYCAST}) {
+        Rendered im = render(src, 80, 60, method);
+        INFO("method " << method);
+        CHECK(covered(im) == long(im.coverage.size()));
+        double worst = 0;
+        for (float d : im.depth) worst = std::max(worst, std::fabs(d - 2.0));
+        CHECK(worst <= 0.02);
+        // the inside is lit, not black: the normal is turned towards the eye
+        double mean = 0;
+        for (float c : im.rgb) mean += c;
+        CHECK(mean / im.rgb.size() > 0.1);
+    }
+}
+
+TEST_CASE("A surface partly behind the eye: only what lies in front is drawn", "[golden][views]") {
+    // the eye just outside the unit sphere, a wide field of view: part of the sphere is behind
+    std::string src = "surface = length(p) - 1;\ncamera { eye = [0.3, 0, -1.2]; target = [0.3, 0, 0]; fov = 150; }\n";
+    Rendered im = render(src, 160, 120);
+    Compare c = compare_with_sphere(im);
+    INFO("exact hits " << c.exact_hits << ", missed " << c.missed << ", extra " << c.extra << ", dilation "
+                       << c.max_dilation_px);
+    CHECK(c.exact_hits > 1000);
+    CHECK(c.missed == 0);
+    CHECK(c.max_dilation_px <= 1.5);
+    CHECK(c.p99_depth_err <= 0.05);
+}
+
+TEST_CASE("The two-thread model: a refiner thread and a display thread", "[golden][threads]") {
+    SceneRenderer sr(read_text(source_path("examples/blend.isf")), 200, 150);
+    struct Seen {
+        std::atomic<int> frames{0};
+        std::atomic<long> last_coverage_diff{-1};
+        std::atomic<int> final_done{0};
+        std::vector<float> coverage;
+        bool monotone = true;
+        long prev = -1;
+    } seen;
+    std::vector<float> rgb(3 * 200 * 150), cov(200 * 150);
+    isf_image out{rgb.data(), nullptr, nullptr, nullptr, cov.data()};
+    auto frame = [](void* user, const isf_image* img, const isf_stats* st) {
+        Seen& s = *static_cast<Seen*>(user);
+        // coverage only ever shrinks during refinement (a pixel once found empty stays empty)
+        long n = 0;
+        for (int p = 0; p < 200 * 150; p++) n += img->coverage[p] != 0;
+        if (s.prev >= 0 && n > s.prev) s.monotone = false;
+        s.prev = n;
+        s.frames++;
+        if (st->done) s.final_done = 1;
+    };
+    isf_display* d = isf_display_start(sr.r, 200, &out, frame, &seen);
+    REQUIRE(d);
+    isf_refiner* t = isf_refiner_start(sr.r);
+    REQUIRE(t);
+    isf_refiner_join(t);
+    isf_display_stop(d);
+    CHECK(seen.frames >= 1);
+    CHECK(seen.monotone);
+    Rendered fin;
+    take(sr.r, fin);
+    CHECK(fin.stats.done);
+    // the last frame shows the final image
+    long diff = 0;
+    for (size_t p = 0; p < cov.size(); p++) diff += (cov[p] != 0) != (fin.coverage[p] != 0);
+    CHECK(diff == 0);
+}
+
+TEST_CASE("Cancelling a render from another thread stops it", "[golden][threads]") {
+    // a render of a few seconds, in one unbounded step; another thread cancels it after 20 ms
+    SceneRenderer sr(read_text(source_path("examples/gyroid.isf")), 800, 600);
+    std::thread canceller([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        isf_renderer_cancel(sr.r);
+    });
+    int done = isf_renderer_step(sr.r, 0, 0);
+    canceller.join();
+    CHECK_FALSE(done);
+    isf_stats st;
+    isf_renderer_stats(sr.r, &st);
+    CHECK(st.cancelled);
+    CHECK_FALSE(st.done);
+    // the snapshot still holds the best estimate so far
+    Rendered im;
+    take(sr.r, im);
+    CHECK(covered(im) > 0);
+}
+
+TEST_CASE("Render statistics are consistent", "[golden][stats]") {
+    isf_render_options o;
+    isf_render_options_default(&o);
+    o.variance_every = 1000;
+    SceneRenderer sr(read_text(source_path("examples/sphere.isf")), 200, 150, ISF_METHOD_PROGRESSIVE, &o);
+    Rendered im = sr.finish();
+    const isf_stats& s = im.stats;
+    CHECK(s.done);
+    CHECK(s.iterations == s.cells_pushed); // every queued cell was taken out
+    CHECK(s.leaves > 0);
+    CHECK(s.raa_evals >= s.iterations);
+    CHECK(s.march_steps > 0);
+    CHECK(s.peak_queue > 0);
+    CHECK(s.peak_queue_bytes == s.peak_queue * s.cell_bytes);
+    CHECK(s.cell_bytes == 32);
+    CHECK(s.t_near > 0);
+    CHECK(s.t_far > s.t_near);
+    CHECK(s.queue_dropped == 0);
+    size_t n;
+    const float* curve = isf_renderer_variance_curve(sr.r, &n);
+    REQUIRE(n == (s.iterations + 999) / 1000);
+    // the top-of-queue variance falls by orders of magnitude (fig. 5)
+    CHECK(curve[n - 1] < 0.01 * curve[0]);
+
+    Rendered ray = render(read_text(source_path("examples/sphere.isf")), 200, 150, ISF_METHOD_RAYCAST);
+    CHECK(ray.stats.iterations == 200 * 150); // rays
+    CHECK(ray.stats.done);
+}
+
+TEST_CASE("Depth planes: from bounds, derived without them, or given", "[golden][planes]") {
+    // with bounds: the depth range of the bounding sphere along the view
+    Rendered a = render("surface = length(p) - 1;\nbounds sphere { center = [0, 0, 0]; radius = 1.5; }", 40, 30);
+    CHECK(a.stats.t_near == Approx(4 - 1.5).epsilon(1e-6));
+    CHECK(a.stats.t_far == Approx(4 + 1.5).epsilon(1e-6));
+    // derived: brackets the sphere (depths 3 to 5 along the axis)
+    Rendered b = render("surface = length(p) - 1;", 40, 30);
+    CHECK(b.stats.t_near <= 3.0);
+    CHECK(b.stats.t_near >= 1.5);
+    CHECK(b.stats.t_far >= 4.0);
+    CHECK(b.stats.t_far <= 8.0);
+    // the same picture either way
+    long diff, far;
+    coverage_diff(a, b, 0, diff, far);
+    CHECK(diff == 0);
+}
