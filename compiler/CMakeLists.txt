@@ -14,11 +14,18 @@ separate_arguments(ISF_LLVM_DEFS NATIVE_COMMAND ${LLVM_DEFINITIONS})
 set_source_files_properties(codegen.cpp jit.cpp PROPERTIES COMPILE_OPTIONS "${ISF_LLVM_DEFS}")
 target_link_libraries(isf_compiler PRIVATE LLVM)
 
-# image files through OpenImageIO (isfc, and the tests' golden images)
+# Image files (isfc, and the tests' golden images).  OpenImageIO is in a module loaded on first use.
+add_library(isf_oiio MODULE driver/oiio_module.cpp)
+target_compile_options(isf_oiio PRIVATE ${ISF_WARNINGS})
+target_link_libraries(isf_oiio PRIVATE OpenImageIO::OpenImageIO)
+set_target_properties(isf_oiio PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR} CXX_VISIBILITY_PRESET hidden)
 add_library(isf_image STATIC driver/image_io.cpp)
 target_include_directories(isf_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/driver)
 target_compile_options(isf_image PRIVATE ${ISF_WARNINGS})
-target_link_libraries(isf_image PUBLIC OpenImageIO::OpenImageIO)
+target_compile_definitions(isf_image PRIVATE ISF_OIIO_MODULE_BUILD="$<TARGET_FILE:isf_oiio>"
+  ISF_OIIO_MODULE_INSTALL="${CMAKE_INSTALL_PREFIX}/lib/isf/libisf_oiio.so")
+target_link_libraries(isf_image PUBLIC ${CMAKE_DL_LIBS} Threads::Threads)
+add_dependencies(isf_image isf_oiio)
 
 add_executable(isfc driver/isfc.cpp driver/cli.cpp driver/render.cpp)
 target_link_libraries(isfc PRIVATE isf_compiler isf_image)

@@ -1,18 +1,28 @@
 #include "image_io.hpp"
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <climits>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <dlfcn.h>
 #include <fcntl.h>
+#include <mutex>
 #include <sys/stat.h>
+#include <thread>
 #include <unistd.h>
+#include <vector>
+
+#ifndef ISF_OIIO_MODULE_BUILD
+#define ISF_OIIO_MODULE_BUILD ""
+#endif
+#ifndef ISF_OIIO_MODULE_INSTALL
+#define ISF_OIIO_MODULE_INSTALL ""
+#endif
 
 namespace isf {
-
-std::string write_text_file(const std::string& path, const std::string& text);
 
 namespace {
 
@@ -35,37 +45,100 @@ std::string dir_of(const std::string& path) {
 // A fresh temporary name next to path, keeping its extension (OpenImageIO picks the format by it).
 std::string temp_name(const std::string& path) {
     std::string dir = dir_of(path);
-    std::string base = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+    size_t slash = path.find_last_of('/');
+    std::string base = path.substr(slash == std::string::npos ? 0 : slash + 1);
     std::string ext = extension(path);
-    static unsigned counter = 0;
-    return dir + "/." + base + ".tmp" + std::to_string(getpid()) + "_" + std::to_string(counter++) + (ext.empty() ? "" : "." + ext);
+    static std::atomic<unsigned> counter{0};
+    return dir + "/." + base + ".tmp" + std::to_string(getpid()) + "_" + std::to_string(counter++) +
+           (ext.empty() ? "" : "." + ext);
+}
+
+// The formats this build of OpenImageIO writes (oiiotool --list-formats), by extension; PFM isfc
+// writes itself (OpenImageIO 2.4 only reads it).
+const char* const kWritable[] = {"png", "exr", "sxr", "mxr", "tif", "tiff", "tx", "jpg", "jpeg", "jpe", "jfif", "bmp",
+                                 "dib", "tga", "tpic", "hdr", "rgbe", "ppm", "pgm", "pbm", "pnm", "webp", "gif", "dpx",
+                                 "fits", "sgi", "rgb", "rgba", "bw", "iff", "rla", "jp2", "j2k", "heif", "heic", "avif",
+                                 "ico", "zfile", "pfm"};
+
+// ---- the OpenImageIO module ----
+
+using write_fn = int (*)(const char*, int, int, int, const float*, int, char*, size_t);
+using read_fn = int (*)(const char*, int*, int*, int*, float**, char*, size_t);
+
+struct Module {
+    std::once_flag once;
+    write_fn write = nullptr;
+    read_fn read = nullptr;
+    std::string error;
+};
+Module& module() {
+    static Module m;
+    return m;
+}
+
+std::string self_dir() {
+    char buf[PATH_MAX];
+    ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+    if (n <= 0) return "";
+    buf[n] = 0;
+    return dir_of(buf);
+}
+
+void load_module() {
+    Module& m = module();
+    std::call_once(m.once, [&m] {
+        // ISF_OIIO_MODULE, then next to the executable, then the install and build locations
+        std::vector<std::string> tries;
+        if (const char* env = std::getenv("ISF_OIIO_MODULE")) tries.push_back(env);
+        std::string here = self_dir();
+        if (!here.empty()) {
+            tries.push_back(here + "/libisf_oiio.so");
+            tries.push_back(here + "/../lib/isf/libisf_oiio.so");
+        }
+        if (*ISF_OIIO_MODULE_INSTALL) tries.push_back(ISF_OIIO_MODULE_INSTALL);
+        if (*ISF_OIIO_MODULE_BUILD) tries.push_back(ISF_OIIO_MODULE_BUILD);
+        for (const std::string& path : tries) {
+            void* h = ::dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+            if (!h) continue;
+            m.write = reinterpret_cast<write_fn>(::dlsym(h, "isf_oiio_write"));
+            m.read = reinterpret_cast<read_fn>(::dlsym(h, "isf_oiio_read"));
+            if (m.write && m.read) return;
+        }
+        m.error = "cannot load libisf_oiio.so (the OpenImageIO module) from";
+        for (const std::string& path : tries) m.error += " " + path;
+    });
+}
+
+// PFM (the portable float map): "PF" (3 channels) or "Pf" (1), width and height, -1 (little-endian),
+// rows from the bottom up.
+std::string write_pfm(const std::string& path, int width, int height, int channels, const float* data) {
+    std::string body = std::string(channels == 3 ? "PF" : "Pf") + "\n" + std::to_string(width) + " " +
+                       std::to_string(height) + "\n-1.0\n";
+    body.reserve(body.size() + size_t(width) * height * channels * 4);
+    for (int j = height - 1; j >= 0; j--)
+        body.append(reinterpret_cast<const char*>(data + size_t(j) * width * channels), size_t(width) * channels * 4);
+    return write_text_file(path, body);
 }
 
 } // namespace
 
-bool image_format_is_float(const std::string& path) {
-    std::string e = extension(path);
-    return e == "exr" || e == "pfm" || e == "tif" || e == "tiff" || e == "hdr";
+void preload_image_module() {
+    static std::once_flag once;
+    std::call_once(once, [] { std::thread([] { load_module(); }).detach(); });
 }
 
-// PFM (the portable float map): OpenImageIO 2.4 reads it but cannot write it, so isfc writes it.
-// "PF" (3 channels) or "Pf" (1), width and height, -1 (little-endian), rows from the bottom up.
-static std::string write_pfm(const std::string& path, int width, int height, int channels, const float* data) {
-    std::string head = std::string(channels == 3 ? "PF" : "Pf") + "\n" + std::to_string(width) + " " +
-                       std::to_string(height) + "\n-1.0\n";
-    std::string body;
-    body.reserve(head.size() + size_t(width) * height * channels * 4);
-    body += head;
-    for (int j = height - 1; j >= 0; j--)
-        body.append(reinterpret_cast<const char*>(data + size_t(j) * width * channels), size_t(width) * channels * 4);
-    return write_text_file(path, body);
+bool image_format_is_float(const std::string& path) {
+    std::string e = extension(path);
+    return e == "exr" || e == "sxr" || e == "mxr" || e == "pfm" || e == "tif" || e == "tiff" || e == "hdr" || e == "rgbe";
 }
 
 std::string check_output_path(const std::string& path, const std::string& input) {
     if (path.empty()) return "an empty output path";
     std::string ext = extension(path);
     if (ext.empty()) return "'" + path + "' has no extension, so no image format (use .png, .exr, .tif, .pfm, ...)";
-    if (ext != "pfm" && !OIIO::ImageOutput::create(path)) return "'" + path + "': unknown image format '." + ext + "'";
+    bool known = false;
+    for (const char* w : kWritable) known |= ext == w;
+    if (!known) return "'" + path + "': unknown image format '." + ext + "' (use .png, .exr, .tif, .pfm, .jpg, ...)";
     return check_output_file(path, input);
 }
 
@@ -88,22 +161,14 @@ std::string check_output_file(const std::string& path, const std::string& input)
 
 std::string write_image(const std::string& path, int width, int height, int channels, const float* data) {
     if (extension(path) == "pfm") return write_pfm(path, width, height, channels, data);
+    load_module();
+    Module& m = module();
+    if (!m.write) return "cannot write '" + path + "': " + m.error;
     std::string tmp = temp_name(path);
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out) return "'" + path + "': unknown image format";
-    OIIO::TypeDesc type = image_format_is_float(path) ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
-    OIIO::ImageSpec spec(width, height, channels, type);
-    if (!out->open(tmp, spec)) {
-        std::string e = out->geterror();
+    char err[512] = "";
+    if (m.write(tmp.c_str(), width, height, channels, data, image_format_is_float(path), err, sizeof err) != 0) {
         ::unlink(tmp.c_str());
-        return "cannot write '" + path + "': " + e;
-    }
-    bool ok = out->write_image(OIIO::TypeDesc::FLOAT, data);
-    std::string e = ok ? "" : out->geterror();
-    ok = out->close() && ok;
-    if (!ok) {
-        ::unlink(tmp.c_str());
-        return "cannot write '" + path + "': " + (e.empty() ? std::string("write failed") : e);
+        return "cannot write '" + path + "': " + err;
     }
     if (::rename(tmp.c_str(), path.c_str()) != 0) {
         std::string why = std::strerror(errno);
@@ -137,17 +202,16 @@ std::string write_text_file(const std::string& path, const std::string& text) {
 }
 
 std::string read_image(const std::string& path, int& width, int& height, int& channels, std::vector<float>& data) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) return "cannot read the image '" + path + "': " + OIIO::geterror();
-    const OIIO::ImageSpec& spec = in->spec();
-    width = spec.width;
-    height = spec.height;
-    channels = spec.nchannels;
-    data.resize(size_t(width) * height * channels);
-    bool ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, data.data());
-    std::string e = ok ? "" : in->geterror();
-    in->close();
-    return ok ? "" : "cannot read the image '" + path + "': " + e;
+    load_module();
+    Module& m = module();
+    if (!m.read) return "cannot read the image '" + path + "': " + m.error;
+    float* px = nullptr;
+    char err[512] = "";
+    if (m.read(path.c_str(), &width, &height, &channels, &px, err, sizeof err) != 0)
+        return "cannot read the image '" + path + "': " + err;
+    data.assign(px, px + size_t(width) * height * channels);
+    std::free(px);
+    return "";
 }
 
 } // namespace isf

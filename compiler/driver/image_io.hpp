@@ -1,11 +1,16 @@
-// Image files for isfc, through OpenImageIO: any format it knows, chosen by the extension.  Written
-// atomically: to a temporary file in the same directory, then renamed over the target, so that a
-// failed or interrupted write never leaves a half-written file.
+// Image files for isfc, through OpenImageIO: any format it writes, chosen by the extension (PFM, which
+// OpenImageIO 2.4 cannot write, is written here).  OpenImageIO lives in a module, libisf_oiio.so,
+// loaded on first use (it costs a third of a second to load).  Written atomically: to a temporary file
+// in the same directory, then renamed over the target, so that a failed or interrupted write never
+// leaves a half-written file.
 #pragma once
 #include <string>
 #include <vector>
 
 namespace isf {
+
+// Starts loading the OpenImageIO module in the background (a render does, while it renders).
+void preload_image_module();
 
 // Whether the format of path (by its extension) stores floats (EXR, PFM, TIFF, HDR).
 bool image_format_is_float(const std::string& path);

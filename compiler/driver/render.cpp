@@ -222,6 +222,11 @@ int cmd_render(const Args& a) {
         return 1;
     }
     double compile_ms = ms_since(t0);
+    // The image module loads while the render runs, when an output needs it (PFM does not).  Not
+    // before: the JIT resolves symbols through the dynamic loader, whose lock the loading holds.
+    for (const std::string& p : outputs)
+        if (p != stats_path && (p.size() < 4 || p.substr(p.size() - 4) != ".pfm")) preload_image_module();
+    if (!snap_dir.empty()) preload_image_module();
 
     // the renderer
     const Scene& sc = fr->scene;
