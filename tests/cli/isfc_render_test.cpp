@@ -1,0 +1,239 @@
+// isfc render: outputs (image, AOVs, statistics, snapshots), both methods, early stops, and bad
+// command lines and paths: a clear message, a non-zero status, nothing half-written, the input never
+// overwritten.
+#include <catch2/catch.hpp>
+
+#include "cli/cli_support.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <dirent.h>
+#include <sys/stat.h>
+
+namespace {
+
+bool exists(const std::string& p) {
+    struct stat st;
+    return ::stat(p.c_str(), &st) == 0;
+}
+
+// The names in a directory (no . and ..).
+std::vector<std::string> listing(const std::string& dir) {
+    std::vector<std::string> out;
+    if (DIR* d = opendir(dir.c_str())) {
+        while (dirent* e = readdir(d))
+            if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") out.push_back(e->d_name);
+        closedir(d);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+std::string fresh_dir(const std::string& name) {
+    std::string d = scratch() + "/" + name;
+    std::system(("rm -rf '" + d + "' && mkdir -p '" + d + "'").c_str());
+    return d;
+}
+
+// A PFM file's header and pixels.
+struct Pfm {
+    int channels = 0, w = 0, h = 0;
+    std::vector<float> px;
+};
+Pfm read_pfm(const std::string& path) {
+    std::string s = isf::test::read_text(path);
+    Pfm p;
+    REQUIRE(s.size() > 3);
+    p.channels = s[1] == 'F' ? 3 : 1;
+    size_t pos = 3;
+    auto num = [&](char end) {
+        size_t e = s.find(end, pos);
+        std::string t = s.substr(pos, e - pos);
+        pos = e + 1;
+        return std::stod(t);
+    };
+    p.w = int(num(' '));
+    p.h = int(num('\n'));
+    double scale = num('\n');
+    CHECK(scale < 0); // little-endian
+    size_t n = size_t(p.w) * p.h * p.channels;
+    REQUIRE(s.size() - pos == n * 4);
+    p.px.resize(n);
+    std::memcpy(p.px.data(), s.data() + pos, n * 4);
+    return p;
+}
+
+// "key": value in the JSON text, as a string ("" when missing)
+std::string json_value(const std::string& j, const std::string& key) {
+    size_t k = j.find("\"" + key + "\":");
+    if (k == std::string::npos) return "";
+    size_t b = k + key.size() + 3;
+    while (b < j.size() && j[b] == ' ') b++;
+    size_t e = j.find_first_of(",\n}", b);
+    return j.substr(b, e - b);
+}
+
+} // namespace
+
+TEST_CASE("isfc render: the image, coverage and depth AOVs and statistics, both methods", "[cli][render]") {
+    for (const char* method : {"progressive", "raycast"}) {
+        std::string d = fresh_dir(std::string("out-") + method);
+        Run r = isfc({"render", kSphere, "-o", d + "/s.png", "--aov", "coverage=" + d + "/c.pfm", "--aov",
+                      "depth=" + d + "/d.pfm", "--stats", d + "/s.json", "--method", method, "--width", "160", "--height",
+                      "120"});
+        INFO(method << ": " << r.err);
+        REQUIRE(r.status == 0);
+        CHECK(r.out.empty());
+        CHECK(has(r.err, "isfc: wrote " + d + "/s.png (160 x 120, " + method));
+        // exactly these files: nothing temporary left behind
+        CHECK(listing(d) == std::vector<std::string>{"c.pfm", "d.pfm", "s.json", "s.png"});
+        Pfm c = read_pfm(d + "/c.pfm"), dp = read_pfm(d + "/d.pfm");
+        CHECK(c.channels == 1);
+        CHECK(c.w == 160);
+        CHECK(c.h == 120);
+        long covered = 0;
+        bool depth_ok = true;
+        for (size_t i = 0; i < c.px.size(); i++) {
+            CHECK((c.px[i] == 0 || c.px[i] == 1));
+            if (c.px[i] == 1) {
+                covered++;
+                depth_ok &= dp.px[i] > 2.9f && dp.px[i] < 4.0f; // the front of the unit sphere, seen from 4
+            } else {
+                depth_ok &= std::isinf(dp.px[i]);
+            }
+        }
+        CHECK(depth_ok);
+        // the unit sphere from 4 away at 40 degrees: a disc of radius 42.6 pixels, 29.7% of the image
+        CHECK(covered > 0.28 * c.px.size());
+        CHECK(covered < 0.32 * c.px.size());
+        std::string j = isf::test::read_text(d + "/s.json");
+        CHECK(json_value(j, "method") == std::string("\"") + method + "\"");
+        CHECK(json_value(j, "width") == "160");
+        CHECK(json_value(j, "height") == "120");
+        CHECK(json_value(j, "done") == "true");
+        for (const char* key : {"iterations", "seconds", "cells_pushed", "cells_discarded", "march_steps", "raa_evals",
+                                "point_evals", "peak_queue", "peak_queue_bytes", "t_near", "t_far", "compile_ms"})
+            CHECK(json_value(j, key) != "");
+        if (std::string(method) == "raycast") CHECK(json_value(j, "iterations") == "19200");
+    }
+}
+
+TEST_CASE("isfc render: AOVs in float and 8-bit formats, params, quiet", "[cli][render]") {
+    std::string d = fresh_dir("aovs");
+    std::string params = isf::test::source_path("examples/params.isf");
+    Run r = isfc({"render", params, "-o", d + "/p.exr", "--aov", "normal=" + d + "/n.png", "--aov", "variance=" + d + "/v.tif",
+                  "--aov", "depth=" + d + "/d.png", "--width", "64", "--height", "48", "--param", "radius=0.5", "-q"});
+    INFO(r.err);
+    CHECK(r.status == 0);
+    CHECK(r.err.empty()); // quiet
+    CHECK(listing(d) == std::vector<std::string>{"d.png", "n.png", "p.exr", "v.tif"});
+    // a smaller radius covers less
+    std::string d2 = fresh_dir("aovs2");
+    Run a = isfc({"render", params, "-o", d2 + "/a.png", "--aov", "coverage=" + d2 + "/a.pfm", "--width", "64", "--height",
+                  "48", "-q", "--param", "radius=0.5"});
+    Run b = isfc({"render", params, "-o", d2 + "/b.png", "--aov", "coverage=" + d2 + "/b.pfm", "--width", "64", "--height",
+                  "48", "-q"});
+    REQUIRE(a.status == 0);
+    REQUIRE(b.status == 0);
+    auto count = [](const Pfm& p) {
+        long n = 0;
+        for (float v : p.px) n += v != 0;
+        return n;
+    };
+    CHECK(count(read_pfm(d2 + "/a.pfm")) < count(read_pfm(d2 + "/b.pfm")) / 2);
+}
+
+TEST_CASE("isfc render: early stops write the current estimate", "[cli][render]") {
+    std::string d = fresh_dir("early");
+    std::string gyroid = isf::test::source_path("examples/gyroid.isf");
+    Run it = isfc({"render", gyroid, "-o", d + "/it.png", "--max-iterations", "2000", "--stats", d + "/it.json"});
+    CHECK(it.status == 0);
+    CHECK(has(it.err, "stopped early: the current estimate"));
+    std::string j = isf::test::read_text(d + "/it.json");
+    CHECK(json_value(j, "iterations") == "2000");
+    CHECK(json_value(j, "done") == "false");
+    Run tl = isfc({"render", gyroid, "-o", d + "/tl.png", "--time-limit", "0.05", "--width", "1600", "--height", "1200",
+                   "--stats", d + "/tl.json"});
+    CHECK(tl.status == 0);
+    CHECK(has(tl.err, "stopped early"));
+    CHECK(json_value(isf::test::read_text(d + "/tl.json"), "done") == "false");
+    CHECK(exists(d + "/tl.png"));
+}
+
+TEST_CASE("isfc render: snapshots every N iterations and at listed iterations", "[cli][render]") {
+    std::string d = fresh_dir("snaps");
+    Run r = isfc({"render", kSphere, "-o", d + "/final.png", "--width", "200", "--height", "150", "--snapshots", d,
+                  "--every", "10000", "--stats", d + "/s.json", "--variance-every", "500"});
+    REQUIRE(r.status == 0);
+    std::string j = isf::test::read_text(d + "/s.json");
+    long iters = std::stol(json_value(j, "iterations"));
+    auto files = listing(d);
+    long snaps = 0;
+    for (const std::string& f : files) snaps += f.rfind("snapshot_", 0) == 0;
+    // one every 10000 iterations, and the final one
+    CHECK(snaps == iters / 10000 + 1);
+    CHECK(exists(d + "/snapshot_000010000.png"));
+    CHECK(json_value(j, "variance_every") == "500");
+    CHECK(j.find("\"variance_curve\": [") != std::string::npos);
+
+    std::string d2 = fresh_dir("snaps-at");
+    Run a = isfc({"render", kSphere, "-o", d2 + "/final.png", "--width", "200", "--height", "150", "--snapshots", d2, "--at",
+                  "100,1000,5000"});
+    REQUIRE(a.status == 0);
+    for (const char* f : {"snapshot_000000100.png", "snapshot_000001000.png", "snapshot_000005000.png"}) CHECK(exists(d2 + "/" + f));
+}
+
+TEST_CASE("isfc render: wrong command lines exit with 2", "[cli][render]") {
+    std::string d = fresh_dir("usage");
+    std::string out = d + "/x.png";
+    check_usage_error(isfc({"render", kSphere}), "'render' needs -o FILE");
+    check_usage_error(isfc({"render", "-o", out}), "'render' takes one FILE.isf");
+    check_usage_error(isfc({"render", kSphere, "-o"}), "option '-o' needs an output image path");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--method", "magic"}), "'--method' is progressive or raycast");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--width", "0"}), "at least one pixel");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--width", "-5"}), "'--width' needs a whole number");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--width", "abc"}), "'--width' needs a whole number");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--height", "99999999999"}), "'--height' needs a whole number");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--time-limit", "-1"}), "'--time-limit' needs a number");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--aov", "albedo=" + d + "/a.png"}), "unknown AOV 'albedo'");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--aov", "depth"}), "'--aov' takes NAME=FILE");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--every", "10"}), "need '--snapshots DIR'");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--snapshots", d}), "'--snapshots' needs '--every N'");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--snapshots", d, "--at", "5,x"}), "'--at' takes positive");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--timings"}), "'render' does not take the option '--timings'");
+    CHECK(listing(d).empty()); // nothing written
+}
+
+TEST_CASE("isfc render: bad paths and sizes fail cleanly, write nothing, never overwrite the input", "[cli][render]") {
+    std::string d = fresh_dir("bad");
+    auto fails = [&](std::initializer_list<std::string> args, const std::string& message) {
+        Run r = isfc(args);
+        INFO(r.err);
+        CHECK(r.status == 1);
+        CHECK(r.err.rfind("isfc: error: ", 0) == 0);
+        CHECK(has(r.err, message));
+    };
+    fails({"render", kSphere, "-o", d + "/missing/x.png"}, "does not exist");
+    fails({"render", kSphere, "-o", d + "/x.unknownext"}, "unknown image format '.unknownext'");
+    fails({"render", kSphere, "-o", d + "/noext"}, "has no extension");
+    std::system(("mkdir '" + d + "/dir.png'").c_str());
+    fails({"render", kSphere, "-o", d + "/dir.png"}, "is a directory");
+    fails({"render", kSphere, "-o", d + "/x.png", "--aov", "depth=" + d + "/x.png"}, "is given as two outputs");
+    fails({"render", kSphere, "-o", d + "/x.png", "--snapshots", d + "/nope", "--every", "5"}, "does not exist");
+    fails({"render", kSphere, "-o", d + "/x.png", "--stats", d + "/nope/s.json"}, "does not exist");
+    fails({"render", kSphere, "-o", d + "/x.png", "--width", "16384", "--height", "16384"}, "is not supported");
+    fails({"render", d + "/no-such-scene.isf", "-o", d + "/x.png"}, "cannot read");
+    CHECK(listing(d) == std::vector<std::string>{"dir.png"});
+    // the output is the input
+    std::string scene = write_file("scene.png", isf::test::read_text(kSphere));
+    std::string before = isf::test::read_text(scene);
+    fails({"render", scene, "-o", scene}, "is the input file");
+    CHECK(isf::test::read_text(scene) == before);
+    // a scene with errors: diagnostics, no image
+    std::string bad = write_file("bad.isf", "surface = length(p) - ;\n");
+    Run e = isfc({"render", bad, "-o", d + "/y.png"});
+    CHECK(e.status == 1);
+    CHECK(has(e.err, "bad.isf:1:23: error:"));
+    CHECK(!exists(d + "/y.png"));
+}
