@@ -751,6 +751,11 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
     if (atomic_load(&r->cancel)) r->st.cancelled = 1;
     r->st.done = done;
     r->st.top_variance = r->heap_n ? r->heap[0].var : 0;
+    r->st.records = r->nrecords;
+    uint64_t mem = (uint64_t)r->cam.width * r->cam.height * sizeof(uint32_t) +
+                   (uint64_t)((r->nrecords + CHUNK - 1) / CHUNK) * CHUNK * sizeof(record) + r->nchunks * sizeof(record *) +
+                   r->heap_cap * sizeof(cell) + r->curve_cap * sizeof(float);
+    if (mem > r->st.memory_bytes) r->st.memory_bytes = mem;
     r->st.seconds += now_seconds() - t0;
     pthread_mutex_unlock(&r->mu);
     return done;

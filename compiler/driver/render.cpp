@@ -114,6 +114,8 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"peak_queue\": " + u(s.peak_queue) + ",\n";
     j += "  \"peak_queue_bytes\": " + u(s.peak_queue_bytes) + ",\n";
     j += "  \"queue_dropped\": " + u(s.queue_dropped) + ",\n";
+    j += "  \"records\": " + u(s.records) + ",\n";
+    j += "  \"memory_bytes\": " + u(s.memory_bytes) + ",\n";
     j += "  \"cell_bytes\": " + u(s.cell_bytes) + ",\n";
     j += "  \"t_near\": " + json_number(s.t_near) + ",\n";
     j += "  \"t_far\": " + json_number(s.t_far);

@@ -117,6 +117,8 @@ typedef struct isf_stats {
     uint64_t march_steps;     /* cells tested while marching in depth */
     uint64_t raa_evals, point_evals;
     uint64_t peak_queue, peak_queue_bytes;
+    uint64_t records;         /* shading records written (32 bytes each) */
+    uint64_t memory_bytes;    /* the renderer's own memory at its peak: pixels, records, queue */
     uint64_t queue_dropped;   /* cells not kept because the queue was full */
     double seconds;           /* spent in steps */
     double t_near, t_far;
