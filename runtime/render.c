@@ -144,8 +144,11 @@ static void fill(isf_renderer *r, double ua, double ub, double va, double vb, ui
 /* f at o + t d, by the value kernel (or the point kernel's value). */
 static double value_at(isf_renderer *r, const double d[3], double t) {
     double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
+    if (r->value) {
+        r->st.value_evals++;
+        return r->value(x, r->params);
+    }
     r->st.point_evals++;
-    if (r->value) return r->value(x, r->params);
     double out[4];
     r->point(x, r->params, out);
     return out[0];

@@ -111,6 +111,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"march_steps\": " + u(s.march_steps) + ",\n";
     j += "  \"raa_evals\": " + u(s.raa_evals) + ",\n";
     j += "  \"point_evals\": " + u(s.point_evals) + ",\n";
+    j += "  \"value_evals\": " + u(s.value_evals) + ",\n";
     j += "  \"peak_queue\": " + u(s.peak_queue) + ",\n";
     j += "  \"peak_queue_bytes\": " + u(s.peak_queue_bytes) + ",\n";
     j += "  \"queue_dropped\": " + u(s.queue_dropped) + ",\n";

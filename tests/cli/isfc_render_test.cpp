@@ -113,7 +113,7 @@ TEST_CASE("isfc render: the image, coverage and depth AOVs and statistics, both 
         CHECK(json_value(j, "height") == "120");
         CHECK(json_value(j, "done") == "true");
         for (const char* key : {"iterations", "seconds", "cells_pushed", "cells_discarded", "march_steps", "raa_evals",
-                                "point_evals", "peak_queue", "peak_queue_bytes", "t_near", "t_far", "compile_ms"})
+                                "point_evals", "value_evals", "peak_queue", "peak_queue_bytes", "t_near", "t_far", "compile_ms"})
             CHECK(json_value(j, key) != "");
         if (std::string(method) == "raycast") CHECK(json_value(j, "iterations") == "19200");
     }

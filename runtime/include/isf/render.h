@@ -115,7 +115,7 @@ typedef struct isf_stats {
     uint64_t cells_discarded; /* tested and excluded (0 not in the range) */
     uint64_t leaves;          /* leaf cells rendered */
     uint64_t march_steps;     /* cells tested while marching in depth */
-    uint64_t raa_evals, point_evals;
+    uint64_t raa_evals, point_evals, value_evals; /* kernel evaluations of each kind */
     uint64_t peak_queue, peak_queue_bytes;
     uint64_t records;         /* shading records written (32 bytes each) */
     uint64_t memory_bytes;    /* the renderer's own memory at its peak: pixels, records, queue */
