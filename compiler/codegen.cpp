@@ -51,6 +51,7 @@ class PointGen {
         size_t n = g_.size();
         val_.assign(n, nullptr);
         grad_.assign(n, {nullptr, nullptr, nullptr});
+        ngrad_.assign(n, {nullptr, nullptr, nullptr});
         for (uint32_t i = 0; i < n; i++) node(i, p, params);
         uint32_t o = g_.outputs[0];
         b_.CreateStore(val_[o], b_.CreateConstGEP1_32(dbl, out, 0));
@@ -75,6 +76,7 @@ class PointGen {
         deps_.assign(n, 0); // no gradient component at all
         val_.assign(n, nullptr);
         grad_.assign(n, {nullptr, nullptr, nullptr});
+        ngrad_.assign(n, {nullptr, nullptr, nullptr});
         for (uint32_t i = 0; i < n; i++) node(i, fn_->getArg(0), fn_->getArg(1));
         deps_ = std::move(saved);
         b_.CreateRet(val_[g_.outputs[0]]);
@@ -89,6 +91,8 @@ class PointGen {
     llvm::Function* fn_ = nullptr;
     std::vector<llvm::Value*> val_;
     std::vector<std::array<llvm::Value*, 3>> grad_;
+    std::vector<std::array<llvm::Value*, 3>> ngrad_; // a noise node's gradient with respect to its arguments
+    uint32_t node_index_ = 0;
 
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
     llvm::Value* libm(const char* name, llvm::Value* x, llvm::Value* y = nullptr) {
@@ -154,6 +158,10 @@ class PointGen {
         case Op::Or: v = b_.CreateOr(a, bv); break;
         case Op::Not: v = b_.CreateNot(a); break;
         case Op::Select: v = b_.CreateSelect(a, bv, cv); break;
+        case Op::Perlin:
+        case Op::Sparse:
+        case Op::Worley:
+        case Op::Fractal: v = noise(i, nd, a, bv, cv); break;
         }
         val_[i] = v;
         uint8_t mask = deps_[i];
@@ -162,8 +170,42 @@ class PointGen {
             llvm::Value* da = ar > 0 ? grad_[nd.a][k] : nullptr;
             llvm::Value* db = ar > 1 ? grad_[nd.b][k] : nullptr;
             llvm::Value* dc = ar > 2 ? grad_[nd.c][k] : nullptr;
+            node_index_ = i;
             grad_[i][k] = derivative(nd, a, bv, v, da, db, dc);
         }
+    }
+
+    // A call of the noise's point function (runtime/noise.c): p in a stack array, the gradient into
+    // another when some component of this node's gradient is needed (ngrad_[i]).
+    llvm::Value* noise(uint32_t i, const Node& nd, llvm::Value* x, llvm::Value* y, llvm::Value* z) {
+        llvm::Type* dbl = b_.getDoubleTy();
+        llvm::Type* i32 = b_.getInt32Ty();
+        llvm::Type* ptr = b_.getPtrTy();
+        llvm::Type* arr = llvm::ArrayType::get(dbl, 3);
+        llvm::Value* p = b_.CreateAlloca(arr);
+        b_.CreateStore(x, b_.CreateConstGEP1_32(dbl, p, 0));
+        b_.CreateStore(y, b_.CreateConstGEP1_32(dbl, p, 1));
+        b_.CreateStore(z, b_.CreateConstGEP1_32(dbl, p, 2));
+        bool want = deps_[i] != 0;
+        llvm::Value* g = want ? static_cast<llvm::Value*>(b_.CreateAlloca(arr))
+                              : static_cast<llvm::Value*>(llvm::ConstantPointerNull::get(llvm::PointerType::get(ctx_, 0)));
+        llvm::Value* seed = b_.getInt32(nd.iarg);
+        llvm::Value* r = nullptr;
+        auto fn = [&](const char* name, std::vector<llvm::Type*> tys) {
+            return m_.getOrInsertFunction(name, llvm::FunctionType::get(dbl, tys, false));
+        };
+        switch (nd.op) {
+        case Op::Perlin: r = b_.CreateCall(fn("isf_perlin", {ptr, i32, ptr}), {p, seed, g}); break;
+        case Op::Sparse: r = b_.CreateCall(fn("isf_sparse", {ptr, i32, ptr}), {p, seed, g}); break;
+        case Op::Worley: r = b_.CreateCall(fn("isf_worley", {ptr, i32, i32, ptr}), {p, b_.getInt32(nd.kind), seed, g}); break;
+        default:
+            r = b_.CreateCall(fn("isf_fractal", {ptr, i32, i32, dbl, dbl, i32, ptr}),
+                              {p, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value), c(nd.value2), seed, g});
+        }
+        llvm::cast<llvm::CallInst>(r)->addFnAttr(llvm::Attribute::NoUnwind);
+        if (want)
+            for (int k = 0; k < 3; k++) ngrad_[i][k] = b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, g, k));
+        return r;
     }
 
     // (b < a || isnan(a)): min picks b
@@ -232,6 +274,21 @@ class PointGen {
         case Op::Max: return b_.CreateSelect(max_cond(a, b), zero_or(db), zero_or(da));
         case Op::Fract: return da;
         case Op::Select: return b_.CreateSelect(a, zero_or(db), zero_or(dc));
+        case Op::Perlin:
+        case Op::Sparse:
+        case Op::Worley:
+        case Op::Fractal: {
+            // the chain rule, over the arguments present, in the order a, b, c (as interp.cpp)
+            const std::array<llvm::Value*, 3>& ng = ngrad_[node_index_];
+            llvm::Value* ds[3] = {da, db, dc};
+            llvm::Value* r = nullptr;
+            for (int j = 0; j < 3; j++) {
+                if (!ds[j]) continue;
+                llvm::Value* t = b_.CreateFMul(ng[j], ds[j]);
+                r = r ? b_.CreateFAdd(r, t) : t;
+            }
+            return r ? r : c(0.0);
+        }
         case Op::Const:
         case Op::BConst:
         case Op::Param:
@@ -296,6 +353,13 @@ class RaaGen {
                 break;
             }
             case Op::PowI: call("isf_raa_powi", {z, a, b_.getInt32(nd.iarg)}); break;
+            case Op::Perlin: call("isf_raa_perlin", {z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
+            case Op::Sparse: call("isf_raa_sparse", {z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
+            case Op::Worley: call("isf_raa_worley", {z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.iarg)}); break;
+            case Op::Fractal:
+                call("isf_raa_fractal", {z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value), c(nd.value2),
+                                         b_.getInt32(nd.iarg)});
+                break;
             default: {
                 const char* sym = op_raa_symbol(nd.op);
                 if (ar == 1) call(sym, {z, a});

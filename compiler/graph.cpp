@@ -64,8 +64,8 @@ bool op_arg_is_bool(Op op, int arg) {
 
 bool Node::operator==(const Node& o) const {
     // Constants compare by bit pattern, so that -0 and +0 (and NaN payloads) stay distinct.
-    return op == o.op && iarg == o.iarg && a == o.a && b == o.b && c == o.c &&
-           std::memcmp(&value, &o.value, sizeof value) == 0;
+    return op == o.op && iarg == o.iarg && a == o.a && b == o.b && c == o.c && kind == o.kind && count == o.count &&
+           std::memcmp(&value, &o.value, sizeof value) == 0 && std::memcmp(&value2, &o.value2, sizeof value2) == 0;
 }
 
 std::string Graph::verify() const {
@@ -111,6 +111,18 @@ std::string print_graph(const Graph& g) {
                    std::to_string(n.iarg);
             break;
         case Op::PowI: out += " %" + std::to_string(n.a) + ", " + std::to_string(n.iarg); break;
+        case Op::Perlin:
+        case Op::Sparse:
+        case Op::Worley:
+        case Op::Fractal: {
+            out += " %" + std::to_string(n.a) + ", %" + std::to_string(n.b) + ", %" + std::to_string(n.c);
+            if (n.op == Op::Worley) out += n.kind == 0 ? " F1" : n.kind == 1 ? " F2" : " F2-F1";
+            if (n.op == Op::Fractal)
+                out += std::string(n.kind == 0 ? " fbm" : n.kind == 1 ? " turbulence" : " ridged") + " octaves " +
+                       std::to_string(n.count) + " lacunarity " + fmt_double(n.value) + " gain " + fmt_double(n.value2);
+            out += " seed " + std::to_string(n.iarg);
+            break;
+        }
         default:
             for (int k = 0; k < op_arity(n.op); k++) out += (k ? ", %" : " %") + std::to_string(arg(n, k));
         }

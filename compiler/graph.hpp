@@ -29,9 +29,12 @@ bool op_arg_is_bool(Op op, int arg);
 
 struct Node {
     Op op = Op::Const;
-    int32_t iarg = 0;         // Param: index; PowI: exponent
+    int32_t iarg = 0;         // Param: index; PowI: exponent; noise: seed
     uint32_t a = 0, b = 0, c = 0;
-    double value = 0;         // Const
+    double value = 0;         // Const; Fractal: lacunarity
+    double value2 = 0;        // Fractal: gain
+    uint8_t kind = 0;         // Worley: ISF_WORLEY_*; Fractal: ISF_FRACTAL_*
+    uint8_t count = 0;        // Fractal: octaves
 
     bool operator==(const Node& o) const;
 };

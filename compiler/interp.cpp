@@ -3,6 +3,8 @@
 #include "point_ops.hpp"
 #include "raa_form.hpp"
 
+#include "isf/noise.h"
+
 #include <cfloat>
 #include <array>
 #include <cmath>
@@ -21,11 +23,20 @@ PointGrad Interpreter::point(const double p[3], const double* params, size_t out
         auto has = [&](uint32_t id, int k) { return (deps_[id] >> k) & 1; };
         double a = op_arity(nd.op) > 0 ? v[nd.a] : 0, b = op_arity(nd.op) > 1 ? v[nd.b] : 0,
                c = op_arity(nd.op) > 2 ? v[nd.c] : 0;
+        double ng[3] = {0, 0, 0}; // a noise's gradient with respect to its arguments
         switch (nd.op) {
         case Op::Param: v[i] = params[nd.iarg]; break;
         case Op::VarX: v[i] = p[0]; break;
         case Op::VarY: v[i] = p[1]; break;
         case Op::VarZ: v[i] = p[2]; break;
+        case Op::Perlin:
+        case Op::Sparse:
+        case Op::Worley:
+        case Op::Fractal: {
+            double q[3] = {a, b, c};
+            v[i] = noise_op(nd, q, ng);
+            break;
+        }
         default: v[i] = point_op(nd, a, b, c);
         }
         double val = v[i];
@@ -72,6 +83,22 @@ PointGrad Interpreter::point(const double p[3], const double* params, size_t out
             case Op::Max: r = (b > a || std::isnan(a)) ? db : da; break;
             case Op::Fract: r = da; break;
             case Op::Select: r = a != 0 ? db : dc; break;
+            case Op::Perlin:
+            case Op::Sparse:
+            case Op::Worley:
+            case Op::Fractal: {
+                // the chain rule, over the arguments present, in the order a, b, c
+                bool first = true;
+                const bool hs[3] = {ha, hb, hc};
+                const double ds[3] = {da, db, dc};
+                for (int j = 0; j < 3; j++) {
+                    if (!hs[j]) continue;
+                    double t = ng[j] * ds[j];
+                    r = first ? t : r + t;
+                    first = false;
+                }
+                break;
+            }
             case Op::Const:
             case Op::BConst:
             case Op::Param:
@@ -146,6 +173,10 @@ isf_raa Interpreter::raa(const isf_raa xyz[3], const double* params, size_t outp
         case Op::Or: isf_raa_or(z, a, b); break;
         case Op::Not: isf_raa_not(z, a); break;
         case Op::Select: isf_raa_select(z, a, b, c); break;
+        case Op::Perlin: isf_raa_perlin(z, a, b, c, nd.iarg); break;
+        case Op::Sparse: isf_raa_sparse(z, a, b, c, nd.iarg); break;
+        case Op::Worley: isf_raa_worley(z, a, b, c, nd.kind, nd.iarg); break;
+        case Op::Fractal: isf_raa_fractal(z, a, b, c, nd.kind, nd.count, nd.value, nd.value2, nd.iarg); break;
         }
     }
     return v[g_.outputs[output]];

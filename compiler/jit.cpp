@@ -2,6 +2,7 @@
 
 #include "codegen.hpp"
 
+#include "isf/noise.h"
 #include "isf/raa.h"
 
 #include <llvm/ExecutionEngine/Orc/ExecutionUtils.h>
@@ -84,7 +85,12 @@ std::unique_ptr<Jit> Jit::create(std::string& err) {
     RULE(const) RULE(scale) RULE(divc) RULE(powi) RULE(neg) RULE(add) RULE(sub) RULE(mul) RULE(div) RULE(square)
     RULE(pow) RULE(sqrt) RULE(exp) RULE(log) RULE(sin) RULE(cos) RULE(abs) RULE(min) RULE(max) RULE(floor)
     RULE(fract) RULE(lt) RULE(le) RULE(gt) RULE(ge) RULE(eq) RULE(ne) RULE(and) RULE(or) RULE(not) RULE(select)
+    RULE(perlin) RULE(sparse) RULE(worley) RULE(fractal)
 #undef RULE
+    def("isf_perlin", &isf_perlin);
+    def("isf_sparse", &isf_sparse);
+    def("isf_worley", &isf_worley);
+    def("isf_fractal", &isf_fractal);
     if (auto e = (*jit)->getMainJITDylib().define(llvm::orc::absoluteSymbols(std::move(rules)))) {
         err = "cannot define the rAA rules: " + llvm::toString(std::move(e));
         return nullptr;

@@ -4,6 +4,8 @@
 
 #include "lang/builtins.hpp"
 
+#include "isf/noise.h"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -549,8 +551,70 @@ class Lowerer {
         case Builtin::Vec3:
             if (args.size() == 1) return vec(args[0].id[0], args[0].id[0], args[0].id[0]);
             return vec(args[0].id[0], args[1].id[0], args[2].id[0]);
+        case Builtin::Perlin:
+        case Builtin::Sparse:
+        case Builtin::WorleyF1:
+        case Builtin::WorleyF2:
+        case Builtin::WorleyF2F1:
+        case Builtin::Fbm:
+        case Builtin::Turbulence:
+        case Builtin::Ridged: return noise_call(e, b, args);
         }
         return poison();
+    }
+
+    Value noise_call(const Expr& e, Builtin b, const std::vector<Value>& args) {
+        const char* name = builtin_info(b).name;
+        auto constant = [&](size_t i, const char* what, double& v) {
+            std::string why;
+            if (!const_value(g_, args[i].id[0], v, why)) {
+                error(e.args[i]->span, std::string("the ") + what + " of '" + name + "' must be a constant (it depends on " + why + ")");
+                return false;
+            }
+            return true;
+        };
+        bool fractal = b == Builtin::Fbm || b == Builtin::Turbulence || b == Builtin::Ridged;
+        size_t seed_at = fractal ? 4 : 1;
+        double seed = 0;
+        if (args.size() > seed_at) {
+            if (!constant(seed_at, "seed", seed)) return poison();
+            if (!(seed == std::floor(seed) && std::fabs(seed) <= 1e9)) {
+                error(e.args[seed_at]->span, std::string("the seed of '") + name + "' must be a whole number (at most 1e9 in size)");
+                return poison();
+            }
+        }
+        Node n{Op::Perlin, int32_t(seed), args[0].id[0], args[0].id[1], args[0].id[2]};
+        switch (b) {
+        case Builtin::Sparse: n.op = Op::Sparse; break;
+        case Builtin::WorleyF1: n.op = Op::Worley, n.kind = ISF_WORLEY_F1; break;
+        case Builtin::WorleyF2: n.op = Op::Worley, n.kind = ISF_WORLEY_F2; break;
+        case Builtin::WorleyF2F1: n.op = Op::Worley, n.kind = ISF_WORLEY_F2F1; break;
+        case Builtin::Fbm: n.op = Op::Fractal, n.kind = ISF_FRACTAL_FBM; break;
+        case Builtin::Turbulence: n.op = Op::Fractal, n.kind = ISF_FRACTAL_TURBULENCE; break;
+        case Builtin::Ridged: n.op = Op::Fractal, n.kind = ISF_FRACTAL_RIDGED; break;
+        default: break;
+        }
+        if (fractal) {
+            double octaves, lac, gain;
+            if (!constant(1, "octave count", octaves) || !constant(2, "lacunarity", lac) || !constant(3, "gain", gain))
+                return poison();
+            if (!(octaves == std::floor(octaves) && octaves >= 1 && octaves <= 64)) {
+                error(e.args[1]->span, std::string("the octave count of '") + name + "' must be a whole number from 1 to 64");
+                return poison();
+            }
+            if (!(lac > 0 && std::isfinite(lac))) {
+                error(e.args[2]->span, std::string("the lacunarity of '") + name + "' must be a positive number");
+                return poison();
+            }
+            if (!(std::isfinite(gain) && gain >= 0)) {
+                error(e.args[3]->span, std::string("the gain of '") + name + "' must be a non-negative number");
+                return poison();
+            }
+            n.count = uint8_t(octaves);
+            n.value = lac;
+            n.value2 = gain;
+        }
+        return scalar(emit(n));
     }
 
     uint32_t dot(const Value& a, const Value& b) {

@@ -4,6 +4,8 @@
 #pragma once
 #include "graph.hpp"
 
+#include "isf/noise.h"
+
 #include <cfloat>
 #include <cmath>
 
@@ -23,6 +25,17 @@ inline double powi(double x, int n) {
 
 // The language's log clamp: log(x) = log(DBL_MIN) for x < DBL_MIN (never -inf, never NaN but for NaN).
 inline double log_clamped(double x) { return x < DBL_MIN ? std::log(DBL_MIN) : std::log(x); }
+
+// The noise ops at the point p (runtime/noise.c), with the gradient when grad is not null.
+inline double noise_op(const Node& n, const double p[3], double grad[3]) {
+    switch (n.op) {
+    case Op::Perlin: return isf_perlin(p, n.iarg, grad);
+    case Op::Sparse: return isf_sparse(p, n.iarg, grad);
+    case Op::Worley: return isf_worley(p, n.kind, n.iarg, grad);
+    case Op::Fractal: return isf_fractal(p, n.kind, n.count, n.value, n.value2, n.iarg, grad);
+    default: return NAN;
+    }
+}
 
 inline double point_op(const Node& n, double a, double b, double c) {
     switch (n.op) {
@@ -60,6 +73,13 @@ inline double point_op(const Node& n, double a, double b, double c) {
     case Op::Or: return (a != 0 || b != 0);
     case Op::Not: return a == 0;
     case Op::Select: return a != 0 ? b : c;
+    case Op::Perlin:
+    case Op::Sparse:
+    case Op::Worley:
+    case Op::Fractal: {
+        double p[3] = {a, b, c};
+        return noise_op(n, p, nullptr);
+    }
     }
     return NAN;
 }

@@ -60,6 +60,25 @@ bool builtin_result_type(Builtin b, std::span<const Type> args, Type& result, st
         if (!need_vec(0)) return false;
         result = Type::Vec3;
         return true;
+    case Builtin::Perlin:
+    case Builtin::Sparse:
+    case Builtin::WorleyF1:
+    case Builtin::WorleyF2:
+    case Builtin::WorleyF2F1:
+    case Builtin::Fbm:
+    case Builtin::Turbulence:
+    case Builtin::Ridged:
+        if (!need_vec(0)) return false;
+        for (size_t i = 1; i < args.size(); i++) {
+            if (args[i] != Type::Scalar) {
+                bad_arg = int(i);
+                err = std::string("the ") + ordinal(int(i)) + " argument of '" + info.name + "' must be a number, not a " +
+                      type_name(args[i]);
+                return false;
+            }
+        }
+        result = Type::Scalar;
+        return true;
     case Builtin::Vec3:
         if (args.size() == 2) {
             err = "'vec3' takes one argument (broadcast) or three (x, y, z), not two";

@@ -29,7 +29,15 @@ namespace isf {
     X(Dot, "dot", 2, 2, "dot(a, b)", "dot product of two vec3")                                        \
     X(Cross, "cross", 2, 2, "cross(a, b)", "cross product of two vec3")                                \
     X(Normalize, "normalize", 1, 1, "normalize(v)", "v / length(v)")                                   \
-    X(Vec3, "vec3", 1, 3, "vec3(s) or vec3(x, y, z)", "build a vec3")
+    X(Vec3, "vec3", 1, 3, "vec3(s) or vec3(x, y, z)", "build a vec3")                                  \
+    X(Perlin, "perlin", 1, 2, "perlin(p, seed)", "Perlin's improved gradient noise, |n| <= 1.07")       \
+    X(Sparse, "sparse", 1, 2, "sparse(p, seed)", "sparse convolution noise (Lewis)")                   \
+    X(WorleyF1, "worley_f1", 1, 2, "worley_f1(p, seed)", "cellular noise: distance to the nearest point") \
+    X(WorleyF2, "worley_f2", 1, 2, "worley_f2(p, seed)", "cellular noise: to the second nearest")      \
+    X(WorleyF2F1, "worley_f2f1", 1, 2, "worley_f2f1(p, seed)", "cellular noise: F2 - F1")              \
+    X(Fbm, "fbm", 4, 5, "fbm(p, octaves, lacunarity, gain, seed)", "fractal sum of perlin")            \
+    X(Turbulence, "turbulence", 4, 5, "turbulence(p, octaves, lacunarity, gain, seed)", "sum of |perlin|") \
+    X(Ridged, "ridged", 4, 5, "ridged(p, octaves, lacunarity, gain, seed)", "sum of (1 - |perlin|)^2")
 
 enum class Builtin : uint8_t {
 #define X(id, name, lo, hi, sig, doc) id,

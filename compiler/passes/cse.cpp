@@ -34,6 +34,8 @@ struct NodeHash {
         h ^= (uint64_t(n.b) * 0x94D049BB133111EBull) + (h << 6) + (h >> 2);
         h ^= (uint64_t(n.c) * 0xD6E8FEB86659FD93ull) + (h << 6) + (h >> 2);
         h ^= bits + (h << 6) + (h >> 2);
+        std::memcpy(&bits, &n.value2, sizeof bits);
+        h ^= bits + (uint64_t(n.kind) << 8 | n.count) + (h << 6) + (h >> 2);
         return size_t(h);
     }
 };

@@ -119,7 +119,11 @@ class Simplifier {
         case Op::Lt:
         case Op::Le:
         case Op::Eq:
-        case Op::Ne: break;
+        case Op::Ne:
+        case Op::Perlin:
+        case Op::Sparse:
+        case Op::Worley:
+        case Op::Fractal: break;
         }
         return add(n);
     }

@@ -1,0 +1,104 @@
+/*
+ * isf/noise.h: procedural noise in both arithmetics.
+ *
+ * Point functions return the value and write the gradient (when grad is not NULL); rAA functions
+ * enclose the noise over the region spanned by three rAA coordinates, under the contract of
+ * isf/raa.h (the exact value and the double the point function returns, for every point).
+ *
+ *   perlin     gradient noise, Perlin's improved noise (2002): his permutation and 12 gradients;
+ *              0 on every lattice point; |n| <= ISF_PERLIN_BOUND.
+ *   sparse     sparse convolution noise (Lewis 1989): ISF_SPARSE_IMPULSES impulses in each unit cell,
+ *              at hashed positions with hashed weights in [-1, 1], convolved with the kernel
+ *              (1 - d^2)^3 of radius 1, times ISF_SPARSE_SCALE.
+ *   worley     cellular noise (Worley 1996): one feature point per unit cell at a hashed position;
+ *              F1 and F2 the exact distances to the nearest and second nearest, and F2 - F1.
+ *   fractal    sums of octaves of perlin: octave i is evaluated at p * lacunarity^i with seed
+ *              seed + i and weighted by gain^i; fbm sums n, turbulence |n|, ridged (1 - |n|)^2.
+ *
+ * Everything is deterministic: fixed tables and integer hashes (splitmix64), the same on every
+ * machine.  A seed selects another field.
+ *
+ * The rAA rules choose, by the size of the region against the noise's feature size: the mean-value
+ * form (the value and gradient at the centre, plus a bound of the Hessian times r^2/2: keeps the
+ * shared symbols, tight on small cells), the lattice form (the noise's own formula evaluated in rAA
+ * on each lattice cell the region touches, then joined: the tightest on cells near the feature size),
+ * or the Lipschitz form (the centre value +- L r) and the global range, whichever is narrower, on large
+ * cells.  A fractal sum stops at the first octave whose detail is finer than the region can resolve
+ * (where only the global range is left) and adds the sum of the remaining octaves' amplitudes as one
+ * bound: those octaves are not evaluated (isf_noise_counters counts them).
+ */
+#ifndef ISF_NOISE_H
+#define ISF_NOISE_H
+
+#include "isf/raa.h"
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Proven bounds of improved noise over all of space (tests/property/noise_bounds_test.cpp proves each
+ * by interval branch and bound over every choice of corner gradients): |n| <= BOUND, |grad n| (2-norm)
+ * <= LIPSCHITZ, the 2-norm of the Hessian <= HESSIAN. */
+#define ISF_PERLIN_BOUND 1.07     /* attained: 1.0363 */
+#define ISF_PERLIN_LIPSCHITZ 6.6  /* sqrt 3 times the bound of one component, 3.76 (attained: 3.75) */
+#define ISF_PERLIN_HESSIAN 36.0   /* the Frobenius norm of the bounds of the entries, 12.6 and 10.9 */
+
+#define ISF_SPARSE_IMPULSES 3
+#define ISF_SPARSE_SCALE 0.5
+/* the kernel k(p) = (1 - |p - q|^2)^3 for |p - q| < 1: |k| <= 1, |grad k| <= 6 d (1 - d^2)^2 <= 1.7173
+ * (at d = 1/sqrt 5), the Hessian's eigenvalues 6 (1 - s)^2 and (1 - s)(30 s - 6): at most 6 */
+#define ISF_SPARSE_KERNEL_LIPSCHITZ 1.7174
+#define ISF_SPARSE_KERNEL_HESSIAN 6.0
+
+/* F1 <= sqrt 3 (the point of p's own cell), F2 <= sqrt 6 (the point of a face neighbour) */
+#define ISF_WORLEY_F1_BOUND 1.7321
+#define ISF_WORLEY_F2_BOUND 2.4495
+
+enum { ISF_FRACTAL_FBM = 0, ISF_FRACTAL_TURBULENCE = 1, ISF_FRACTAL_RIDGED = 2 };
+enum { ISF_WORLEY_F1 = 0, ISF_WORLEY_F2 = 1, ISF_WORLEY_F2F1 = 2 };
+
+/* ---- point (value, and the gradient when grad is not NULL) ---- */
+double isf_perlin(const double p[3], int seed, double grad[3]);
+double isf_sparse(const double p[3], int seed, double grad[3]);
+double isf_worley(const double p[3], int which, int seed, double grad[3]);
+double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]);
+
+/* ---- rAA ---- */
+void isf_raa_perlin(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed);
+void isf_raa_sparse(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed);
+void isf_raa_worley(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int which, int seed);
+void isf_raa_fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
+                     double lacunarity, double gain, int seed);
+
+/* The forms separately, for tests and benchmarks (each is sound on its own; the rules above choose). */
+enum { ISF_NOISE_AUTO = 0, ISF_NOISE_MEAN_VALUE = 1, ISF_NOISE_LATTICE = 2, ISF_NOISE_LIPSCHITZ = 3 };
+void isf_raa_perlin_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form);
+void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form);
+void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int which, int seed, int form);
+/* Fractal sums with every octave evaluated (no skipping): to compare against. */
+void isf_raa_fractal_all(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
+                         double lacunarity, double gain, int seed);
+
+/* ---- for tests and benchmarks ---- */
+/* Perlin's permutation (256 entries) and the gradient of hash h: g[0..2]. */
+const unsigned char *isf_perlin_permutation(void);
+void isf_perlin_gradient(int h, double g[3]);
+/* The gradients of the 8 corners of lattice cell (X, Y, Z); corner c = cx + 2 cy + 4 cz. */
+void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double g[8][3]);
+/* The hash of lattice cell (i, j, k) for a seed; the impulses of sparse noise and the feature point
+ * of worley noise in that cell, as offsets in [0, 1)^3 from the cell's lowest corner (distances are
+ * computed from the offset of p in its own cell, never from absolute coordinates). */
+uint64_t isf_noise_hash(int64_t i, int64_t j, int64_t k, int seed);
+void isf_sparse_impulses(int64_t i, int64_t j, int64_t k, int seed, double off[][3], double weight[]);
+void isf_worley_point(int64_t i, int64_t j, int64_t k, int seed, double off[3]);
+/* Octave evaluations of fractal sums in rAA since the start of the process (or the last reset):
+ * evaluated, and skipped (replaced by the bound of their amplitudes).  Atomic; shared by all threads. */
+void isf_noise_counters(uint64_t *evaluated, uint64_t *skipped);
+void isf_noise_counters_reset(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

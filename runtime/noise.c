@@ -1,0 +1,808 @@
+/*
+ * Procedural noise, point and rAA (see isf/noise.h for the definitions and the choice of forms).
+ *
+ * Rounding.  The rAA forms enclose the exact noise over the region, and the point functions compute it
+ * in doubles: about 50 operations on values of magnitude at most 8 for a value (100 on magnitudes
+ * at most 16 for a gradient component), so a point function is within POINT_ERR of the exact value
+ * and within GRAD_ERR per gradient component; every form adds POINT_ERR (and the centre's own errors
+ * where it uses the centre's value and gradient).  The noises' lattice coordinates are integers
+ * computed with floor, exactly; the offset of a point inside its cell, x - floor(x), is exact for
+ * |x| >= 1 and off by at most U otherwise, which POINT_ERR covers (times the Lipschitz constants).
+ * Inputs scaled by a fractal's frequencies are scaled by isf_raa_scale, whose margin covers the point
+ * function's own rounding of p * frequency.
+ */
+#include "isf/noise.h"
+
+#include <math.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define U 0x1p-53
+#define POINT_ERR 1e-13
+#define GRAD_ERR 1e-12
+
+/* ---------------------------------------------------------------------------------------------- */
+/* tables and hashes                                                                              */
+
+/* Ken Perlin's permutation, from "Improving Noise" (2002). */
+static const unsigned char PERM[256] = {
+    151, 160, 137, 91,  90,  15,  131, 13,  201, 95,  96,  53,  194, 233, 7,   225, 140, 36,  103, 30,  69,  142,
+    8,   99,  37,  240, 21,  10,  23,  190, 6,   148, 247, 120, 234, 75,  0,   26,  197, 62,  94,  252, 219, 203,
+    117, 35,  11,  32,  57,  177, 33,  88,  237, 149, 56,  87,  174, 20,  125, 136, 171, 168, 68,  175, 74,  165,
+    71,  134, 139, 48,  27,  166, 77,  146, 158, 231, 83,  111, 229, 122, 60,  211, 133, 230, 220, 105, 92,  41,
+    55,  46,  245, 40,  244, 102, 143, 54,  65,  25,  63,  161, 1,   216, 80,  73,  209, 76,  132, 187, 208, 89,
+    18,  169, 200, 196, 135, 130, 116, 188, 159, 86,  164, 100, 109, 198, 173, 186, 3,   64,  52,  217, 226, 250,
+    124, 123, 5,   202, 38,  147, 118, 126, 255, 82,  85,  212, 207, 206, 59,  227, 47,  16,  58,  17,  182, 189,
+    28,  42,  223, 183, 170, 213, 119, 248, 152, 2,   44,  154, 163, 70,  221, 153, 101, 155, 167, 43,  172, 9,
+    129, 22,  39,  253, 19,  98,  108, 110, 79,  113, 224, 232, 178, 185, 112, 104, 218, 246, 97,  228, 251, 34,
+    242, 193, 238, 210, 144, 12,  191, 179, 162, 241, 81,  51,  145, 235, 249, 14,  239, 107, 49,  192, 214, 31,
+    181, 199, 106, 157, 184, 84,  204, 176, 115, 121, 50,  45,  127, 4,   150, 254, 138, 236, 205, 93,  222, 114,
+    67,  29,  24,  72,  243, 141, 128, 195, 78,  66,  215, 61,  156, 180};
+
+const unsigned char *isf_perlin_permutation(void) { return PERM; }
+
+static inline int P(int64_t i) { return PERM[(uint64_t)i & 255u]; }
+
+static inline uint64_t mix64(uint64_t z) {
+    z += 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+uint64_t isf_noise_hash(int64_t i, int64_t j, int64_t k, int seed) {
+    uint64_t h = mix64((uint64_t)(int64_t)seed ^ 0x5851F42D4C957F2Dull);
+    h = mix64(h ^ (uint64_t)i);
+    h = mix64(h ^ (uint64_t)j);
+    return mix64(h ^ (uint64_t)k);
+}
+
+static inline double u01(uint64_t h) { return (double)(h >> 11) * 0x1p-53; }
+
+/* floor(x) as a lattice coordinate: exact below 2^62; beyond, x has no fractional part and any fixed
+ * integer will do. */
+static inline int64_t lattice(double f) { return fabs(f) < 0x1p62 ? (int64_t)f : (int64_t)fmod(f, 0x1p40); }
+
+static inline int finite3(const double p[3]) { return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]); }
+
+static inline double rad(const isf_raa *x) { return fabs(x->u) + fabs(x->v) + fabs(x->t) + x->k; }
+static inline double up(double x) { return x * (1.0 + 0x1p-46) + 0x1p-1022; }
+
+/* ---------------------------------------------------------------------------------------------- */
+/* rAA helpers                                                                                    */
+
+static void set_top(isf_raa *z) { isf_raa_top(z); }
+
+/* The rigorous interval of x (bounds with margins, as isf_raa_range). */
+static void range_of(const isf_raa *x, double *lo, double *hi) { isf_raa_range(x, lo, hi); }
+
+/* An upper bound of the Euclidean radius of the region: |p - c|^2 <= sum of the coordinates' radii^2. */
+static double region_radius(const isf_raa in[3]) {
+    double r2 = 0;
+    for (int k = 0; k < 3; k++) {
+        double r = up(rad(&in[k]));
+        r2 += r * r;
+    }
+    return up(sqrt(up(r2)));
+}
+
+/* Whether a coordinate range reaches beyond 2^50: there the lattice forms' loops over cells (doubles
+ * stepped by 1) would not advance, and cells are below the coordinates' resolution anyway. */
+static int huge_range(const double lo[3], const double hi[3]) {
+    for (int k = 0; k < 3; k++)
+        if (!(fabs(lo[k]) < 0x1p50 && fabs(hi[k]) < 0x1p50)) return 1;
+    return 0;
+}
+
+/* z = v + sum_k g_k (x_k - c_k) +- e, with the rounding of the coefficients added to k. */
+static void affine_around(isf_raa *z, const isf_raa in[3], double v, const double g[3], double e) {
+    isf_raa r;
+    r.c = v;
+    r.u = g[0] * in[0].u + g[1] * in[1].u + g[2] * in[2].u;
+    r.v = g[0] * in[0].v + g[1] * in[1].v + g[2] * in[2].v;
+    r.t = g[0] * in[0].t + g[1] * in[1].t + g[2] * in[2].t;
+    double kk = fabs(g[0]) * in[0].k + fabs(g[1]) * in[1].k + fabs(g[2]) * in[2].k;
+    double mag = 0;
+    for (int k = 0; k < 3; k++) mag += fabs(g[k]) * (fabs(in[k].u) + fabs(in[k].v) + fabs(in[k].t));
+    r.k = up(kk + e + 4 * U * (mag + fabs(v)));
+    if (!(fabs(r.c) + rad(&r) < INFINITY)) set_top(&r);
+    *z = r;
+}
+
+/* z = the interval [lo, hi] (rigorous). */
+static void interval(isf_raa *z, double lo, double hi) {
+    z->c = 0.5 * lo + 0.5 * hi;
+    z->u = z->v = z->t = 0;
+    z->k = up(0.5 * hi - 0.5 * lo + 2 * U * (fabs(lo) + fabs(hi)));
+    if (!(lo > -INFINITY && hi < INFINITY)) set_top(z);
+}
+
+/* z = v +- e (centre value and a radius). */
+static void centred(isf_raa *z, double v, double e) {
+    z->c = v;
+    z->u = z->v = z->t = 0;
+    z->k = up(e + 2 * U * fabs(v));
+    if (!(fabs(v) + e < INFINITY)) set_top(z);
+}
+
+/* Whichever of a and b has the smaller radius. */
+static void narrower(isf_raa *z, const isf_raa *a, const isf_raa *b) {
+    *z = isf_raa_radius(a) <= isf_raa_radius(b) ? *a : *b;
+}
+
+static void widen_k(isf_raa *z, double e) {
+    if (isf_raa_is_top(z)) return;
+    z->k = up(z->k + e);
+}
+
+/* x - c for an exact constant c */
+static void minus_const(isf_raa *z, const isf_raa *x, double c) {
+    isf_raa k;
+    isf_raa_const(&k, c);
+    isf_raa_sub(z, x, &k);
+}
+
+/* The join of z and a, into z (first: *first set, z = a). */
+static void join_into(isf_raa *z, const isf_raa *a, int *first) {
+    if (*first) {
+        *z = *a;
+        *first = 0;
+    } else {
+        isf_raa j;
+        isf_raa_join(&j, z, a);
+        *z = j;
+    }
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* Perlin's improved noise                                                                        */
+
+void isf_perlin_gradient(int h, double g[3]) {
+    h &= 15;
+    g[0] = g[1] = g[2] = 0;
+    int ui = h < 8 ? 0 : 1;
+    int vi = h < 4 ? 1 : (h == 12 || h == 14) ? 0 : 2;
+    g[ui] += (h & 1) ? -1.0 : 1.0;
+    g[vi] += (h & 2) ? -1.0 : 1.0;
+}
+
+static inline double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
+static inline double dfade(double t) { return 30 * t * t * (t * (t - 2) + 1); }
+static inline double lerp(double t, double a, double b) { return a + t * (b - a); }
+
+/* The gradients of the 8 corners of lattice cell (X, Y, Z); corner c = cx + 2 cy + 4 cz. */
+void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double g[8][3]) {
+    uint64_t s = mix64((uint64_t)(int64_t)seed);
+    X += (int64_t)(s & 255), Y += (int64_t)((s >> 8) & 255), Z += (int64_t)((s >> 16) & 255);
+    int64_t A = P(X) + Y, AA = P(A) + Z, AB = P(A + 1) + Z;
+    int64_t B = P(X + 1) + Y, BA = P(B) + Z, BB = P(B + 1) + Z;
+    isf_perlin_gradient(P(AA), g[0]);
+    isf_perlin_gradient(P(BA), g[1]);
+    isf_perlin_gradient(P(AB), g[2]);
+    isf_perlin_gradient(P(BB), g[3]);
+    isf_perlin_gradient(P(AA + 1), g[4]);
+    isf_perlin_gradient(P(BA + 1), g[5]);
+    isf_perlin_gradient(P(AB + 1), g[6]);
+    isf_perlin_gradient(P(BB + 1), g[7]);
+}
+
+/* trilinear interpolation of the 8 corner values a[c] with weights u, v, w */
+static inline double tri(const double a[8], double u, double v, double w) {
+    return lerp(w, lerp(v, lerp(u, a[0], a[1]), lerp(u, a[2], a[3])), lerp(v, lerp(u, a[4], a[5]), lerp(u, a[6], a[7])));
+}
+
+double isf_perlin(const double p[3], int seed, double grad[3]) {
+    if (!finite3(p)) {
+        if (grad) grad[0] = grad[1] = grad[2] = NAN;
+        return NAN;
+    }
+    double fl[3], t[3];
+    for (int k = 0; k < 3; k++) {
+        fl[k] = floor(p[k]);
+        t[k] = p[k] - fl[k];
+    }
+    double g[8][3];
+    isf_perlin_cell_gradients(lattice(fl[0]), lattice(fl[1]), lattice(fl[2]), seed, g);
+    double a[8];
+    for (int c = 0; c < 8; c++) {
+        double d0 = t[0] - (c & 1), d1 = t[1] - ((c >> 1) & 1), d2 = t[2] - ((c >> 2) & 1);
+        a[c] = g[c][0] * d0 + g[c][1] * d1 + g[c][2] * d2;
+    }
+    double u = fade(t[0]), v = fade(t[1]), w = fade(t[2]);
+    double n = tri(a, u, v, w);
+    if (grad) {
+        /* dn/dt_k = fade'(t_k) * (dn/du_k) + (the trilinear interpolation of the gradients' k-th components) */
+        double du = dfade(t[0]), dv = dfade(t[1]), dw = dfade(t[2]);
+        double nu = lerp(w, lerp(v, a[1] - a[0], a[3] - a[2]), lerp(v, a[5] - a[4], a[7] - a[6]));
+        double nv = lerp(w, lerp(u, a[2] - a[0], a[3] - a[1]), lerp(u, a[6] - a[4], a[7] - a[5]));
+        double nw = lerp(v, lerp(u, a[4] - a[0], a[5] - a[1]), lerp(u, a[6] - a[2], a[7] - a[3]));
+        double gc[3][8];
+        for (int c = 0; c < 8; c++)
+            for (int k = 0; k < 3; k++) gc[k][c] = g[c][k];
+        grad[0] = du * nu + tri(gc[0], u, v, w);
+        grad[1] = dv * nv + tri(gc[1], u, v, w);
+        grad[2] = dw * nw + tri(gc[2], u, v, w);
+    }
+    return n;
+}
+
+/* fade over an rAA value: 10 t^3 - 15 t^4 + 6 t^5 */
+static void fade_raa(isf_raa *z, const isf_raa *t) {
+    isf_raa t3, t4, t5, a, b, c, s;
+    isf_raa_powi(&t3, t, 3);
+    isf_raa_powi(&t4, t, 4);
+    isf_raa_powi(&t5, t, 5);
+    isf_raa_scale(&a, &t3, 10);
+    isf_raa_scale(&b, &t4, -15);
+    isf_raa_scale(&c, &t5, 6);
+    isf_raa_add(&s, &a, &b);
+    isf_raa_add(z, &s, &c);
+}
+
+/* lerp(t, a, b) = a + t (b - a) in rAA */
+static void lerp_raa(isf_raa *z, const isf_raa *t, const isf_raa *a, const isf_raa *b) {
+    isf_raa d, m;
+    isf_raa_sub(&d, b, a);
+    isf_raa_mul(&m, t, &d);
+    isf_raa_add(z, a, &m);
+}
+
+/* The formula of lattice cell (X, Y, Z) over the whole region (it is a polynomial: defined, and the
+ * noise, on that cell; elsewhere only an extension, which the join with the other cells covers). */
+static void perlin_cell_raa(isf_raa *z, const isf_raa in[3], int64_t X, int64_t Y, int64_t Z, double fx, double fy,
+                            double fz, int seed) {
+    double g[8][3];
+    isf_perlin_cell_gradients(X, Y, Z, seed, g);
+    isf_raa t[3];
+    minus_const(&t[0], &in[0], fx);
+    minus_const(&t[1], &in[1], fy);
+    minus_const(&t[2], &in[2], fz);
+    isf_raa a[8];
+    for (int c = 0; c < 8; c++) {
+        isf_raa acc;
+        isf_raa_const(&acc, 0.0);
+        for (int k = 0; k < 3; k++) {
+            if (g[c][k] == 0) continue;
+            isf_raa d, term, s;
+            minus_const(&d, &t[k], (double)((c >> k) & 1));
+            isf_raa_scale(&term, &d, g[c][k]);
+            isf_raa_add(&s, &acc, &term);
+            acc = s;
+        }
+        a[c] = acc;
+    }
+    isf_raa u, v, w, l[6];
+    fade_raa(&u, &t[0]);
+    fade_raa(&v, &t[1]);
+    fade_raa(&w, &t[2]);
+    lerp_raa(&l[0], &u, &a[0], &a[1]);
+    lerp_raa(&l[1], &u, &a[2], &a[3]);
+    lerp_raa(&l[2], &u, &a[4], &a[5]);
+    lerp_raa(&l[3], &u, &a[6], &a[7]);
+    lerp_raa(&l[4], &v, &l[0], &l[1]);
+    lerp_raa(&l[5], &v, &l[2], &l[3]);
+    lerp_raa(z, &w, &l[4], &l[5]);
+}
+
+static void perlin_global(isf_raa *z) { centred(z, 0.0, ISF_PERLIN_BOUND + POINT_ERR); }
+
+void isf_raa_perlin_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form) {
+    isf_raa in[3] = {*x, *y, *w};
+    if (isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w)) {
+        perlin_global(z); /* noise is bounded everywhere: the whole line is not needed */
+        return;
+    }
+    double r = region_radius(in);
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; k++) range_of(&in[k], &lo[k], &hi[k]);
+    int64_t span = 1;
+    for (int k = 0; k < 3; k++) {
+        double cells = floor(hi[k]) - floor(lo[k]) + 1;
+        span = cells > 2 ? 1000 : span * (int64_t)cells;
+    }
+    if (form == ISF_NOISE_AUTO) form = r < 1.0 / 32 ? ISF_NOISE_MEAN_VALUE : span <= 8 ? ISF_NOISE_LATTICE : ISF_NOISE_LIPSCHITZ;
+    if (form == ISF_NOISE_LATTICE && (span > 27 || huge_range(lo, hi))) form = ISF_NOISE_LIPSCHITZ;
+    double c[3] = {x->c, y->c, w->c};
+    switch (form) {
+    case ISF_NOISE_MEAN_VALUE: {
+        /* n(p) = n(c) + grad n(c) . (p - c) +- H |p - c|^2 / 2 */
+        double g[3];
+        double v = isf_perlin(c, seed, g);
+        double e = 0.5 * ISF_PERLIN_HESSIAN * r * r + 2 * POINT_ERR + GRAD_ERR * 3 * r;
+        isf_raa mv, gl;
+        affine_around(&mv, in, v, g, e);
+        perlin_global(&gl);
+        narrower(z, &mv, &gl);
+        return;
+    }
+    case ISF_NOISE_LATTICE: {
+        int first = 1;
+        for (double X = floor(lo[0]); X <= floor(hi[0]); X += 1)
+            for (double Y = floor(lo[1]); Y <= floor(hi[1]); Y += 1)
+                for (double Z = floor(lo[2]); Z <= floor(hi[2]); Z += 1) {
+                    isf_raa cz;
+                    perlin_cell_raa(&cz, in, lattice(X), lattice(Y), lattice(Z), X, Y, Z, seed);
+                    join_into(z, &cz, &first);
+                }
+        widen_k(z, POINT_ERR);
+        isf_raa gl;
+        perlin_global(&gl);
+        isf_raa t = *z;
+        narrower(z, &t, &gl);
+        return;
+    }
+    default: {
+        double v = isf_perlin(c, seed, NULL);
+        isf_raa lip, gl;
+        centred(&lip, v, ISF_PERLIN_LIPSCHITZ * r + 2 * POINT_ERR);
+        perlin_global(&gl);
+        narrower(z, &lip, &gl);
+        return;
+    }
+    }
+}
+
+void isf_raa_perlin(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed) {
+    isf_raa_perlin_form(z, x, y, w, seed, ISF_NOISE_AUTO);
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* sparse convolution noise                                                                       */
+/*
+ * Positions are relative: a point p lies at offset t = p - floor(p) in its cell, and the impulses of
+ * the cell `d` cells away at d + (their offset in their cell); distances never involve the size of
+ * the coordinates (exact at planet scale, and defined for any finite p).
+ */
+
+void isf_sparse_impulses(int64_t i, int64_t j, int64_t k, int seed, double off[][3], double weight[]) {
+    uint64_t h = isf_noise_hash(i, j, k, seed ^ 0x2545F491);
+    for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
+        for (int c = 0; c < 3; c++) {
+            h = mix64(h);
+            off[m][c] = u01(h);
+        }
+        h = mix64(h);
+        weight[m] = 2.0 * u01(h) - 1.0;
+    }
+}
+
+double isf_sparse(const double p[3], int seed, double grad[3]) {
+    if (!finite3(p)) {
+        if (grad) grad[0] = grad[1] = grad[2] = NAN;
+        return NAN;
+    }
+    double fl[3] = {floor(p[0]), floor(p[1]), floor(p[2])};
+    double t[3] = {p[0] - fl[0], p[1] - fl[1], p[2] - fl[2]};
+    int64_t L[3] = {lattice(fl[0]), lattice(fl[1]), lattice(fl[2])};
+    double n = 0, g[3] = {0, 0, 0};
+    for (int di = -1; di <= 1; di++)
+        for (int dj = -1; dj <= 1; dj++)
+            for (int dk = -1; dk <= 1; dk++) {
+                double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
+                isf_sparse_impulses(L[0] + di, L[1] + dj, L[2] + dk, seed, q, wt);
+                const int off[3] = {di, dj, dk};
+                for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
+                    double d[3];
+                    for (int c = 0; c < 3; c++) d[c] = t[c] - (off[c] + q[m][c]);
+                    double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    if (!(d2 < 1)) continue;
+                    double s = 1 - d2;
+                    n += wt[m] * (s * s * s);
+                    double f = -6 * wt[m] * (s * s);
+                    for (int c = 0; c < 3; c++) g[c] += f * d[c];
+                }
+            }
+    if (grad)
+        for (int c = 0; c < 3; c++) grad[c] = ISF_SPARSE_SCALE * g[c];
+    return ISF_SPARSE_SCALE * n;
+}
+
+/* A region relative to its lowest cell: B = floor of its lower corner; the coordinates minus B (rAA)
+ * and the box [lo, hi] minus B.  Candidate cells are then B + small integer offsets. */
+typedef struct {
+    double B[3];
+    int64_t L[3];
+    isf_raa x[3];
+    double lo[3], hi[3];
+} local_region;
+
+static void localize(local_region *g, const isf_raa in[3], const double lo[3], const double hi[3]) {
+    for (int k = 0; k < 3; k++) {
+        g->B[k] = floor(lo[k]);
+        g->L[k] = lattice(g->B[k]);
+        minus_const(&g->x[k], &in[k], g->B[k]);
+        /* the box of the local coordinates, from the rAA values themselves (rigorous) */
+        range_of(&g->x[k], &g->lo[k], &g->hi[k]);
+    }
+}
+
+/* The sum of |w| over the impulses within `reach` of the local box [lo, hi] of region g. */
+static double sparse_weight_near(const local_region *g, const double lo[3], const double hi[3], double reach, int seed) {
+    double s = 0;
+    for (int a = (int)floor(lo[0] - reach); a <= (int)floor(hi[0] + reach); a++)
+        for (int b = (int)floor(lo[1] - reach); b <= (int)floor(hi[1] + reach); b++)
+            for (int c = (int)floor(lo[2] - reach); c <= (int)floor(hi[2] + reach); c++) {
+                double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
+                isf_sparse_impulses(g->L[0] + a, g->L[1] + b, g->L[2] + c, seed, q, wt);
+                const int off[3] = {a, b, c};
+                for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
+                    double d2 = 0;
+                    for (int k = 0; k < 3; k++) {
+                        double pos = off[k] + q[m][k];
+                        double e = pos < lo[k] ? lo[k] - pos : pos > hi[k] ? pos - hi[k] : 0;
+                        d2 += e * e;
+                    }
+                    if (d2 < reach * reach * (1 + 1e-12) + 1e-12) s += fabs(wt[m]);
+                }
+            }
+    return s * (1 + 1e-12);
+}
+
+void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form) {
+    isf_raa in[3] = {*x, *y, *w};
+    const double global = ISF_SPARSE_SCALE * 27 * ISF_SPARSE_IMPULSES + POINT_ERR;
+    if (isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w)) {
+        centred(z, 0.0, global);
+        return;
+    }
+    double r = region_radius(in);
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; k++) range_of(&in[k], &lo[k], &hi[k]);
+    if (r >= 2 || huge_range(lo, hi)) {
+        /* A large region: the unit ball around any point meets at most 27 cells, so at most
+         * 27 * ISF_SPARSE_IMPULSES impulses reach it, each with |w| k <= 1.  (No form does better
+         * here, and the sums below would visit (2r)^3 cells.) */
+        centred(z, 0.0, global);
+        return;
+    }
+    if (form == ISF_NOISE_AUTO) form = r < 1.0 / 16 ? ISF_NOISE_MEAN_VALUE : r < 1.5 ? ISF_NOISE_LATTICE : ISF_NOISE_LIPSCHITZ;
+    local_region g;
+    localize(&g, in, lo, hi);
+    double c[3] = {x->c, y->c, w->c};
+    double lc[3] = {g.x[0].c, g.x[1].c, g.x[2].c}; /* the centre, locally */
+    if (form == ISF_NOISE_MEAN_VALUE) {
+        /* the impulses that reach the region are within 1 of it, so within 1 + r of its centre */
+        double near = sparse_weight_near(&g, lc, lc, 1.0 + r, seed);
+        double gr[3];
+        double v = isf_sparse(c, seed, gr);
+        double e = 0.5 * ISF_SPARSE_SCALE * ISF_SPARSE_KERNEL_HESSIAN * near * r * r + 2 * POINT_ERR + 3 * GRAD_ERR * r;
+        affine_around(z, in, v, gr, e);
+        return;
+    }
+    /* the global range over the region: every kernel value is in [0, 1] */
+    double wsum = sparse_weight_near(&g, g.lo, g.hi, 1.0, seed);
+    isf_raa gl;
+    centred(&gl, 0.0, ISF_SPARSE_SCALE * wsum + POINT_ERR);
+    if (form == ISF_NOISE_LATTICE) {
+        isf_raa sum;
+        isf_raa_const(&sum, 0.0);
+        for (int a = (int)floor(g.lo[0] - 1); a <= (int)floor(g.hi[0] + 1); a++)
+            for (int b = (int)floor(g.lo[1] - 1); b <= (int)floor(g.hi[1] + 1); b++)
+                for (int cc = (int)floor(g.lo[2] - 1); cc <= (int)floor(g.hi[2] + 1); cc++) {
+                    double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
+                    isf_sparse_impulses(g.L[0] + a, g.L[1] + b, g.L[2] + cc, seed, q, wt);
+                    const int off[3] = {a, b, cc};
+                    for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
+                        /* an impulse 1 or more from the region's box contributes 0 everywhere in it */
+                        double pos[3], d2 = 0;
+                        for (int k = 0; k < 3; k++) {
+                            pos[k] = off[k] + q[m][k];
+                            double e = pos[k] < g.lo[k] ? g.lo[k] - pos[k] : pos[k] > g.hi[k] ? pos[k] - g.hi[k] : 0;
+                            d2 += e * e;
+                        }
+                        if (d2 >= 1 + 1e-9) continue;
+                        isf_raa s2, dd[3], sq[3], t1, one, s, k3, term, acc;
+                        for (int k = 0; k < 3; k++) {
+                            minus_const(&dd[k], &g.x[k], pos[k]);
+                            isf_raa_square(&sq[k], &dd[k]);
+                        }
+                        isf_raa_add(&t1, &sq[0], &sq[1]);
+                        isf_raa_add(&s2, &t1, &sq[2]);
+                        isf_raa_const(&one, 1.0);
+                        isf_raa_sub(&s, &one, &s2);
+                        /* the kernel max(0, 1 - d^2)^3 */
+                        double slo, shi;
+                        range_of(&s, &slo, &shi);
+                        if (shi <= 0) continue;
+                        if (slo < 0) {
+                            isf_raa zero, positive;
+                            isf_raa_const(&zero, 0.0);
+                            isf_raa_max(&positive, &s, &zero);
+                            s = positive;
+                        }
+                        isf_raa_powi(&k3, &s, 3);
+                        isf_raa_scale(&term, &k3, wt[m]);
+                        isf_raa_add(&acc, &sum, &term);
+                        sum = acc;
+                    }
+                }
+        isf_raa lat;
+        isf_raa_scale(&lat, &sum, ISF_SPARSE_SCALE);
+        widen_k(&lat, POINT_ERR);
+        narrower(z, &lat, &gl);
+        return;
+    }
+    double near = sparse_weight_near(&g, lc, lc, 1.0 + r, seed);
+    double v = isf_sparse(c, seed, NULL);
+    isf_raa lip;
+    centred(&lip, v, ISF_SPARSE_SCALE * ISF_SPARSE_KERNEL_LIPSCHITZ * near * r + 2 * POINT_ERR);
+    narrower(z, &lip, &gl);
+}
+
+void isf_raa_sparse(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed) {
+    isf_raa_sparse_form(z, x, y, w, seed, ISF_NOISE_AUTO);
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* cellular noise                                                                                 */
+
+void isf_worley_point(int64_t i, int64_t j, int64_t k, int seed, double off[3]) {
+    uint64_t h = isf_noise_hash(i, j, k, seed ^ 0x7F4A7C15);
+    for (int c = 0; c < 3; c++) {
+        h = mix64(h);
+        off[c] = u01(h);
+    }
+}
+
+/* The squared distances to the nearest two feature points, and the vectors from them to p: exact.
+ * The 3x3x3 block of cells around p's cell holds every point within 1 of p; a larger block is
+ * searched only when the second distance found exceeds what the block guarantees (1, then 2; the
+ * 7x7x7 block guarantees 3, and F2 <= sqrt 6 < 3 always). */
+static void worley_nearest(const double p[3], int seed, double *d1, double *d2, double e1[3], double e2[3]) {
+    double fl[3] = {floor(p[0]), floor(p[1]), floor(p[2])};
+    double t[3] = {p[0] - fl[0], p[1] - fl[1], p[2] - fl[2]};
+    int64_t L[3] = {lattice(fl[0]), lattice(fl[1]), lattice(fl[2])};
+    *d1 = *d2 = INFINITY;
+    int done_radius = -1;
+    for (int radius = 1; radius <= 3; radius++) {
+        for (int di = -radius; di <= radius; di++)
+            for (int dj = -radius; dj <= radius; dj++)
+                for (int dk = -radius; dk <= radius; dk++) {
+                    int m = abs(di) > abs(dj) ? abs(di) : abs(dj);
+                    if (abs(dk) > m) m = abs(dk);
+                    if (m <= done_radius) continue; /* searched already */
+                    double q[3];
+                    isf_worley_point(L[0] + di, L[1] + dj, L[2] + dk, seed, q);
+                    double e[3] = {t[0] - (di + q[0]), t[1] - (dj + q[1]), t[2] - (dk + q[2])};
+                    double dd = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+                    if (dd < *d1) {
+                        *d2 = *d1;
+                        memcpy(e2, e1, 3 * sizeof(double));
+                        *d1 = dd;
+                        memcpy(e1, e, 3 * sizeof(double));
+                    } else if (dd < *d2) {
+                        *d2 = dd;
+                        memcpy(e2, e, 3 * sizeof(double));
+                    }
+                }
+        done_radius = radius;
+        /* every point outside the block of this radius is at least `radius` from p */
+        if (*d2 <= (double)radius * radius) break;
+    }
+}
+
+double isf_worley(const double p[3], int which, int seed, double grad[3]) {
+    if (!finite3(p)) {
+        if (grad) grad[0] = grad[1] = grad[2] = NAN;
+        return NAN;
+    }
+    double d1, d2, e1[3] = {0, 0, 0}, e2[3] = {0, 0, 0};
+    worley_nearest(p, seed, &d1, &d2, e1, e2);
+    double f1 = sqrt(d1), f2 = sqrt(d2);
+    if (grad) {
+        for (int k = 0; k < 3; k++) {
+            double g1 = f1 > 0 ? e1[k] / f1 : 0, g2 = f2 > 0 ? e2[k] / f2 : 0;
+            grad[k] = which == ISF_WORLEY_F1 ? g1 : which == ISF_WORLEY_F2 ? g2 : g2 - g1;
+        }
+    }
+    return which == ISF_WORLEY_F1 ? f1 : which == ISF_WORLEY_F2 ? f2 : f2 - f1;
+}
+
+static double worley_bound(int which) { return which == ISF_WORLEY_F1 ? ISF_WORLEY_F1_BOUND : ISF_WORLEY_F2_BOUND; }
+
+void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int which, int seed, int form) {
+    isf_raa in[3] = {*x, *y, *w};
+    double B = worley_bound(which);
+    isf_raa gl;
+    interval(&gl, -POINT_ERR, B + POINT_ERR);
+    if (isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w)) {
+        *z = gl;
+        return;
+    }
+    double r = region_radius(in);
+    double lo[3], hi[3];
+    for (int k = 0; k < 3; k++) range_of(&in[k], &lo[k], &hi[k]);
+    double c[3] = {x->c, y->c, w->c};
+    if (form == ISF_NOISE_AUTO) form = r < 1.0 ? ISF_NOISE_LATTICE : ISF_NOISE_LIPSCHITZ;
+    if (form == ISF_NOISE_MEAN_VALUE) form = ISF_NOISE_LATTICE; /* not smooth across cell borders */
+    if (r >= 2 || huge_range(lo, hi)) form = ISF_NOISE_LIPSCHITZ; /* the candidates would be (2r)^3 */
+    if (form == ISF_NOISE_LATTICE) {
+        /* The distances to every feature point that can be among the nearest two anywhere in the
+         * region, in rAA; then their minimum and second minimum.  F2 <= F2(c) + r over the region
+         * (1-Lipschitz), so a point farther than that from the region's box never matters. */
+        local_region g;
+        localize(&g, in, lo, hi);
+        double d1, d2, e1[3], e2[3];
+        worley_nearest(c, seed, &d1, &d2, e1, e2);
+        double reach = (which == ISF_WORLEY_F1 ? sqrt(d1) : sqrt(d2)) + r;
+        reach = up(reach) + 1e-9;
+        isf_raa m1, m2;
+        int count = 0;
+        for (int a = (int)floor(g.lo[0] - reach); a <= (int)floor(g.hi[0] + reach); a++)
+            for (int b = (int)floor(g.lo[1] - reach); b <= (int)floor(g.hi[1] + reach); b++)
+                for (int cc = (int)floor(g.lo[2] - reach); cc <= (int)floor(g.hi[2] + reach); cc++) {
+                    double q[3], pos[3];
+                    isf_worley_point(g.L[0] + a, g.L[1] + b, g.L[2] + cc, seed, q);
+                    pos[0] = a + q[0], pos[1] = b + q[1], pos[2] = cc + q[2];
+                    double bd2 = 0;
+                    for (int k = 0; k < 3; k++) {
+                        double e = pos[k] < g.lo[k] ? g.lo[k] - pos[k] : pos[k] > g.hi[k] ? pos[k] - g.hi[k] : 0;
+                        bd2 += e * e;
+                    }
+                    if (bd2 > reach * reach) continue;
+                    isf_raa dd[3], sq[3], s1, s2, dist;
+                    for (int k = 0; k < 3; k++) {
+                        minus_const(&dd[k], &g.x[k], pos[k]);
+                        isf_raa_square(&sq[k], &dd[k]);
+                    }
+                    isf_raa_add(&s1, &sq[0], &sq[1]);
+                    isf_raa_add(&s2, &s1, &sq[2]);
+                    isf_raa_sqrt(&dist, &s2);
+                    if (count == 0) {
+                        m1 = dist;
+                    } else if (count == 1) {
+                        isf_raa lo2, hi2;
+                        isf_raa_min(&lo2, &m1, &dist);
+                        isf_raa_max(&hi2, &m1, &dist);
+                        m1 = lo2, m2 = hi2;
+                    } else {
+                        /* m2' = min(m2, max(m1, d)), m1' = min(m1, d): exact identities for reals */
+                        isf_raa mx, n2, n1;
+                        isf_raa_max(&mx, &m1, &dist);
+                        isf_raa_min(&n2, &m2, &mx);
+                        isf_raa_min(&n1, &m1, &dist);
+                        m1 = n1, m2 = n2;
+                    }
+                    count++;
+                }
+        isf_raa lat;
+        if (count == 0 || (count == 1 && which != ISF_WORLEY_F1)) {
+            lat = gl; /* cannot happen: the centre's nearest (two) are candidates */
+        } else if (which == ISF_WORLEY_F1) {
+            lat = m1;
+        } else if (which == ISF_WORLEY_F2) {
+            lat = m2;
+        } else {
+            isf_raa_sub(&lat, &m2, &m1);
+        }
+        widen_k(&lat, POINT_ERR);
+        narrower(z, &lat, &gl);
+        return;
+    }
+    double v = isf_worley(c, which, seed, NULL);
+    isf_raa lip;
+    centred(&lip, v, (which == ISF_WORLEY_F2F1 ? 2 : 1) * r + 2 * POINT_ERR);
+    narrower(z, &lip, &gl);
+}
+
+void isf_raa_worley(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int which, int seed) {
+    isf_raa_worley_form(z, x, y, w, which, seed, ISF_NOISE_AUTO);
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* fractal sums                                                                                   */
+
+static atomic_uint_fast64_t evaluated_octaves, skipped_octaves;
+
+void isf_noise_counters(uint64_t *evaluated, uint64_t *skipped) {
+    *evaluated = atomic_load_explicit(&evaluated_octaves, memory_order_relaxed);
+    *skipped = atomic_load_explicit(&skipped_octaves, memory_order_relaxed);
+}
+void isf_noise_counters_reset(void) {
+    atomic_store(&evaluated_octaves, 0);
+    atomic_store(&skipped_octaves, 0);
+}
+
+double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]) {
+    double sum = 0, g[3] = {0, 0, 0};
+    double amp = 1, freq = 1;
+    for (int i = 0; i < octaves; i++) {
+        double q[3] = {p[0] * freq, p[1] * freq, p[2] * freq}, gi[3];
+        double n = isf_perlin(q, seed + i, grad ? gi : NULL);
+        double term, dterm = 1;
+        switch (kind) {
+        case ISF_FRACTAL_TURBULENCE:
+            term = fabs(n);
+            dterm = n < 0 ? -1 : 1;
+            break;
+        case ISF_FRACTAL_RIDGED: {
+            double r = 1 - fabs(n);
+            term = r * r;
+            dterm = -2 * r * (n < 0 ? -1 : 1);
+            break;
+        }
+        default: term = n;
+        }
+        sum += amp * term;
+        if (grad)
+            for (int k = 0; k < 3; k++) g[k] += (amp * freq * dterm) * gi[k];
+        amp *= gain;
+        freq *= lacunarity;
+    }
+    if (grad)
+        for (int k = 0; k < 3; k++) grad[k] = g[k];
+    return sum;
+}
+
+/* The range of one octave's term where nothing better than the global bound is known. */
+static void term_bound(int kind, double *lo, double *hi) {
+    double B = ISF_PERLIN_BOUND + POINT_ERR;
+    if (kind == ISF_FRACTAL_FBM) *lo = -B, *hi = B;
+    else if (kind == ISF_FRACTAL_TURBULENCE) *lo = 0, *hi = B;
+    else *lo = 0, *hi = 1; /* (1 - |n|)^2 with |n| <= B < 2 */
+}
+
+static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
+                    double lacunarity, double gain, int seed, int skip) {
+    isf_raa sum;
+    isf_raa_const(&sum, 0.0);
+    if (isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w)) skip = 2; /* everything is a bound */
+    isf_raa in[3] = {*x, *y, *w};
+    double r = isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w) ? INFINITY : region_radius(in);
+    double amp = 1, freq = 1;
+    int i = 0;
+    uint64_t done = 0;
+    for (; i < octaves; i++) {
+        /* Past B/L octave radii the Lipschitz form is wider than the global bound: this octave and
+         * every finer one (their radii only grow) add no more than their amplitude times it. */
+        if (skip == 2 || (skip && r * freq * (1 + 1e-9) > ISF_PERLIN_BOUND / ISF_PERLIN_LIPSCHITZ)) break;
+        isf_raa q[3], n, term, weighted, acc;
+        for (int k = 0; k < 3; k++) isf_raa_scale(&q[k], &in[k], freq);
+        isf_raa_perlin(&n, &q[0], &q[1], &q[2], seed + i);
+        if (kind == ISF_FRACTAL_TURBULENCE) {
+            isf_raa_abs(&term, &n);
+        } else if (kind == ISF_FRACTAL_RIDGED) {
+            isf_raa a, one, d;
+            isf_raa_abs(&a, &n);
+            isf_raa_const(&one, 1.0);
+            isf_raa_sub(&d, &one, &a);
+            isf_raa_square(&term, &d);
+        } else {
+            term = n;
+        }
+        isf_raa_scale(&weighted, &term, amp);
+        isf_raa_add(&acc, &sum, &weighted);
+        sum = acc;
+        amp *= gain;
+        freq *= lacunarity;
+        done++;
+    }
+    if (i < octaves) {
+        /* the tail: the same amplitudes as the point function's, summed with upward margins */
+        double lo, hi, tail = 0;
+        term_bound(kind, &lo, &hi);
+        for (int j = i; j < octaves; j++) {
+            tail += amp;
+            amp *= gain;
+        }
+        tail = up(tail * (1 + 4 * U * octaves));
+        isf_raa t, acc;
+        interval(&t, lo * tail, hi * tail);
+        isf_raa_add(&acc, &sum, &t);
+        sum = acc;
+        atomic_fetch_add_explicit(&skipped_octaves, (uint64_t)(octaves - i), memory_order_relaxed);
+    }
+    atomic_fetch_add_explicit(&evaluated_octaves, done, memory_order_relaxed);
+    *z = sum;
+}
+
+void isf_raa_fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
+                     double lacunarity, double gain, int seed) {
+    fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, 1);
+}
+
+void isf_raa_fractal_all(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
+                         double lacunarity, double gain, int seed) {
+    fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, 0);
+}

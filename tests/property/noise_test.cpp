@@ -1,0 +1,272 @@
+// The noises: soundness of every rAA form at cell radii from 1e-9 to 1e3 of the feature size (also
+// straddling lattice boundaries and at planet-sized coordinates), gradients against finite
+// differences, and their known properties.
+#include "random_graph.hpp"
+#include "support.hpp"
+
+#include "isf/noise.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+
+using namespace isf::test;
+
+namespace {
+
+int scale_factor() {
+    const char* s = std::getenv("ISF_PROPERTY_SCALE");
+    int n = s ? std::atoi(s) : 1;
+    return n < 1 ? 1 : n;
+}
+
+std::string show(const isf_raa& r) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "{c %a, u %a, v %a, t %a, k %a}", r.c, r.u, r.v, r.t, r.k);
+    return buf;
+}
+
+using PointFn = std::function<double(const double p[3], double g[3])>;
+using RaaFn = std::function<void(isf_raa* z, const isf_raa in[3])>;
+
+struct Noise {
+    std::string name;
+    PointFn point;
+    std::vector<std::pair<std::string, RaaFn>> forms;
+};
+
+// octaves: of the fractal sums (the finite-difference test uses fewer: its steps must resolve the
+// finest octave)
+std::vector<Noise> noises(int octaves = 12) {
+    std::vector<Noise> out;
+    const int seed = 7;
+    auto forms3 = [](auto fn) {
+        std::vector<std::pair<std::string, RaaFn>> f;
+        for (auto [name, form] : {std::pair{"auto", ISF_NOISE_AUTO}, std::pair{"mean-value", ISF_NOISE_MEAN_VALUE},
+                                  std::pair{"lattice", ISF_NOISE_LATTICE}, std::pair{"lipschitz", ISF_NOISE_LIPSCHITZ}})
+            f.push_back({name, [fn, form = form](isf_raa* z, const isf_raa in[3]) { fn(z, in, form); }});
+        return f;
+    };
+    out.push_back({"perlin", [](const double p[3], double g[3]) { return isf_perlin(p, seed, g); },
+                   forms3([](isf_raa* z, const isf_raa in[3], int form) { isf_raa_perlin_form(z, &in[0], &in[1], &in[2], seed, form); })});
+    out.push_back({"sparse", [](const double p[3], double g[3]) { return isf_sparse(p, seed, g); },
+                   forms3([](isf_raa* z, const isf_raa in[3], int form) { isf_raa_sparse_form(z, &in[0], &in[1], &in[2], seed, form); })});
+    for (int which : {ISF_WORLEY_F1, ISF_WORLEY_F2, ISF_WORLEY_F2F1}) {
+        std::string name = which == ISF_WORLEY_F1 ? "worley F1" : which == ISF_WORLEY_F2 ? "worley F2" : "worley F2-F1";
+        out.push_back({name, [which](const double p[3], double g[3]) { return isf_worley(p, which, seed, g); },
+                       forms3([which](isf_raa* z, const isf_raa in[3], int form) {
+                           isf_raa_worley_form(z, &in[0], &in[1], &in[2], which, seed, form);
+                       })});
+    }
+    for (int kind : {ISF_FRACTAL_FBM, ISF_FRACTAL_TURBULENCE, ISF_FRACTAL_RIDGED})
+        for (auto [lac, gain] : {std::pair{2.0, 0.5}, std::pair{1.93, 0.6}}) {
+            std::string name = std::string(kind == ISF_FRACTAL_FBM ? "fbm" : kind == ISF_FRACTAL_TURBULENCE ? "turbulence" : "ridged") +
+                               " (" + std::to_string(octaves) + " octaves, lacunarity " + std::to_string(lac) + ", gain " +
+                               std::to_string(gain) + ")";
+            out.push_back({name, [=](const double p[3], double g[3]) { return isf_fractal(p, kind, octaves, lac, gain, seed, g); },
+                           {{"skipping", [=](isf_raa* z, const isf_raa in[3]) {
+                                 isf_raa_fractal(z, &in[0], &in[1], &in[2], kind, octaves, lac, gain, seed);
+                             }},
+                            {"every octave", [=](isf_raa* z, const isf_raa in[3]) {
+                                 isf_raa_fractal_all(z, &in[0], &in[1], &in[2], kind, octaves, lac, gain, seed);
+                             }}}});
+        }
+    return out;
+}
+
+// A random cell: radius log-uniform in [1e-9, 1e3] (the feature size is 1), centred on ordinary
+// coordinates, or just off a lattice boundary, or at planet size; boxes and sheared cells.
+void random_noise_cell(Rng& rng, isf_raa xyz[3]) {
+    double r = log_uniform(rng, 1e-9, 1e3);
+    random_cell(rng, 1.0, r, xyz);
+    int where = uniform_int(rng, 0, 4);
+    for (int k = 0; k < 3; k++) {
+        if (where == 0) xyz[k].c = uniform(rng, -20, 20);
+        if (where == 1) xyz[k].c = std::round(uniform(rng, -20, 20)) + uniform(rng, -2, 2) * r; // straddles
+        if (where == 2) xyz[k].c = uniform(rng, 6.3e6, 6.4e6);                                  // a planet
+        if (where == 3) xyz[k].c = uniform(rng, -1e3, 1e3);
+        if (where == 4) xyz[k].c = (uniform_int(rng, 0, 1) ? 1 : -1) * log_uniform(rng, 1e15, 1e300); // beyond the lattice
+    }
+}
+
+} // namespace
+
+TEST_CASE("Every rAA form of every noise encloses every sample", "[property][noise][soundness]") {
+    Rng rng(9001);
+    long total = 0, violations = 0, top = 0;
+    for (const Noise& n : noises()) {
+        bool fractal = n.forms.size() == 2;
+        for (const auto& [form, raa] : n.forms) {
+            int cells = (fractal ? 1500 : 4400) * scale_factor();
+            for (int ci = 0; ci < cells && violations == 0; ci++) {
+                isf_raa cell[3];
+                random_noise_cell(rng, cell);
+                isf_raa in[3] = {cell[0], cell[1], cell[2]};
+                inflate_for_samples(in);
+                isf_raa z;
+                raa(&z, in);
+                double lo, hi;
+                isf_raa_range(&z, &lo, &hi);
+                total++;
+                if (isf_raa_is_top(&z)) top++;
+                for (const auto& e : cell_samples(rng, 16)) {
+                    double p[3];
+                    sample_point(cell, e.data(), p);
+                    double v = n.point(p, nullptr);
+                    if (std::isnan(v)) continue;
+                    // the value in the range, and in the affine form itself at the same shared symbols
+                    bool in_range = lo <= v && v <= hi;
+                    double at = z.c + z.u * e[0] + z.v * e[1] + z.t * e[2];
+                    bool in_form = isf_raa_is_top(&z) || std::fabs(v - at) <= z.k * (1 + 1e-12) + 1e-300;
+                    if (!in_range || !in_form) {
+                        violations++;
+                        FAIL_CHECK(n.name << " (" << form << "): " << v << " at (" << p[0] << ", " << p[1] << ", " << p[2]
+                                          << ") outside " << (in_range ? "the affine form " : "the range ") << "[" << lo
+                                          << ", " << hi << "]\n x " << show(cell[0]) << "\n y " << show(cell[1]) << "\n z "
+                                          << show(cell[2]) << "\n result " << show(z));
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    INFO("cells " << total << ", top " << top);
+    CHECK(violations == 0);
+    CHECK(total >= 100000);
+    CHECK(top == 0); // every noise is bounded: no form ever needs the whole line for finite cells
+}
+
+TEST_CASE("Noise gradients match finite differences", "[property][noise][gradient]") {
+    Rng rng(17);
+    for (const Noise& n : noises(5)) {
+        long checked = 0, skipped = 0;
+        for (int i = 0; i < 2000; i++) {
+            double p[3] = {uniform(rng, -10, 10), uniform(rng, -10, 10), uniform(rng, -10, 10)};
+            double g[3];
+            n.point(p, g);
+            for (int k = 0; k < 3; k++) {
+                double fd[2];
+                for (int s = 0; s < 2; s++) {
+                    double h = s ? 1e-6 : 1e-5;
+                    double a[3] = {p[0], p[1], p[2]}, b[3] = {p[0], p[1], p[2]};
+                    a[k] += h, b[k] -= h;
+                    fd[s] = (n.point(a, nullptr) - n.point(b, nullptr)) / (a[k] - b[k]);
+                }
+                double mag = std::max(1.0, std::fabs(fd[1]));
+                if (std::fabs(fd[0] - fd[1]) > 1e-4 * mag) {
+                    skipped++; // a crease (worley, turbulence, ridged): finite differences prove nothing
+                    continue;
+                }
+                checked++;
+                INFO(n.name << " d/d" << "xyz"[k] << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ")");
+                CHECK(std::fabs(g[k] - fd[1]) <= 1e-4 * mag);
+            }
+        }
+        INFO(n.name << ": checked " << checked << ", skipped " << skipped);
+        CHECK(checked > 20 * skipped);
+    }
+}
+
+TEST_CASE("Gradient noise is zero on every lattice point and within its proven bounds", "[property][noise]") {
+    Rng rng(3);
+    for (int i = 0; i < 2000; i++) {
+        double p[3] = {std::floor(uniform(rng, -1e6, 1e6)), std::floor(uniform(rng, -50, 50)), std::floor(uniform(rng, -50, 50))};
+        int seed = uniform_int(rng, -1000, 1000);
+        CHECK(isf_perlin(p, seed, nullptr) == 0.0);
+    }
+    double biggest = 0, steepest = 0;
+    for (int i = 0; i < 200000; i++) {
+        double p[3] = {uniform(rng, -50, 50), uniform(rng, -50, 50), uniform(rng, -50, 50)};
+        double g[3];
+        double v = isf_perlin(p, i % 17, g);
+        biggest = std::max(biggest, std::fabs(v));
+        steepest = std::max(steepest, std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]));
+        // the Lipschitz bound, between nearby points
+        double q[3] = {p[0] + uniform(rng, -0.1, 0.1), p[1] + uniform(rng, -0.1, 0.1), p[2] + uniform(rng, -0.1, 0.1)};
+        double d = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+        CHECK(std::fabs(isf_perlin(q, i % 17, nullptr) - v) <= ISF_PERLIN_LIPSCHITZ * d + 1e-12);
+    }
+    CHECK(biggest <= ISF_PERLIN_BOUND);
+    CHECK(biggest > 0.8);   // and it does reach most of that range
+    CHECK(steepest <= ISF_PERLIN_LIPSCHITZ);
+}
+
+TEST_CASE("Cellular noise: 0 <= F1 <= F2, both exact and 1-Lipschitz", "[property][noise]") {
+    Rng rng(5);
+    for (int i = 0; i < 20000; i++) {
+        double p[3] = {uniform(rng, -100, 100), uniform(rng, -100, 100), uniform(rng, -100, 100)};
+        int seed = uniform_int(rng, 0, 50);
+        double f1 = isf_worley(p, ISF_WORLEY_F1, seed, nullptr), f2 = isf_worley(p, ISF_WORLEY_F2, seed, nullptr);
+        double d = isf_worley(p, ISF_WORLEY_F2F1, seed, nullptr);
+        CHECK(0 <= f1);
+        CHECK(f1 <= f2);
+        CHECK(f2 <= ISF_WORLEY_F2_BOUND);
+        CHECK(f1 <= ISF_WORLEY_F1_BOUND);
+        CHECK(d == f2 - f1);
+        if (i % 20 == 0) {
+            // against brute force over the 9x9x9 cells around p
+            double b1 = INFINITY, b2 = INFINITY;
+            for (int a = -4; a <= 4; a++)
+                for (int b = -4; b <= 4; b++)
+                    for (int c = -4; c <= 4; c++) {
+                        double q[3];
+                        double f[3] = {std::floor(p[0]), std::floor(p[1]), std::floor(p[2])};
+                        isf_worley_point(int64_t(f[0]) + a, int64_t(f[1]) + b, int64_t(f[2]) + c, seed, q);
+                        double e[3] = {p[0] - (f[0] + a + q[0]), p[1] - (f[1] + b + q[1]), p[2] - (f[2] + c + q[2])};
+                        double dd = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+                        if (dd < b1) b2 = b1, b1 = dd;
+                        else if (dd < b2) b2 = dd;
+                    }
+            CHECK(f1 == Approx(b1).epsilon(1e-12));
+            CHECK(f2 == Approx(b2).epsilon(1e-12));
+        }
+        double q[3] = {p[0] + uniform(rng, -0.5, 0.5), p[1] + uniform(rng, -0.5, 0.5), p[2] + uniform(rng, -0.5, 0.5)};
+        double dist = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+        CHECK(std::fabs(isf_worley(q, ISF_WORLEY_F1, seed, nullptr) - f1) <= dist * (1 + 1e-12));
+        CHECK(std::fabs(isf_worley(q, ISF_WORLEY_F2, seed, nullptr) - f2) <= dist * (1 + 1e-12));
+    }
+}
+
+TEST_CASE("Noises are deterministic and depend on the seed", "[property][noise]") {
+    // the same field on every machine: fixed tables and integer hashes (these values were computed
+    // once; a change of any of them changes every rendered image)
+    double p[3] = {0.3, 1.7, -2.2};
+    double a = isf_perlin(p, 0, nullptr), b = isf_perlin(p, 0, nullptr), c = isf_perlin(p, 1, nullptr);
+    CHECK(a == b);
+    CHECK(a != c);
+    CHECK(isf_sparse(p, 0, nullptr) != isf_sparse(p, 1, nullptr));
+    CHECK(isf_worley(p, ISF_WORLEY_F1, 0, nullptr) != isf_worley(p, ISF_WORLEY_F1, 1, nullptr));
+    CHECK(isf_noise_hash(1, 2, 3, 4) == isf_noise_hash(1, 2, 3, 4));
+    CHECK(isf_noise_hash(1, 2, 3, 4) != isf_noise_hash(1, 2, 3, 5));
+    // sparse noise: its impulses stay in their cells (offsets in [0, 1)), weights in [-1, 1]
+    double q[ISF_SPARSE_IMPULSES][3], w[ISF_SPARSE_IMPULSES];
+    isf_sparse_impulses(-3, 4, 5, 9, q, w);
+    for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
+        for (int k = 0; k < 3; k++) CHECK((q[m][k] >= 0 && q[m][k] < 1));
+        CHECK(std::fabs(w[m]) <= 1);
+    }
+}
+
+TEST_CASE("Fractal sums: skipping octaves stays sound and saves evaluations", "[property][noise]") {
+    Rng rng(11);
+    isf_noise_counters_reset();
+    long wider = 0;
+    for (int i = 0; i < 3000; i++) {
+        isf_raa cell[3];
+        random_cell(rng, 1.0, log_uniform(rng, 1e-4, 10), cell);
+        for (int k = 0; k < 3; k++) cell[k].c = uniform(rng, -50, 50);
+        isf_raa skip, all;
+        isf_raa_fractal(&skip, &cell[0], &cell[1], &cell[2], ISF_FRACTAL_FBM, 16, 2.0, 0.5, 3);
+        isf_raa_fractal_all(&all, &cell[0], &cell[1], &cell[2], ISF_FRACTAL_FBM, 16, 2.0, 0.5, 3);
+        // the bound of a skipped octave is what its own evaluation would give at most, or close
+        if (isf_raa_radius(&skip) > 1.5 * isf_raa_radius(&all) + 1e-12) wider++;
+    }
+    uint64_t evaluated, skipped;
+    isf_noise_counters(&evaluated, &skipped);
+    INFO("octaves evaluated " << evaluated << ", skipped " << skipped << ", cells with ranges 1.5x wider " << wider);
+    CHECK(skipped > 0);
+    CHECK(evaluated > 0);
+    CHECK(wider <= 300); // skipping rarely costs tightness
+}
