@@ -51,11 +51,11 @@ static inline uint64_t mix64(uint64_t z) {
     return z ^ (z >> 31);
 }
 
+/* Spatial hashing: each coordinate times an odd constant, combined, then mixed twice. */
 uint64_t isf_noise_hash(int64_t i, int64_t j, int64_t k, int seed) {
-    uint64_t h = mix64((uint64_t)(int64_t)seed ^ 0x5851F42D4C957F2Dull);
-    h = mix64(h ^ (uint64_t)i);
-    h = mix64(h ^ (uint64_t)j);
-    return mix64(h ^ (uint64_t)k);
+    uint64_t h = (uint64_t)i * 0x9E3779B97F4A7C15ull ^ (uint64_t)j * 0xC2B2AE3D27D4EB4Full ^
+                 (uint64_t)k * 0x165667B19E3779F9ull ^ ((uint64_t)(uint32_t)seed << 32 | 0x5851F42Du);
+    return mix64(mix64(h));
 }
 
 static inline double u01(uint64_t h) { return (double)(h >> 11) * 0x1p-53; }
@@ -158,14 +158,13 @@ static void join_into(isf_raa *z, const isf_raa *a, int *first) {
 /* ---------------------------------------------------------------------------------------------- */
 /* Perlin's improved noise                                                                        */
 
-void isf_perlin_gradient(int h, double g[3]) {
-    h &= 15;
-    g[0] = g[1] = g[2] = 0;
-    int ui = h < 8 ? 0 : 1;
-    int vi = h < 4 ? 1 : (h == 12 || h == 14) ? 0 : 2;
-    g[ui] += (h & 1) ? -1.0 : 1.0;
-    g[vi] += (h & 2) ? -1.0 : 1.0;
-}
+/* The 16 cases of the reference implementation's grad(): u = h < 8 ? x : y, v = h < 4 ? y : (h == 12 or
+ * 14 ? x : z), the result (h & 1 ? -u : u) + (h & 2 ? -v : v): as vectors (12 directions, 4 twice). */
+static const double GRAD[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1},  {-1, 0, 1},
+                                   {1, 0, -1}, {-1, 0, -1}, {0, 1, 1},  {0, -1, 1}, {0, 1, -1}, {0, -1, -1},
+                                   {1, 1, 0},  {0, -1, 1}, {-1, 1, 0}, {0, -1, -1}};
+
+void isf_perlin_gradient(int h, double g[3]) { memcpy(g, GRAD[h & 15], 3 * sizeof(double)); }
 
 static inline double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
 static inline double dfade(double t) { return 30 * t * t * (t * (t - 2) + 1); }
@@ -177,14 +176,8 @@ void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double
     X += (int64_t)(s & 255), Y += (int64_t)((s >> 8) & 255), Z += (int64_t)((s >> 16) & 255);
     int64_t A = P(X) + Y, AA = P(A) + Z, AB = P(A + 1) + Z;
     int64_t B = P(X + 1) + Y, BA = P(B) + Z, BB = P(B + 1) + Z;
-    isf_perlin_gradient(P(AA), g[0]);
-    isf_perlin_gradient(P(BA), g[1]);
-    isf_perlin_gradient(P(AB), g[2]);
-    isf_perlin_gradient(P(BB), g[3]);
-    isf_perlin_gradient(P(AA + 1), g[4]);
-    isf_perlin_gradient(P(BA + 1), g[5]);
-    isf_perlin_gradient(P(AB + 1), g[6]);
-    isf_perlin_gradient(P(BB + 1), g[7]);
+    const int h[8] = {P(AA), P(BA), P(AB), P(BB), P(AA + 1), P(BA + 1), P(AB + 1), P(BB + 1)};
+    for (int c = 0; c < 8; c++) memcpy(g[c], GRAD[h[c] & 15], 3 * sizeof(double));
 }
 
 /* trilinear interpolation of the 8 corner values a[c] with weights u, v, w */
@@ -301,7 +294,10 @@ void isf_raa_perlin_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         double cells = floor(hi[k]) - floor(lo[k]) + 1;
         span = cells > 2 ? 1000 : span * (int64_t)cells;
     }
-    if (form == ISF_NOISE_AUTO) form = r < 1.0 / 32 ? ISF_NOISE_MEAN_VALUE : span <= 8 ? ISF_NOISE_LATTICE : ISF_NOISE_LIPSCHITZ;
+    /* The mean-value form (then the global bound, whichever is narrower) is both the cheapest and, in
+     * rAA, the tightest wherever it beats the global bound (bench/noise_tightness: at r = 0.01 its
+     * radius is a third of the lattice form's, at a tenth of the cost). */
+    if (form == ISF_NOISE_AUTO) form = ISF_NOISE_MEAN_VALUE;
     if (form == ISF_NOISE_LATTICE && (span > 27 || huge_range(lo, hi))) form = ISF_NOISE_LIPSCHITZ;
     double c[3] = {x->c, y->c, w->c};
     switch (form) {
@@ -355,30 +351,34 @@ void isf_raa_perlin(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
  * the coordinates (exact at planet scale, and defined for any finite p).
  */
 
+/* three offsets of 21 bits from one 64-bit hash */
+static inline void offsets21(uint64_t h, double off[3]) {
+    off[0] = (double)((h >> 43) & 0x1FFFFF) * 0x1p-21;
+    off[1] = (double)((h >> 22) & 0x1FFFFF) * 0x1p-21;
+    off[2] = (double)((h >> 1) & 0x1FFFFF) * 0x1p-21;
+}
+
 void isf_sparse_impulses(int64_t i, int64_t j, int64_t k, int seed, double off[][3], double weight[]) {
     uint64_t h = isf_noise_hash(i, j, k, seed ^ 0x2545F491);
     for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
-        for (int c = 0; c < 3; c++) {
-            h = mix64(h);
-            off[m][c] = u01(h);
-        }
         h = mix64(h);
-        weight[m] = 2.0 * u01(h) - 1.0;
+        offsets21(h, off[m]);
+        weight[m] = 2.0 * u01(mix64(h ^ 0xA0761D6478BD642Full)) - 1.0;
     }
 }
 
-double isf_sparse(const double p[3], int seed, double grad[3]) {
-    if (!finite3(p)) {
-        if (grad) grad[0] = grad[1] = grad[2] = NAN;
-        return NAN;
-    }
+/* The value at p (and its gradient), and *near = the sum of |w| over the impulses within `reach` >= 1
+ * of p, in one pass over the cells that reach touches. */
+static double sparse_eval(const double p[3], int seed, double grad[3], double reach, double *near) {
     double fl[3] = {floor(p[0]), floor(p[1]), floor(p[2])};
     double t[3] = {p[0] - fl[0], p[1] - fl[1], p[2] - fl[2]};
     int64_t L[3] = {lattice(fl[0]), lattice(fl[1]), lattice(fl[2])};
-    double n = 0, g[3] = {0, 0, 0};
-    for (int di = -1; di <= 1; di++)
-        for (int dj = -1; dj <= 1; dj++)
-            for (int dk = -1; dk <= 1; dk++) {
+    int from[3], to[3];
+    for (int c = 0; c < 3; c++) from[c] = (int)floor(t[c] - reach), to[c] = (int)floor(t[c] + reach);
+    double n = 0, g[3] = {0, 0, 0}, wn = 0, reach2 = reach * reach * (1 + 1e-12) + 1e-12;
+    for (int di = from[0]; di <= to[0]; di++)
+        for (int dj = from[1]; dj <= to[1]; dj++)
+            for (int dk = from[2]; dk <= to[2]; dk++) {
                 double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
                 isf_sparse_impulses(L[0] + di, L[1] + dj, L[2] + dk, seed, q, wt);
                 const int off[3] = {di, dj, dk};
@@ -386,6 +386,7 @@ double isf_sparse(const double p[3], int seed, double grad[3]) {
                     double d[3];
                     for (int c = 0; c < 3; c++) d[c] = t[c] - (off[c] + q[m][c]);
                     double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    if (d2 < reach2) wn += fabs(wt[m]);
                     if (!(d2 < 1)) continue;
                     double s = 1 - d2;
                     n += wt[m] * (s * s * s);
@@ -395,7 +396,16 @@ double isf_sparse(const double p[3], int seed, double grad[3]) {
             }
     if (grad)
         for (int c = 0; c < 3; c++) grad[c] = ISF_SPARSE_SCALE * g[c];
+    if (near) *near = wn * (1 + 1e-12);
     return ISF_SPARSE_SCALE * n;
+}
+
+double isf_sparse(const double p[3], int seed, double grad[3]) {
+    if (!finite3(p)) {
+        if (grad) grad[0] = grad[1] = grad[2] = NAN;
+        return NAN;
+    }
+    return sparse_eval(p, seed, grad, 1.0, NULL);
 }
 
 /* A region relative to its lowest cell: B = floor of its lower corner; the coordinates minus B (rAA)
@@ -456,18 +466,24 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         centred(z, 0.0, global);
         return;
     }
-    if (form == ISF_NOISE_AUTO) form = r < 1.0 / 16 ? ISF_NOISE_MEAN_VALUE : r < 1.5 ? ISF_NOISE_LATTICE : ISF_NOISE_LIPSCHITZ;
+    /* (the lattice form is tighter from r ~ 0.05, but ten times dearer: bench/noise_tightness) */
+    if (form == ISF_NOISE_AUTO) form = ISF_NOISE_MEAN_VALUE;
     local_region g;
     localize(&g, in, lo, hi);
     double c[3] = {x->c, y->c, w->c};
-    double lc[3] = {g.x[0].c, g.x[1].c, g.x[2].c}; /* the centre, locally */
     if (form == ISF_NOISE_MEAN_VALUE) {
         /* the impulses that reach the region are within 1 of it, so within 1 + r of its centre */
-        double near = sparse_weight_near(&g, lc, lc, 1.0 + r, seed);
-        double gr[3];
-        double v = isf_sparse(c, seed, gr);
+        double near, gr[3];
+        double v = sparse_eval(c, seed, gr, 1.0 + r, &near);
         double e = 0.5 * ISF_SPARSE_SCALE * ISF_SPARSE_KERNEL_HESSIAN * near * r * r + 2 * POINT_ERR + 3 * GRAD_ERR * r;
-        affine_around(z, in, v, gr, e);
+        isf_raa mv, lip, gl, t;
+        affine_around(&mv, in, v, gr, e);
+        /* and the Lipschitz form and the global range from the same sums, when narrower (as r grows):
+         * the impulses within 1 of the region are within 1 + r of the centre */
+        centred(&lip, v, ISF_SPARSE_SCALE * ISF_SPARSE_KERNEL_LIPSCHITZ * near * r + 2 * POINT_ERR);
+        centred(&gl, 0.0, ISF_SPARSE_SCALE * near + POINT_ERR);
+        narrower(&t, &mv, &lip);
+        narrower(z, &t, &gl);
         return;
     }
     /* the global range over the region: every kernel value is in [0, 1] */
@@ -523,8 +539,8 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         narrower(z, &lat, &gl);
         return;
     }
-    double near = sparse_weight_near(&g, lc, lc, 1.0 + r, seed);
-    double v = isf_sparse(c, seed, NULL);
+    double near;
+    double v = sparse_eval(c, seed, NULL, 1.0 + r, &near);
     isf_raa lip;
     centred(&lip, v, ISF_SPARSE_SCALE * ISF_SPARSE_KERNEL_LIPSCHITZ * near * r + 2 * POINT_ERR);
     narrower(z, &lip, &gl);
@@ -538,22 +554,27 @@ void isf_raa_sparse(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
 /* cellular noise                                                                                 */
 
 void isf_worley_point(int64_t i, int64_t j, int64_t k, int seed, double off[3]) {
-    uint64_t h = isf_noise_hash(i, j, k, seed ^ 0x7F4A7C15);
-    for (int c = 0; c < 3; c++) {
-        h = mix64(h);
-        off[c] = u01(h);
-    }
+    offsets21(isf_noise_hash(i, j, k, seed ^ 0x7F4A7C15), off);
 }
 
 /* The squared distances to the nearest two feature points, and the vectors from them to p: exact.
  * The 3x3x3 block of cells around p's cell holds every point within 1 of p; a larger block is
  * searched only when the second distance found exceeds what the block guarantees (1, then 2; the
  * 7x7x7 block guarantees 3, and F2 <= sqrt 6 < 3 always). */
+static void worley_nearest3(const double p[3], int seed, double *d1, double *d2, double e1[3], double e2[3], double *d3lb);
 static void worley_nearest(const double p[3], int seed, double *d1, double *d2, double e1[3], double e2[3]) {
+    double d3;
+    worley_nearest3(p, seed, d1, d2, e1, e2, &d3);
+}
+
+/* ... and *d3lb, a lower bound of the squared distance to every other point (the third nearest found,
+ * or the squared radius of the block searched, whichever is smaller). */
+static void worley_nearest3(const double p[3], int seed, double *d1, double *d2, double e1[3], double e2[3], double *d3lb) {
     double fl[3] = {floor(p[0]), floor(p[1]), floor(p[2])};
     double t[3] = {p[0] - fl[0], p[1] - fl[1], p[2] - fl[2]};
     int64_t L[3] = {lattice(fl[0]), lattice(fl[1]), lattice(fl[2])};
     *d1 = *d2 = INFINITY;
+    double d3 = INFINITY;
     int done_radius = -1;
     for (int radius = 1; radius <= 3; radius++) {
         for (int di = -radius; di <= radius; di++)
@@ -567,19 +588,25 @@ static void worley_nearest(const double p[3], int seed, double *d1, double *d2, 
                     double e[3] = {t[0] - (di + q[0]), t[1] - (dj + q[1]), t[2] - (dk + q[2])};
                     double dd = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
                     if (dd < *d1) {
+                        d3 = *d2;
                         *d2 = *d1;
                         memcpy(e2, e1, 3 * sizeof(double));
                         *d1 = dd;
                         memcpy(e1, e, 3 * sizeof(double));
                     } else if (dd < *d2) {
+                        d3 = *d2;
                         *d2 = dd;
                         memcpy(e2, e, 3 * sizeof(double));
+                    } else if (dd < d3) {
+                        d3 = dd;
                     }
                 }
         done_radius = radius;
         /* every point outside the block of this radius is at least `radius` from p */
         if (*d2 <= (double)radius * radius) break;
     }
+    double outside = (double)done_radius * done_radius;
+    *d3lb = d3 < outside ? d3 : outside;
 }
 
 double isf_worley(const double p[3], int which, int seed, double grad[3]) {
@@ -614,9 +641,44 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
     double lo[3], hi[3];
     for (int k = 0; k < 3; k++) range_of(&in[k], &lo[k], &hi[k]);
     double c[3] = {x->c, y->c, w->c};
-    if (form == ISF_NOISE_AUTO) form = r < 1.0 ? ISF_NOISE_LATTICE : ISF_NOISE_LIPSCHITZ;
-    if (form == ISF_NOISE_MEAN_VALUE) form = ISF_NOISE_LATTICE; /* not smooth across cell borders */
+    if (form == ISF_NOISE_AUTO) form = r < 1.0 ? ISF_NOISE_MEAN_VALUE : ISF_NOISE_LIPSCHITZ;
     if (r >= 2 || huge_range(lo, hi)) form = ISF_NOISE_LIPSCHITZ; /* the candidates would be (2r)^3 */
+    if (form == ISF_NOISE_MEAN_VALUE) {
+        /* Away from the creases the nearest two points stay the nearest two over the whole region: all
+         * distances are 1-Lipschitz, so when F2 - F1 > 2r (and the third nearest is more than 2r behind
+         * F2, for F2) the feature point of F1 (F2) is the same everywhere in it, and F1 (F2) is the
+         * distance d to one point, smooth where d > 0: d(c) + grad d(c) . (p - c) +- r^2 / (2 (d(c) - r))
+         * (the Hessian of a distance is at most 1/d).  At a crease: the lattice form. */
+        double d1, d2, d3, e1[3], e2[3];
+        worley_nearest3(c, seed, &d1, &d2, e1, e2, &d3);
+        double f1 = sqrt(d1), f2 = sqrt(d2), f3 = sqrt(d3);
+        double gap = 2 * r * (1 + 1e-9) + 4 * POINT_ERR;
+        int ok1 = f2 - f1 > gap && f1 > 2 * r, ok2 = ok1 && f3 - f2 > gap;
+        if ((which == ISF_WORLEY_F1 && ok1) || (which != ISF_WORLEY_F1 && ok2)) {
+            double g1[3], g2[3], g[3];
+            for (int k = 0; k < 3; k++) g1[k] = e1[k] / f1, g2[k] = e2[k] / f2;
+            double c1 = 0.5 * r * r / (f1 - r), c2 = 0.5 * r * r / (f2 - r);
+            double v, e;
+            if (which == ISF_WORLEY_F1) {
+                v = f1, e = c1;
+                memcpy(g, g1, sizeof g);
+            } else if (which == ISF_WORLEY_F2) {
+                v = f2, e = c2;
+                memcpy(g, g2, sizeof g);
+            } else {
+                v = f2 - f1, e = c1 + c2;
+                for (int k = 0; k < 3; k++) g[k] = g2[k] - g1[k];
+            }
+            e = up(e) + 2 * POINT_ERR + 3 * GRAD_ERR * r;
+            isf_raa mv;
+            affine_around(&mv, in, v, g, e);
+            narrower(z, &mv, &gl);
+            return;
+        }
+        /* a crease: the lattice form shows it (its ranges are wider there, as they should be), but on
+         * larger cells it costs too many candidates for what it gains over the Lipschitz form */
+        form = r < 0.05 ? ISF_NOISE_LATTICE : ISF_NOISE_LIPSCHITZ;
+    }
     if (form == ISF_NOISE_LATTICE) {
         /* The distances to every feature point that can be among the nearest two anywhere in the
          * region, in rAA; then their minimum and second minimum.  F2 <= F2(c) + r over the region
@@ -694,6 +756,9 @@ void isf_raa_worley(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
 /* fractal sums                                                                                   */
 
 static atomic_uint_fast64_t evaluated_octaves, skipped_octaves;
+static atomic_int skipping = 1;
+
+void isf_noise_set_octave_skipping(int on) { atomic_store(&skipping, on != 0); }
 
 void isf_noise_counters(uint64_t *evaluated, uint64_t *skipped) {
     *evaluated = atomic_load_explicit(&evaluated_octaves, memory_order_relaxed);
@@ -799,7 +864,7 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
 
 void isf_raa_fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
                      double lacunarity, double gain, int seed) {
-    fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, 1);
+    fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, atomic_load_explicit(&skipping, memory_order_relaxed));
 }
 
 void isf_raa_fractal_all(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,

@@ -173,9 +173,21 @@ void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
 /* ---------------------------------------------------------------------------------------------- */
 /* products                                                                                       */
 
+static inline int exact_value(const isf_raa *x) { return x->u == 0.0 && x->v == 0.0 && x->t == 0.0 && x->k == 0.0; }
+
 void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     if (top_in(x) || top_in(y)) {
         set_top(z);
+        return;
+    }
+    /* an exact operand (a param, or a value that is constant over the cell): the scale rule, cheaper
+     * and as tight */
+    if (exact_value(y)) {
+        isf_raa_scale(z, x, y->c);
+        return;
+    }
+    if (exact_value(x)) {
+        isf_raa_scale(z, y, x->c);
         return;
     }
     double pu = x->u * y->u, pv = x->v * y->v, pt = x->t * y->t;

@@ -16,6 +16,8 @@
  */
 #include "isf/render.h"
 
+#include "isf/noise.h"
+
 #include <float.h>
 #include <math.h>
 #include <pthread.h>
@@ -722,6 +724,8 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
     if (!r) return 1;
     pthread_mutex_lock(&r->mu);
     double t0 = now_seconds();
+    uint64_t oct0, skip0;
+    isf_noise_counters(&oct0, &skip0);
     if (!r->started) start(r);
     uint64_t n = 0;
     int done = r->st.done;
@@ -760,6 +764,10 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
                    r->heap_cap * sizeof(cell) + r->curve_cap * sizeof(float);
     if (mem > r->st.memory_bytes) r->st.memory_bytes = mem;
     r->st.seconds += now_seconds() - t0;
+    uint64_t oct1, skip1;
+    isf_noise_counters(&oct1, &skip1);
+    r->st.octaves_evaluated += oct1 - oct0;
+    r->st.octaves_skipped += skip1 - skip0;
     pthread_mutex_unlock(&r->mu);
     return done;
 }

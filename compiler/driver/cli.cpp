@@ -45,7 +45,7 @@ static const OptionSpec kOptions[] = {
     {"--method", "progressive or raycast"}, {"--max-iterations", "a number"}, {"--time-limit", "seconds"},
     {"--aov", "NAME=FILE"},       {"--snapshots", "a directory"}, {"--every", "a number of iterations"},
     {"--at", "a list of iterations"}, {"--stats", "a JSON file"}, {"--variance-every", "a number of iterations"},
-    {"--leaf-depth", "pixels"},   {"--ray-tolerance", "pixels"},  {"-q", nullptr},
+    {"--leaf-depth", "pixels"},   {"--ray-tolerance", "pixels"},  {"-q", nullptr}, {"--all-octaves", nullptr},
     {"--quiet", nullptr},         {"--color", nullptr},          {"--no-color", nullptr},
 };
 

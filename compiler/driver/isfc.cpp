@@ -51,6 +51,7 @@ render options:
   --leaf-depth P          progressive: a leaf cell is at most P pixel footprints deep (default 1; 0: the paper's rule)
   --ray-tolerance P       raycast: isolate roots to P pixel footprints before refining (default 1/16)
   --param NAME=VALUE      set a param (repeatable)
+  --all-octaves           evaluate every octave of fractal noise in rAA (no skipping; to compare)
   -q, --quiet             no progress bar (there is none when stderr is not a terminal)
 
 options:

@@ -5,6 +5,7 @@
 #include "image_io.hpp"
 #include "jit.hpp"
 
+#include "isf/noise.h"
 #include "isf/render.h"
 
 #include <algorithm>
@@ -112,6 +113,8 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"raa_evals\": " + u(s.raa_evals) + ",\n";
     j += "  \"point_evals\": " + u(s.point_evals) + ",\n";
     j += "  \"value_evals\": " + u(s.value_evals) + ",\n";
+    j += "  \"octaves_evaluated\": " + u(s.octaves_evaluated) + ",\n";
+    j += "  \"octaves_skipped\": " + u(s.octaves_skipped) + ",\n";
     j += "  \"peak_queue\": " + u(s.peak_queue) + ",\n";
     j += "  \"peak_queue_bytes\": " + u(s.peak_queue_bytes) + ",\n";
     j += "  \"queue_dropped\": " + u(s.queue_dropped) + ",\n";
@@ -133,7 +136,8 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
 
 int cmd_render(const Args& a) {
     a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
-            "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet"});
+            "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet",
+            "--all-octaves"});
     if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
     if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
     const std::string input = a.positional[0];
@@ -150,6 +154,7 @@ int cmd_render(const Args& a) {
     double ray_tolerance = a.number("--ray-tolerance", 1.0 / 16, 1e-6, 1e6);
     uint64_t variance_every = a.count("--variance-every", 0, UINT64_MAX / 2);
     bool quiet = a.has("-q") || a.has("--quiet");
+    isf_noise_set_octave_skipping(!a.has("--all-octaves"));
     std::vector<Aov> aovs;
     for (const std::string& spec : a.values("--aov")) {
         size_t eq = spec.find('=');

@@ -5,6 +5,8 @@
 
 #include "compiler/driver/image_io.hpp"
 
+#include "isf/noise.h"
+
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -82,11 +84,23 @@ TEST_CASE("Progressive and ray-cast renders agree on every example", "[golden][a
         // ray caster's 1/16 of a pixel): 1.4% (sphere) to 8.4% (csg, min/max edges) of the covered
         // pixels, all within 2 pixels of a silhouette.  Depth agrees within half a footprint at 95.6%
         // (csg) to 99.7% of the pixels both cover; the rest are dilated pixels and sharp creases.
+        //
+        // Noisy surfaces have detail at the pixel's size: a leaf can hold a bump in front of what the
+        // pixel's centre ray hits (a dilated bump: the depths then differ by more than a footprint),
+        // and small holes make silhouettes everywhere.  For them (measured: fig6_perlin3 83% of the
+        // depths within half a footprint, 86 of 10292 pixels more than 2 pixels from a silhouette),
+        // the tolerances below are wider; nothing missed holds for every scene.
+        bool noisy = false;
+        {
+            auto fr = compile_ok(src);
+            for (const Node& nd : fr->graph.nodes)
+                noisy |= nd.op == Op::Perlin || nd.op == Op::Sparse || nd.op == Op::Worley || nd.op == Op::Fractal;
+        }
         CHECK(cov > 100);
-        CHECK(ray_only == 0);             // nothing missed
-        CHECK(far == 0);                  // differences only at silhouettes
-        CHECK(diff <= 0.10 * cov);        // and few of them
-        CHECK(close >= 0.95 * both);      // the same depth almost everywhere
+        CHECK(ray_only == 0);                             // nothing missed
+        CHECK(far <= (noisy ? 0.01 * cov : 0));           // differences at silhouettes
+        CHECK(diff <= 0.10 * cov);                        // and few of them
+        CHECK(close >= (noisy ? 0.80 : 0.95) * both);     // the same depth almost everywhere
     }
 }
 
@@ -303,4 +317,32 @@ TEST_CASE("Depth planes: from bounds, derived without them, or given", "[golden]
     long diff, far;
     coverage_diff(a, b, 0, diff, far);
     CHECK(diff == 0);
+}
+
+TEST_CASE("Octave skipping leaves the planet's images unchanged", "[golden][noise]") {
+    // The tolerance: coverage equal but for 0.5% of the covered pixels, shade RMSE at most 0.01
+    // (measured at 160x120: orbit 0 pixels and 0.0003, ground 0 pixels and 0.0081, the speckle of
+    // sub-pixel detail at the horizon).  From orbit most octaves are finer than the cells; on the
+    // ground the cells near the eye need them all (measured: 92% and 43% of the octaves skipped).
+    for (auto [name, saves] : {std::pair{"examples/planet/orbit.isf", 0.5}, std::pair{"examples/planet/ground.isf", 0.25}}) {
+        std::string src = read_text(source_path(name));
+        isf_noise_set_octave_skipping(1);
+        Rendered skip = render(src, 160, 120);
+        isf_noise_set_octave_skipping(0);
+        Rendered all = render(src, 160, 120);
+        isf_noise_set_octave_skipping(1);
+        long diff, far;
+        coverage_diff(skip, all, 0, diff, far);
+        double se = 0;
+        for (size_t i = 0; i < skip.rgb.size(); i++) se += (skip.rgb[i] - all.rgb[i]) * (skip.rgb[i] - all.rgb[i]);
+        double rmse = std::sqrt(se / skip.rgb.size());
+        INFO(name << ": octaves evaluated " << skip.stats.octaves_evaluated << " (skipped " << skip.stats.octaves_skipped
+                  << ") against " << all.stats.octaves_evaluated << "; coverage differs at " << diff << " of "
+                  << covered(all) << " pixels, RMSE " << rmse);
+        CHECK(skip.stats.octaves_skipped > 0);
+        CHECK(all.stats.octaves_skipped == 0);
+        CHECK(skip.stats.octaves_evaluated < (1 - saves) * all.stats.octaves_evaluated);
+        CHECK(diff <= 0.005 * covered(all));
+        CHECK(rmse <= 0.01);
+    }
 }

@@ -97,6 +97,8 @@ void isf_worley_point(int64_t i, int64_t j, int64_t k, int seed, double off[3]);
  * evaluated, and skipped (replaced by the bound of their amplitudes).  Atomic; shared by all threads. */
 void isf_noise_counters(uint64_t *evaluated, uint64_t *skipped);
 void isf_noise_counters_reset(void);
+/* Octave skipping in isf_raa_fractal, on by default; off, every octave is evaluated (to compare). */
+void isf_noise_set_octave_skipping(int on);
 
 #ifdef __cplusplus
 }

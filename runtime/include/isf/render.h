@@ -116,6 +116,8 @@ typedef struct isf_stats {
     uint64_t leaves;          /* leaf cells rendered */
     uint64_t march_steps;     /* cells tested while marching in depth */
     uint64_t raa_evals, point_evals, value_evals; /* kernel evaluations of each kind */
+    uint64_t octaves_evaluated, octaves_skipped;  /* fractal noise octaves in rAA (isf/noise.h) during
+                                                     the steps (counters shared by all threads) */
     uint64_t peak_queue, peak_queue_bytes;
     uint64_t records;         /* shading records written (32 bytes each) */
     uint64_t memory_bytes;    /* the renderer's own memory at its peak: pixels, records, queue */
