@@ -323,7 +323,7 @@ TEST_CASE("Octave skipping leaves the planet's images unchanged", "[golden][nois
     // The tolerance: coverage equal but for 0.5% of the covered pixels, shade RMSE at most 0.01
     // (measured at 160x120: orbit 0 pixels and 0.0003, ground 0 pixels and 0.0081, the speckle of
     // sub-pixel detail at the horizon).  From orbit most octaves are finer than the cells; on the
-    // ground the cells near the eye need them all (measured: 92% and 43% of the octaves skipped).
+    // ground the cells near the eye need them all (measured: 92% and 41% of the octaves skipped).
     for (auto [name, saves] : {std::pair{"examples/planet/orbit.isf", 0.5}, std::pair{"examples/planet/ground.isf", 0.25}}) {
         std::string src = read_text(source_path(name));
         isf_noise_set_octave_skipping(1);
