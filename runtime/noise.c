@@ -451,7 +451,7 @@ static double sparse_weight_near(const local_region *g, const double lo[3], cons
 
 void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form) {
     isf_raa in[3] = {*x, *y, *w};
-    const double global = ISF_SPARSE_SCALE * 27 * ISF_SPARSE_IMPULSES + POINT_ERR;
+    const double global = ISF_SPARSE_BOUND + POINT_ERR;
     if (isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w)) {
         centred(z, 0.0, global);
         return;
@@ -460,14 +460,16 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
     double lo[3], hi[3];
     for (int k = 0; k < 3; k++) range_of(&in[k], &lo[k], &hi[k]);
     if (r >= 2 || huge_range(lo, hi)) {
-        /* A large region: the unit ball around any point meets at most 27 cells, so at most
-         * 27 * ISF_SPARSE_IMPULSES impulses reach it, each with |w| k <= 1.  (No form does better
-         * here, and the sums below would visit (2r)^3 cells.) */
+        /* A large region: the proven bound over all of space (isf/noise.h).  (The sums below would
+         * visit (2r)^3 cells.) */
         centred(z, 0.0, global);
         return;
     }
-    /* (the lattice form is tighter from r ~ 0.05, but ten times dearer: bench/noise_tightness) */
-    if (form == ISF_NOISE_AUTO) form = ISF_NOISE_MEAN_VALUE;
+    /* The mean-value form below r = 0.2, the lattice form from there.  The lattice form is the
+     * tighter from r ~ 0.02, but on r < 0.2 it costs five to ten times more (bench/noise_tightness):
+     * fig. 7 renders fastest with the switch at 0.2 to 0.5 (2.3 s at 400 x 300, against 3.6 s at 0.03
+     * and 2.8 s with the mean-value form throughout). */
+    if (form == ISF_NOISE_AUTO) form = r < 0.2 ? ISF_NOISE_MEAN_VALUE : ISF_NOISE_LATTICE;
     local_region g;
     localize(&g, in, lo, hi);
     double c[3] = {x->c, y->c, w->c};
@@ -489,7 +491,7 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
     /* the global range over the region: every kernel value is in [0, 1] */
     double wsum = sparse_weight_near(&g, g.lo, g.hi, 1.0, seed);
     isf_raa gl;
-    centred(&gl, 0.0, ISF_SPARSE_SCALE * wsum + POINT_ERR);
+    centred(&gl, 0.0, fmin(ISF_SPARSE_SCALE * wsum, ISF_SPARSE_BOUND) + POINT_ERR);
     if (form == ISF_NOISE_LATTICE) {
         isf_raa sum;
         isf_raa_const(&sum, 0.0);
@@ -501,14 +503,36 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
                     const int off[3] = {a, b, cc};
                     for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
                         /* an impulse 1 or more from the region's box contributes 0 everywhere in it */
-                        double pos[3], d2 = 0;
+                        double pos[3], d2 = 0, d2max = 0;
                         for (int k = 0; k < 3; k++) {
                             pos[k] = off[k] + q[m][k];
                             double e = pos[k] < g.lo[k] ? g.lo[k] - pos[k] : pos[k] > g.hi[k] ? pos[k] - g.hi[k] : 0;
+                            double f = fmax(fabs(g.lo[k] - pos[k]), fabs(g.hi[k] - pos[k]));
                             d2 += e * e;
+                            d2max += f * f;
                         }
                         if (d2 >= 1 + 1e-9) continue;
-                        isf_raa s2, dd[3], sq[3], t1, one, s, k3, term, acc;
+                        /* The kernel decreases with d^2, and the box's squared distances to the impulse
+                         * are [d2, d2max] (exact but for rounding, 4 ulps of d2 <= 1): the interval of
+                         * this term.  On regions not much smaller than the kernel it is narrower than
+                         * the affine term below, which keeps the shared symbols (so that the terms'
+                         * slopes cancel in the sum): the interval is taken when it is less than half as
+                         * wide, and alone on large regions (the affine terms cost ten times more, and
+                         * are wider there). */
+                        double kmax = 1 - d2 * (1 - 8 * U), kmin = 1 - d2max * (1 + 8 * U);
+                        /* (the cube's error: relative, plus 3 s^2 times the subtraction's, <= 3 U) */
+                        kmax = kmax >= 1 ? 1 : kmax * kmax * kmax * (1 + 8 * U) + 4 * U;
+                        kmin = kmin <= 0 ? 0 : fmax(0.0, kmin * kmin * kmin * (1 - 8 * U) - 4 * U);
+                        isf_raa ivt;
+                        if (wt[m] >= 0) interval(&ivt, wt[m] * kmin, wt[m] * kmax);
+                        else interval(&ivt, wt[m] * kmax, wt[m] * kmin);
+                        isf_raa acc;
+                        if (r >= 0.2) {
+                            isf_raa_add(&acc, &sum, &ivt);
+                            sum = acc;
+                            continue;
+                        }
+                        isf_raa s2, dd[3], sq[3], t1, one, s, k3, term;
                         for (int k = 0; k < 3; k++) {
                             minus_const(&dd[k], &g.x[k], pos[k]);
                             isf_raa_square(&sq[k], &dd[k]);
@@ -529,6 +553,7 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
                         }
                         isf_raa_powi(&k3, &s, 3);
                         isf_raa_scale(&term, &k3, wt[m]);
+                        if (2 * rad(&ivt) < rad(&term)) term = ivt;
                         isf_raa_add(&acc, &sum, &term);
                         sum = acc;
                     }
@@ -626,6 +651,47 @@ double isf_worley(const double p[3], int which, int seed, double grad[3]) {
     return which == ISF_WORLEY_F1 ? f1 : which == ISF_WORLEY_F2 ? f2 : f2 - f1;
 }
 
+static double worley_bound(int which);
+
+/* The interval form: over the local box [lo, hi] of region g, every distance to a feature point lies
+ * between its distances to the box's nearest and farthest points; F1 and F2 are the smallest and
+ * second smallest distance, nondecreasing in each, so they lie between the smallest (second smallest)
+ * lower bound and the smallest (second smallest) upper bound.  Points beyond `reach` from the box
+ * are never among the nearest two (reach >= F2 anywhere in the region). */
+static void worley_interval(isf_raa *z, const local_region *g, double reach, int which, int seed) {
+    double lo1 = INFINITY, lo2 = INFINITY, hi1 = INFINITY, hi2 = INFINITY;
+    for (int a = (int)floor(g->lo[0] - reach); a <= (int)floor(g->hi[0] + reach); a++)
+        for (int b = (int)floor(g->lo[1] - reach); b <= (int)floor(g->hi[1] + reach); b++)
+            for (int cc = (int)floor(g->lo[2] - reach); cc <= (int)floor(g->hi[2] + reach); cc++) {
+                double q[3];
+                isf_worley_point(g->L[0] + a, g->L[1] + b, g->L[2] + cc, seed, q);
+                const double pos[3] = {a + q[0], b + q[1], cc + q[2]};
+                double n2 = 0, f2 = 0;
+                for (int k = 0; k < 3; k++) {
+                    double e = pos[k] < g->lo[k] ? g->lo[k] - pos[k] : pos[k] > g->hi[k] ? pos[k] - g->hi[k] : 0;
+                    double f = fmax(fabs(g->lo[k] - pos[k]), fabs(g->hi[k] - pos[k]));
+                    n2 += e * e;
+                    f2 += f * f;
+                }
+                if (n2 > reach * reach) continue;
+                /* (rounding: each squared distance within 5 ulps, the square root within 3 more) */
+                double dn = sqrt(n2) * (1 - 8 * U), df = up(sqrt(f2) * (1 + 8 * U));
+                if (dn < lo1) lo2 = lo1, lo1 = dn;
+                else if (dn < lo2) lo2 = dn;
+                if (df < hi1) hi2 = hi1, hi1 = df;
+                else if (df < hi2) hi2 = df;
+            }
+    double l, h;
+    if (which == ISF_WORLEY_F1) l = lo1, h = hi1;
+    else if (which == ISF_WORLEY_F2) l = lo2, h = hi2;
+    else l = fmax(0.0, lo2 - hi1), h = hi2 - lo1;
+    if (!(h < INFINITY)) { /* cannot happen: the centre's nearest two are within reach */
+        interval(z, -POINT_ERR, worley_bound(which) + POINT_ERR);
+        return;
+    }
+    interval(z, l - POINT_ERR, h + POINT_ERR);
+}
+
 static double worley_bound(int which) { return which == ISF_WORLEY_F1 ? ISF_WORLEY_F1_BOUND : ISF_WORLEY_F2_BOUND; }
 
 void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int which, int seed, int form) {
@@ -641,6 +707,7 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
     double lo[3], hi[3];
     for (int k = 0; k < 3; k++) range_of(&in[k], &lo[k], &hi[k]);
     double c[3] = {x->c, y->c, w->c};
+    const int automatic = form == ISF_NOISE_AUTO;
     if (form == ISF_NOISE_AUTO) form = r < 1.0 ? ISF_NOISE_MEAN_VALUE : ISF_NOISE_LIPSCHITZ;
     if (r >= 2 || huge_range(lo, hi)) form = ISF_NOISE_LIPSCHITZ; /* the candidates would be (2r)^3 */
     if (form == ISF_NOISE_MEAN_VALUE) {
@@ -742,10 +809,26 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         narrower(z, &lat, &gl);
         return;
     }
-    double v = isf_worley(c, which, seed, NULL);
-    isf_raa lip;
+    double d1, d2, e1[3], e2[3];
+    worley_nearest(c, seed, &d1, &d2, e1, e2);
+    double f1 = sqrt(d1), f2 = sqrt(d2);
+    double v = which == ISF_WORLEY_F1 ? f1 : which == ISF_WORLEY_F2 ? f2 : f2 - f1;
+    isf_raa lip, t;
     centred(&lip, v, (which == ISF_WORLEY_F2F1 ? 2 : 1) * r + 2 * POINT_ERR);
-    narrower(z, &lip, &gl);
+    narrower(&t, &lip, &gl);
+    if (!automatic || which != ISF_WORLEY_F2F1 || r >= 1 || huge_range(lo, hi)) {
+        *z = t;
+        return;
+    }
+    /* For F2 - F1 (Lipschitz constant 2) the rules add the interval form, when narrower: on regions
+     * near the feature size it is up to 2 times narrower (bench/noise_tightness).  For F1 and F2 it
+     * gains 15-20% at r ~ 0.3, but fig. 8 renders 7% slower with it: not used.  Not from r = 1: the
+     * search would visit 500 cells or more for a few per cent. */
+    local_region g;
+    localize(&g, in, lo, hi);
+    isf_raa iv;
+    worley_interval(&iv, &g, up(f2 + r) + 1e-9, which, seed);
+    narrower(z, &t, &iv);
 }
 
 void isf_raa_worley(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int which, int seed) {

@@ -178,3 +178,69 @@ TEST_CASE("Improved noise's bounds in isf/noise.h are proven", "[property][noise
     CHECK(ISF_PERLIN_LIPSCHITZ <= 1.1 * std::sqrt(3.0) * gx.first);
     CHECK(ISF_PERLIN_HESSIAN <= 1.1 * std::sqrt(3 * hxx.first * hxx.first + 6 * hxy.first * hxy.first));
 }
+
+namespace {
+
+// Sparse convolution noise: at a point with offset t in its cell, the impulses that reach it lie in
+// the 27 cells around (offsets -1, 0, 1 per axis), each within its cell anywhere, so
+// |n| <= SCALE * IMPULSES * S(t) with S(t) = sum over those cells of (1 - dist(t, cell)^2)^3 (0 when
+// the distance is 1 or more).  An upper bound of S over a box of t: each distance at least its value
+// at the box's nearest point (per axis).
+double sparse_upper(const Iv t[3]) {
+    double s = 0;
+    for (int a = -1; a <= 1; a++)
+        for (int b = -1; b <= 1; b++)
+            for (int c = -1; c <= 1; c++) {
+                const int off[3] = {a, b, c};
+                Iv d2{0, 0};
+                for (int k = 0; k < 3; k++) {
+                    // the distance from [t.lo, t.hi] to the cell [off, off + 1]: at least e
+                    double e = t[k].lo > off[k] + 1 ? t[k].lo - (off[k] + 1) : t[k].hi < off[k] ? off[k] - t[k].hi : 0;
+                    Iv ee = Iv{e, e} * Iv{e, e};
+                    d2 = d2 + ee;
+                }
+                Iv one{1, 1};
+                Iv r = one - d2;
+                if (r.hi <= 0) continue;
+                Iv rr{0, std::min(1.0, r.hi)};
+                s = (Iv{s, s} + rr * rr * rr).hi;
+            }
+    return s;
+}
+
+} // namespace
+
+TEST_CASE("Sparse convolution noise's bound in isf/noise.h is proven", "[property][noise][bounds]") {
+    // symmetry t_k -> 1 - t_k maps the 27 cells onto themselves: search [0, 1/2]^3
+    std::priority_queue<Box> q;
+    Box root{{{0, 0.5}, {0, 0.5}, {0, 0.5}}, 0};
+    root.up = sparse_upper(root.t);
+    q.push(root);
+    double lower = 0;
+    int it = 0;
+    for (; it < 200000 && !q.empty(); it++) {
+        Box b = q.top();
+        if (b.up <= lower * 1.001) break;
+        q.pop();
+        int k = 0;
+        for (int i = 1; i < 3; i++)
+            if (b.t[i].hi - b.t[i].lo > b.t[k].hi - b.t[k].lo) k = i;
+        double mid = 0.5 * (b.t[k].lo + b.t[k].hi);
+        for (int side = 0; side < 2; side++) {
+            Box c = b;
+            if (side) c.t[k].lo = mid;
+            else c.t[k].hi = mid;
+            // attained (a lower bound of the sup): S at the box's lowest corner, a point
+            Iv pt[3] = {{c.t[0].lo, c.t[0].lo}, {c.t[1].lo, c.t[1].lo}, {c.t[2].lo, c.t[2].lo}};
+            lower = std::max(lower, sparse_upper(pt) * (1 - 1e-12));
+            c.up = sparse_upper(c.t);
+            q.push(c);
+        }
+    }
+    double proven = q.empty() ? lower : q.top().up;
+    WARN("sparse: S sup in [" << lower << ", " << proven << "] after " << it << " splits");
+    REQUIRE(!q.empty());
+    CHECK(q.top().up <= lower * 1.001); // the search converged
+    CHECK(ISF_SPARSE_SCALE * ISF_SPARSE_IMPULSES * proven <= ISF_SPARSE_BOUND);
+    CHECK(ISF_SPARSE_BOUND <= 1.01 * ISF_SPARSE_SCALE * ISF_SPARSE_IMPULSES * lower);
+}

@@ -51,6 +51,10 @@ extern "C" {
  * (at d = 1/sqrt 5), the Hessian's eigenvalues 6 (1 - s)^2 and (1 - s)(30 s - 6): at most 6 */
 #define ISF_SPARSE_KERNEL_LIPSCHITZ 1.7174
 #define ISF_SPARSE_KERNEL_HESSIAN 6.0
+/* |sparse| <= SCALE * IMPULSES * S, where S bounds the sum of the kernel's largest values over the
+ * cells near any point, sum over cells C of (1 - dist(p, C)^2)^3 (impulses anywhere in their cells):
+ * 8, at the lattice points (proven by interval branch and bound in tests/property/noise_bounds_test) */
+#define ISF_SPARSE_BOUND 12.02
 
 /* F1 <= sqrt 3 (the point of p's own cell), F2 <= sqrt 6 (the point of a face neighbour) */
 #define ISF_WORLEY_F1_BOUND 1.7321
