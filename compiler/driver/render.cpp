@@ -13,7 +13,9 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <set>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -204,13 +206,27 @@ int cmd_render(const Args& a) {
     for (const Aov& v : aovs)
         if (!check_out(v.path, true)) return 1;
     if (!stats_path.empty() && !check_out(stats_path, false)) return 1;
+    bool make_snap_dir = false;
     if (!snap_dir.empty()) {
+        // a missing directory is made (before the render starts, once the scene has compiled), when
+        // its parent exists and is writable
         struct stat st;
-        if (::stat(snap_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
-            std::fprintf(stderr, "isfc: error: the snapshot directory '%s' does not exist\n", snap_dir.c_str());
+        if (::stat(snap_dir.c_str(), &st) != 0) {
+            std::string parent = snap_dir;
+            while (parent.size() > 1 && parent.back() == '/') parent.pop_back();
+            size_t slash = parent.rfind('/');
+            parent = slash == std::string::npos ? "." : slash == 0 ? "/" : parent.substr(0, slash);
+            struct stat pst;
+            if (::stat(parent.c_str(), &pst) != 0 || !S_ISDIR(pst.st_mode) || ::access(parent.c_str(), W_OK) != 0) {
+                std::fprintf(stderr, "isfc: error: cannot make the snapshot directory '%s': '%s' is not a writable directory\n",
+                             snap_dir.c_str(), parent.c_str());
+                return 1;
+            }
+            make_snap_dir = true;
+        } else if (!S_ISDIR(st.st_mode)) {
+            std::fprintf(stderr, "isfc: error: the snapshot directory '%s' is not a directory\n", snap_dir.c_str());
             return 1;
-        }
-        if (::access(snap_dir.c_str(), W_OK) != 0) {
+        } else if (::access(snap_dir.c_str(), W_OK) != 0) {
             std::fprintf(stderr, "isfc: error: the snapshot directory '%s' is not writable\n", snap_dir.c_str());
             return 1;
         }
@@ -235,6 +251,10 @@ int cmd_render(const Args& a) {
     for (const std::string& p : outputs)
         if (p != stats_path && (p.size() < 4 || p.substr(p.size() - 4) != ".pfm")) preload_image_module();
     if (!snap_dir.empty()) preload_image_module();
+    if (make_snap_dir && ::mkdir(snap_dir.c_str(), 0777) != 0 && errno != EEXIST) {
+        std::fprintf(stderr, "isfc: error: cannot make the snapshot directory '%s': %s\n", snap_dir.c_str(), std::strerror(errno));
+        return 1;
+    }
 
     // the renderer
     const Scene& sc = fr->scene;

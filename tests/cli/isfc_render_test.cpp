@@ -182,6 +182,19 @@ TEST_CASE("isfc render: snapshots every N iterations and at listed iterations", 
                   "100,1000,5000"});
     REQUIRE(a.status == 0);
     for (const char* f : {"snapshot_000000100.png", "snapshot_000001000.png", "snapshot_000005000.png"}) CHECK(exists(d2 + "/" + f));
+
+    // a missing snapshot directory is made; one whose parent is missing is an error, and nothing is written
+    std::string d3 = fresh_dir("snaps-new");
+    Run m = isfc({"render", kSphere, "-o", d3 + "/final.png", "--width", "64", "--height", "48", "--snapshots", d3 + "/series",
+                  "--at", "100"});
+    REQUIRE(m.status == 0);
+    CHECK(exists(d3 + "/series/snapshot_000000100.png"));
+    Run bad = isfc({"render", kSphere, "-o", d3 + "/final2.png", "--width", "64", "--height", "48", "--snapshots",
+                    d3 + "/no/series", "--at", "100"});
+    CHECK(bad.status == 1);
+    CHECK(has(bad.err, "cannot make the snapshot directory"));
+    CHECK(!exists(d3 + "/final2.png"));
+    CHECK(!exists(d3 + "/no"));
 }
 
 TEST_CASE("isfc render: wrong command lines exit with 2", "[cli][render]") {
