@@ -346,3 +346,47 @@ TEST_CASE("Octave skipping leaves the planet's images unchanged", "[golden][nois
         CHECK(rmse <= 0.01);
     }
 }
+
+TEST_CASE("The variance maps of figs. 7 and 8: defined on the surface, and showing the cellular creases", "[golden][noise]") {
+    // Fig. 7 (sparse noise): the variance AOV is finite and positive on every covered pixel, 0 elsewhere.
+    {
+        Rendered im = render(read_text(source_path("examples/paper/fig7_sparse.isf")), 160, 120);
+        long covered = 0, bad = 0;
+        for (size_t i = 0; i < im.variance.size(); i++) {
+            bool on = im.coverage[i] > 0;
+            covered += on;
+            bad += on ? !(std::isfinite(im.variance[i]) && im.variance[i] > 0) : im.variance[i] != 0;
+        }
+        CHECK(covered > 2000);
+        CHECK(bad == 0);
+    }
+    // Fig. 8 (cellular noise F1): at a crease (where the nearest feature point changes, F2 - F1 ~ 0)
+    // the ranges are wider, so the cells that wrote the pixels there have more variance.  The point of
+    // each pixel is taken on its centre ray at its depth; its crease distance is F2 - F1 of 4 p.
+    // (Measured at 160x120: 0.0250 at creases against 0.0181 away, 1.38 times; the variance also
+    // grows with depth and at grazing angles, which both sets share.)
+    {
+        Rendered im = render(read_text(source_path("examples/paper/fig8_cellular.isf")), 160, 120);
+        const isf_camera& c = im.cam;
+        double near_sum = 0, far_sum = 0;
+        long near_n = 0, far_n = 0;
+        for (int j = 0; j < im.h; j++)
+            for (int i = 0; i < im.w; i++) {
+                size_t k = size_t(j) * im.w + i;
+                if (!(im.coverage[k] >= 1) || !std::isfinite(im.depth[k])) continue;
+                double d[3], len = 0;
+                for (int a = 0; a < 3; a++) d[a] = (i + 0.5) * c.pu[a] + (j + 0.5) * c.pv[a] + c.pt[a], len += d[a] * d[a];
+                len = std::sqrt(len);
+                double q[3];
+                for (int a = 0; a < 3; a++) q[a] = 4 * (c.o[a] + im.depth[k] * d[a] / len);
+                double crease = isf_worley(q, ISF_WORLEY_F2F1, 0, nullptr);
+                if (crease < 0.03) near_sum += im.variance[k], near_n++;
+                if (crease > 0.3) far_sum += im.variance[k], far_n++;
+            }
+        REQUIRE(near_n > 50);
+        REQUIRE(far_n > 50);
+        double near_mean = near_sum / near_n, far_mean = far_sum / far_n;
+        INFO("mean variance at creases " << near_mean << " (" << near_n << " pixels), away " << far_mean << " (" << far_n << ")");
+        CHECK(near_mean > 1.2 * far_mean);
+    }
+}
