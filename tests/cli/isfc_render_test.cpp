@@ -233,7 +233,9 @@ TEST_CASE("isfc render: bad paths and sizes fail cleanly, write nothing, never o
     std::system(("mkdir '" + d + "/dir.png'").c_str());
     fails({"render", kSphere, "-o", d + "/dir.png"}, "is a directory");
     fails({"render", kSphere, "-o", d + "/x.png", "--aov", "depth=" + d + "/x.png"}, "is given as two outputs");
-    fails({"render", kSphere, "-o", d + "/x.png", "--snapshots", d + "/nope", "--every", "5"}, "does not exist");
+    fails({"render", kSphere, "-o", d + "/x.png", "--snapshots", d + "/nope/deeper", "--every", "5"},
+          "cannot make the snapshot directory");
+    fails({"render", kSphere, "-o", d + "/x.png", "--snapshots", kSphere, "--every", "5"}, "is not a directory");
     fails({"render", kSphere, "-o", d + "/x.png", "--stats", d + "/nope/s.json"}, "does not exist");
     fails({"render", kSphere, "-o", d + "/x.png", "--width", "16384", "--height", "16384"}, "is not supported");
     fails({"render", d + "/no-such-scene.isf", "-o", d + "/x.png"}, "cannot read");
