@@ -29,6 +29,7 @@ demo: build
 bench: build
 	$(BUILD)/bench/jit_bench examples/*.isf
 	$(BUILD)/bench/tightness examples/*.isf
+	BUILD=$(BUILD) bench/run --quick --out $(BUILD)/bench-out
 
 clean:
 	rm -rf $(BUILD)

@@ -66,6 +66,7 @@ struct isf_renderer {
     size_t heap_n, heap_cap, max_queue;
 
     uint64_t ray_next; /* ray caster: the next pixel */
+    float *ss_rgb;     /* the reference's supersampled colour (samples > 1), 3 floats a pixel */
 
     float *curve;
     size_t curve_n, curve_cap;
@@ -91,7 +92,7 @@ void isf_render_options_default(isf_render_options *o) {
     memset(o, 0, sizeof *o);
     o->method = ISF_METHOD_PROGRESSIVE;
     o->leaf_depth = 1.0;
-    o->refine_leaves = 1;
+    o->refine_leaves = 2;
     o->ray_tolerance = 1.0 / 16;
 }
 
@@ -185,11 +186,9 @@ static double refine_root(isf_renderer *r, const double d[3], double a, double b
 /* ---------------------------------------------------------------------------------------------- */
 /* shading (section 2.4)                                                                          */
 
-/* Shades the point x with the gradient g; writes a record. */
-static uint32_t shade_point(isf_renderer *r, const double x[3], const double g[3], double variance) {
-    uint32_t idx = rec_new(r);
-    if (idx == 0) return 0;
-    record *rec = rec_at(r, idx);
+/* The colour (Blinn-Phong, two-sided) of the point x with the gradient g, and the unit normal (0 when
+ * the gradient is unusable). */
+static void shade_color(const isf_renderer *r, const double x[3], const double g[3], float rgb[3], float normal[3]) {
     double to_eye[3] = {r->cam.o[0] - x[0], r->cam.o[1] - x[1], r->cam.o[2] - x[2]};
     double dist = norm3(to_eye);
     double V[3];
@@ -215,10 +214,19 @@ static uint32_t shade_point(isf_renderer *r, const double x[3], const double g[3
     }
     for (int i = 0; i < 3; i++) {
         double c = r->shade.albedo[i] * (r->shade.ambient + diff * r->shade.light_color[i]) + spec * r->shade.light_color[i];
-        rec->rgb[i] = isfinite(c) ? (float)c : 0.0f;
-        rec->normal[i] = (float)n[i];
+        rgb[i] = isfinite(c) ? (float)c : 0.0f;
+        if (normal) normal[i] = (float)n[i];
     }
-    rec->depth = (float)dist;
+}
+
+/* Shades the point x with the gradient g; writes a record. */
+static uint32_t shade_point(isf_renderer *r, const double x[3], const double g[3], double variance) {
+    uint32_t idx = rec_new(r);
+    if (idx == 0) return 0;
+    record *rec = rec_at(r, idx);
+    shade_color(r, x, g, rec->rgb, rec->normal);
+    double to_eye[3] = {r->cam.o[0] - x[0], r->cam.o[1] - x[1], r->cam.o[2] - x[2]};
+    rec->depth = (float)norm3(to_eye);
     rec->variance = isfinite(variance) ? (float)variance : FLT_MAX;
     return idx;
 }
@@ -251,8 +259,19 @@ static int test(isf_renderer *r, cell *c) {
     return test_cell(r, c->ua, c->ub, c->va, c->vb, ta, tb, &c->var);
 }
 
+/* How first_root (the ray caster, below) accepts an interval. */
+enum {
+    ROOT_RAY,   /* the ray caster: the first interval of ray_tolerance footprints */
+    ROOT_LEAF,  /* a progressive leaf without a sign change near it: a sign change within 1/16
+                   footprint, or an interval of 2^-16 footprints (a tangent) */
+    ROOT_EXACT  /* the reference: a sign change within 2^-16 footprints, or 2^-40 of the depth */
+};
+
+static int first_root(isf_renderer *r, double u, double v, int mode, const double d[3], double t_start, double *t_hit,
+                      float *var_hit);
+
 /* Renders a cell into a record that its pixels then show: shaded at its centre (eq. 11); a leaf (with
- * refine_leaves) where the ray through the one pixel centre it covers meets the surface inside it. */
+ * refine_leaves) where the ray through the one pixel centre it covers meets the surface. */
 static void render_cell(isf_renderer *r, const cell *c, int leaf) {
     int i0, i1, j0, j1;
     pixel_span(c->ua, c->ub, r->cam.width, &i0, &i1);
@@ -271,14 +290,29 @@ static void render_cell(isf_renderer *r, const cell *c, int leaf) {
          * front of the surface.  Look for the sign change in the leaf, then in 1, 2 and 4 leaf depths
          * behind it. */
         double len = tb - ta, a = ta, fa = value_at(r, d, ta);
+        int found = 0;
         for (int k = 0; k < 4 && !isnan(fa); k++) {
             double b = ta + len * (double)(1 << k), fb = value_at(r, d, b);
             if (isnan(fb)) break;
             if ((fa < 0) != (fb < 0)) {
                 t0 = refine_root(r, d, a, b, fa, fb, 1e-3 * len, 8);
+                found = 1;
                 break;
             }
             a = b, fa = fb;
+        }
+        if (!found && r->opt.refine_leaves >= 2) {
+            /* No sign change near the leaf: the pixel's ray may graze the surface, meet it farther
+             * behind, or miss it (a leaf that passes its test is only "may hold the surface").  The
+             * reference's ray test from the leaf on decides: shaded at the first root, or background;
+             * so that the finished image has no dilation.  It runs at silhouettes only. */
+            double t;
+            float var;
+            if (!first_root(r, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
+                fill(r, c->ua, c->ub, c->va, c->vb, 0);
+                return;
+            }
+            t0 = t;
         }
     }
     double x[3];
@@ -481,42 +515,42 @@ static void iterate(isf_renderer *r) {
 /* ---------------------------------------------------------------------------------------------- */
 /* the ray caster                                                                                 */
 
-/* One ray through the centre of pixel p: the first t-interval, front to back, that the rAA kernel
- * cannot exclude and that is at most ray_tolerance pixel footprints long; a sign change inside is then
- * refined by bisection with the point kernel. */
-static void cast_ray(isf_renderer *r, uint64_t p) {
-    int i = (int)(p % r->cam.width), j = (int)(p / r->cam.width);
-    double u = i + 0.5, v = j + 0.5;
-    double d[3];
-    for (int k = 0; k < 3; k++) d[k] = u * r->cam.pu[k] + v * r->cam.pv[k] + r->cam.pt[k];
-    double dl = norm3(d);
+/* The first root along the ray through the image point (u, v): o + t d, t in [t_start, t_far].
+ * Intervals are taken front to back; one that the rAA kernel excludes holds no root, the others are
+ * halved.  The ray caster accepts the first interval that is at most ray_tolerance pixel footprints
+ * long.  The other modes only accept one whose ends have opposite signs once it is short enough, and
+ * halve the others on, down to a floor (then a tangent: the ranges cannot tell the surface from the
+ * ray): an early exit can miss neither a thin feature nor a root in front of another.  A sign change
+ * is then refined with the value kernel to near machine precision.  Returns 1 on a hit, with t and
+ * the variance of the interval. */
+static int first_root(isf_renderer *r, double u, double v, int mode, const double d[3], double t_start, double *t_hit,
+                      float *var_hit) {
     struct {
         double a, b;
     } stack[2 * MAX_LEVEL + 8];
     int sp = 0;
-    stack[sp].a = r->t_near;
+    stack[sp].a = t_start;
     stack[sp].b = r->t_far;
     sp++;
+    double tol_px = mode == ROOT_RAY ? r->opt.ray_tolerance : mode == ROOT_LEAF ? 1.0 / 16 : 0x1p-16;
     while (sp > 0) {
         sp--;
         double ta = stack[sp].a, tb = stack[sp].b;
         float var;
         if (!test_cell(r, u, u, v, v, ta, tb, &var)) continue;
-        double tol = r->opt.ray_tolerance * tb * r->pu_len;
+        double tol = tol_px * tb * r->pu_len;
+        double floor = mode == ROOT_LEAF ? 0x1p-16 * tb * r->pu_len : 0x1p-40 * tb;
         double mid = 0.5 * (ta + tb);
-        if (tb - ta <= tol || !(mid > ta && mid < tb) || sp + 2 > (int)(sizeof stack / sizeof stack[0])) {
-            double t = mid;
+        int last = !(mid > ta && mid < tb) || sp + 2 > (int)(sizeof stack / sizeof stack[0]) ||
+                   (mode != ROOT_RAY && tb - ta <= floor);
+        if (tb - ta <= tol || last) {
             double fa = value_at(r, d, ta), fb = value_at(r, d, tb);
-            if ((fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb))
-                t = refine_root(r, d, ta, tb, fa, fb, 1e-12 * tb, 64); /* to near machine precision */
-            double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
-            double out[4];
-            r->point(x, r->params, out);
-            r->st.point_evals++;
-            uint32_t rec = shade_point(r, x, out + 1, var);
-            if (rec) rec_at(r, rec)->depth = (float)(t * dl);
-            r->pix[p] = rec;
-            return;
+            int change = (fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb);
+            if (change || mode == ROOT_RAY || last) {
+                *t_hit = change ? refine_root(r, d, ta, tb, fa, fb, 0x1p-50 * tb, 200) : mid;
+                *var_hit = var;
+                return 1;
+            }
         }
         stack[sp].a = mid;
         stack[sp].b = tb;
@@ -525,7 +559,74 @@ static void cast_ray(isf_renderer *r, uint64_t p) {
         stack[sp].b = mid;
         sp++;
     }
-    r->pix[p] = 0;
+    return 0;
+}
+
+static void ray_dir(const isf_renderer *r, double u, double v, double d[3]) {
+    for (int k = 0; k < 3; k++) d[k] = u * r->cam.pu[k] + v * r->cam.pv[k] + r->cam.pt[k];
+}
+
+/* One ray through the centre of pixel p; the reference with samples > 1 also averages the colour of
+ * k x k rays over the pixel (its depth, normal and coverage stay those of the centre ray). */
+static void cast_ray(isf_renderer *r, uint64_t p) {
+    int i = (int)(p % r->cam.width), j = (int)(p / r->cam.width);
+    int exact = r->opt.method == ISF_METHOD_REFERENCE;
+    double u = i + 0.5, v = j + 0.5;
+    double d[3], t;
+    float var;
+    ray_dir(r, u, v, d);
+    uint32_t rec = 0;
+    if (first_root(r, u, v, exact ? ROOT_EXACT : ROOT_RAY, d, r->t_near, &t, &var)) {
+        double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
+        double out[4];
+        r->point(x, r->params, out);
+        r->st.point_evals++;
+        rec = shade_point(r, x, out + 1, var);
+        if (rec) rec_at(r, rec)->depth = (float)(t * norm3(d));
+    }
+    r->pix[p] = rec;
+    if (r->ss_rgb) {
+        /* the reference's supersampled colour: k x k rays spread evenly over the pixel */
+        int k = r->opt.samples;
+        double sum[3] = {0, 0, 0};
+        for (int a = 0; a < k; a++)
+            for (int b = 0; b < k; b++) {
+                double us = i + (b + 0.5) / k, vs = j + (a + 0.5) / k;
+                double ds[3], ts;
+                float vars, rgb[3];
+                ray_dir(r, us, vs, ds);
+                if (first_root(r, us, vs, ROOT_EXACT, ds, r->t_near, &ts, &vars)) {
+                    double x[3] = {r->cam.o[0] + ts * ds[0], r->cam.o[1] + ts * ds[1], r->cam.o[2] + ts * ds[2]};
+                    double out[4];
+                    r->point(x, r->params, out);
+                    r->st.point_evals++;
+                    shade_color(r, x, out + 1, rgb, NULL);
+                } else {
+                    for (int c = 0; c < 3; c++) rgb[c] = (float)r->shade.background[c];
+                }
+                for (int c = 0; c < 3; c++) sum[c] += rgb[c];
+            }
+        for (int c = 0; c < 3; c++) r->ss_rgb[3 * p + c] = (float)(sum[c] / (k * k));
+    }
+}
+
+int isf_renderer_pick(isf_renderer *r, double u, double v, double *distance, double point[3]) {
+    if (!r) return 0;
+    pthread_mutex_lock(&r->mu);
+    int hit = 0;
+    if (!r->empty && isfinite(u) && isfinite(v)) {
+        double d[3], t;
+        float var;
+        ray_dir(r, u, v, d);
+        hit = first_root(r, u, v, ROOT_EXACT, d, r->t_near, &t, &var);
+        if (hit) {
+            if (distance) *distance = t * norm3(d);
+            if (point)
+                for (int k = 0; k < 3; k++) point[k] = r->cam.o[k] + t * d[k];
+        }
+    }
+    pthread_mutex_unlock(&r->mu);
+    return hit;
 }
 
 /* ---------------------------------------------------------------------------------------------- */
@@ -628,7 +729,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         o = *options;
     else
         isf_render_options_default(&o);
-    if (o.method != ISF_METHOD_PROGRESSIVE && o.method != ISF_METHOD_RAYCAST) {
+    if (o.method != ISF_METHOD_PROGRESSIVE && o.method != ISF_METHOD_RAYCAST && o.method != ISF_METHOD_REFERENCE) {
         snprintf(err, errlen, "unknown rendering method %d", o.method);
         return NULL;
     }
@@ -636,6 +737,15 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         snprintf(err, errlen, "invalid renderer options (ray tolerance %g, leaf depth %g)", o.ray_tolerance, o.leaf_depth);
         return NULL;
     }
+    if (o.refine_leaves < 0 || o.refine_leaves > 2) {
+        snprintf(err, errlen, "invalid refine_leaves %d (0, 1 or 2)", o.refine_leaves);
+        return NULL;
+    }
+    if (o.samples < 0 || o.samples > ISF_MAX_SAMPLES) {
+        snprintf(err, errlen, "invalid samples per pixel side %d (1 to %d)", o.samples, ISF_MAX_SAMPLES);
+        return NULL;
+    }
+    if (o.samples == 0) o.samples = 1;
     if (surface->nparams < 0 || (surface->nparams > 0 && !surface->params)) {
         snprintf(err, errlen, "invalid params");
         return NULL;
@@ -657,7 +767,8 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     r->params = calloc((size_t)surface->nparams + 1, sizeof(double));
     size_t npix = (size_t)r->cam.width * r->cam.height;
     r->pix = calloc(npix, sizeof *r->pix);
-    if (!r->params || !r->pix) {
+    if (o.method == ISF_METHOD_REFERENCE && o.samples > 1) r->ss_rgb = malloc(3 * npix * sizeof(float));
+    if (!r->params || !r->pix || (o.method == ISF_METHOD_REFERENCE && o.samples > 1 && !r->ss_rgb)) {
         snprintf(err, errlen, "out of memory for a %d x %d image", r->cam.width, r->cam.height);
         isf_renderer_destroy(r);
         return NULL;
@@ -706,6 +817,7 @@ void isf_renderer_destroy(isf_renderer *r) {
     free(r->chunks);
     free(r->heap);
     free(r->pix);
+    free(r->ss_rgb);
     free(r->params);
     free(r->curve);
     if (r->st.width) pthread_mutex_destroy(&r->mu);
@@ -761,7 +873,8 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
     r->st.records = r->nrecords;
     uint64_t mem = (uint64_t)r->cam.width * r->cam.height * sizeof(uint32_t) +
                    (uint64_t)((r->nrecords + CHUNK - 1) / CHUNK) * CHUNK * sizeof(record) + r->nchunks * sizeof(record *) +
-                   r->heap_cap * sizeof(cell) + r->curve_cap * sizeof(float);
+                   r->heap_cap * sizeof(cell) + r->curve_cap * sizeof(float) +
+                   (r->ss_rgb ? 3 * (uint64_t)r->cam.width * r->cam.height * sizeof(float) : 0);
     if (mem > r->st.memory_bytes) r->st.memory_bytes = mem;
     r->st.seconds += now_seconds() - t0;
     uint64_t oct1, skip1;
@@ -793,8 +906,10 @@ void isf_renderer_snapshot(isf_renderer *r, const isf_image *out) {
     for (size_t p = 0; p < npix; p++) {
         uint32_t idx = r->pix[p];
         const record *rec = rec_at(r, idx);
-        if (out->rgb)
-            for (int i = 0; i < 3; i++) out->rgb[3 * p + i] = rec->rgb[i];
+        if (out->rgb) {
+            const float *c = r->ss_rgb && p < r->ray_next ? r->ss_rgb + 3 * p : rec->rgb;
+            for (int i = 0; i < 3; i++) out->rgb[3 * p + i] = c[i];
+        }
         if (out->depth) out->depth[p] = rec->depth;
         if (out->normal)
             for (int i = 0; i < 3; i++) out->normal[3 * p + i] = rec->normal[i];

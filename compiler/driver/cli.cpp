@@ -1,5 +1,7 @@
 #include "cli.hpp"
 
+#include "lang/vm.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -40,13 +42,14 @@ struct OptionSpec {
 };
 static const OptionSpec kOptions[] = {
     {"--timings", nullptr},       {"--after-each", nullptr},     {"-O", "a level from 0 to 3"},
-    {"--radius", "a number"},     {"--param", "NAME=VALUE"},     {"-o", "an output image path"},
+    {"--radius", "a number"},     {"--param", "NAME=VALUE"},     {"-o", "an output path"},
     {"--width", "a number of pixels"}, {"--height", "a number of pixels"},
-    {"--method", "progressive or raycast"}, {"--max-iterations", "a number"}, {"--time-limit", "seconds"},
+    {"--method", "progressive, raycast or reference"}, {"--max-iterations", "a number"}, {"--time-limit", "seconds"},
     {"--aov", "NAME=FILE"},       {"--snapshots", "a directory"}, {"--every", "a number of iterations"},
     {"--at", "a list of iterations"}, {"--stats", "a JSON file"}, {"--variance-every", "a number of iterations"},
     {"--leaf-depth", "pixels"},   {"--ray-tolerance", "pixels"},  {"-q", nullptr}, {"--all-octaves", nullptr},
-    {"--quiet", nullptr},         {"--color", nullptr},          {"--no-color", nullptr},
+    {"--quiet", nullptr},         {"--samples", "a number of samples per pixel side"},
+    {"--json", "a JSON file"},    {"--refine-leaves", "0, 1 or 2"}, {"--color", nullptr},   {"--no-color", nullptr},
 };
 
 bool Args::has(const std::string& name) const {
@@ -160,6 +163,16 @@ std::unique_ptr<FrontendResult> front(const Args& a, const FrontendOptions& opt)
     if (!read_file(path, text, err)) {
         std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
         return nullptr;
+    }
+    // A peer model is translated to isf with the same line numbers, so that the diagnostics of
+    // compile_source, which names the file by its path, point at the lines of the .vm file.
+    if (is_vm_path(path)) {
+        std::string isf;
+        if (!vm_to_isf(path, text, isf, err)) {
+            std::fputs(err.c_str(), stderr);
+            return nullptr;
+        }
+        text = std::move(isf);
     }
     auto r = compile_source(path, text, opt);
     std::string msgs = r->messages(a.color);

@@ -47,5 +47,7 @@ bool param_values(const Graph& g, const Args& a, std::vector<double>& out);
 bool read_file(const std::string& path, std::string& text, std::string& err);
 
 int cmd_render(const Args& a);
+int cmd_import(const Args& a);
+int cmd_compare(const Args& a);
 
 } // namespace isf::cli

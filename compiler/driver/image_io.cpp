@@ -64,11 +64,15 @@ const char* const kWritable[] = {"png", "exr", "sxr", "mxr", "tif", "tiff", "tx"
 
 using write_fn = int (*)(const char*, int, int, int, const float*, int, char*, size_t);
 using read_fn = int (*)(const char*, int*, int*, int*, float**, char*, size_t);
+using write_named_fn = int (*)(const char*, int, int, int, const float*, const char*, const char*, char*, size_t);
+using read_named_fn = int (*)(const char*, int*, int*, int*, float**, char*, size_t, char*, size_t, char*, size_t);
 
 struct Module {
     std::once_flag once;
     write_fn write = nullptr;
     read_fn read = nullptr;
+    write_named_fn write_named = nullptr;
+    read_named_fn read_named = nullptr;
     std::string error;
 };
 Module& module() {
@@ -102,7 +106,9 @@ void load_module() {
             if (!h) continue;
             m.write = reinterpret_cast<write_fn>(::dlsym(h, "isf_oiio_write"));
             m.read = reinterpret_cast<read_fn>(::dlsym(h, "isf_oiio_read"));
-            if (m.write && m.read) return;
+            m.write_named = reinterpret_cast<write_named_fn>(::dlsym(h, "isf_oiio_write_named"));
+            m.read_named = reinterpret_cast<read_named_fn>(::dlsym(h, "isf_oiio_read_named"));
+            if (m.write && m.read && m.write_named && m.read_named) return;
         }
         m.error = "cannot load libisf_oiio.so (the OpenImageIO module) from";
         for (const std::string& path : tries) m.error += " " + path;
@@ -210,6 +216,109 @@ std::string read_image(const std::string& path, int& width, int& height, int& ch
     if (m.read(path.c_str(), &width, &height, &channels, &px, err, sizeof err) != 0)
         return "cannot read the image '" + path + "': " + err;
     data.assign(px, px + size_t(width) * height * channels);
+    std::free(px);
+    return "";
+}
+
+// ---- image sets ----
+
+namespace {
+const char* const kSetChannels[] = {"R", "G", "B", "Z", "N.X", "N.Y", "N.Z", "variance", "coverage"};
+constexpr int kSetN = 9;
+} // namespace
+
+std::string write_image_set(const std::string& path, const ImageSet& s) {
+    if (extension(path) != "exr") return "cannot write '" + path + "': an image set is an OpenEXR file (.exr)";
+    size_t n = size_t(s.width) * s.height;
+    if (s.width <= 0 || s.height <= 0 || s.rgb.size() != 3 * n || s.depth.size() != n || s.normal.size() != 3 * n ||
+        s.variance.size() != n || s.coverage.size() != n)
+        return "cannot write '" + path + "': incomplete image set";
+    std::vector<float> data(n * kSetN);
+    for (size_t p = 0; p < n; p++) {
+        float* d = &data[p * kSetN];
+        for (int c = 0; c < 3; c++) d[c] = s.rgb[3 * p + c], d[4 + c] = s.normal[3 * p + c];
+        d[3] = s.depth[p];
+        d[7] = s.variance[p];
+        d[8] = s.coverage[p];
+    }
+    std::string names;
+    for (int c = 0; c < kSetN; c++) names += std::string(c ? "\n" : "") + kSetChannels[c];
+    char angle[64];
+    std::snprintf(angle, sizeof angle, "%.17g", s.pixel_angle);
+    std::string attrs = "pixel_angle=" + std::string(angle) + "\nmethod=" + s.method + "\nscene=" + s.scene + "\n";
+    load_module();
+    Module& m = module();
+    if (!m.write_named) return "cannot write '" + path + "': " + m.error;
+    std::string tmp = temp_name(path);
+    char err[512] = "";
+    if (m.write_named(tmp.c_str(), s.width, s.height, kSetN, data.data(), names.c_str(), attrs.c_str(), err, sizeof err) != 0) {
+        ::unlink(tmp.c_str());
+        return "cannot write '" + path + "': " + err;
+    }
+    if (::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::string why = std::strerror(errno);
+        ::unlink(tmp.c_str());
+        return "cannot write '" + path + "': " + why;
+    }
+    return "";
+}
+
+std::string read_image_set(const std::string& path, ImageSet& s) {
+    load_module();
+    Module& m = module();
+    if (!m.read_named) return "cannot read '" + path + "': " + m.error;
+    int w = 0, h = 0, ch = 0;
+    float* px = nullptr;
+    std::vector<char> names(4096), attrs(8192);
+    char err[512] = "";
+    if (m.read_named(path.c_str(), &w, &h, &ch, &px, names.data(), names.size(), attrs.data(), attrs.size(), err, sizeof err) != 0)
+        return "cannot read '" + path + "': " + err;
+    std::vector<std::string> chans;
+    std::string line;
+    for (const char* c = names.data();; c++) {
+        if (*c == '\n' || *c == 0) {
+            chans.push_back(line);
+            line.clear();
+            if (*c == 0) break;
+        } else {
+            line += *c;
+        }
+    }
+    int idx[kSetN];
+    std::string missing;
+    for (int c = 0; c < kSetN; c++) {
+        idx[c] = -1;
+        for (int k = 0; k < int(chans.size()) && k < ch; k++)
+            if (chans[size_t(k)] == kSetChannels[c]) idx[c] = k;
+        if (idx[c] < 0) missing += std::string(missing.empty() ? "" : ", ") + kSetChannels[c];
+    }
+    s = ImageSet{};
+    s.pixel_angle = 0;
+    for (const char* c = attrs.data(); *c;) {
+        const char* e = std::strchr(c, '\n');
+        std::string kv = e ? std::string(c, e) : std::string(c);
+        size_t eq = kv.find('=');
+        std::string key = kv.substr(0, eq), val = eq == std::string::npos ? "" : kv.substr(eq + 1);
+        if (key == "pixel_angle") s.pixel_angle = std::strtod(val.c_str(), nullptr);
+        if (key == "method") s.method = val;
+        if (key == "scene") s.scene = val;
+        c = e ? e + 1 : c + kv.size();
+    }
+    if (!missing.empty() || !(s.pixel_angle > 0)) {
+        std::free(px);
+        return "'" + path + "' is not an image set of isfc render --aov all=FILE.exr (" +
+               (missing.empty() ? std::string("no isf:pixel_angle attribute") : "no channel " + missing) + ")";
+    }
+    s.width = w, s.height = h;
+    size_t n = size_t(w) * h;
+    s.rgb.resize(3 * n), s.normal.resize(3 * n), s.depth.resize(n), s.variance.resize(n), s.coverage.resize(n);
+    for (size_t p = 0; p < n; p++) {
+        const float* d = px + p * size_t(ch);
+        for (int c = 0; c < 3; c++) s.rgb[3 * p + c] = d[idx[c]], s.normal[3 * p + c] = d[idx[4 + c]];
+        s.depth[p] = d[idx[3]];
+        s.variance[p] = d[idx[7]];
+        s.coverage[p] = d[idx[8]];
+    }
     std::free(px);
     return "";
 }

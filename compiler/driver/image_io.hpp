@@ -30,4 +30,17 @@ std::string write_text_file(const std::string& path, const std::string& text);
 // Reads an image as floats (channels as stored); returns "" or an error message.
 std::string read_image(const std::string& path, int& width, int& height, int& channels, std::vector<float>& data);
 
+// An image set: every buffer of one render (the shaded image, depth, normal, variance, coverage; row 0
+// at the top) and what isfc compare needs to measure it: its camera's pixel angle (a pixel's size at
+// distance 1, 2 tan(fov / 2) / height).  Stored as one OpenEXR file with the channels R G B Z N.X N.Y
+// N.Z variance coverage and the string attributes isf:pixel_angle, isf:method and isf:scene.
+struct ImageSet {
+    int width = 0, height = 0;
+    std::vector<float> rgb, depth, normal, variance, coverage;
+    double pixel_angle = 0;
+    std::string method, scene;
+};
+std::string write_image_set(const std::string& path, const ImageSet& set); // "" or an error message
+std::string read_image_set(const std::string& path, ImageSet& set);        // "" or an error message
+
 } // namespace isf

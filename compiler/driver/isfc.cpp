@@ -4,6 +4,7 @@
 //   isfc emit-llvm FILE [-O N]         print the optimised LLVM IR of both kernels
 //   isfc eval FILE X Y Z [--radius R]  the point kernel (value, gradient) and the rAA range over a box
 //   isfc render FILE -o OUT [...]      render (render.cpp)
+//   isfc compare TEST.exr REF.exr      the error of one image set against another (compare.cpp)
 // Exit status: 0 success, 1 errors in the input, 2 a wrong command line.
 #include "cli.hpp"
 #include "interp.hpp"
@@ -30,6 +31,10 @@ const char* kUsage = R"(usage: isfc <command> [options]
 commands:
   render FILE.isf -o OUT [options]  render the surface to an image (any format OpenImageIO writes:
                                     .png .exr .tif .pfm .jpg ...); see 'render options' below
+  compare TEST.exr REF.exr [--json FILE]
+                                    the error of a render against a reference (image sets written by
+                                    render --aov all=FILE.exr): coverage, depth and shading error
+  import FILE.vm -o FILE.isf        translate a peer model (the .vm format of Fidget and MPR) to isf
   check FILE.isf [--timings]        check a file and compile both kernels (exit 0, or 1 with diagnostics)
   emit-ir FILE.isf [--after-each]   print the optimised expression graph (or the graph after every pass)
   emit-llvm FILE.isf [-O N]         print the optimised LLVM IR of the point and rAA kernels
@@ -40,15 +45,21 @@ commands:
 render options:
   -o FILE                 the shaded image (required)
   --width W, --height H   override the scene's image size
-  --method M              progressive (default) or raycast (the baseline: one ray per pixel)
+  --method M              progressive (default), raycast (the baseline: one ray per pixel) or
+                          reference (ground truth: the exact first intersection per pixel)
+  --samples K             reference: average K x K rays per pixel in the shaded image (default 1)
   --max-iterations N      stop after N iterations (rays, for raycast) and write the current estimate
   --time-limit S          stop after S seconds and write the current estimate
   --aov NAME=FILE         also write an AOV: depth, normal, variance or coverage (repeatable);
-                          float formats (.exr .pfm .tif) keep floats, others are scaled to 0..1
+                          float formats (.exr .pfm .tif) keep floats, others are scaled to 0..1;
+                          all=FILE.exr writes the image set (every buffer, for isfc compare)
   --snapshots DIR         write the image every --every N iterations, or at --at N1,N2,... (and at the end)
   --stats FILE.json       write the render statistics
   --variance-every N      record the top-of-queue variance every N iterations (into the stats)
   --leaf-depth P          progressive: a leaf cell is at most P pixel footprints deep (default 1; 0: the paper's rule)
+  --refine-leaves N       progressive: shade a leaf at its centre (0, the paper), where its pixel's ray
+                          meets the surface near it (1), or also decide silhouette leaves by a ray
+                          test, so that the finished image has no dilation (2, the default)
   --ray-tolerance P       raycast: isolate roots to P pixel footprints before refining (default 1/16)
   --param NAME=VALUE      set a param (repeatable)
   --all-octaves           evaluate every octave of fractal noise in rAA (no skipping; to compare)
@@ -198,6 +209,8 @@ int main(int argc, char** argv) {
         if (a.command == "emit-llvm") return cmd_emit_llvm(a);
         if (a.command == "eval") return cmd_eval(a);
         if (a.command == "render") return cmd_render(a);
+        if (a.command == "import") return cmd_import(a);
+        if (a.command == "compare") return cmd_compare(a);
         usage_error("unknown command '" + a.command + "'");
     } catch (const UsageError& e) {
         std::fprintf(stderr, "isfc: error: %s\n(run 'isfc --help' for usage)\n", e.msg.c_str());

@@ -62,4 +62,78 @@ __attribute__((visibility("default"))) int isf_oiio_read(const char* path, int* 
     return ok ? 0 : -1;
 }
 
+// Writes an image with named channels (names: one per line) and string attributes ("key=value" lines,
+// stored as "isf:key"), as floats.  Returns 0, or -1 with a message in err.
+__attribute__((visibility("default"))) int isf_oiio_write_named(const char* path, int width, int height, int channels,
+                                                                const float* data, const char* names, const char* attrs,
+                                                                char* err, size_t errlen) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) {
+        std::snprintf(err, errlen, "unknown image format");
+        return -1;
+    }
+    OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::FLOAT);
+    spec.channelnames.clear();
+    std::string line;
+    for (const char* c = names;; c++) {
+        if (*c == '\n' || *c == 0) {
+            spec.channelnames.push_back(line);
+            line.clear();
+            if (*c == 0) break;
+        } else {
+            line += *c;
+        }
+    }
+    if (int(spec.channelnames.size()) != channels) {
+        std::snprintf(err, errlen, "%d channel names for %d channels", int(spec.channelnames.size()), channels);
+        return -1;
+    }
+    for (const char* c = attrs; c && *c;) {
+        const char* e = std::strchr(c, '\n');
+        std::string kv = e ? std::string(c, e) : std::string(c);
+        size_t eq = kv.find('=');
+        if (eq != std::string::npos) spec.attribute("isf:" + kv.substr(0, eq), kv.substr(eq + 1));
+        c = e ? e + 1 : c + kv.size();
+    }
+    if (!out->open(path, spec)) {
+        std::snprintf(err, errlen, "%s", out->geterror().c_str());
+        return -1;
+    }
+    bool ok = out->write_image(OIIO::TypeDesc::FLOAT, data);
+    std::string e = ok ? "" : out->geterror();
+    ok = out->close() && ok;
+    if (!ok) {
+        std::snprintf(err, errlen, "%s", e.empty() ? "write failed" : e.c_str());
+        return -1;
+    }
+    return 0;
+}
+
+// Reads an image as floats with its channel names (one per line) and its "isf:" string attributes
+// ("key=value" lines), truncated to the buffers given.  *data is malloc'ed.  Returns 0 or -1 with err.
+__attribute__((visibility("default"))) int isf_oiio_read_named(const char* path, int* width, int* height, int* channels,
+                                                               float** data, char* names, size_t nameslen, char* attrs,
+                                                               size_t attrslen, char* err, size_t errlen) {
+    if (isf_oiio_read(path, width, height, channels, data, err, errlen) != 0) return -1;
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        std::snprintf(err, errlen, "%s", OIIO::geterror().c_str());
+        std::free(*data);
+        *data = nullptr;
+        return -1;
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    std::string n, a;
+    for (size_t i = 0; i < spec.channelnames.size(); i++) n += (i ? "\n" : "") + spec.channelnames[i];
+    for (const auto& p : spec.extra_attribs) {
+        std::string key = p.name().string();
+        if (key.rfind("isf:", 0) == 0 && p.type() == OIIO::TypeDesc::STRING)
+            a += key.substr(4) + "=" + std::string(p.get_string()) + "\n";
+    }
+    in->close();
+    std::snprintf(names, nameslen, "%s", n.c_str());
+    std::snprintf(attrs, attrslen, "%s", a.c_str());
+    return 0;
+}
+
 } // extern "C"

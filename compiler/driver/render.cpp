@@ -89,6 +89,10 @@ std::string write_aov(const Aov& aov, const Frame& f) {
     return write_image(aov.path, f.w, f.h, 1, v.data());
 }
 
+const char* method_name(int m) {
+    return m == ISF_METHOD_RAYCAST ? "raycast" : m == ISF_METHOD_REFERENCE ? "reference" : "progressive";
+}
+
 std::string json_number(double v) {
     if (!std::isfinite(v)) return v > 0 ? "1e999" : (v < 0 ? "-1e999" : "null");
     char buf[64];
@@ -101,7 +105,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     auto u = [](uint64_t v) { return std::to_string(v); };
     std::string j = "{\n";
     j += "  \"scene\": \"" + scene + "\",\n";
-    j += "  \"method\": \"" + std::string(s.method == ISF_METHOD_RAYCAST ? "raycast" : "progressive") + "\",\n";
+    j += "  \"method\": \"" + std::string(method_name(s.method)) + "\",\n";
     j += "  \"width\": " + std::to_string(s.width) + ",\n  \"height\": " + std::to_string(s.height) + ",\n";
     j += "  \"done\": " + std::string(s.done ? "true" : "false") + ",\n";
     j += "  \"cancelled\": " + std::string(s.cancelled ? "true" : "false") + ",\n";
@@ -139,14 +143,18 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
 int cmd_render(const Args& a) {
     a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
             "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet",
-            "--all-octaves"});
+            "--all-octaves", "--samples", "--refine-leaves"});
     if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
     if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
     const std::string input = a.positional[0];
     const std::string out_path = a.value("-o");
     std::string method = a.value("--method", "progressive");
-    if (method != "progressive" && method != "raycast")
-        usage_error("'--method' is progressive or raycast, not '" + method + "'");
+    if (method != "progressive" && method != "raycast" && method != "reference")
+        usage_error("'--method' is progressive, raycast or reference, not '" + method + "'");
+    uint64_t samples = a.count("--samples", 1, ISF_MAX_SAMPLES);
+    if (a.has("--samples") && (samples == 0 || method != "reference"))
+        usage_error(samples == 0 ? "'--samples' needs 1 to " + std::to_string(ISF_MAX_SAMPLES) + " samples per pixel side"
+                                 : "'--samples' is for '--method reference'");
     uint64_t width = a.count("--width", 0, ISF_MAX_SIDE), height = a.count("--height", 0, ISF_MAX_SIDE);
     if ((a.has("--width") && width == 0) || (a.has("--height") && height == 0))
         usage_error("an image needs at least one pixel in each direction");
@@ -154,6 +162,7 @@ int cmd_render(const Args& a) {
     double time_limit = a.number("--time-limit", 0, 0, 1e9);
     double leaf_depth = a.number("--leaf-depth", 1.0, 0, 1e6);
     double ray_tolerance = a.number("--ray-tolerance", 1.0 / 16, 1e-6, 1e6);
+    uint64_t refine_leaves = a.count("--refine-leaves", 2, 2);
     uint64_t variance_every = a.count("--variance-every", 0, UINT64_MAX / 2);
     bool quiet = a.has("-q") || a.has("--quiet");
     isf_noise_set_octave_skipping(!a.has("--all-octaves"));
@@ -162,9 +171,12 @@ int cmd_render(const Args& a) {
         size_t eq = spec.find('=');
         std::string name = eq == std::string::npos ? spec : spec.substr(0, eq);
         if (eq == std::string::npos || eq + 1 >= spec.size())
-            usage_error("'--aov' takes NAME=FILE (NAME: depth, normal, variance or coverage), not '" + spec + "'");
-        if (name != "depth" && name != "normal" && name != "variance" && name != "coverage")
-            usage_error("unknown AOV '" + name + "' (the AOVs are depth, normal, variance and coverage)");
+            usage_error("'--aov' takes NAME=FILE (NAME: depth, normal, variance, coverage or all), not '" + spec + "'");
+        if (name != "depth" && name != "normal" && name != "variance" && name != "coverage" && name != "all")
+            usage_error("unknown AOV '" + name + "' (the AOVs are depth, normal, variance, coverage, and all: the image set)");
+        std::string file = spec.substr(eq + 1);
+        if (name == "all" && (file.size() < 4 || file.substr(file.size() - 4) != ".exr"))
+            usage_error("'--aov all=FILE' writes an image set, an OpenEXR file: FILE must end in .exr, not '" + file + "'");
         aovs.push_back({name, spec.substr(eq + 1)});
     }
     std::string snap_dir = a.value("--snapshots");
@@ -283,9 +295,11 @@ int cmd_render(const Args& a) {
     bounds.radius = sc.bounds_radius;
     isf_render_options ro;
     isf_render_options_default(&ro);
-    ro.method = method == "raycast" ? ISF_METHOD_RAYCAST : ISF_METHOD_PROGRESSIVE;
+    ro.method = method == "raycast" ? ISF_METHOD_RAYCAST : method == "reference" ? ISF_METHOD_REFERENCE : ISF_METHOD_PROGRESSIVE;
+    ro.samples = int(samples);
     ro.leaf_depth = leaf_depth;
     ro.ray_tolerance = ray_tolerance;
+    ro.refine_leaves = int(refine_leaves);
     ro.variance_every = variance_every;
     isf_surface surf{k.point, k.raa, params.data(), int(params.size()), k.value};
     char rerr[256];
@@ -336,8 +350,8 @@ int cmd_render(const Args& a) {
         if (time_limit > 0 && elapsed >= time_limit) break;
         if (tty && std::chrono::duration<double>(std::chrono::steady_clock::now() - last_bar).count() > 0.1) {
             last_bar = std::chrono::steady_clock::now();
-            if (st.method == ISF_METHOD_RAYCAST)
-                std::fprintf(stderr, "\r  raycast  %5.1f%%  %llu rays  %.2f s   ", 100.0 * st.iterations / (double(st.width) * st.height),
+            if (st.method != ISF_METHOD_PROGRESSIVE)
+                std::fprintf(stderr, "\r  %s  %5.1f%%  %llu rays  %.2f s   ", method.c_str(), 100.0 * st.iterations / (double(st.width) * st.height),
                              (unsigned long long)st.iterations, elapsed);
             else
                 std::fprintf(stderr, "\r  progressive  %llu iterations  queue %llu  top <f> %.3g  %.2f s   ",
@@ -355,7 +369,18 @@ int cmd_render(const Args& a) {
     std::string e = write_image(out_path, frame.w, frame.h, 3, frame.rgb.data());
     if (!e.empty() && failure.empty()) failure = e;
     for (const Aov& v : aovs) {
-        e = write_aov(v, frame);
+        if (v.name == "all") {
+            ImageSet set;
+            set.width = frame.w, set.height = frame.h;
+            set.rgb = frame.rgb, set.depth = frame.depth, set.normal = frame.normal;
+            set.variance = frame.variance, set.coverage = frame.coverage;
+            const isf_camera* cam = isf_renderer_camera(r);
+            set.pixel_angle = std::sqrt(cam->pu[0] * cam->pu[0] + cam->pu[1] * cam->pu[1] + cam->pu[2] * cam->pu[2]);
+            set.method = method, set.scene = input;
+            e = write_image_set(v.path, set);
+        } else {
+            e = write_aov(v, frame);
+        }
         if (!e.empty() && failure.empty()) failure = e;
     }
     if (!stats_path.empty()) {
@@ -372,7 +397,7 @@ int cmd_render(const Args& a) {
     }
     if (!quiet)
         std::fprintf(stderr, "isfc: wrote %s (%d x %d, %s, %llu %s, %.3f s%s)\n", out_path.c_str(), frame.w, frame.h,
-                     method.c_str(), (unsigned long long)st.iterations, st.method == ISF_METHOD_RAYCAST ? "rays" : "iterations",
+                     method.c_str(), (unsigned long long)st.iterations, st.method != ISF_METHOD_PROGRESSIVE ? "rays" : "iterations",
                      st.seconds, st.done ? "" : ", stopped early: the current estimate");
     return g_interrupted.load() ? 130 : 0;
 }

@@ -32,7 +32,7 @@ const std::string& scratch() {
     return dir;
 }
 
-std::string quote(const std::string& s) {
+inline std::string quote(const std::string& s) {
     std::string q = "'";
     for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
     return q + "'";
@@ -43,7 +43,7 @@ struct Run {
     std::string out, err;
 };
 
-Run isfc(std::initializer_list<std::string> args) {
+inline Run isfc(std::initializer_list<std::string> args) {
     const std::string& d = scratch();
     std::string cmd = "timeout 60 " + quote(ISFC_PATH);
     for (const std::string& a : args) cmd += " " + quote(a);
@@ -56,7 +56,7 @@ Run isfc(std::initializer_list<std::string> args) {
     return r;
 }
 
-std::string write_file(const std::string& name, const std::string& text) {
+inline std::string write_file(const std::string& name, const std::string& text) {
     std::string path = scratch() + "/" + name;
     std::ofstream(path, std::ios::binary) << text;
     return path;
@@ -64,9 +64,9 @@ std::string write_file(const std::string& name, const std::string& text) {
 
 const std::string kSphere = isf::test::source_path("examples/sphere.isf");
 
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+inline bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-size_t count_lines_starting(const std::string& s, const std::string& prefix) {
+inline size_t count_lines_starting(const std::string& s, const std::string& prefix) {
     size_t n = 0, pos = 0;
     while (pos < s.size()) {
         size_t nl = s.find('\n', pos);
@@ -78,7 +78,7 @@ size_t count_lines_starting(const std::string& s, const std::string& prefix) {
 }
 
 // A usage error: status 2, one message on stderr (and the hint), nothing on stdout.
-void check_usage_error(const Run& r, const std::string& message) {
+inline void check_usage_error(const Run& r, const std::string& message) {
     INFO("stderr: " << r.err);
     CHECK(r.status == 2);
     CHECK(r.out.empty());

@@ -202,8 +202,8 @@ TEST_CASE("isfc render: wrong command lines exit with 2", "[cli][render]") {
     std::string out = d + "/x.png";
     check_usage_error(isfc({"render", kSphere}), "'render' needs -o FILE");
     check_usage_error(isfc({"render", "-o", out}), "'render' takes one FILE.isf");
-    check_usage_error(isfc({"render", kSphere, "-o"}), "option '-o' needs an output image path");
-    check_usage_error(isfc({"render", kSphere, "-o", out, "--method", "magic"}), "'--method' is progressive or raycast");
+    check_usage_error(isfc({"render", kSphere, "-o"}), "option '-o' needs an output path");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--method", "magic"}), "'--method' is progressive, raycast or reference");
     check_usage_error(isfc({"render", kSphere, "-o", out, "--width", "0"}), "at least one pixel");
     check_usage_error(isfc({"render", kSphere, "-o", out, "--width", "-5"}), "'--width' needs a whole number");
     check_usage_error(isfc({"render", kSphere, "-o", out, "--width", "abc"}), "'--width' needs a whole number");

@@ -57,50 +57,54 @@ long covered(const Rendered& r) {
 
 } // namespace
 
-TEST_CASE("Progressive and ray-cast renders agree on every example", "[golden][agreement]") {
+TEST_CASE("Progressive, ray-cast and reference renders agree on every example", "[golden][agreement]") {
     for (const std::string& f : example_files()) {
         std::string src = read_text(f);
-        Rendered prog = render(src, 200, 150), ray = render(src, 200, 150, ISF_METHOD_RAYCAST);
-        long diff, far, ray_only;
-        coverage_diff(prog, ray, 2, diff, far, &ray_only);
-        long cov = covered(ray);
-        // depth where both see the surface: in pixel footprints of the ray caster's depth
+        Rendered prog = render(src, 200, 150), ray = render(src, 200, 150, ISF_METHOD_RAYCAST),
+                 ref = render(src, 200, 150, ISF_METHOD_REFERENCE);
+        long pdiff, pfar, ref_only_p, rdiff, rfar, ref_only_r;
+        coverage_diff(prog, ref, 2, pdiff, pfar, &ref_only_p);
+        coverage_diff(ray, ref, 2, rdiff, rfar, &ref_only_r);
+        long cov = covered(ref);
+        // depth where both see the surface, in pixel footprints of the reference's depth
         double pu = std::sqrt(prog.cam.pu[0] * prog.cam.pu[0] + prog.cam.pu[1] * prog.cam.pu[1] + prog.cam.pu[2] * prog.cam.pu[2]);
-        long both = 0, close = 0;
-        for (size_t p = 0; p < prog.coverage.size(); p++) {
-            if (!(prog.coverage[p] != 0 && ray.coverage[p] != 0)) continue;
-            both++;
-            double foot = ray.depth[p] * pu; // (depth along the ray ~ distance; a footprint at that distance)
-            if (std::fabs(prog.depth[p] - ray.depth[p]) <= 0.5 * foot) close++;
-        }
-        INFO(f << ": covered " << cov << ", coverage differs at " << diff << " pixels (" << ray_only
-               << " seen by the ray caster alone; " << far
-               << " more than 2 pixels from a silhouette); depth within half a footprint at " << close << " of " << both);
+        auto depth_close = [&](const Rendered& a, double within, long& both) {
+            long close = 0;
+            both = 0;
+            for (size_t p = 0; p < a.coverage.size(); p++) {
+                if (!(a.coverage[p] != 0 && ref.coverage[p] != 0)) continue;
+                both++;
+                if (std::fabs(a.depth[p] - ref.depth[p]) <= within * ref.depth[p] * pu) close++;
+            }
+            return close;
+        };
+        long pboth, rboth;
+        long pclose = depth_close(prog, 0.01, pboth), rclose = depth_close(ray, 0.5, rboth);
+        INFO(f << ": the reference covers " << cov << "; the progressive render differs at " << pdiff << " pixels ("
+               << ref_only_p << " missed), its depth within 0.01 footprint at " << pclose << " of " << pboth
+               << "; the ray caster differs at " << rdiff << " (" << ref_only_r << " missed, " << rfar
+               << " more than 2 pixels from a silhouette), its depth within half a footprint at " << rclose << " of " << rboth);
 
         CHECK(prog.stats.done);
         CHECK(ray.stats.done);
-        // Measured at 200x150: the progressive renderer never misses a pixel that the ray caster sees; it
-        // dilates silhouettes (ranges are conservative and its leaves are about a pixel, against the
-        // ray caster's 1/16 of a pixel): 1.4% (sphere) to 8.4% (csg, min/max edges) of the covered
-        // pixels, all within 2 pixels of a silhouette.  Depth agrees within half a footprint at 95.6%
-        // (csg) to 99.7% of the pixels both cover; the rest are dilated pixels and sharp creases.
-        //
-        // Noisy surfaces have detail at the pixel's size: a leaf can hold a bump in front of what the
-        // pixel's centre ray hits (a dilated bump: the depths then differ by more than a footprint),
-        // and small holes make silhouettes everywhere.  For them (measured: fig6_perlin3 83% of the
-        // depths within half a footprint, 86 of 10292 pixels more than 2 pixels from a silhouette),
-        // the tolerances below are wider; nothing missed holds for every scene.
-        bool noisy = false;
-        {
-            auto fr = compile_ok(src);
-            for (const Node& nd : fr->graph.nodes)
-                noisy |= nd.op == Op::Perlin || nd.op == Op::Sparse || nd.op == Op::Worley || nd.op == Op::Fractal;
-        }
+        CHECK(ref.stats.done);
         CHECK(cov > 100);
-        CHECK(ray_only == 0);                             // nothing missed
-        CHECK(far <= (noisy ? 0.01 * cov : 0));           // differences at silhouettes
-        CHECK(diff <= 0.10 * cov);                        // and few of them
-        CHECK(close >= (noisy ? 0.80 : 0.95) * both);     // the same depth almost everywhere
+        // The progressive renderer resolves a leaf with no sign change near it by the reference's ray
+        // test, so its finished image covers exactly the reference's pixels (measured: 0 differences
+        // on every example at 200x150), and its depth is a root of the same ray: within 0.01 of a
+        // footprint almost everywhere (a leaf's root is refined to 1/1000 of the leaf's depth; where
+        // the ray crosses the surface more than once inside a leaf, the roots may differ).
+        CHECK(pdiff == 0);
+        CHECK(pclose >= 0.99 * pboth);
+        // The ray caster accepts the first interval of 1/16 footprint that the rAA kernel cannot
+        // exclude: it never misses a pixel, and dilates silhouettes where rays pass closer than its
+        // ranges can tell (measured: at most 5 pixels of an example, all at silhouettes).
+        CHECK(ref_only_r == 0);
+        CHECK(rfar == 0);
+        CHECK(rdiff <= 0.01 * cov);
+        CHECK(rclose >= 0.95 * rboth);
+        WARN(f << ": progressive depth within 0.01 footprint at " << pclose << " of " << pboth << "; ray caster extra "
+               << rdiff << ", depth within half a footprint at " << rclose << " of " << rboth);
     }
 }
 

@@ -71,7 +71,12 @@ int isf_camera_make(const isf_view *view, isf_camera *cam, char *err, size_t err
 void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, double vb, double ta, double tb,
                      isf_raa xyz[3]);
 
-enum { ISF_METHOD_PROGRESSIVE = 0, ISF_METHOD_RAYCAST = 1 };
+/* The progressive renderer; the ray-casting baseline; the reference (ground truth for the benchmark:
+ * per pixel the first root along the ray through its centre, isolated with the rAA kernel down to
+ * 2^-16 pixel footprints and refined to near machine precision, never stopping early at an interval
+ * whose ends have the same sign; optionally supersampled). */
+enum { ISF_METHOD_PROGRESSIVE = 0, ISF_METHOD_RAYCAST = 1, ISF_METHOD_REFERENCE = 2 };
+#define ISF_MAX_SAMPLES 16
 
 typedef struct isf_render_options {
     int method;
@@ -81,9 +86,12 @@ typedef struct isf_render_options {
     /* Progressive: a leaf cell also has a depth extent (w_t of eq. 9c) of at most this many pixel
      * footprints (0: the paper's leaf rule, eq. 10, alone). */
     double leaf_depth;
-    /* Progressive: a leaf is shaded where the ray through the pixel centre it covers meets the surface
-     * inside the leaf (a few secant steps with the value kernel), not at the leaf's centre; 0: at the
-     * centre, as the paper does. */
+    /* Progressive, how a leaf is shaded.  0: at its centre, as the paper does.  1: where the ray through
+     * the pixel centre it covers meets the surface inside it or a few leaf depths behind (a few secant
+     * steps with the value kernel); without a sign change there, at the centre.  2 (the default): as 1,
+     * and without a sign change, the ray test of the reference from the leaf on decides: shaded at the
+     * first root, or background; the finished image then has no dilation (it costs silhouette
+     * pixels a ray test each). */
     int refine_leaves;
     /* Ray caster: the isolated root interval is at most this many pixel footprints long before the
      * point kernel refines it (the accuracy setting of the baseline). */
@@ -92,9 +100,12 @@ typedef struct isf_render_options {
     uint64_t variance_every;
     /* Cells kept in the queue at most (0: a default from the image size). */
     uint64_t max_queue;
+    /* Reference: the shaded colour averages samples x samples rays over each pixel (0 or 1: the centre
+     * ray alone; at most ISF_MAX_SAMPLES). */
+    int samples;
 } isf_render_options;
 
-/* The defaults: progressive, derived depth planes, leaf_depth 1, refine_leaves 1, ray_tolerance 1/16. */
+/* The defaults: progressive, derived depth planes, leaf_depth 1, refine_leaves 2, ray_tolerance 1/16. */
 void isf_render_options_default(isf_render_options *o);
 
 typedef struct isf_surface {
@@ -110,7 +121,7 @@ typedef struct isf_stats {
     int done;       /* 1 when the image is complete */
     int cancelled;  /* 1 when cancelled */
     int width, height;
-    uint64_t iterations;      /* progressive: cells taken from the queue; ray caster: rays */
+    uint64_t iterations;      /* progressive: cells taken from the queue; ray caster, reference: pixels */
     uint64_t cells_pushed;    /* into the queue */
     uint64_t cells_discarded; /* tested and excluded (0 not in the range) */
     uint64_t leaves;          /* leaf cells rendered */
@@ -160,6 +171,11 @@ typedef struct isf_image {
     float *rgb, *depth, *normal, *variance, *coverage;
 } isf_image;
 void isf_renderer_snapshot(isf_renderer *r, const isf_image *out);
+
+/* The reference's first intersection along the ray through the image point (u, v) (pixel (i, j) has
+ * its centre at (i + 1/2, j + 1/2)): returns 1 on a hit, with the Euclidean distance from the eye and
+ * the point (either may be NULL), else 0.  Thread-safe (it waits for a running step). */
+int isf_renderer_pick(isf_renderer *r, double u, double v, double *distance, double point[3]);
 
 /* ---- the two-thread model ---- */
 
