@@ -303,7 +303,7 @@ int bench_scene(const SceneSource& sc, const Options& o, std::string& csv, std::
     for (int k = 1; k < 10; k++) tenths.push_back(uint64_t(w) * h * k / 10);
     ro.method = ISF_METHOD_RAYCAST;
     for (const Point& p : measure(sc, o, ro, tenths, ref, angle, "raycast", "", nullptr)) pts.push_back(p);
-    for (double tol : o.quick ? std::vector<double>{1.0, 1.0 / 64} : std::vector<double>{4.0, 1.0, 0.25, 1.0 / 64}) {
+    for (double tol : o.quick ? std::vector<double>{1.0, 1.0 / 64} : std::vector<double>{4.0, 1.0, 1.0 / 64}) {
         ro.ray_tolerance = tol;
         char setting[64];
         std::snprintf(setting, sizeof setting, "tolerance %g", tol);

@@ -27,6 +27,12 @@
 #include <string.h>
 #include <time.h>
 
+/* The phases of a render that a profile tells apart (BENCHMARKS.md, "Where the time goes"): kernel
+ * calls (test_cell, value_at, the point kernel), queue operations, marching, shading, pixel writes.
+ * Kept out of line so that perf attributes their own time to them; a call costs nanoseconds against
+ * the microseconds of a kernel. */
+#define PROFILED __attribute__((noinline))
+
 #define MAX_LEVEL 52 /* t-tree depth: index * h stays exact in a double */
 #define CHUNK_BITS 16
 #define CHUNK (1u << CHUNK_BITS)
@@ -131,7 +137,7 @@ static void pixel_span(double a, double b, int n, int *lo, int *hi) {
     *hi = h;
 }
 
-static void fill(isf_renderer *r, double ua, double ub, double va, double vb, uint32_t rec) {
+static PROFILED void fill(isf_renderer *r, double ua, double ub, double va, double vb, uint32_t rec) {
     int i0, i1, j0, j1;
     pixel_span(ua, ub, r->cam.width, &i0, &i1);
     pixel_span(va, vb, r->cam.height, &j0, &j1);
@@ -145,7 +151,7 @@ static void fill(isf_renderer *r, double ua, double ub, double va, double vb, ui
 /* values along a ray                                                                             */
 
 /* f at o + t d, by the value kernel (or the point kernel's value). */
-static double value_at(isf_renderer *r, const double d[3], double t) {
+static PROFILED double value_at(isf_renderer *r, const double d[3], double t) {
     double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
     if (r->value) {
         r->st.value_evals++;
@@ -160,7 +166,7 @@ static double value_at(isf_renderer *r, const double d[3], double t) {
 /* A root of f along o + t d in [a, b], where fa = f(a) and fb = f(b) have opposite signs: the Illinois
  * variant of regula falsi (bisection where the secant leaves the bracket), until the bracket is at
  * most tol long or after maxit evaluations. */
-static double refine_root(isf_renderer *r, const double d[3], double a, double b, double fa, double fb, double tol,
+static PROFILED double refine_root(isf_renderer *r, const double d[3], double a, double b, double fa, double fb, double tol,
                           int maxit) {
     int side = 0;
     double c = 0.5 * (a + b);
@@ -188,7 +194,7 @@ static double refine_root(isf_renderer *r, const double d[3], double a, double b
 
 /* The colour (Blinn-Phong, two-sided) of the point x with the gradient g, and the unit normal (0 when
  * the gradient is unusable). */
-static void shade_color(const isf_renderer *r, const double x[3], const double g[3], float rgb[3], float normal[3]) {
+static PROFILED void shade_color(const isf_renderer *r, const double x[3], const double g[3], float rgb[3], float normal[3]) {
     double to_eye[3] = {r->cam.o[0] - x[0], r->cam.o[1] - x[1], r->cam.o[2] - x[2]};
     double dist = norm3(to_eye);
     double V[3];
@@ -220,7 +226,7 @@ static void shade_color(const isf_renderer *r, const double x[3], const double g
 }
 
 /* Shades the point x with the gradient g; writes a record. */
-static uint32_t shade_point(isf_renderer *r, const double x[3], const double g[3], double variance) {
+static PROFILED uint32_t shade_point(isf_renderer *r, const double x[3], const double g[3], double variance) {
     uint32_t idx = rec_new(r);
     if (idx == 0) return 0;
     record *rec = rec_at(r, idx);
@@ -241,7 +247,7 @@ static void cell_t(const isf_renderer *r, uint32_t level, uint64_t index, double
 }
 
 /* Evaluates the rAA kernel over a cell; returns 1 when 0 may lie in the range; *var = <f>. */
-static int test_cell(isf_renderer *r, double ua, double ub, double va, double vb, double ta, double tb, float *var) {
+static PROFILED int test_cell(isf_renderer *r, double ua, double ub, double va, double vb, double ta, double tb, float *var) {
     isf_raa xyz[3], f;
     isf_cell_coords(&r->cam, ua, ub, va, vb, ta, tb, xyz);
     r->raa(xyz, r->params, &f);
@@ -262,8 +268,9 @@ static int test(isf_renderer *r, cell *c) {
 /* How first_root (the ray caster, below) accepts an interval. */
 enum {
     ROOT_RAY,   /* the ray caster: the first interval of ray_tolerance footprints */
-    ROOT_LEAF,  /* a progressive leaf without a sign change near it: a sign change within 1/16
-                   footprint, or an interval of 2^-16 footprints (a tangent) */
+    ROOT_LEAF,  /* a progressive leaf without a sign change near it: the ray caster's rule at 1/16 of
+                   a footprint (an exact rule costs twice as much where the surface has detail finer
+                   than a pixel, for a coverage that differs at a few silhouette pixels in 10^4) */
     ROOT_EXACT  /* the reference: a sign change within 2^-16 footprints, or 2^-40 of the depth */
 };
 
@@ -304,8 +311,9 @@ static void render_cell(isf_renderer *r, const cell *c, int leaf) {
         if (!found && r->opt.refine_leaves >= 2) {
             /* No sign change near the leaf: the pixel's ray may graze the surface, meet it farther
              * behind, or miss it (a leaf that passes its test is only "may hold the surface").  The
-             * reference's ray test from the leaf on decides: shaded at the first root, or background;
-             * so that the finished image has no dilation.  It runs at silhouettes only. */
+             * ray caster's test from the leaf on decides: shaded at the first root, or background;
+             * so that the finished image covers what the ray caster's does.  It runs where the leaves
+             * miss the surface: at silhouettes, and where it has detail finer than a pixel. */
             double t;
             float var;
             if (!first_root(r, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
@@ -341,7 +349,7 @@ static void extents(const isf_renderer *r, const cell *c, double *wu, double *wv
 /* ---------------------------------------------------------------------------------------------- */
 /* the priority queue: a binary max-heap on <f>                                                   */
 
-static void heap_push(isf_renderer *r, const cell *c) {
+static PROFILED void heap_push(isf_renderer *r, const cell *c) {
     if (r->heap_n >= r->max_queue) {
         r->st.queue_dropped++; /* full: the cell stays as it was rendered, at its coarser level */
         return;
@@ -372,7 +380,7 @@ static void heap_push(isf_renderer *r, const cell *c) {
     }
 }
 
-static cell heap_pop(isf_renderer *r) {
+static PROFILED cell heap_pop(isf_renderer *r) {
     cell top = r->heap[0];
     cell last = r->heap[--r->heap_n];
     size_t i = 0, n = r->heap_n;
@@ -395,7 +403,7 @@ static cell heap_pop(isf_renderer *r) {
  * level and with the same image-plane extent, that may: depth first along the t-tree, testing the
  * largest block that starts where the search stands and skipping the whole block when it is empty.
  * Returns 1 with c updated, or 0 when nothing lies behind. */
-static int march(isf_renderer *r, cell *c) {
+static PROFILED int march(isf_renderer *r, cell *c) {
     uint32_t k = c->level;
     uint64_t end = 1ull << k;
     uint64_t j = c->index + 1;
@@ -517,11 +525,12 @@ static void iterate(isf_renderer *r) {
 
 /* The first root along the ray through the image point (u, v): o + t d, t in [t_start, t_far].
  * Intervals are taken front to back; one that the rAA kernel excludes holds no root, the others are
- * halved.  The ray caster accepts the first interval that is at most ray_tolerance pixel footprints
- * long.  The other modes only accept one whose ends have opposite signs once it is short enough, and
- * halve the others on, down to a floor (then a tangent: the ranges cannot tell the surface from the
- * ray): an early exit can miss neither a thin feature nor a root in front of another.  A sign change
- * is then refined with the value kernel to near machine precision.  Returns 1 on a hit, with t and
+ * halved.  The ray caster (and a leaf) accepts the first interval that is at most ray_tolerance (1/16)
+ * pixel footprints long.  The reference only accepts one whose ends have opposite signs once it is at
+ * most 2^-16 footprints long, and halves the others on, down to 2^-40 of the depth (then a tangent:
+ * the ranges cannot tell the surface from the ray): an early exit can miss neither a thin feature nor
+ * a root in front of another.  A sign change is then refined with the value kernel to near machine
+ * precision.  Returns 1 on a hit, with t and
  * the variance of the interval. */
 static int first_root(isf_renderer *r, double u, double v, int mode, const double d[3], double t_start, double *t_hit,
                       float *var_hit) {
@@ -533,20 +542,20 @@ static int first_root(isf_renderer *r, double u, double v, int mode, const doubl
     stack[sp].b = r->t_far;
     sp++;
     double tol_px = mode == ROOT_RAY ? r->opt.ray_tolerance : mode == ROOT_LEAF ? 1.0 / 16 : 0x1p-16;
+    int exact = mode == ROOT_EXACT;
     while (sp > 0) {
         sp--;
         double ta = stack[sp].a, tb = stack[sp].b;
         float var;
         if (!test_cell(r, u, u, v, v, ta, tb, &var)) continue;
         double tol = tol_px * tb * r->pu_len;
-        double floor = mode == ROOT_LEAF ? 0x1p-16 * tb * r->pu_len : 0x1p-40 * tb;
         double mid = 0.5 * (ta + tb);
         int last = !(mid > ta && mid < tb) || sp + 2 > (int)(sizeof stack / sizeof stack[0]) ||
-                   (mode != ROOT_RAY && tb - ta <= floor);
+                   (exact && tb - ta <= 0x1p-40 * tb);
         if (tb - ta <= tol || last) {
             double fa = value_at(r, d, ta), fb = value_at(r, d, tb);
             int change = (fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb);
-            if (change || mode == ROOT_RAY || last) {
+            if (change || !exact || last) {
                 *t_hit = change ? refine_root(r, d, ta, tb, fa, fb, 0x1p-50 * tb, 200) : mid;
                 *var_hit = var;
                 return 1;

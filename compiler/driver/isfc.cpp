@@ -58,8 +58,8 @@ render options:
   --variance-every N      record the top-of-queue variance every N iterations (into the stats)
   --leaf-depth P          progressive: a leaf cell is at most P pixel footprints deep (default 1; 0: the paper's rule)
   --refine-leaves N       progressive: shade a leaf at its centre (0, the paper), where its pixel's ray
-                          meets the surface near it (1), or also decide silhouette leaves by a ray
-                          test, so that the finished image has no dilation (2, the default)
+                          meets the surface near it (1), or also decide the others by a ray test, so
+                          that the finished image has no dilation (2, the default)
   --ray-tolerance P       raycast: isolate roots to P pixel footprints before refining (default 1/16)
   --param NAME=VALUE      set a param (repeatable)
   --all-octaves           evaluate every octave of fractal noise in rAA (no skipping; to compare)

@@ -89,13 +89,17 @@ TEST_CASE("Progressive, ray-cast and reference renders agree on every example", 
         CHECK(ray.stats.done);
         CHECK(ref.stats.done);
         CHECK(cov > 100);
-        // The progressive renderer resolves a leaf with no sign change near it by the reference's ray
-        // test, so its finished image covers exactly the reference's pixels (measured: 0 differences
-        // on every example at 200x150), and its depth is a root of the same ray: within 0.01 of a
-        // footprint almost everywhere (a leaf's root is refined to 1/1000 of the leaf's depth; where
-        // the ray crosses the surface more than once inside a leaf, the roots may differ).
-        CHECK(pdiff == 0);
-        CHECK(pclose >= 0.99 * pboth);
+        // The progressive renderer resolves a leaf with no sign change near it by the ray caster's test
+        // along its pixel's ray, so its finished image covers what the ray caster's does: it never
+        // misses a pixel, and differs from the reference at a few silhouette pixels (measured at
+        // 200x150: at most 5, 0.11% of the covered pixels, as many as the ray caster); its depth is
+        // a root of the same ray, within 0.01 of a footprint at 94% (ground) to 100% of the pixels
+        // (a leaf's root is refined to 1/1000 of the leaf's depth; the ray may cross the surface
+        // more than once inside a leaf where the detail is finer than a pixel).
+        CHECK(ref_only_p == 0);
+        CHECK(pfar == 0);
+        CHECK(pdiff <= 0.002 * cov);
+        CHECK(pclose >= 0.9 * pboth);
         // The ray caster accepts the first interval of 1/16 footprint that the rAA kernel cannot
         // exclude: it never misses a pixel, and dilates silhouettes where rays pass closer than its
         // ranges can tell (measured: at most 5 pixels of an example, all at silhouettes).

@@ -19,8 +19,9 @@
  * Booleans (results of comparisons) are tri-state values in the same struct: false = {0,..,k=0},
  * true = {1,..,k=0}, undecided = {0.5,..,k=0.5}; i.e. the interval [lo, hi] within {0, 1}.
  *
- * These functions are compiled natively (the reference interpreter, the runtime) and to LLVM bitcode that
- * is linked into, and inlined into, every JIT rAA kernel: there is one implementation of each rule.
+ * These functions are compiled natively, once: the reference interpreter, the runtime and every JIT rAA
+ * kernel call them (a kernel is a sequence of calls of these rules; compiler/codegen.cpp says why they
+ * are not inlined): there is one implementation of each rule.
  */
 #ifndef ISF_RAA_H
 #define ISF_RAA_H

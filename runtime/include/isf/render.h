@@ -89,9 +89,9 @@ typedef struct isf_render_options {
     /* Progressive, how a leaf is shaded.  0: at its centre, as the paper does.  1: where the ray through
      * the pixel centre it covers meets the surface inside it or a few leaf depths behind (a few secant
      * steps with the value kernel); without a sign change there, at the centre.  2 (the default): as 1,
-     * and without a sign change, the ray test of the reference from the leaf on decides: shaded at the
-     * first root, or background; the finished image then has no dilation (it costs silhouette
-     * pixels a ray test each). */
+     * and without a sign change, the ray caster's test (1/16 footprint) from the leaf on decides:
+     * shaded at the first root, or background; the finished image then covers what the ray
+     * caster's does (it costs such leaves, at silhouettes and sub-pixel detail, a ray test each). */
     int refine_leaves;
     /* Ray caster: the isolated root interval is at most this many pixel footprints long before the
      * point kernel refines it (the accuracy setting of the baseline). */
