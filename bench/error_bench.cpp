@@ -11,6 +11,7 @@
 // deterministic (one thread), so the error of a point is the same in every run.
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
+#include "compiler/scene_render.hpp"
 #include "image_io.hpp"
 #include "lang/vm.hpp"
 #include "plot.hpp"
@@ -99,21 +100,9 @@ bool set_up(const SceneSource& s, const Options& o, Setup& out) {
     for (auto& p : out.fr->graph.params) out.params.push_back(p.value);
     out.params.push_back(0);
     const isf::Scene& sc = out.fr->scene;
-    for (int i = 0; i < 3; i++) out.view.eye[i] = sc.eye[i], out.view.target[i] = sc.target[i], out.view.up[i] = sc.up[i];
-    out.view.fov_deg = sc.fov_deg;
-    out.view.width = o.width ? o.width : sc.width;
-    out.view.height = o.height ? o.height : sc.height;
-    for (int i = 0; i < 3; i++)
-        out.shade.light_dir[i] = sc.light_dir[i], out.shade.light_color[i] = sc.light_color[i],
-        out.shade.albedo[i] = sc.albedo[i], out.shade.background[i] = sc.background[i];
-    out.shade.ambient = sc.ambient, out.shade.specular = sc.specular, out.shade.shininess = sc.shininess;
-    out.bounds = {};
-    out.bounds.kind = sc.bounds == isf::Scene::Bounds::Sphere ? ISF_BOUNDS_SPHERE
-                      : sc.bounds == isf::Scene::Bounds::Box  ? ISF_BOUNDS_BOX
-                                                              : ISF_BOUNDS_NONE;
-    for (int i = 0; i < 3; i++)
-        out.bounds.center[i] = sc.bounds_center[i], out.bounds.min[i] = sc.bounds_min[i], out.bounds.max[i] = sc.bounds_max[i];
-    out.bounds.radius = sc.bounds_radius;
+    out.view = isf::view_of(sc, o.width, o.height);
+    out.shade = isf::shading_of(sc);
+    out.bounds = isf::bounds_of(sc);
     return true;
 }
 

@@ -3,6 +3,7 @@
 // memory.  Usage: render_bench [--runs N] [--width W --height H] FILE.isf...
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
+#include "compiler/scene_render.hpp"
 
 #include "isf/render.h"
 
@@ -55,19 +56,9 @@ int main(int argc, char** argv) {
         std::vector<double> params;
         for (auto& p : fr->graph.params) params.push_back(p.value);
         params.push_back(0);
-        const isf::Scene& sc = fr->scene;
-        isf_view v;
-        for (int i = 0; i < 3; i++) v.eye[i] = sc.eye[i], v.target[i] = sc.target[i], v.up[i] = sc.up[i];
-        v.fov_deg = sc.fov_deg, v.width = W, v.height = H;
-        isf_shading s;
-        for (int i = 0; i < 3; i++)
-            s.light_dir[i] = sc.light_dir[i], s.light_color[i] = sc.light_color[i], s.albedo[i] = sc.albedo[i],
-            s.background[i] = sc.background[i];
-        s.ambient = sc.ambient, s.specular = sc.specular, s.shininess = sc.shininess;
-        isf_bounds b{};
-        b.kind = sc.bounds == isf::Scene::Bounds::Sphere ? ISF_BOUNDS_SPHERE : sc.bounds == isf::Scene::Bounds::Box ? ISF_BOUNDS_BOX : ISF_BOUNDS_NONE;
-        for (int i = 0; i < 3; i++) b.center[i] = sc.bounds_center[i], b.min[i] = sc.bounds_min[i], b.max[i] = sc.bounds_max[i];
-        b.radius = sc.bounds_radius;
+        isf_view v = isf::view_of(fr->scene, W, H);
+        isf_shading s = isf::shading_of(fr->scene);
+        isf_bounds b = isf::bounds_of(fr->scene);
         isf_surface surf{k.point, k.raa, params.data(), int(params.size()), k.value};
         double t[2];
         uint64_t iters[2];

@@ -2,6 +2,7 @@
 #pragma once
 #include "support.hpp"
 
+#include "compiler/scene_render.hpp"
 #include "isf/render.h"
 
 #include <algorithm>
@@ -17,33 +18,6 @@ struct Rendered {
     isf_camera cam{};
 };
 
-inline isf_view view_of(const Scene& sc, int w, int h) {
-    isf_view v;
-    for (int i = 0; i < 3; i++) v.eye[i] = sc.eye[i], v.target[i] = sc.target[i], v.up[i] = sc.up[i];
-    v.fov_deg = sc.fov_deg;
-    v.width = w ? w : sc.width;
-    v.height = h ? h : sc.height;
-    return v;
-}
-
-inline isf_shading shading_of(const Scene& sc) {
-    isf_shading s;
-    for (int i = 0; i < 3; i++)
-        s.light_dir[i] = sc.light_dir[i], s.light_color[i] = sc.light_color[i], s.albedo[i] = sc.albedo[i],
-        s.background[i] = sc.background[i];
-    s.ambient = sc.ambient, s.specular = sc.specular, s.shininess = sc.shininess;
-    return s;
-}
-
-inline isf_bounds bounds_of(const Scene& sc) {
-    isf_bounds b{};
-    b.kind = sc.bounds == Scene::Bounds::Sphere ? ISF_BOUNDS_SPHERE : sc.bounds == Scene::Bounds::Box ? ISF_BOUNDS_BOX : ISF_BOUNDS_NONE;
-    for (int i = 0; i < 3; i++) b.center[i] = sc.bounds_center[i], b.min[i] = sc.bounds_min[i], b.max[i] = sc.bounds_max[i];
-    b.radius = sc.bounds_radius;
-    return b;
-}
-
-// Snapshot of r into a Rendered.
 inline void take(isf_renderer* r, Rendered& out) {
     const isf_camera* cam = isf_renderer_camera(r);
     out.cam = *cam;

@@ -225,6 +225,22 @@ std::string read_image(const std::string& path, int& width, int& height, int& ch
 namespace {
 const char* const kSetChannels[] = {"R", "G", "B", "Z", "N.X", "N.Y", "N.Z", "variance", "coverage"};
 constexpr int kSetN = 9;
+
+// The lines of a text (the module passes channel names and attributes one a line).
+std::vector<std::string> lines_of(const char* text) {
+    std::vector<std::string> out;
+    std::string line;
+    for (const char* c = text;; c++) {
+        if (*c == '\n' || *c == 0) {
+            if (*c == '\n' || !line.empty()) out.push_back(line);
+            line.clear();
+            if (*c == 0) break;
+        } else {
+            line += *c;
+        }
+    }
+    return out;
+}
 } // namespace
 
 std::string write_image_set(const std::string& path, const ImageSet& s) {
@@ -273,17 +289,7 @@ std::string read_image_set(const std::string& path, ImageSet& s) {
     char err[512] = "";
     if (m.read_named(path.c_str(), &w, &h, &ch, &px, names.data(), names.size(), attrs.data(), attrs.size(), err, sizeof err) != 0)
         return "cannot read '" + path + "': " + err;
-    std::vector<std::string> chans;
-    std::string line;
-    for (const char* c = names.data();; c++) {
-        if (*c == '\n' || *c == 0) {
-            chans.push_back(line);
-            line.clear();
-            if (*c == 0) break;
-        } else {
-            line += *c;
-        }
-    }
+    std::vector<std::string> chans = lines_of(names.data());
     int idx[kSetN];
     std::string missing;
     for (int c = 0; c < kSetN; c++) {
@@ -294,15 +300,12 @@ std::string read_image_set(const std::string& path, ImageSet& s) {
     }
     s = ImageSet{};
     s.pixel_angle = 0;
-    for (const char* c = attrs.data(); *c;) {
-        const char* e = std::strchr(c, '\n');
-        std::string kv = e ? std::string(c, e) : std::string(c);
+    for (const std::string& kv : lines_of(attrs.data())) {
         size_t eq = kv.find('=');
         std::string key = kv.substr(0, eq), val = eq == std::string::npos ? "" : kv.substr(eq + 1);
         if (key == "pixel_angle") s.pixel_angle = std::strtod(val.c_str(), nullptr);
         if (key == "method") s.method = val;
         if (key == "scene") s.scene = val;
-        c = e ? e + 1 : c + kv.size();
     }
     if (!missing.empty() || !(s.pixel_angle > 0)) {
         std::free(px);

@@ -4,6 +4,7 @@
 #include "cli.hpp"
 #include "image_io.hpp"
 #include "jit.hpp"
+#include "scene_render.hpp"
 
 #include "isf/noise.h"
 #include "isf/render.h"
@@ -269,30 +270,9 @@ int cmd_render(const Args& a) {
     }
 
     // the renderer
-    const Scene& sc = fr->scene;
-    isf_view view;
-    for (int i = 0; i < 3; i++) view.eye[i] = sc.eye[i], view.target[i] = sc.target[i], view.up[i] = sc.up[i];
-    view.fov_deg = sc.fov_deg;
-    view.width = width ? int(width) : sc.width;
-    view.height = height ? int(height) : sc.height;
-    isf_shading sh;
-    for (int i = 0; i < 3; i++) {
-        sh.light_dir[i] = sc.light_dir[i];
-        sh.light_color[i] = sc.light_color[i];
-        sh.albedo[i] = sc.albedo[i];
-        sh.background[i] = sc.background[i];
-    }
-    sh.ambient = sc.ambient;
-    sh.specular = sc.specular;
-    sh.shininess = sc.shininess;
-    isf_bounds bounds{};
-    bounds.kind = sc.bounds == Scene::Bounds::Sphere ? ISF_BOUNDS_SPHERE : sc.bounds == Scene::Bounds::Box ? ISF_BOUNDS_BOX : ISF_BOUNDS_NONE;
-    for (int i = 0; i < 3; i++) {
-        bounds.center[i] = sc.bounds_center[i];
-        bounds.min[i] = sc.bounds_min[i];
-        bounds.max[i] = sc.bounds_max[i];
-    }
-    bounds.radius = sc.bounds_radius;
+    isf_view view = view_of(fr->scene, int(width), int(height));
+    isf_shading sh = shading_of(fr->scene);
+    isf_bounds bounds = bounds_of(fr->scene);
     isf_render_options ro;
     isf_render_options_default(&ro);
     ro.method = method == "raycast" ? ISF_METHOD_RAYCAST : method == "reference" ? ISF_METHOD_REFERENCE : ISF_METHOD_PROGRESSIVE;

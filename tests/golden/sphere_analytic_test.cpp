@@ -11,26 +11,38 @@ using namespace isf::test;
 
 TEST_CASE("Progressive sphere: no missed pixel, dilation and depth error bounded", "[golden][sphere]") {
     std::string src = read_text(source_path("examples/sphere.isf"));
-    for (auto [w, h] : {std::pair{800, 600}, std::pair{200, 150}}) {
-        Rendered im = render(src, w, h);
-        Compare c = compare_with_sphere(im);
-        INFO(w << "x" << h << ": exact hits " << c.exact_hits << ", missed " << c.missed << ", extra " << c.extra
-               << ", max dilation " << c.max_dilation_px << " px, depth error mean " << c.mean_depth_err << " max "
-               << c.max_depth_err << " footprints; iterations " << im.stats.iterations);
-        CHECK(im.stats.done);
-        CHECK(c.exact_hits > 0);
-        CHECK(c.missed == 0);
-        // measured: 0.81 px at 800x600, 0.61 px at 200x150 (the paper reports about one pixel)
-        CHECK(c.max_dilation_px <= 1.0);
-        // depth, in pixel footprints: leaves are refined along their pixel's ray (measured: mean 0.05,
-        // 99th percentile 2.4e-4, 3e-4 wherever the ray meets the surface at more than 10 degrees;
-        // only grazing rays at the silhouette, under 1% of the pixels, are off by more)
-        CHECK(c.mean_depth_err <= 0.1);
-        CHECK(c.p99_depth_err <= 0.01);
-        CHECK(c.max_depth_err_facing <= 0.01);
-        WARN(w << "x" << h << ": extra " << c.extra << ", max dilation " << c.max_dilation_px << " px, depth error mean "
-               << c.mean_depth_err << " p99 " << c.p99_depth_err << " max " << c.max_depth_err << " facing max "
-               << c.max_depth_err_facing);
+    for (int refine : {2, 1}) {
+        for (auto [w, h] : {std::pair{800, 600}, std::pair{200, 150}}) {
+            isf_render_options o;
+            isf_render_options_default(&o);
+            o.refine_leaves = refine;
+            Rendered im = render(src, w, h, ISF_METHOD_PROGRESSIVE, &o);
+            Compare c = compare_with_sphere(im);
+            INFO("refine_leaves " << refine << ", " << w << "x" << h << ": exact hits " << c.exact_hits << ", missed "
+                                  << c.missed << ", extra " << c.extra << ", max dilation " << c.max_dilation_px
+                                  << " px, depth error mean " << c.mean_depth_err << " p99 " << c.p99_depth_err << " max "
+                                  << c.max_depth_err << " footprints; iterations " << im.stats.iterations);
+            CHECK(im.stats.done);
+            CHECK(c.exact_hits > 0);
+            CHECK(c.missed == 0);
+            if (refine == 2) {
+                // the default: leaves without a sign change are decided by the ray caster's test, so
+                // the finished image is exact (measured: no extra pixel; depth error mean 1.7e-5,
+                // max 3.2e-4 footprints at 800x600)
+                CHECK(c.extra == 0);
+                CHECK(c.mean_depth_err <= 1e-3);
+                CHECK(c.max_depth_err <= 0.01);
+            } else {
+                // leaves shaded at their centre where no sign change is near: measured 0.81 px of
+                // dilation at 800x600, 0.61 px at 200x150 (the paper reports about one pixel); depth
+                // mean 0.05, 99th percentile 2.4e-4, 3e-4 wherever the ray meets the surface at more
+                // than 10 degrees; only grazing rays at the silhouette are off by more
+                CHECK(c.max_dilation_px <= 1.0);
+                CHECK(c.mean_depth_err <= 0.1);
+                CHECK(c.p99_depth_err <= 0.01);
+                CHECK(c.max_depth_err_facing <= 0.01);
+            }
+        }
     }
 }
 
