@@ -5,6 +5,7 @@
 #include "compiler/jit.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -60,6 +61,20 @@ inline std::vector<double> default_params(const Graph& g) {
     for (const auto& p : g.params) v.push_back(p.value);
     v.push_back(0); // never an empty array
     return v;
+}
+
+// The property tests' multiplier of their case counts: ISF_PROPERTY_SCALE=<n> (default 1).
+inline int property_scale() {
+    const char* s = std::getenv("ISF_PROPERTY_SCALE");
+    int n = s ? std::atoi(s) : 1;
+    return n < 1 ? 1 : n;
+}
+
+// An rAA value, every coefficient to the last bit.
+inline std::string show_raa(const isf_raa& r) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "{c %a, u %a, v %a, t %a, k %a}", r.c, r.u, r.v, r.t, r.k);
+    return buf;
 }
 
 } // namespace isf::test

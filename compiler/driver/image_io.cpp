@@ -115,6 +115,24 @@ void load_module() {
     });
 }
 
+// Writes an image atomically: write(tmp, err, errlen) writes it to a temporary file next to path
+// (returning 0, or -1 with a message), which is then renamed over path.  Returns "" or the error.
+template <class Write>
+std::string write_via_temp(const std::string& path, Write write) {
+    std::string tmp = temp_name(path);
+    char err[512] = "";
+    if (write(tmp.c_str(), err, sizeof err) != 0) {
+        ::unlink(tmp.c_str());
+        return "cannot write '" + path + "': " + err;
+    }
+    if (::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::string why = std::strerror(errno);
+        ::unlink(tmp.c_str());
+        return "cannot write '" + path + "': " + why;
+    }
+    return "";
+}
+
 // PFM (the portable float map): "PF" (3 channels) or "Pf" (1), width and height, -1 (little-endian),
 // rows from the bottom up.
 std::string write_pfm(const std::string& path, int width, int height, int channels, const float* data) {
@@ -170,18 +188,9 @@ std::string write_image(const std::string& path, int width, int height, int chan
     load_module();
     Module& m = module();
     if (!m.write) return "cannot write '" + path + "': " + m.error;
-    std::string tmp = temp_name(path);
-    char err[512] = "";
-    if (m.write(tmp.c_str(), width, height, channels, data, image_format_is_float(path), err, sizeof err) != 0) {
-        ::unlink(tmp.c_str());
-        return "cannot write '" + path + "': " + err;
-    }
-    if (::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::string why = std::strerror(errno);
-        ::unlink(tmp.c_str());
-        return "cannot write '" + path + "': " + why;
-    }
-    return "";
+    return write_via_temp(path, [&](const char* tmp, char* err, size_t errlen) {
+        return m.write(tmp, width, height, channels, data, image_format_is_float(path), err, errlen);
+    });
 }
 
 std::string write_text_file(const std::string& path, const std::string& text) {
@@ -265,18 +274,9 @@ std::string write_image_set(const std::string& path, const ImageSet& s) {
     load_module();
     Module& m = module();
     if (!m.write_named) return "cannot write '" + path + "': " + m.error;
-    std::string tmp = temp_name(path);
-    char err[512] = "";
-    if (m.write_named(tmp.c_str(), s.width, s.height, kSetN, data.data(), names.c_str(), attrs.c_str(), err, sizeof err) != 0) {
-        ::unlink(tmp.c_str());
-        return "cannot write '" + path + "': " + err;
-    }
-    if (::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::string why = std::strerror(errno);
-        ::unlink(tmp.c_str());
-        return "cannot write '" + path + "': " + why;
-    }
-    return "";
+    return write_via_temp(path, [&](const char* tmp, char* err, size_t errlen) {
+        return m.write_named(tmp, s.width, s.height, kSetN, data.data(), names.c_str(), attrs.c_str(), err, errlen);
+    });
 }
 
 std::string read_image_set(const std::string& path, ImageSet& s) {

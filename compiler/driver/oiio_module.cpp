@@ -5,21 +5,19 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
-extern "C" {
+namespace {
 
-// Writes channels floats a pixel (row 0 at the top) to path, as floats when as_float, else 8 bits.
-// Returns 0, or -1 with a message in err.
-__attribute__((visibility("default"))) int isf_oiio_write(const char* path, int width, int height, int channels,
-                                                          const float* data, int as_float, char* err, size_t errlen) {
+// Opens path for writing with spec, writes data (floats) and closes it.  Returns 0, or -1 with err.
+int write_spec(const char* path, const OIIO::ImageSpec& spec, const float* data, char* err, size_t errlen) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) {
         std::snprintf(err, errlen, "unknown image format");
         return -1;
     }
-    OIIO::ImageSpec spec(width, height, channels, as_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
     if (!out->open(path, spec)) {
         std::snprintf(err, errlen, "%s", out->geterror().c_str());
         return -1;
@@ -34,15 +32,9 @@ __attribute__((visibility("default"))) int isf_oiio_write(const char* path, int 
     return 0;
 }
 
-// Reads an image as floats.  *data is malloc'ed (the caller frees it).  Returns 0 or -1 with err.
-__attribute__((visibility("default"))) int isf_oiio_read(const char* path, int* width, int* height, int* channels,
-                                                         float** data, char* err, size_t errlen) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        std::snprintf(err, errlen, "%s", OIIO::geterror().c_str());
-        return -1;
-    }
-    const OIIO::ImageSpec& spec = in->spec();
+// Reads the pixels of an open image as floats into *data (malloc'ed).  Returns 0 or -1 with err.
+int read_pixels(OIIO::ImageInput& in, int* width, int* height, int* channels, float** data, char* err, size_t errlen) {
+    const OIIO::ImageSpec& spec = in.spec();
     *width = spec.width;
     *height = spec.height;
     *channels = spec.nchannels;
@@ -52,14 +44,38 @@ __attribute__((visibility("default"))) int isf_oiio_read(const char* path, int* 
         std::snprintf(err, errlen, "out of memory");
         return -1;
     }
-    bool ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, *data);
-    if (!ok) {
-        std::snprintf(err, errlen, "%s", in->geterror().c_str());
+    if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, *data)) {
+        std::snprintf(err, errlen, "%s", in.geterror().c_str());
         std::free(*data);
         *data = nullptr;
+        return -1;
     }
+    return 0;
+}
+
+} // namespace
+
+extern "C" {
+
+// Writes channels floats a pixel (row 0 at the top) to path, as floats when as_float, else 8 bits.
+// Returns 0, or -1 with a message in err.
+__attribute__((visibility("default"))) int isf_oiio_write(const char* path, int width, int height, int channels,
+                                                          const float* data, int as_float, char* err, size_t errlen) {
+    OIIO::ImageSpec spec(width, height, channels, as_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
+    return write_spec(path, spec, data, err, errlen);
+}
+
+// Reads an image as floats.  *data is malloc'ed (the caller frees it).  Returns 0 or -1 with err.
+__attribute__((visibility("default"))) int isf_oiio_read(const char* path, int* width, int* height, int* channels,
+                                                         float** data, char* err, size_t errlen) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) {
+        std::snprintf(err, errlen, "%s", OIIO::geterror().c_str());
+        return -1;
+    }
+    int rc = read_pixels(*in, width, height, channels, data, err, errlen);
     in->close();
-    return ok ? 0 : -1;
+    return rc;
 }
 
 // Writes an image with named channels (names: one per line) and string attributes ("key=value" lines,
@@ -67,11 +83,6 @@ __attribute__((visibility("default"))) int isf_oiio_read(const char* path, int* 
 __attribute__((visibility("default"))) int isf_oiio_write_named(const char* path, int width, int height, int channels,
                                                                 const float* data, const char* names, const char* attrs,
                                                                 char* err, size_t errlen) {
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) {
-        std::snprintf(err, errlen, "unknown image format");
-        return -1;
-    }
     OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::FLOAT);
     spec.channelnames.clear();
     std::string line;
@@ -95,18 +106,7 @@ __attribute__((visibility("default"))) int isf_oiio_write_named(const char* path
         if (eq != std::string::npos) spec.attribute("isf:" + kv.substr(0, eq), kv.substr(eq + 1));
         c = e ? e + 1 : c + kv.size();
     }
-    if (!out->open(path, spec)) {
-        std::snprintf(err, errlen, "%s", out->geterror().c_str());
-        return -1;
-    }
-    bool ok = out->write_image(OIIO::TypeDesc::FLOAT, data);
-    std::string e = ok ? "" : out->geterror();
-    ok = out->close() && ok;
-    if (!ok) {
-        std::snprintf(err, errlen, "%s", e.empty() ? "write failed" : e.c_str());
-        return -1;
-    }
-    return 0;
+    return write_spec(path, spec, data, err, errlen);
 }
 
 // Reads an image as floats with its channel names (one per line) and its "isf:" string attributes
@@ -114,12 +114,13 @@ __attribute__((visibility("default"))) int isf_oiio_write_named(const char* path
 __attribute__((visibility("default"))) int isf_oiio_read_named(const char* path, int* width, int* height, int* channels,
                                                                float** data, char* names, size_t nameslen, char* attrs,
                                                                size_t attrslen, char* err, size_t errlen) {
-    if (isf_oiio_read(path, width, height, channels, data, err, errlen) != 0) return -1;
     auto in = OIIO::ImageInput::open(path);
     if (!in) {
         std::snprintf(err, errlen, "%s", OIIO::geterror().c_str());
-        std::free(*data);
-        *data = nullptr;
+        return -1;
+    }
+    if (read_pixels(*in, width, height, channels, data, err, errlen) != 0) {
+        in->close();
         return -1;
     }
     const OIIO::ImageSpec& spec = in->spec();

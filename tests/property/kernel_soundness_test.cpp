@@ -18,17 +18,6 @@ using namespace isf::test;
 
 namespace {
 
-int scale_factor() {
-    const char* s = std::getenv("ISF_PROPERTY_SCALE");
-    int n = s ? std::atoi(s) : 1;
-    return n < 1 ? 1 : n;
-}
-
-std::string show(const isf_raa& r) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "{c %a, u %a, v %a, t %a, k %a}", r.c, r.u, r.v, r.t, r.k);
-    return buf;
-}
 
 struct Stats {
     long cells = 0, samples = 0, violations = 0, top = 0;
@@ -55,8 +44,8 @@ bool check_cell(const Graph& g, const Kernels& k, const std::vector<double>& par
         if (!(lo <= v && v <= hi)) {
             st.violations++;
             FAIL_CHECK("rAA range [" << lo << ", " << hi << "] misses f(" << p[0] << ", " << p[1] << ", " << p[2]
-                                     << ") = " << v << "\n cell x " << show(cell[0]) << "\n      y " << show(cell[1])
-                                     << "\n      z " << show(cell[2]) << "\n result " << show(r) << "\ngraph:\n"
+                                     << ") = " << v << "\n cell x " << show_raa(cell[0]) << "\n      y " << show_raa(cell[1])
+                                     << "\n      z " << show_raa(cell[2]) << "\n result " << show_raa(r) << "\ngraph:\n"
                                      << print_graph(g));
             return false;
         }
@@ -69,7 +58,7 @@ bool check_cell(const Graph& g, const Kernels& k, const std::vector<double>& par
 TEST_CASE("rAA kernels of random expression graphs enclose every sample", "[property][soundness]") {
     Rng rng(2024);
     Stats st;
-    int graphs = 40 * scale_factor();
+    int graphs = 40 * property_scale();
     int cells_per_graph = 1500;
     for (int gi = 0; gi < graphs && st.violations == 0; gi++) {
         GraphGen gen(rng, 2);
@@ -88,7 +77,7 @@ TEST_CASE("rAA kernels of random expression graphs enclose every sample", "[prop
     }
     INFO("cells " << st.cells << ", samples " << st.samples << ", top " << st.top);
     CHECK(st.violations == 0);
-    CHECK(st.cells >= 60000 * scale_factor());
+    CHECK(st.cells >= 60000 * property_scale());
     // The generator must not degenerate into ranges that are always the whole line.
     CHECK(st.top < st.cells / 2);
 }
@@ -104,7 +93,7 @@ TEST_CASE("rAA kernels of every example enclose every sample", "[property][sound
         auto r = compile_ok(read_text(entry.path().string()), entry.path().string());
         Kernels k = kernels(r->graph);
         std::vector<double> params = default_params(r->graph);
-        int cells = 8000 * scale_factor();
+        int cells = 8000 * property_scale();
         for (int ci = 0; ci < cells; ci++) {
             isf_raa cell[3];
             double radius = log_uniform(rng, 1e-9, 1e3);

@@ -16,17 +16,6 @@ using namespace isf::test;
 
 namespace {
 
-int scale_factor() {
-    const char* s = std::getenv("ISF_PROPERTY_SCALE");
-    int n = s ? std::atoi(s) : 1;
-    return n < 1 ? 1 : n;
-}
-
-std::string show(const isf_raa& r) {
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "{c %a, u %a, v %a, t %a, k %a}", r.c, r.u, r.v, r.t, r.k);
-    return buf;
-}
 
 using PointFn = std::function<double(const double p[3], double g[3])>;
 using RaaFn = std::function<void(isf_raa* z, const isf_raa in[3])>;
@@ -99,7 +88,7 @@ TEST_CASE("Every rAA form of every noise encloses every sample", "[property][noi
     for (const Noise& n : noises()) {
         bool fractal = n.forms.size() == 2;
         for (const auto& [form, raa] : n.forms) {
-            int cells = (fractal ? 1500 : 4400) * scale_factor();
+            int cells = (fractal ? 1500 : 4400) * property_scale();
             for (int ci = 0; ci < cells && violations == 0; ci++) {
                 isf_raa cell[3];
                 random_noise_cell(rng, cell);
@@ -124,8 +113,8 @@ TEST_CASE("Every rAA form of every noise encloses every sample", "[property][noi
                         violations++;
                         FAIL_CHECK(n.name << " (" << form << "): " << v << " at (" << p[0] << ", " << p[1] << ", " << p[2]
                                           << ") outside " << (in_range ? "the affine form " : "the range ") << "[" << lo
-                                          << ", " << hi << "]\n x " << show(cell[0]) << "\n y " << show(cell[1]) << "\n z "
-                                          << show(cell[2]) << "\n result " << show(z));
+                                          << ", " << hi << "]\n x " << show_raa(cell[0]) << "\n y " << show_raa(cell[1]) << "\n z "
+                                          << show_raa(cell[2]) << "\n result " << show_raa(z));
                         break;
                     }
                 }
