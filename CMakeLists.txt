@@ -25,6 +25,29 @@ endif()
 # Warnings for the project's own code; exhaustive switches over opcodes are errors.
 set(ISF_WARNINGS -Wall -Wextra -Wno-unused-parameter -Werror=switch -Werror=return-type)
 
+# Robustness builds (off by default; see docs/fuzzing.md).
+#   ISF_SANITIZE  AddressSanitizer + UndefinedBehaviorSanitizer on all of the project's code (make test-sanitize)
+#   ISF_FUZZ      libFuzzer targets in tests/fuzz (clang only; make fuzz), the project's code built with
+#                 -fsanitize=fuzzer-no-link,address,undefined
+option(ISF_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(ISF_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(ISF_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "ISF_FUZZ needs clang (CC=clang-19 CXX=clang++-19)")
+endif()
+if(ISF_SANITIZE OR ISF_FUZZ)
+  set(ISF_SAN_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  if(ISF_FUZZ)
+    list(APPEND ISF_SAN_FLAGS -fsanitize=fuzzer-no-link)
+  endif()
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # clang's -fsanitize=function checks a signature word stored before every function called through a
+    # pointer; the JIT's kernels have none (the check reads the page before them and faults).
+    list(APPEND ISF_SAN_FLAGS -fno-sanitize=function)
+  endif()
+  add_compile_options(${ISF_SAN_FLAGS} -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # ---- Dependencies (all from Debian packages; scripts/setup.sh installs them) ----
 find_package(LLVM 19.1 REQUIRED CONFIG HINTS /usr/lib/llvm-19/lib/cmake/llvm)
 
@@ -56,4 +79,7 @@ if(BUILD_TESTING)
   find_package(Catch2 2 REQUIRED)
   include(Catch)
   add_subdirectory(tests)
+  if(ISF_FUZZ)
+    add_subdirectory(tests/fuzz)
+  endif()
 endif()

@@ -9,6 +9,7 @@ packages=(
   libzstd-dev zlib1g-dev        # LLVMConfig.cmake checks for them
   libopenimageio-dev openimageio-tools   # image output (tools: the CMake config checks for them)
   catch2                        # tests (Catch2 v2)
+  clang-19 libclang-rt-19-dev   # make fuzz: clang, libFuzzer and clang's sanitizer runtimes
 )
 
 missing=()
