@@ -2,7 +2,9 @@
 
 #include "pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <pthread.h>
 #include <stdexcept>
 
@@ -43,7 +45,13 @@ void run(Job& job) {
     if (r.diags.has_errors()) return;
     auto t2 = std::chrono::steady_clock::now();
     Lowered low;
-    bool ok = lower(*r.module, r.diags, low, opt.lower);
+    LowerLimits limits = opt.lower;
+    if (opt.max_seconds > 0) {
+        limits.seconds = opt.max_seconds;
+        limits.deadline = std::min(limits.deadline, t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                             std::chrono::duration<double>(opt.max_seconds)));
+    }
+    bool ok = lower(*r.module, r.diags, low, limits);
     r.timings.lower_ms = ms_since(t2);
     if (!ok) return;
     std::string bad = low.graph.verify();
@@ -53,6 +61,21 @@ void run(Job& job) {
     r.graph = run_pipeline(std::move(low.graph), {}, opt.after_each);
     r.scene = low.scene;
     r.timings.passes_ms = ms_since(t3);
+    const SurfaceDecl* surf = r.module->surface;
+    Span at = surf ? surf->span : Span{uf, 0, 0};
+    if (opt.max_seconds > 0 && ms_since(t0) > 1000 * opt.max_seconds) {
+        char buf[64];
+        snprintf(buf, sizeof buf, "%g s", opt.max_seconds);
+        r.diags.error(at, std::string("compiling took longer than the time limit (") + buf + ")");
+        return;
+    }
+    if (r.graph.size() > opt.max_kernel_nodes) {
+        r.diags.error(at, "the surface needs " + std::to_string(r.graph.size()) +
+                              " operations after optimisation, more than the limit of " +
+                              std::to_string(opt.max_kernel_nodes) +
+                              " (compiling kernels this large takes minutes; isfc --max-nodes N raises the limit)");
+        return;
+    }
     r.ok = true;
 }
 

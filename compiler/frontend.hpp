@@ -19,6 +19,12 @@ namespace isf {
 struct FrontendOptions {
     ParseLimits parse;
     LowerLimits lower;
+    // The optimised graph may have at most this many nodes: the JIT's time grows faster than
+    // linearly with a kernel's size (measured: 20000 nodes about 5 s, 60000 about 20 s, 100000 about
+    // 50 s), so bigger surfaces get an error instead of a compile of minutes.  isfc --max-nodes.
+    size_t max_kernel_nodes = 50'000;
+    // Seconds the frontend may take (parse to passes); lowering checks it as it goes (0: no limit).
+    double max_seconds = 60;
     // Called after each pass with its name and result (isfc emit-ir --after-each); "lowered" first.
     std::function<void(const char*, const Graph&)> after_each;
 };

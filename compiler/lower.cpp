@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <unordered_map>
 
@@ -64,16 +65,32 @@ class Lowerer {
     std::vector<Call> calls_;
     std::set<std::tuple<uint32_t, uint32_t, std::string>> reported_;
     std::unordered_map<uint64_t, uint32_t> consts_;
+    size_t inlined_ = 0;  // function calls inlined so far
+    uint32_t depth_ = 0;  // lower_expr's recursion depth
+    uint64_t work_ = 0;   // nodes emitted and calls inlined, for the deadline checks
 
     // ---- emission ----
+    // A limit was passed: one error, at the outermost call being inlined (or at expression e).
+    [[noreturn]] void over_limit(const std::string& msg, const Expr* e = nullptr) {
+        uint32_t file = uint32_t(m_.programs.size() - 1);
+        Span at = !calls_.empty() ? calls_.front().site : e ? e->span : Span{file, 0, 0};
+        diags_.error(at, msg);
+        throw LowerAbort{};
+    }
+    void check_deadline() {
+        if (std::chrono::steady_clock::now() > limits_.deadline)
+            over_limit("compiling took longer than the time limit (" + seconds_text(limits_.seconds) + ")");
+    }
+    static std::string seconds_text(double s) {
+        char buf[64];
+        snprintf(buf, sizeof buf, "%g s", s);
+        return buf;
+    }
     uint32_t emit(Node n) {
-        if (g_.nodes.size() >= limits_.max_nodes) {
-            uint32_t file = uint32_t(m_.programs.size() - 1);
-            Span at = calls_.empty() ? Span{file, 0, 0} : calls_.front().site;
-            diags_.error(at, "the expression graph is too large (more than " + std::to_string(limits_.max_nodes) +
-                                 " operations after inlining functions)");
-            throw LowerAbort{};
-        }
+        if (g_.nodes.size() >= limits_.max_nodes)
+            over_limit("the expression graph is too large (more than " + std::to_string(limits_.max_nodes) +
+                       " operations after inlining functions)");
+        if ((++work_ & 4095) == 0) check_deadline();
         return g_.add(n);
     }
     uint32_t konst(double v) { return emit({Op::Const, 0, 0, 0, 0, v}); }
@@ -331,6 +348,18 @@ class Lowerer {
 
     // ---- expressions ----
     Value lower_expr(const Expr& e) {
+        if (depth_ >= limits_.max_depth)
+            over_limit("expressions are nested too deeply through function calls (the limit is " +
+                           std::to_string(limits_.max_depth) + " levels after inlining)",
+                       &e);
+        depth_++;
+        struct Leave {
+            uint32_t& d;
+            ~Leave() { d--; }
+        } leave{depth_};
+        return lower_expr_at(e);
+    }
+    Value lower_expr_at(const Expr& e) {
         switch (e.kind) {
         case Expr::Kind::Number: return scalar(konst(e.number));
         case Expr::Kind::Name: return lower_name(e);
@@ -480,6 +509,10 @@ class Lowerer {
                 return poison();
             }
         }
+        if (++inlined_ > limits_.max_inlined_calls)
+            over_limit("too many function calls to inline (more than " + std::to_string(limits_.max_inlined_calls) +
+                       "); a function that calls another several times, at many levels, multiplies the calls", &e);
+        if ((++work_ & 4095) == 0) check_deadline();
         std::vector<Value> saved = std::move(frame_);
         frame_.clear();
         for (size_t i = 0; i < args.size(); i++) set_local(fn.params[i].slot, args[i]);

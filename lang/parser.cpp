@@ -156,10 +156,13 @@ class Parser {
         }
         ~DepthGuard() { p.depth_--; }
     };
-    [[noreturn]] void too_deep(Span at) {
+    [[noreturn]] void too_deep(Span at, bool chain = false) {
         if (!depth_reported_)
-            diags_.error(at, "expression is nested too deeply (the limit is " + std::to_string(limits_.max_depth) +
-                                 " levels)");
+            diags_.error(at, chain ? "expression is too long: a chain of more than " + std::to_string(limits_.max_depth) +
+                                         " operators nests too deeply (the limit is " +
+                                         std::to_string(limits_.max_depth) + " levels); split it with 'let'"
+                                   : "expression is nested too deeply (the limit is " +
+                                         std::to_string(limits_.max_depth) + " levels)");
         depth_reported_ = true;
         throw ParseError{};
     }
@@ -173,7 +176,9 @@ class Parser {
         for (const ExprPtr& a : e->args) d = std::max(d, a->depth);
         for (const LetDecl& l : e->lets) d = std::max(d, l.value->depth);
         e->depth = d + 1;
-        if (e->depth > limits_.max_depth) too_deep(e->span);
+        if (e->depth > limits_.max_depth)
+            too_deep(e->span, e->kind == Expr::Kind::Binary && e->args[0]->kind == Expr::Kind::Binary &&
+                                  e->args[0]->depth + 1 == e->depth);
         return e;
     }
     ExprPtr binary(BinaryOp op, ExprPtr l, ExprPtr r, uint32_t& chain) {

@@ -789,6 +789,11 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     double ll = norm3(shading->light_dir);
     for (int i = 0; i < 3; i++) r->light[i] = ll > 0 ? shading->light_dir[i] / ll : -r->cam.forward[i];
     r->max_queue = o.max_queue ? o.max_queue : 8 * npix + 4096;
+    {
+        uint64_t bytes = o.max_queue_bytes ? o.max_queue_bytes : ISF_DEFAULT_QUEUE_BYTES;
+        if (bytes / sizeof(cell) < r->max_queue) r->max_queue = bytes / sizeof(cell);
+        if (r->max_queue < 1) r->max_queue = 1;
+    }
     /* record 0: the background */
     rec_new(r);
     if (r->nrecords != 1) {

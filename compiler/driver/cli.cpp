@@ -49,7 +49,8 @@ static const OptionSpec kOptions[] = {
     {"--at", "a list of iterations"}, {"--stats", "a JSON file"}, {"--variance-every", "a number of iterations"},
     {"--leaf-depth", "pixels"},   {"--ray-tolerance", "pixels"},  {"-q", nullptr}, {"--all-octaves", nullptr},
     {"--quiet", nullptr},         {"--samples", "a number of samples per pixel side"},
-    {"--json", "a JSON file"},    {"--refine-leaves", "0, 1 or 2"}, {"--color", nullptr},   {"--no-color", nullptr},
+    {"--json", "a JSON file"},    {"--max-nodes", "a number of operations"}, {"--compile-time-limit", "seconds"},
+    {"--max-queue-mb", "a number of MiB"}, {"--max-snapshots", "a number of files"},    {"--refine-leaves", "0, 1 or 2"}, {"--color", nullptr},   {"--no-color", nullptr},
 };
 
 bool Args::has(const std::string& name) const {
@@ -72,6 +73,10 @@ std::vector<std::string> Args::values(const std::string& name) const {
 void Args::only(std::initializer_list<const char*> allowed) const {
     for (auto& [n, v] : options) {
         bool ok = n == "--color" || n == "--no-color";
+        // the compile limits go with every command that compiles a surface
+        bool compiles = command == "check" || command == "emit-ir" || command == "emit-llvm" || command == "eval" ||
+                        command == "render";
+        ok |= compiles && (n == "--max-nodes" || n == "--compile-time-limit");
         for (const char* o : allowed) ok |= n == o;
         if (!ok) usage_error("'" + command + "' does not take the option '" + n + "'");
     }
@@ -158,6 +163,9 @@ bool read_file(const std::string& path, std::string& text, std::string& err) {
 
 std::unique_ptr<FrontendResult> front(const Args& a, const FrontendOptions& opt) {
     if (a.positional.empty()) usage_error("'" + a.command + "' needs a FILE.isf");
+    FrontendOptions o = opt;
+    o.max_kernel_nodes = a.count("--max-nodes", o.max_kernel_nodes, o.lower.max_nodes);
+    o.max_seconds = a.number("--compile-time-limit", o.max_seconds, 0, 1e6);
     const std::string& path = a.positional[0];
     std::string text, err;
     if (!read_file(path, text, err)) {
@@ -174,7 +182,7 @@ std::unique_ptr<FrontendResult> front(const Args& a, const FrontendOptions& opt)
         }
         text = std::move(isf);
     }
-    auto r = compile_source(path, text, opt);
+    auto r = compile_source(path, text, o);
     std::string msgs = r->messages(a.color);
     if (!msgs.empty()) std::fputs(msgs.c_str(), stderr);
     if (!r->ok) return nullptr;

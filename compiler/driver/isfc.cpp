@@ -62,8 +62,17 @@ render options:
                           that the finished image has no dilation (2, the default)
   --ray-tolerance P       raycast: isolate roots to P pixel footprints before refining (default 1/16)
   --param NAME=VALUE      set a param (repeatable)
+  --max-queue-mb M        the most memory the progressive renderer's cell queue may take (default
+                          1024, or 8 cells a pixel when fewer); cells that do not fit stay at their
+                          coarser level, and isfc says so
+  --max-snapshots N       write at most N snapshot files (default 1000; the last is the final state)
   --all-octaves           evaluate every octave of fractal noise in rAA (no skipping; to compare)
   -q, --quiet             no progress bar (there is none when stderr is not a terminal)
+
+compile limits (every command that compiles a surface):
+  --max-nodes N           the most operations the optimised surface may have (default 50000, at
+                          most 2000000: kernels grow slower to compile than linearly)
+  --compile-time-limit S  give up compiling after S seconds (default 60; 0: no limit)
 
 options:
   --help, -h       this text

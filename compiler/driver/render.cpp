@@ -144,7 +144,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
 int cmd_render(const Args& a) {
     a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
             "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet",
-            "--all-octaves", "--samples", "--refine-leaves"});
+            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots"});
     if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
     if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
     const std::string input = a.positional[0];
@@ -165,6 +165,10 @@ int cmd_render(const Args& a) {
     double ray_tolerance = a.number("--ray-tolerance", 1.0 / 16, 1e-6, 1e6);
     uint64_t refine_leaves = a.count("--refine-leaves", 2, 2);
     uint64_t variance_every = a.count("--variance-every", 0, UINT64_MAX / 2);
+    uint64_t queue_mb = a.count("--max-queue-mb", ISF_DEFAULT_QUEUE_BYTES >> 20, uint64_t(1) << 24);
+    if (queue_mb == 0) usage_error("'--max-queue-mb' needs at least 1 MiB");
+    uint64_t max_snapshots = a.count("--max-snapshots", 1000, 1000000);
+    if (a.has("--max-snapshots") && max_snapshots == 0) usage_error("'--max-snapshots' needs at least 1 file");
     bool quiet = a.has("-q") || a.has("--quiet");
     isf_noise_set_octave_skipping(!a.has("--all-octaves"));
     std::vector<Aov> aovs;
@@ -281,6 +285,8 @@ int cmd_render(const Args& a) {
     ro.ray_tolerance = ray_tolerance;
     ro.refine_leaves = int(refine_leaves);
     ro.variance_every = variance_every;
+    ro.max_queue_bytes = queue_mb << 20;
+    if (a.has("--max-queue-mb")) ro.max_queue = UINT64_MAX; // the bytes alone bound it
     isf_surface surf{k.point, k.raa, params.data(), int(params.size()), k.value};
     char rerr[256];
     isf_renderer* r = isf_renderer_create(&view, &sh, &bounds, &surf, &ro, rerr, sizeof rerr);
@@ -300,7 +306,15 @@ int cmd_render(const Args& a) {
     isf_stats st;
     isf_renderer_stats(r, &st);
     std::string failure;
-    auto snapshot = [&](uint64_t it) {
+    uint64_t snapshots = 0;
+    bool snapshots_capped = false;
+    auto snapshot = [&](uint64_t it, bool last) {
+        // at most max_snapshots files: the last one (the final state) always
+        if (!last && snapshots + 1 >= max_snapshots) {
+            snapshots_capped = true;
+            return;
+        }
+        snapshots++;
         char name[64];
         std::snprintf(name, sizeof name, "/snapshot_%09llu.png", (unsigned long long)it);
         Frame f;
@@ -323,7 +337,7 @@ int cmd_render(const Args& a) {
         isf_renderer_stats(r, &st);
         bool at_snapshot = !snap_dir.empty() && ((every && st.iterations % every == 0 && st.iterations > 0) ||
                                                  snap_at.count(st.iterations));
-        if (at_snapshot && !done) snapshot(st.iterations);
+        if (at_snapshot && !done) snapshot(st.iterations, false);
         if (st.cancelled) break;
         if (max_iterations && st.iterations >= max_iterations) break;
         double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -339,7 +353,7 @@ int cmd_render(const Args& a) {
         }
     }
     if (tty) std::fprintf(stderr, "\r%80s\r", "");
-    if (!snap_dir.empty()) snapshot(st.iterations); // the final state (completion, or where it stopped)
+    if (!snap_dir.empty()) snapshot(st.iterations, true); // the final state (completion, or where it stopped)
     isf_image img = frame.image();
     isf_renderer_snapshot(r, &img);
     isf_renderer_stats(r, &st);
@@ -375,6 +389,14 @@ int cmd_render(const Args& a) {
         std::fprintf(stderr, "isfc: error: %s\n", failure.c_str());
         return 1;
     }
+    if (snapshots_capped)
+        std::fprintf(stderr, "isfc: warning: wrote %llu snapshots, the most --max-snapshots allows (%llu); the "
+                             "last one is the final state\n", (unsigned long long)snapshots, (unsigned long long)max_snapshots);
+    if (st.queue_dropped)
+        std::fprintf(stderr, "isfc: warning: the cell queue reached its cap (%llu cells, %.1f MiB): %llu cells were left "
+                             "at the coarser level they had when rendered, so parts of the image are coarser than a "
+                             "full render (--max-queue-mb M sets the cap)\n",
+                     (unsigned long long)st.peak_queue, st.peak_queue_bytes / 1048576.0, (unsigned long long)st.queue_dropped);
     if (!quiet)
         std::fprintf(stderr, "isfc: wrote %s (%d x %d, %s, %llu %s, %.3f s%s)\n", out_path.c_str(), frame.w, frame.h,
                      method.c_str(), (unsigned long long)st.iterations, st.method != ISF_METHOD_PROGRESSIVE ? "rays" : "iterations",

@@ -77,6 +77,7 @@ void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, dou
  * whose ends have the same sign; optionally supersampled). */
 enum { ISF_METHOD_PROGRESSIVE = 0, ISF_METHOD_RAYCAST = 1, ISF_METHOD_REFERENCE = 2 };
 #define ISF_MAX_SAMPLES 16
+#define ISF_DEFAULT_QUEUE_BYTES (1ull << 30) /* 1 GiB: 33.5 million cells */
 
 typedef struct isf_render_options {
     int method;
@@ -98,8 +99,11 @@ typedef struct isf_render_options {
     double ray_tolerance;
     /* Record the top-of-queue variance every this many iterations (0: off); the curve of fig. 5. */
     uint64_t variance_every;
-    /* Cells kept in the queue at most (0: a default from the image size). */
+    /* Cells kept in the queue at most (0: 8 per pixel, plus 4096), and bytes the queue may take at most
+     * (0: ISF_DEFAULT_QUEUE_BYTES); the smaller bound holds.  A cell that does not fit is not queued:
+     * it stays as it was rendered, at its coarser level, and is counted in isf_stats.queue_dropped. */
     uint64_t max_queue;
+    uint64_t max_queue_bytes;
     /* Reference: the shaded colour averages samples x samples rays over each pixel (0 or 1: the centre
      * ray alone; at most ISF_MAX_SAMPLES). */
     int samples;
