@@ -3,7 +3,7 @@ BUILD   ?= build
 JOBS    ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all setup configure build test demo bench clean test-sanitize fuzz fuzz-build fuzz-smoke
+.PHONY: all setup configure build test demo bench clean test-sanitize fuzz fuzz-build fuzz-smoke stress
 
 all: build
 
@@ -19,7 +19,11 @@ build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
 test: build
-	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600 -LE stress-full
+
+# the numerical stress tests, all of them (make test runs the fast ones; docs/robustness.md)
+stress: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 1800 -L stress
 
 demo: build
 	$(BUILD)/isfc check examples/sphere.isf --timings

@@ -33,7 +33,8 @@
  * the microseconds of a kernel. */
 #define PROFILED __attribute__((noinline))
 
-#define MAX_LEVEL 52 /* t-tree depth: index * h stays exact in a double */
+#define MAX_LEVEL ISF_MAX_T_LEVEL /* t-tree depth: index * h stays exact in a double */
+#define MARCH_BUDGET 4096 /* tests in one march (march, below) */
 #define CHUNK_BITS 16
 #define CHUNK (1u << CHUNK_BITS)
 
@@ -402,12 +403,22 @@ static PROFILED cell heap_pop(isf_renderer *r) {
 /* c, at level L and index i, cannot hold the surface.  Finds the first cell behind it, at the same
  * level and with the same image-plane extent, that may: depth first along the t-tree, testing the
  * largest block that starts where the search stands and skipping the whole block when it is empty.
- * Returns 1 with c updated, or 0 when nothing lies behind. */
+ * At most MARCH_BUDGET tests: where the ranges of the blocks stay loose (a cell wide in the image
+ * plane and thin in depth, whose affine form loses the product of the two extents, with the surface
+ * barely outside it: a plane seen edge-on), a march could walk the whole depth in cells of the first
+ * cell's thinness, 10^8 tests and more (docs/robustness.md, "Deep subdivision").  Then it stops at
+ * index j, the first cell not yet excluded, and returns 2 with c->index = j. Returns 1 with c updated, or 0 when nothing lies behind. */
 static PROFILED int march(isf_renderer *r, cell *c) {
     uint32_t k = c->level;
     uint64_t end = 1ull << k;
     uint64_t j = c->index + 1;
+    uint64_t steps = 0;
     while (j < end) {
+        if (steps >= MARCH_BUDGET) {
+            c->index = j;
+            r->st.marches_cut++;
+            return 2;
+        }
         uint32_t l = k;
         uint64_t jj = j;
         while (l > 0 && (jj & 1) == 0) {
@@ -419,6 +430,7 @@ static PROFILED int march(isf_renderer *r, cell *c) {
             cell_t(r, l, jj, &ta, &tb);
             float var;
             r->st.march_steps++;
+            steps++;
             if (test_cell(r, c->ua, c->ub, c->va, c->vb, ta, tb, &var)) {
                 if (l == k) {
                     c->index = jj;
@@ -438,6 +450,11 @@ static PROFILED int march(isf_renderer *r, cell *c) {
 
 /* A child that passed its test, or that marching found: render it, then queue it unless it is a leaf. */
 static void accept(isf_renderer *r, cell *c) {
+    /* its k-d level: the widths are the image's halved an exact number of times */
+    uint32_t depth = c->level + (uint32_t)ilogb((double)r->cam.width / ((double)c->ub - c->ua)) +
+                     (uint32_t)ilogb((double)r->cam.height / ((double)c->vb - c->va));
+    if (depth > r->st.max_level) r->st.max_level = depth;
+    if (c->level > r->st.max_t_level) r->st.max_t_level = c->level;
     double wu, wv, wt, foot;
     extents(r, c, &wu, &wv, &wt, &foot);
     int uv_leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f;
@@ -450,10 +467,57 @@ static void accept(isf_renderer *r, cell *c) {
         heap_push(r, c);
 }
 
+static void reject(isf_renderer *r, cell *c);
+
+/* A cell whose march was cut (march returned 2) at c->index, everything in front excluded: one that
+ * covers at most a pixel is decided by the ray caster's test along that pixel's ray from there (shaded
+ * at the first root, or background); a larger one is halved in the image plane and each half processed
+ * from there (its ranges are tighter). */
+static void march_cut(isf_renderer *r, cell *c) {
+    int i0, i1, j0, j1;
+    pixel_span(c->ua, c->ub, r->cam.width, &i0, &i1);
+    pixel_span(c->va, c->vb, r->cam.height, &j0, &j1);
+    if (i0 >= i1 || j0 >= j1) return; /* no pixel centre: nothing to decide */
+    if ((c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f) {
+        double ta, tb, t, d[3], u0 = i0 + 0.5, v0 = j0 + 0.5;
+        float var;
+        cell_t(r, c->level, c->index, &ta, &tb);
+        for (int i = 0; i < 3; i++) d[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
+        uint32_t rec = 0;
+        if (first_root(r, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
+            double x[3], out[4];
+            for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t * d[i];
+            r->point(x, r->params, out);
+            r->st.point_evals++;
+            rec = shade_point(r, x, out + 1, var);
+        }
+        r->st.leaves++;
+        fill(r, c->ua, c->ub, c->va, c->vb, rec);
+        return;
+    }
+    cell a = *c, b = *c;
+    if ((c->ub - c->ua) >= (c->vb - c->va)) {
+        float m = 0.5f * (c->ua + c->ub);
+        a.ub = m;
+        b.ua = m;
+    } else {
+        float m = 0.5f * (c->va + c->vb);
+        a.vb = m;
+        b.va = m;
+    }
+    if (test(r, &a)) accept(r, &a);
+    else reject(r, &a);
+    if (test(r, &b)) accept(r, &b);
+    else reject(r, &b);
+}
+
 /* A child that failed its test: march behind it; paint the background where nothing is found. */
 static void reject(isf_renderer *r, cell *c) {
-    if (march(r, c))
+    int found = march(r, c);
+    if (found == 1)
         accept(r, c);
+    else if (found == 2)
+        march_cut(r, c);
     else
         fill(r, c->ua, c->ub, c->va, c->vb, 0);
 }

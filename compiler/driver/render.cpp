@@ -128,6 +128,9 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"records\": " + u(s.records) + ",\n";
     j += "  \"memory_bytes\": " + u(s.memory_bytes) + ",\n";
     j += "  \"cell_bytes\": " + u(s.cell_bytes) + ",\n";
+    j += "  \"max_level\": " + u(s.max_level) + ",\n";
+    j += "  \"max_t_level\": " + u(s.max_t_level) + ",\n";
+    j += "  \"marches_cut\": " + u(s.marches_cut) + ",\n";
     j += "  \"t_near\": " + json_number(s.t_near) + ",\n";
     j += "  \"t_far\": " + json_number(s.t_far);
     if (curve_every) {

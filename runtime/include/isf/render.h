@@ -141,7 +141,17 @@ typedef struct isf_stats {
     double t_near, t_far;
     double top_variance;      /* <f> of the cell at the top of the queue now (0 when empty) */
     size_t cell_bytes;        /* sizeof the queue's cell */
+    /* Progressive: the deepest cell accepted (rendered or queued), as its number of k-d splits from
+     * the root (u, v and t together: the t-tree level plus the halvings of the image-plane extent),
+     * and its t-tree level alone (at most 52, ISF_MAX_T_LEVEL). */
+    uint32_t max_level, max_t_level;
+    /* Progressive: marches cut at their bound of tests (4096), their cells then halved in the image plane
+     * and, at a pixel, decided by the ray caster's test (docs/renderer.md). */
+    uint64_t marches_cut;
 } isf_stats;
+
+/* The deepest level of the t-tree of cells: t = t_near + i h, h = (t_far - t_near) / 2^L, stays exact. */
+#define ISF_MAX_T_LEVEL 52
 
 typedef struct isf_renderer isf_renderer;
 
