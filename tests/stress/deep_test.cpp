@@ -25,6 +25,7 @@ TEST_CASE("Deep: 0.01 degrees - a plane 1e-9 below the eye - to 60 levels", "[st
     // horizon (1e-9 from the plane) took 10^8 tests a cell.
     auto r = stress_case("deep 0.01 deg", ground("1e-9", "0.01"), 128, 128);
     CHECK(r.prog.stats.max_level >= 60);
+    CHECK(r.prog.stats.marches_cut > 0); // the bound on a march is what ends it
     CHECK(r.d.ref > 128 * 5); // the rows that meet it between the depth planes
 }
 

@@ -117,8 +117,9 @@ struct Soundness {
 // t-tree nodes of level 0 to 52), half around the reference's first hit along a random pixel's ray
 // (the cells that decide whether a surface is dropped), at every scale from the whole depth range down
 // to 2^-30 of the depth.
+// raa: a kernel to check instead of the compiled one (the test that the check can fail).
 inline Soundness sample_cells(const std::string& source, int w, int h, int ncells, int npoints, uint64_t seed = 1,
-                              const isf_view* view = nullptr) {
+                              const isf_view* view = nullptr, isf_raa_fn raa = nullptr) {
     SceneRenderer ref(source, w, h, ISF_METHOD_REFERENCE, nullptr, view);
     const isf_camera cam = *isf_renderer_camera(ref.r);
     isf_stats st;
@@ -160,7 +161,7 @@ inline Soundness sample_cells(const std::string& source, int w, int h, int ncell
         }
         isf_raa xyz[3], f;
         isf_cell_coords(&cam, ua, ub, va, vb, ta, tb, xyz);
-        ref.k.raa(xyz, ref.params.data(), &f);
+        (raa ? raa : ref.k.raa)(xyz, ref.params.data(), &f);
         double lo, hi;
         isf_raa_range(&f, &lo, &hi);
         bool top = !(lo > -INFINITY) && !(hi < INFINITY);
