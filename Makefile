@@ -42,17 +42,18 @@ FUZZ_BUILD  ?= build-fuzz
 FUZZ_SECONDS ?= 300
 FUZZ_SMOKE_SECONDS ?= 75
 SAN_JOBS    ?= $(JOBS)
-# Every report is fatal and printed with its stack; leaks are checked (LeakSanitizer) at exit.
-SAN_ENV = ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=1:print_stacktrace=1:strict_string_checks=1:detect_stack_use_after_return=1 \
-          UBSAN_OPTIONS=halt_on_error=1:abort_on_error=1:print_stacktrace=1 \
-          LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
+# clang, not gcc 12: gcc's ASan calls __asan_handle_no_return before every _Unwind_Resume, and once an
+# exception unwinds more than 64 MiB of stack (the parser's depth limit does, ~100 MB under gcc's ASan)
+# it reports false stack-buffer-overflows (docs/fuzzing.md).  SAN_CC=gcc SAN_CXX=g++ to try gcc.
+SAN_CC      ?= clang-19
+SAN_CXX     ?= clang++-19
 
 $(SAN_BUILD)/build.ninja: | setup
-	cmake -S . -B $(SAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DISF_SANITIZE=ON $(CMAKE_FLAGS)
+	CC=$(SAN_CC) CXX=$(SAN_CXX) cmake -S . -B $(SAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DISF_SANITIZE=ON $(CMAKE_FLAGS)
 
 test-sanitize: setup $(SAN_BUILD)/build.ninja
 	cmake --build $(SAN_BUILD) -j $(SAN_JOBS)
-	cd $(SAN_BUILD) && $(SAN_ENV) ctest --output-on-failure -j $(SAN_JOBS) --timeout 1800
+	bash scripts/test-sanitize.sh $(SAN_BUILD) $(SAN_JOBS)   # every report fatal; leaks checked
 
 $(FUZZ_BUILD)/build.ninja: | setup
 	CC=clang-19 CXX=clang++-19 cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DISF_FUZZ=ON $(CMAKE_FLAGS)

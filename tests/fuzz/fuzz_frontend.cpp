@@ -19,6 +19,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // Exponential inlining is cut at 100k nodes (not 2M) so that one input stays well under a second
     // under the sanitizers; the error path is the same.
     opt.lower.max_nodes = 100'000;
+    // No wall-clock limit: the outcome of an input must not depend on the machine's load (libFuzzer's
+    // -timeout catches a hang).
+    opt.max_seconds = 0;
     auto r = compile_source("fuzz.isf", text, opt);
     std::string msgs = r->messages();
     if (!r->ok) {
