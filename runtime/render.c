@@ -68,6 +68,7 @@ struct isf_renderer {
     uint32_t *pix;     /* record index per pixel */
     record **chunks;
     size_t nchunks, nrecords;
+    size_t compact_at; /* progressive: records kept before the unreferenced ones are dropped */
 
     cell *heap;
     size_t heap_n, heap_cap, max_queue;
@@ -126,7 +127,60 @@ static uint32_t rec_new(isf_renderer *r) {
         r->chunks[c] = malloc(CHUNK * sizeof(record));
         if (!r->chunks[c]) return 0;
     }
+    r->st.records++;
     return (uint32_t)r->nrecords++;
+}
+
+/* Records that no pixel shows any more (children overwrote their cell) are dropped once there are
+ * compact_at records: the live ones are copied, in pixel order, into fresh chunks and the pixels
+ * renumbered.  A record shared by a rectangle of pixels stays shared (its pixel's left or upper
+ * neighbour has the same record); one whose pixels were split apart by its children's may be copied
+ * more than once, so at most one record a pixel survives.  Only between iterations, when no index
+ * is held anywhere but in the pixels, under the lock (snapshots wait).  When memory for the copy is
+ * missing, the records are kept as they are and a compaction is tried again later. */
+static void compact_records(isf_renderer *r) {
+    size_t w = (size_t)r->cam.width, npix = w * (size_t)r->cam.height;
+    size_t most = npix + 1 < r->nrecords ? npix + 1 : r->nrecords;
+    size_t need = (most + CHUNK - 1) / CHUNK;
+    record **nc = calloc(r->nchunks, sizeof *nc);
+    uint32_t *row = malloc(2 * w * sizeof *row); /* the row above: old and new index per column */
+    int ok = nc && row && need <= r->nchunks;
+    for (size_t c = 0; ok && c < need; c++) ok = (nc[c] = malloc(CHUNK * sizeof(record))) != NULL;
+    if (!ok) {
+        if (nc)
+            for (size_t c = 0; c < r->nchunks; c++) free(nc[c]);
+        free(nc);
+        free(row);
+        r->compact_at += r->compact_at / 2;
+        return;
+    }
+    uint32_t *up_old = row, *up_new = row + w, left_old = 0, left_new = 0;
+    size_t n = 1;
+    nc[0][0] = *rec_at(r, 0); /* the background */
+    for (size_t p = 0; p < npix; p++) {
+        size_t x = p % w;
+        uint32_t old = r->pix[p], nw;
+        if (old == 0)
+            nw = 0;
+        else if (x > 0 && old == left_old)
+            nw = left_new;
+        else if (p >= w && old == up_old[x])
+            nw = up_new[x];
+        else {
+            nc[n >> CHUNK_BITS][n & (CHUNK - 1)] = *rec_at(r, old);
+            nw = (uint32_t)n++;
+        }
+        r->pix[p] = nw;
+        left_old = up_old[x] = old;
+        left_new = up_new[x] = nw;
+    }
+    for (size_t c = 0; c < r->nchunks; c++) free(r->chunks[c]);
+    free(r->chunks);
+    free(row);
+    r->chunks = nc;
+    r->nrecords = n;
+    if (r->compact_at < 2 * n) r->compact_at = 2 * n;
+    r->st.compactions++;
 }
 
 /* pixels whose centres (i + 1/2) lie in [a, b) */
@@ -853,6 +907,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     double ll = norm3(shading->light_dir);
     for (int i = 0; i < 3; i++) r->light[i] = ll > 0 ? shading->light_dir[i] / ll : -r->cam.forward[i];
     r->max_queue = o.max_queue ? o.max_queue : 8 * npix + 4096;
+    r->compact_at = o.max_records ? o.max_records : 2 * npix > (1u << 17) ? 2 * npix : (1u << 17);
     {
         uint64_t bytes = o.max_queue_bytes ? o.max_queue_bytes : ISF_DEFAULT_QUEUE_BYTES;
         if (bytes / sizeof(cell) < r->max_queue) r->max_queue = bytes / sizeof(cell);
@@ -925,6 +980,7 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
                 done = 1;
                 break;
             }
+            if (r->nrecords >= r->compact_at) compact_records(r);
             iterate(r);
         } else {
             if (r->empty || r->ray_next >= (uint64_t)r->cam.width * r->cam.height) {
@@ -948,7 +1004,7 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
     if (atomic_load(&r->cancel)) r->st.cancelled = 1;
     r->st.done = done;
     r->st.top_variance = r->heap_n ? r->heap[0].var : 0;
-    r->st.records = r->nrecords;
+    r->st.records_live = r->nrecords;
     uint64_t mem = (uint64_t)r->cam.width * r->cam.height * sizeof(uint32_t) +
                    (uint64_t)((r->nrecords + CHUNK - 1) / CHUNK) * CHUNK * sizeof(record) + r->nchunks * sizeof(record *) +
                    r->heap_cap * sizeof(cell) + r->curve_cap * sizeof(float) +

@@ -126,6 +126,8 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"peak_queue_bytes\": " + u(s.peak_queue_bytes) + ",\n";
     j += "  \"queue_dropped\": " + u(s.queue_dropped) + ",\n";
     j += "  \"records\": " + u(s.records) + ",\n";
+    j += "  \"records_live\": " + u(s.records_live) + ",\n";
+    j += "  \"compactions\": " + u(s.compactions) + ",\n";
     j += "  \"memory_bytes\": " + u(s.memory_bytes) + ",\n";
     j += "  \"cell_bytes\": " + u(s.cell_bytes) + ",\n";
     j += "  \"max_level\": " + u(s.max_level) + ",\n";

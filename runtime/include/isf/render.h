@@ -104,6 +104,10 @@ typedef struct isf_render_options {
      * it stays as it was rendered, at its coarser level, and is counted in isf_stats.queue_dropped. */
     uint64_t max_queue;
     uint64_t max_queue_bytes;
+    /* Progressive: shading records kept before those no pixel shows any more are dropped (0: 2 per
+     * pixel, at least 131072).  Bounds the records' memory (32 bytes each) at about 2 per pixel
+     * however long the render runs; the image is the same. */
+    uint64_t max_records;
     /* Reference: the shaded colour averages samples x samples rays over each pixel (0 or 1: the centre
      * ray alone; at most ISF_MAX_SAMPLES). */
     int samples;
@@ -135,6 +139,8 @@ typedef struct isf_stats {
                                                      the steps (counters shared by all threads) */
     uint64_t peak_queue, peak_queue_bytes;
     uint64_t records;         /* shading records written (32 bytes each) */
+    uint64_t records_live;    /* records held now (after the last compaction, those pixels show) */
+    uint64_t compactions;     /* times the records no pixel shows were dropped */
     uint64_t memory_bytes;    /* the renderer's own memory at its peak: pixels, records, queue */
     uint64_t queue_dropped;   /* cells not kept because the queue was full */
     double seconds;           /* spent in steps */

@@ -1,0 +1,62 @@
+// The shading records' memory is bounded: records no pixel shows any more are dropped (compacted)
+// once there are max_records of them, and the image is bit for bit the image without compaction.
+#include <catch2/catch.hpp>
+
+#include "render_support.hpp"
+
+#include <cstdint>
+#include <cstring>
+
+using namespace isf;
+using namespace isf::test;
+
+TEST_CASE("record compaction: bounded records, the same image", "[golden][render][memory]") {
+    for (const char* file : {"examples/sphere.isf", "examples/csg.isf"}) {
+        std::string src = read_text(source_path(file));
+        isf_render_options o;
+        isf_render_options_default(&o);
+        o.max_records = UINT64_MAX; // never compacted
+        Rendered plain = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o);
+        o.max_records = 2000; // compacted many times
+        Rendered packed = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o);
+        INFO(file << ": " << plain.stats.records << " records written, " << packed.stats.compactions << " compactions");
+        REQUIRE(plain.stats.done);
+        REQUIRE(packed.stats.done);
+        CHECK(plain.stats.compactions == 0);
+        CHECK(packed.stats.compactions >= 3);
+        CHECK(packed.stats.records == plain.stats.records);
+        CHECK(packed.stats.iterations == plain.stats.iterations);
+        // live records: fewer, and at most two a pixel (one a pixel right after a compaction, then the
+        // threshold doubles what survived)
+        CHECK(plain.stats.records_live == plain.stats.records);
+        CHECK(packed.stats.records_live < plain.stats.records_live);
+        CHECK(packed.stats.records_live <= 2 * (96 * 72 + 1));
+        auto same = [](const std::vector<float>& a, const std::vector<float>& b) {
+            return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+        };
+        CHECK(same(plain.rgb, packed.rgb));
+        CHECK(same(plain.depth, packed.depth));
+        CHECK(same(plain.normal, packed.normal));
+        CHECK(same(plain.variance, packed.variance));
+        CHECK(same(plain.coverage, packed.coverage));
+    }
+}
+
+TEST_CASE("record compaction: the default keeps about two records a pixel", "[golden][render][memory]") {
+    // thin leaves (1/50 of a footprint deep) make many records a pixel
+    std::string src = read_text(source_path("examples/sphere.isf"));
+    isf_render_options o;
+    isf_render_options_default(&o);
+    o.leaf_depth = 0.02;
+    Rendered r = render(src, 400, 300, ISF_METHOD_PROGRESSIVE, &o);
+    o.max_records = UINT64_MAX;
+    Rendered plain = render(src, 400, 300, ISF_METHOD_PROGRESSIVE, &o);
+    size_t npix = 400 * 300;
+    INFO(r.stats.records << " records written, " << r.stats.records_live << " live, " << r.stats.compactions
+                         << " compactions; memory " << r.stats.memory_bytes << " against " << plain.stats.memory_bytes);
+    CHECK(r.stats.records > 2 * npix); // the render writes more than the threshold ...
+    CHECK(r.stats.compactions >= 1);   // ... so it compacted
+    CHECK(r.stats.records_live <= 2 * npix);
+    CHECK(r.stats.memory_bytes < plain.stats.memory_bytes);
+    CHECK(r.rgb == plain.rgb);
+}
