@@ -8,6 +8,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdint>
@@ -17,12 +18,15 @@
 namespace isf::test {
 
 // Every pixel of a stress image is 1x1 to a few thousand; the renderer's memory is 4 bytes a pixel,
-// 32 bytes a record, 32 bytes a queued cell (at most 8 a pixel + 4096).  The bound the stress tests
-// hold every render to: the queue at its cap, plus records for `records_per_pixel` rewrites of every
-// pixel, plus 8 MiB (the record chunks are 2 MiB each).
-inline uint64_t memory_bound(const Rendered& im, uint64_t records_per_pixel = 256) {
+// 32 bytes a record, 32 bytes a queued cell (at most 8 a pixel + 4096).  Records that no pixel shows
+// are dropped once there are 2 a pixel (at least 131072; docs/renderer.md), so they take at most
+// that, plus what one iteration adds, rounded up to whole chunks of 65536 (2 MiB).  The bound the
+// stress tests hold every render to: the queue at its cap, the records at theirs plus two chunks,
+// plus 8 MiB.
+inline uint64_t memory_bound(const Rendered& im, uint64_t records_per_pixel = 2) {
     uint64_t npix = uint64_t(im.w) * im.h;
-    return 4 * npix + 32 * (8 * npix + 4096) + 32 * records_per_pixel * npix + (8u << 20);
+    uint64_t records = std::max<uint64_t>(records_per_pixel * npix, 131072) + 2 * 65536;
+    return 4 * npix + 32 * (8 * npix + 4096) + 32 * records + (8u << 20);
 }
 
 // Steps the renderer to completion in bounded pieces; fails (rather than running on) once it has
@@ -224,7 +228,7 @@ struct CaseOptions {
     int cells = 300, points = 48;       // soundness sampling (0 cells: none)
     const isf_view* view = nullptr;
     const isf_render_options* options = nullptr; // progressive
-    uint64_t records_per_pixel = 256;
+    uint64_t records_per_pixel = 2; // the records' cap (isf_render_options.max_records, by default)
     // The reference may report hits where there is no root: its tangent rule accepts a segment of 2^-40
     // of the depth that the ranges cannot exclude, without a sign change; where rounding is coarser
     // than the ranges can resolve (a staircase of f), such "hits" are false.  Then only the dropped
