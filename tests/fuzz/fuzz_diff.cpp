@@ -79,7 +79,11 @@ struct Builder {
 
 } // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+// The unit test tests/unit/fuzz_regressions_test.cpp includes this file with another entry name.
+#ifndef ISF_FUZZ_ENTRY
+#define ISF_FUZZ_ENTRY LLVMFuzzerTestOneInput
+#endif
+extern "C" int ISF_FUZZ_ENTRY(const uint8_t* data, size_t size) {
     // The first half of the input builds the graph, the second half gives the points and cells.
     size_t half = size / 2;
     Bytes graph_bytes{data, half}, eval_bytes{data + half, size - half};

@@ -13,7 +13,11 @@ namespace {
 constexpr size_t kMaxJitNodes = 400; // larger graphs: the interpreter only (the JIT costs ~ms per 100 nodes)
 }
 
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+// The unit test tests/unit/fuzz_regressions_test.cpp includes this file with another entry name.
+#ifndef ISF_FUZZ_ENTRY
+#define ISF_FUZZ_ENTRY LLVMFuzzerTestOneInput
+#endif
+extern "C" int ISF_FUZZ_ENTRY(const uint8_t* data, size_t size) {
     std::string text(reinterpret_cast<const char*>(data), size);
     FrontendOptions opt;
     // Exponential inlining is cut at 100k nodes (not 2M) so that one input stays well under a second
