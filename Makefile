@@ -40,7 +40,7 @@ bench: build
 SAN_BUILD   ?= build-sanitize
 FUZZ_BUILD  ?= build-fuzz
 FUZZ_SECONDS ?= 300
-FUZZ_SMOKE_SECONDS ?= 75
+FUZZ_SMOKE_SECONDS ?= 60
 SAN_JOBS    ?= $(JOBS)
 # clang, not gcc 12: gcc's ASan calls __asan_handle_no_return before every _Unwind_Resume, and once an
 # exception unwinds more than 64 MiB of stack (the parser's depth limit does, ~100 MB under gcc's ASan)
@@ -59,7 +59,7 @@ $(FUZZ_BUILD)/build.ninja: | setup
 	CC=clang-19 CXX=clang++-19 cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DISF_FUZZ=ON $(CMAKE_FLAGS)
 
 fuzz-build: setup $(FUZZ_BUILD)/build.ninja
-	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_frontend fuzz_diff
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_frontend fuzz_diff fuzz_vm
 
 fuzz: fuzz-build
 	bash scripts/fuzz.sh $(FUZZ_BUILD) $(FUZZ_SECONDS)

@@ -9,7 +9,7 @@
 set -euo pipefail
 build="$1"; seconds="$2"; shift 2
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_frontend fuzz_diff)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_frontend fuzz_diff fuzz_vm)
 root="$(cd "$(dirname "$0")/.." && pwd)"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:halt_on_error=1:print_stacktrace=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:abort_on_error=1:print_stacktrace=1}"
@@ -20,12 +20,16 @@ status=0
 for t in "${targets[@]}"; do
   work="$build/corpus/$t"; art="$build/artifacts/$t"
   mkdir -p "$work" "$art"
-  dict=()
-  [ "$t" = fuzz_frontend ] && dict=(-dict="$root/tests/fuzz/isf.dict")
+  extra=()
+  [ "$t" = fuzz_frontend ] && extra=(-dict="$root/tests/fuzz/isf.dict")
+  [ "$t" = fuzz_vm ] && extra=(-dict="$root/tests/fuzz/vm.dict")
+  seeds=("$root/tests/fuzz/corpus/$t")
+  # the peer models (data beside the project, read-only) seed fuzz_vm when they are there
+  [ "$t" = fuzz_vm ] && [ -d "$root/../shared/models" ] && seeds+=("$root/../shared/models")
   echo "fuzz: $t for ${seconds} s (corpus $work, crashes to $art)"
   # -timeout: one input taking longer than 20 s is a hang; -rss_limit_mb: memory stays bounded.
   if ! "$build/fuzz/$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=3072 -max_len=8192 \
-      -print_final_stats=1 "${dict[@]}" -artifact_prefix="$art/" "$work" "$root/tests/fuzz/corpus/$t" \
+      -print_final_stats=1 "${extra[@]}" -artifact_prefix="$art/" "$work" "${seeds[@]}" \
       > "$build/$t.log" 2>&1; then
     echo "fuzz: $t FAILED; the tail of $build/$t.log:"
     tail -60 "$build/$t.log"

@@ -2,7 +2,7 @@
 # The project's code is built with -fsanitize=fuzzer-no-link,address,undefined (top-level CMakeLists);
 # the targets add libFuzzer's main.  Each target's regressions (tests/fuzz/regressions/<target>/) and
 # seed corpus are replayed by ctest (label fuzz).
-foreach(target fuzz_frontend fuzz_diff)
+foreach(target fuzz_frontend fuzz_diff fuzz_vm)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE isf_compiler)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
