@@ -35,7 +35,7 @@ for t in "${targets[@]}"; do
     tail -60 "$build/$t.log"
     status=1
   else
-    grep -E "^stat::(number_of_executed_units|peak_rss_mb)|cov:" "$build/$t.log" | tail -3
+    grep -E "DONE|^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)" "$build/$t.log" | tr '\n' ' '; echo
   fi
 done
 exit $status
