@@ -47,13 +47,15 @@ SAN_JOBS    ?= $(JOBS)
 # it reports false stack-buffer-overflows (docs/fuzzing.md).  SAN_CC=gcc SAN_CXX=g++ to try gcc.
 SAN_CC      ?= clang-19
 SAN_CXX     ?= clang++-19
+# the tests that make test runs (SAN_CTEST_ARGS= for every label, the full stress set included)
+SAN_CTEST_ARGS ?= -LE stress-full
 
 $(SAN_BUILD)/build.ninja: | setup
 	CC=$(SAN_CC) CXX=$(SAN_CXX) cmake -S . -B $(SAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DISF_SANITIZE=ON $(CMAKE_FLAGS)
 
 test-sanitize: setup $(SAN_BUILD)/build.ninja
 	cmake --build $(SAN_BUILD) -j $(SAN_JOBS)
-	bash scripts/test-sanitize.sh $(SAN_BUILD) $(SAN_JOBS)   # every report fatal; leaks checked
+	bash scripts/test-sanitize.sh $(SAN_BUILD) $(SAN_JOBS) $(SAN_CTEST_ARGS)   # every report fatal; leaks checked
 
 $(FUZZ_BUILD)/build.ninja: | setup
 	CC=clang-19 CXX=clang++-19 cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DISF_FUZZ=ON $(CMAKE_FLAGS)
