@@ -20,8 +20,8 @@ struct FrontendOptions {
     ParseLimits parse;
     LowerLimits lower;
     // The optimised graph may have at most this many nodes: the JIT's time grows faster than
-    // linearly with a kernel's size (measured: 20000 nodes about 5 s, 60000 about 20 s, 100000 about
-    // 50 s), so bigger surfaces get an error instead of a compile of minutes.  isfc --max-nodes.
+    // linearly with a kernel's size (bench/compile_scaling: 20000 nodes 3.8 s, 40000 10 s, 60000 19 s),
+    // so bigger surfaces get an error instead of a compile of minutes.  isfc --max-nodes.
     size_t max_kernel_nodes = 50'000;
     // Seconds the frontend may take (parse to passes); lowering checks it as it goes (0: no limit).
     double max_seconds = 60;
