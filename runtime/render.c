@@ -334,6 +334,14 @@ static int first_root(isf_renderer *r, double u, double v, int mode, const doubl
 
 /* Renders a cell into a record that its pixels then show: shaded at its centre (eq. 11); a leaf (with
  * refine_leaves) where the ray through the one pixel centre it covers meets the surface. */
+/* Shades the point x (the point kernel's gradient) and shows it in the pixels of c. */
+static void shade_cell_at(isf_renderer *r, const cell *c, const double x[3], double variance) {
+    double out[4];
+    r->point(x, r->params, out);
+    r->st.point_evals++;
+    fill(r, c->ua, c->ub, c->va, c->vb, shade_point(r, x, out + 1, variance));
+}
+
 static void render_cell(isf_renderer *r, const cell *c, int leaf) {
     int i0, i1, j0, j1;
     pixel_span(c->ua, c->ub, r->cam.width, &i0, &i1);
@@ -380,11 +388,7 @@ static void render_cell(isf_renderer *r, const cell *c, int leaf) {
     }
     double x[3];
     for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t0 * (u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i]);
-    double out[4];
-    r->point(x, r->params, out);
-    r->st.point_evals++;
-    uint32_t rec = shade_point(r, x, out + 1, c->var);
-    fill(r, c->ua, c->ub, c->va, c->vb, rec);
+    shade_cell_at(r, c, x, c->var);
 }
 
 /* The extents of eq. 9 (without the factors of 2), and the pixel footprint at the cell's depth. */
@@ -537,16 +541,14 @@ static void march_cut(isf_renderer *r, cell *c) {
         float var;
         cell_t(r, c->level, c->index, &ta, &tb);
         for (int i = 0; i < 3; i++) d[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
-        uint32_t rec = 0;
-        if (first_root(r, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
-            double x[3], out[4];
-            for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t * d[i];
-            r->point(x, r->params, out);
-            r->st.point_evals++;
-            rec = shade_point(r, x, out + 1, var);
-        }
         r->st.leaves++;
-        fill(r, c->ua, c->ub, c->va, c->vb, rec);
+        if (first_root(r, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
+            double x[3];
+            for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t * d[i];
+            shade_cell_at(r, c, x, var);
+        } else {
+            fill(r, c->ua, c->ub, c->va, c->vb, 0);
+        }
         return;
     }
     cell a = *c, b = *c;
