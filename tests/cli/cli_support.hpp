@@ -4,15 +4,30 @@
 
 #include "support.hpp"
 
+#include <algorithm>
 #include <cstdlib>
+#include <dirent.h>
 #include <fstream>
 #include <initializer_list>
 #include <string>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
 namespace {
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
 
 // A scratch directory for this process (removed at exit).
 const std::string& scratch() {
@@ -43,17 +58,48 @@ struct Run {
     std::string out, err;
 };
 
-inline Run isfc(std::initializer_list<std::string> args) {
+// isfc run in dir (when given), under an address-space limit of vmem_kib KiB (when given; never under
+// AddressSanitizer, whose shadow memory needs terabytes of address space).
+inline Run isfc_in(const std::vector<std::string>& args, const std::string& dir = "", uint64_t vmem_kib = 0) {
     const std::string& d = scratch();
-    std::string cmd = "timeout 60 " + quote(ISFC_PATH);
+    std::string cmd;
+    if (!dir.empty()) cmd += "cd " + quote(dir) + " && ";
+    if (vmem_kib && !kSanitized) cmd += "ulimit -v " + std::to_string(vmem_kib) + " && ";
+    cmd += "timeout 60 " + quote(ISFC_PATH);
     for (const std::string& a : args) cmd += " " + quote(a);
     cmd += " > " + quote(d + "/stdout") + " 2> " + quote(d + "/stderr") + " < /dev/null";
-    int w = std::system(cmd.c_str());
+    int w = std::system(("bash -c " + quote(cmd)).c_str());
     Run r;
     r.status = w != -1 && WIFEXITED(w) ? WEXITSTATUS(w) : -1;
     r.out = isf::test::read_text(d + "/stdout");
     r.err = isf::test::read_text(d + "/stderr");
     return r;
+}
+
+inline Run isfc(std::initializer_list<std::string> args) { return isfc_in(std::vector<std::string>(args)); }
+
+inline bool exists(const std::string& p) {
+    struct stat st;
+    return ::stat(p.c_str(), &st) == 0;
+}
+
+// The names in a directory (no . and ..), sorted.
+inline std::vector<std::string> listing(const std::string& dir) {
+    std::vector<std::string> out;
+    if (DIR* d = opendir(dir.c_str())) {
+        while (dirent* e = readdir(d))
+            if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") out.push_back(e->d_name);
+        closedir(d);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+// An empty directory NAME in the scratch directory.
+inline std::string fresh_dir(const std::string& name) {
+    std::string d = scratch() + "/" + name;
+    std::system(("rm -rf " + quote(d) + " && mkdir -p " + quote(d)).c_str());
+    return d;
 }
 
 inline std::string write_file(const std::string& name, const std::string& text) {

@@ -9,57 +9,10 @@
 #include "cli/cli_support.hpp"
 #include "hostile_inputs.hpp"
 
-#include <algorithm>
-#include <dirent.h>
-#include <sys/stat.h>
-
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
-
-// isfc with an address-space limit (not under AddressSanitizer, whose shadow memory needs terabytes
-// of address space), in the directory dir.
-Run limited(const std::vector<std::string>& args, const std::string& dir) {
-    const std::string& d = scratch();
-    std::string cmd = "cd " + quote(dir) + " && ";
-    if (!kSanitized) cmd += "ulimit -v 2097152 && ";
-    cmd += "timeout 60 " + quote(ISFC_PATH);
-    for (const std::string& a : args) cmd += " " + quote(a);
-    cmd += " > " + quote(d + "/stdout") + " 2> " + quote(d + "/stderr") + " < /dev/null";
-    int w = std::system(("bash -c " + quote(cmd)).c_str());
-    Run r;
-    r.status = w != -1 && WIFEXITED(w) ? WEXITSTATUS(w) : -1;
-    r.out = isf::test::read_text(d + "/stdout");
-    r.err = isf::test::read_text(d + "/stderr");
-    return r;
-}
-
-std::vector<std::string> listing(const std::string& dir) {
-    std::vector<std::string> names;
-    if (DIR* d = opendir(dir.c_str())) {
-        while (dirent* e = readdir(d))
-            if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") names.push_back(e->d_name);
-        closedir(d);
-    }
-    std::sort(names.begin(), names.end());
-    return names;
-}
-
-std::string fresh(const std::string& name) {
-    std::string d = scratch() + "/" + name;
-    std::system(("rm -rf " + quote(d) + " && mkdir -p " + quote(d)).c_str());
-    return d;
-}
+// isfc in dir, under a 2 GiB address-space limit.
+Run limited(const std::vector<std::string>& args, const std::string& dir) { return isfc_in(args, dir, 2097152); }
 
 std::string replace_all(std::string s, const std::string& from, const std::string& to) {
     for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
@@ -69,7 +22,7 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
 } // namespace
 
 TEST_CASE("hostile sources through isfc check and render: an error, status 1, no image", "[cli][hostile]") {
-    std::string d = fresh("hostile-src");
+    std::string d = fresh_dir("hostile-src");
     for (const isf::test::Hostile& c : isf::test::hostile_inputs()) {
         std::ofstream(d + "/in.isf", std::ios::binary) << c.source;
         std::string first_line = c.expect.substr(0, c.expect.find(':'));
@@ -158,7 +111,7 @@ TEST_CASE("bad command lines: a table", "[cli][hostile]") {
         {{"import", "$IN", "-o", "$D/x.isf"}, 2, "'import' reads a .vm file"},
     };
     for (const Case& c : cases) {
-        std::string d = fresh("case");
+        std::string d = fresh_dir("case");
         std::string in = d + "/in.isf", text = isf::test::read_text(kSphere);
         std::ofstream(in, std::ios::binary) << text;
         std::ofstream(d + "/scene.png", std::ios::binary) << text;
@@ -183,7 +136,7 @@ TEST_CASE("bad command lines: a table", "[cli][hostile]") {
 }
 
 TEST_CASE("render limits degrade gracefully and say so", "[cli][hostile]") {
-    std::string d = fresh("degrade");
+    std::string d = fresh_dir("degrade");
     // the queue cap: the render completes, coarser where cells did not fit, with a warning
     Run q = limited({"render", kSphere, "-o", "q.png", "--width", "400", "--height", "300", "--max-queue-mb", "1",
                      "--stats", "q.json"},

@@ -8,11 +8,6 @@
 
 namespace {
 
-bool exists(const std::string& p) {
-    struct stat st;
-    return ::stat(p.c_str(), &st) == 0;
-}
-
 // A number after `key":` in a flat JSON text.
 double json_value(const std::string& j, const std::string& key) {
     size_t k = j.find("\"" + key + "\":");

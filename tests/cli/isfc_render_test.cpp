@@ -13,29 +13,6 @@
 
 namespace {
 
-bool exists(const std::string& p) {
-    struct stat st;
-    return ::stat(p.c_str(), &st) == 0;
-}
-
-// The names in a directory (no . and ..).
-std::vector<std::string> listing(const std::string& dir) {
-    std::vector<std::string> out;
-    if (DIR* d = opendir(dir.c_str())) {
-        while (dirent* e = readdir(d))
-            if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") out.push_back(e->d_name);
-        closedir(d);
-    }
-    std::sort(out.begin(), out.end());
-    return out;
-}
-
-std::string fresh_dir(const std::string& name) {
-    std::string d = scratch() + "/" + name;
-    std::system(("rm -rf '" + d + "' && mkdir -p '" + d + "'").c_str());
-    return d;
-}
-
 // A PFM file's header and pixels.
 struct Pfm {
     int channels = 0, w = 0, h = 0;

@@ -12,11 +12,6 @@
 
 namespace {
 
-bool exists(const std::string& p) {
-    struct stat st;
-    return ::stat(p.c_str(), &st) == 0;
-}
-
 // A sphere of radius 0.5, as Fidget writes models.
 const char* const kBallVm = "# a ball\n"
                             "_0 var-x\n_1 square _0\n_2 var-y\n_3 square _2\n_4 add _1 _3\n_5 var-z\n_6 square _5\n"
