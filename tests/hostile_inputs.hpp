@@ -5,6 +5,8 @@
 // tests/cli/hostile_cli_test.cpp runs isfc on them under a time and memory limit.
 // (The small malformed cases, one construct each, are files: tests/error/*.isf.)
 #pragma once
+#include "support.hpp"
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -17,13 +19,6 @@ struct Hostile {
     std::string expect; // "LINE:COL: error: MESSAGE-PREFIX" of the first error (COL 0: any column)
     size_t max_errors;  // how many errors may be reported at most
 };
-
-inline std::string repeat(const std::string& s, size_t n) {
-    std::string r;
-    r.reserve(s.size() * n);
-    for (size_t i = 0; i < n; i++) r += s;
-    return r;
-}
 
 inline std::vector<Hostile> hostile_inputs() {
     const size_t N = 100000; // the 10^5: ten times the nesting limit

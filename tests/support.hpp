@@ -53,6 +53,14 @@ inline std::string read_text(const std::string& path) {
     return ss.str();
 }
 
+// s, n times.
+inline std::string repeat(const std::string& s, size_t n) {
+    std::string r;
+    r.reserve(s.size() * n);
+    for (size_t i = 0; i < n; i++) r += s;
+    return r;
+}
+
 inline std::string source_path(const std::string& rel) { return std::string(ISF_SOURCE_DIR) + "/" + rel; }
 
 // The default param values of a graph.

@@ -7,13 +7,13 @@
 #include "lang/lexer.hpp"
 #include "lang/parser.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
 using namespace isf;
+using isf::test::repeat;
 
 namespace {
 
@@ -624,31 +624,12 @@ TEST_CASE("parser: recovery goes on with the next item, without cascades", "[uni
 
 namespace {
 
-struct Timed {
-    std::unique_ptr<FrontendResult> r;
-    double seconds;
-};
-
-Timed compile_timed(const std::string& src) {
-    auto t0 = std::chrono::steady_clock::now();
-    auto r = compile_source("deep.isf", src);
-    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return {std::move(r), s};
-}
-
-std::string repeat(const std::string& s, size_t n) {
-    std::string out;
-    out.reserve(s.size() * n);
-    for (size_t i = 0; i < n; i++) out += s;
-    return out;
-}
-
 void check_too_deep(const std::string& src,
                     const std::string& message = "expression is nested too deeply (the limit is 10000 levels)") {
-    Timed t = compile_timed(src);
-    CHECK_FALSE(t.r->ok);
-    REQUIRE(t.r->diags.error_count() == 1);
-    const Diagnostic& d = t.r->diags.all()[0];
+    auto r = compile_source("deep.isf", src);
+    CHECK_FALSE(r->ok);
+    REQUIRE(r->diags.error_count() == 1);
+    const Diagnostic& d = r->diags.all()[0];
     CHECK(d.message == message);
     CHECK(d.span.file == 1); // the user's file, not an internal error
 }
@@ -682,12 +663,12 @@ TEST_CASE("nesting limit: other deep shapes", "[unit][parser][limits]") {
 }
 
 TEST_CASE("nesting limit: deep but within the limit compiles", "[unit][parser][limits]") {
-    Timed a = compile_timed("surface = " + repeat("(", 3000) + "x" + repeat(")", 3000) + " - 1;\n");
-    CHECK(a.r->messages() == "");
-    CHECK(a.r->ok);
-    Timed b = compile_timed("surface = x" + repeat("+1", 5000) + ";\n");
-    CHECK(b.r->messages() == "");
-    CHECK(b.r->ok);
+    auto a = compile_source("deep.isf", "surface = " + repeat("(", 3000) + "x" + repeat(")", 3000) + " - 1;\n");
+    CHECK(a->messages() == "");
+    CHECK(a->ok);
+    auto b = compile_source("deep.isf", "surface = x" + repeat("+1", 5000) + ";\n");
+    CHECK(b->messages() == "");
+    CHECK(b->ok);
     // a lower limit applies to the parser alone
     ParseLimits lim;
     lim.max_depth = 50;
