@@ -27,7 +27,7 @@ target_compile_definitions(isf_image PRIVATE ISF_OIIO_MODULE_BUILD="$<TARGET_FIL
 target_link_libraries(isf_image PUBLIC ${CMAKE_DL_LIBS} Threads::Threads)
 add_dependencies(isf_image isf_oiio)
 
-add_executable(isfc driver/isfc.cpp driver/cli.cpp driver/render.cpp driver/compare.cpp driver/import.cpp)
+add_executable(isfc driver/isfc.cpp driver/cli.cpp driver/render.cpp driver/compare.cpp driver/import.cpp driver/preview.cpp)
 target_link_libraries(isfc PRIVATE isf_compiler isf_image)
 target_include_directories(isfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/driver)
 target_compile_options(isfc PRIVATE ${ISF_WARNINGS})
