@@ -82,9 +82,12 @@ static void *display_main(void *p) {
         }
         pthread_mutex_unlock(&d->mu);
         int stopping = atomic_load(&d->stop);
+        /* the statistics first: when they say done, the snapshot taken after them is the final image
+         * (taken the other way round, the refiner could finish in between, and the last frame shown
+         * would be one before the end) */
         isf_stats st;
-        isf_renderer_snapshot(d->r, &d->out);
         isf_renderer_stats(d->r, &st);
+        isf_renderer_snapshot(d->r, &d->out);
         d->frame(d->user, &d->out, &st);
         if (stopping || st.done || st.cancelled) break;
     }
