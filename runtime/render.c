@@ -527,6 +527,25 @@ static void accept(isf_renderer *r, cell *c) {
 
 static void reject(isf_renderer *r, cell *c);
 
+/* Halves c in the image plane (along u, or else v) and processes both halves, side by side: each that
+ * passes its test is accepted, each that fails is marched behind. */
+static void split_in_plane(isf_renderer *r, const cell *c, int along_u) {
+    cell a = *c, b = *c;
+    if (along_u) {
+        float m = 0.5f * (c->ua + c->ub);
+        a.ub = m;
+        b.ua = m;
+    } else {
+        float m = 0.5f * (c->va + c->vb);
+        a.vb = m;
+        b.va = m;
+    }
+    if (test(r, &a)) accept(r, &a);
+    else reject(r, &a);
+    if (test(r, &b)) accept(r, &b);
+    else reject(r, &b);
+}
+
 /* A cell whose march was cut (march returned 2) at c->index, everything in front excluded: one that
  * covers at most a pixel is decided by the ray caster's test along that pixel's ray from there (shaded
  * at the first root, or background); a larger one is halved in the image plane and each half processed
@@ -551,20 +570,7 @@ static void march_cut(isf_renderer *r, cell *c) {
         }
         return;
     }
-    cell a = *c, b = *c;
-    if ((c->ub - c->ua) >= (c->vb - c->va)) {
-        float m = 0.5f * (c->ua + c->ub);
-        a.ub = m;
-        b.ua = m;
-    } else {
-        float m = 0.5f * (c->va + c->vb);
-        a.vb = m;
-        b.va = m;
-    }
-    if (test(r, &a)) accept(r, &a);
-    else reject(r, &a);
-    if (test(r, &b)) accept(r, &b);
-    else reject(r, &b);
+    split_in_plane(r, c, (c->ub - c->ua) >= (c->vb - c->va));
 }
 
 /* A child that failed its test: march behind it; paint the background where nothing is found. */
@@ -613,21 +619,7 @@ static void iterate(isf_renderer *r) {
         split_v = 1;
     }
     if (split_u || split_v) {
-        cell a = c, b = c;
-        if (split_u) {
-            float m = 0.5f * (c.ua + c.ub);
-            a.ub = m;
-            b.ua = m;
-        } else {
-            float m = 0.5f * (c.va + c.vb);
-            a.vb = m;
-            b.va = m;
-        }
-        /* side by side: both processed */
-        if (test(r, &a)) accept(r, &a);
-        else reject(r, &a);
-        if (test(r, &b)) accept(r, &b);
-        else reject(r, &b);
+        split_in_plane(r, &c, split_u);
     } else {
         cell front = c, back = c;
         front.level = back.level = c.level + 1;
