@@ -146,9 +146,20 @@ std::string write_pfm(const std::string& path, int width, int height, int channe
 
 } // namespace
 
+// The loading thread is joined at exit: a process that ends while it is still in dlopen (an early
+// error after the preload began) would otherwise leave the libraries' static initialisation half
+// done (LeakSanitizer reported their allocations as leaks).  The module's state is made first, so
+// that it is destroyed after the join.
 void preload_image_module() {
+    module();
+    static struct Loader {
+        std::thread thread;
+        ~Loader() {
+            if (thread.joinable()) thread.join();
+        }
+    } loader;
     static std::once_flag once;
-    std::call_once(once, [] { std::thread([] { load_module(); }).detach(); });
+    std::call_once(once, [] { loader.thread = std::thread([] { load_module(); }); });
 }
 
 bool image_format_is_float(const std::string& path) {
