@@ -5,6 +5,8 @@ add_executable(tightness tightness.cpp)
 target_link_libraries(tightness PRIVATE isf_compiler)
 add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE isf_compiler)
+add_executable(edit_latency edit_latency.cpp)
+target_link_libraries(edit_latency PRIVATE isf_compiler)
 add_executable(noise_tightness noise_tightness.cpp)
 target_link_libraries(noise_tightness PRIVATE isf_compiler)
 # Line charts (error against time, ...) into RGB float images, for the benchmarks and their PNGs.

@@ -27,8 +27,34 @@ target_compile_definitions(isf_image PRIVATE ISF_OIIO_MODULE_BUILD="$<TARGET_FIL
 target_link_libraries(isf_image PUBLIC ${CMAKE_DL_LIBS} Threads::Threads)
 add_dependencies(isf_image isf_oiio)
 
-add_executable(isfc driver/isfc.cpp driver/cli.cpp driver/render.cpp driver/compare.cpp driver/import.cpp driver/preview.cpp)
-target_link_libraries(isfc PRIVATE isf_compiler isf_image)
+# The preview window (SDL2, on a thread of its own); without SDL2 the same file builds to stubs that say so.
+add_library(isf_window STATIC driver/window.cpp)
+target_include_directories(isf_window PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/driver)
+target_compile_options(isf_window PRIVATE ${ISF_WARNINGS})
+target_link_libraries(isf_window PUBLIC Threads::Threads)
+find_package(SDL2 CONFIG QUIET)
+if(TARGET SDL2::SDL2)
+  target_link_libraries(isf_window PRIVATE SDL2::SDL2)
+  target_compile_definitions(isf_window PRIVATE ISF_HAVE_SDL2=1)
+else()
+  message(STATUS "SDL2 not found (libsdl2-dev): isfc is built without the preview window")
+endif()
+
+# The REPL's session model (definitions replaced by name, kept in dependency order): its own library,
+# so that the unit tests reach it.
+add_library(isf_session STATIC driver/session.cpp)
+target_include_directories(isf_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/driver)
+target_compile_options(isf_session PRIVATE ${ISF_WARNINGS})
+target_link_libraries(isf_session PUBLIC isf_lang)
+
+# Line editing and history for isfc repl: libedit (Debian libedit-dev, BSD licence).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
+
+add_executable(isfc driver/isfc.cpp driver/cli.cpp driver/render.cpp driver/compare.cpp driver/import.cpp driver/preview.cpp
+  driver/live.cpp driver/repl.cpp)
+target_link_libraries(isfc PRIVATE isf_compiler isf_image isf_session PkgConfig::LIBEDIT)
 target_include_directories(isfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/driver)
 target_compile_options(isfc PRIVATE ${ISF_WARNINGS})
 set_target_properties(isfc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(isfc PRIVATE isf_window)

@@ -9,7 +9,11 @@ packages=(
   libzstd-dev zlib1g-dev        # LLVMConfig.cmake checks for them
   libopenimageio-dev openimageio-tools   # image output (tools: the CMake config checks for them)
   catch2                        # tests (Catch2 v2)
+  libedit-dev                   # isfc repl: line editing and history (BSD licence)
+  tmux                          # the REPL test drives a terminal session
   clang-19 libclang-rt-19-dev   # make fuzz: clang, libFuzzer and clang's sanitizer runtimes
+  libsdl2-dev                   # the preview window (without it isfc is built without one)
+  xvfb x11-apps xdotool         # the window's tests: a private X server, xwd for screenshots, xdotool for input
 )
 
 missing=()

@@ -22,6 +22,7 @@ foreach(kind unit property error cli golden)
 endforeach()
 if(TARGET test_cli)
   add_dependencies(test_cli isfc error_bench)
+  target_link_libraries(test_cli PRIVATE isf_window)
 endif()
 # stress: numerical stress tests (tests/stress, docs/robustness.md), one executable registered twice:
 # the cases tagged [fast] (label stress-fast: part of make test) and the others (label stress-full);
@@ -36,6 +37,9 @@ if(_stress_srcs)
   target_compile_definitions(test_stress PRIVATE ISF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   catch_discover_tests(test_stress TEST_SPEC "[fast]" PROPERTIES LABELS stress-fast TIMEOUT 600)
   catch_discover_tests(test_stress TEST_SPEC "~[fast]" PROPERTIES LABELS stress-full TIMEOUT 1800)
+endif()
+if(TARGET test_unit)
+  target_link_libraries(test_unit PRIVATE isf_session) # the REPL's session model
 endif()
 if(TARGET isf_plot AND TARGET test_unit)
   target_link_libraries(test_unit PRIVATE isf_plot)

@@ -51,7 +51,7 @@ static const OptionSpec kOptions[] = {
     {"--quiet", nullptr},         {"--samples", "a number of samples per pixel side"},
     {"--json", "a JSON file"},    {"--max-nodes", "a number of operations"}, {"--compile-time-limit", "seconds"},
     {"--max-queue-mb", "a number of MiB"}, {"--preview-file", "an image path"}, {"--terminal", nullptr},
-    {"--refresh", "milliseconds"}, {"--max-snapshots", "a number of files"},    {"--refine-leaves", "0, 1 or 2"}, {"--color", nullptr},   {"--no-color", nullptr},
+    {"--refresh", "milliseconds"}, {"--window", nullptr}, {"--no-preview", nullptr}, {"--max-snapshots", "a number of files"},    {"--refine-leaves", "0, 1 or 2"}, {"--color", nullptr},   {"--no-color", nullptr},
 };
 
 bool Args::has(const std::string& name) const {
@@ -76,7 +76,7 @@ void Args::only(std::initializer_list<const char*> allowed) const {
         bool ok = n == "--color" || n == "--no-color";
         // the compile limits go with every command that compiles a surface
         bool compiles = command == "check" || command == "emit-ir" || command == "emit-llvm" || command == "eval" ||
-                        command == "render" || command == "preview";
+                        command == "render" || command == "preview" || command == "repl";
         ok |= compiles && (n == "--max-nodes" || n == "--compile-time-limit");
         for (const char* o : allowed) ok |= n == o;
         if (!ok) usage_error("'" + command + "' does not take the option '" + n + "'");

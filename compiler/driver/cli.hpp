@@ -50,5 +50,6 @@ int cmd_render(const Args& a);
 int cmd_import(const Args& a);
 int cmd_compare(const Args& a);
 int cmd_preview(const Args& a);
+int cmd_repl(const Args& a);
 
 } // namespace isf::cli

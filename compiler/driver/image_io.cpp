@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cerrno>
 #include <climits>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -335,6 +336,29 @@ std::string read_image_set(const std::string& path, ImageSet& s) {
     }
     std::free(px);
     return "";
+}
+
+std::vector<float> aov_for_display(const std::string& name, size_t n, const float* src, const float* coverage, int& channels) {
+    if (name == "normal") {
+        channels = 3;
+        std::vector<float> v(3 * n);
+        for (size_t p = 0; p < n; p++) {
+            bool bg = coverage[p] == 0;
+            for (int i = 0; i < 3; i++) v[3 * p + i] = bg ? 0.0f : 0.5f + 0.5f * src[3 * p + i];
+        }
+        return v;
+    }
+    channels = 1;
+    std::vector<float> v(n, 0.0f);
+    float lo = INFINITY, hi = -INFINITY;
+    for (size_t p = 0; p < n; p++)
+        if (std::isfinite(src[p]) && coverage[p] != 0) lo = std::min(lo, src[p]), hi = std::max(hi, src[p]);
+    for (size_t p = 0; p < n; p++) {
+        if (!(std::isfinite(src[p]) && coverage[p] != 0)) continue;
+        if (name == "depth") v[p] = hi > lo ? 1.0f - 0.9f * (src[p] - lo) / (hi - lo) : 1.0f;
+        else v[p] = hi > 0 ? src[p] / hi : 0.0f;
+    }
+    return v;
 }
 
 } // namespace isf

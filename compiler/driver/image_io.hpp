@@ -24,6 +24,11 @@ std::string check_output_path(const std::string& path, const std::string& input)
 // Writes channels (1 or 3) floats per pixel, row 0 at the top.  Returns "" or an error message.
 std::string write_image(const std::string& path, int width, int height, int channels, const float* data);
 
+// An AOV scaled to 0..1 for display and for 8-bit formats: depth (1 float a pixel) near bright, far
+// dark, background 0; normal (3 floats) 0.5 + n/2, background 0; variance (1 float) divided by its
+// largest finite value.  n pixels; coverage (1 float a pixel) tells the background (0).  channels: 1 or 3.
+std::vector<float> aov_for_display(const std::string& name, size_t n, const float* src, const float* coverage, int& channels);
+
 // Writes text (a JSON file, ...) atomically.  Returns "" or an error message.
 std::string write_text_file(const std::string& path, const std::string& text);
 

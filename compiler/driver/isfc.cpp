@@ -34,11 +34,18 @@ commands:
   compare TEST.exr REF.exr [--json FILE]
                                     the error of a render against a reference (image sets written by
                                     render --aov all=FILE.exr): coverage, depth and shading error
-  preview FILE.isf [--preview-file OUT.png] [--terminal] [--refresh MS]
+  repl [FILE.isf] [--window | --terminal | --preview-file OUT.png | --no-preview] [--refresh MS]
+                                    an interactive session: type definitions (each replaces the one of
+                                    the same name) and commands (:help); the surface is recompiled and
+                                    the live preview (a window when there is a display, else the top
+                                    of the terminal) restarts after every change; errors keep the last
+                                    good surface; :save writes the session as a file
+  preview FILE.isf [--window] [--preview-file OUT.png] [--terminal] [--refresh MS]
                                     a live view while you edit FILE in your own editor: it renders
-                                    progressively, shows the estimate every MS ms (default 200) in the
-                                    terminal and/or rewrites OUT.png, and reloads FILE when it changes
-                                    (errors are printed; the last good image stays); Ctrl-C ends it
+                                    progressively, shows the estimate every MS ms (default 200) in a
+                                    window (a drag orbits, the wheel zooms, keys 1-4 pick the buffer)
+                                    or the terminal and/or rewrites OUT.png, and reloads FILE when it
+                                    changes (errors are printed; the last good image stays); Ctrl-C ends it
   import FILE.vm -o FILE.isf        translate a peer model (the .vm format of Fidget and MPR) to isf
   check FILE.isf [--timings]        check a file and compile both kernels (exit 0, or 1 with diagnostics)
   emit-ir FILE.isf [--after-each]   print the optimised expression graph (or the graph after every pass)
@@ -226,6 +233,7 @@ int main(int argc, char** argv) {
         if (a.command == "import") return cmd_import(a);
         if (a.command == "compare") return cmd_compare(a);
         if (a.command == "preview") return cmd_preview(a);
+        if (a.command == "repl") return cmd_repl(a);
         usage_error("unknown command '" + a.command + "'");
     } catch (const UsageError& e) {
         std::fprintf(stderr, "isfc: error: %s\n(run 'isfc --help' for usage)\n", e.msg.c_str());

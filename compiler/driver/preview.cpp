@@ -1,13 +1,17 @@
 // isfc preview: a live view for editing in one's own editor.  The file is compiled and rendered
-// progressively; the current estimate is shown every --refresh milliseconds while the refiner runs
-// (in the terminal, as 24-bit colour half blocks, and/or rewritten into --preview-file), so the coarse
-// image appears at once and sharpens.  The file is watched (its modification time, size and inode
-// every 20 ms, then its text): on every change it is recompiled and the render restarts; an edit with errors prints them and keeps the last good surface and its image.
-// Ctrl-C (or SIGTERM) ends it, after a last frame.
+// progressively (live.hpp: a refiner thread, and a display thread that shows the current estimate every
+// --refresh milliseconds), in a window when there is a display (a drag orbits, the wheel zooms, keys
+// 1-4 pick the buffer shown), in the terminal as 24-bit colour half blocks, and/or rewritten into
+// --preview-file.  The file is watched (its modification time, size and inode every 20 ms, then its
+// text): on every change it is recompiled and the render restarts from the coarse estimate, with the
+// camera where the viewer left it unless the file's camera changed; an edit with errors prints them and
+// keeps the last good surface and its image.  Ctrl-C (or SIGTERM, or closing the window) ends it.
 #include "cli.hpp"
 #include "image_io.hpp"
 #include "jit.hpp"
+#include "live.hpp"
 #include "scene_render.hpp"
+#include "window.hpp"
 
 #include "isf/render.h"
 
@@ -16,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <string>
 #include <sys/ioctl.h>
@@ -36,46 +41,6 @@ double ms_between(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// One compiled surface and its renderer.
-struct Live {
-    std::unique_ptr<FrontendResult> fr;
-    Jit* jit = nullptr;
-    Kernels k;
-    std::vector<double> params;
-    isf_renderer* r = nullptr;
-    ~Live() {
-        isf_renderer_destroy(r);
-        if (jit && k.handle) jit->release(k.handle);
-    }
-};
-
-// Compiles the file and starts its render; null (after printing why) when it has errors.
-std::unique_ptr<Live> load(const Args& a, Jit& jit, int width, int height) {
-    auto live = std::make_unique<Live>();
-    live->fr = front(a);
-    if (!live->fr) return nullptr;
-    if (!param_values(live->fr->graph, a, live->params)) return nullptr;
-    std::string err;
-    if (!jit.compile(live->fr->graph, live->k, err)) {
-        std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
-        return nullptr;
-    }
-    live->jit = &jit;
-    isf_view view = view_of(live->fr->scene, width, height);
-    isf_shading sh = shading_of(live->fr->scene);
-    isf_bounds b = bounds_of(live->fr->scene);
-    isf_render_options ro;
-    isf_render_options_default(&ro);
-    isf_surface surf{live->k.point, live->k.raa, live->params.data(), int(live->params.size()), live->k.value};
-    char rerr[256];
-    live->r = isf_renderer_create(&view, &sh, &b, &surf, &ro, rerr, sizeof rerr);
-    if (!live->r) {
-        std::fprintf(stderr, "isfc: error: cannot render %s: %s\n", a.positional[0].c_str(), rerr);
-        return nullptr;
-    }
-    return live;
-}
-
 // What changes when a file is saved (an editor may write in place or replace the file): checked every
 // 20 ms, and the text read and compared only when it changed.
 struct Stamp {
@@ -89,58 +54,50 @@ Stamp stamp_of(const std::string& path) {
     return s;
 }
 
-uint8_t to8(float v) {
-    if (!(v > 0)) return 0;
-    if (v >= 1) return 255;
-    return uint8_t(std::lround(255 * v)); // as the image files store it
+// The surface of the file, compiled; null after printing why.
+std::shared_ptr<Compiled> load(const Args& a, Jit& jit, std::vector<double>& params) {
+    auto t0 = Clock::now();
+    auto fr = front(a);
+    if (!fr) return nullptr;
+    if (!param_values(fr->graph, a, params)) return nullptr;
+    params.pop_back(); // (LiveView adds the trailing 0 itself)
+    std::string err;
+    auto c = compile_kernels(std::move(fr), jit, err);
+    if (!c) {
+        std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
+        return nullptr;
+    }
+    c->compile_ms = ms_between(t0, Clock::now());
+    return c;
 }
 
-// The image as 24-bit colour half blocks ("▀": the upper pixel the foreground, the lower one the
-// background), scaled to fit cols columns, drawn from the top left of the terminal.
-std::string terminal_frame(const std::vector<float>& rgb, int w, int h, int cols, const std::string& status) {
-    int tw = std::max(1, std::min(cols, w));
-    int th = std::max(1, int(std::lround(double(h) * tw / w)));
-    std::string s = "\x1b[H";
-    char buf[64];
-    auto px = [&](int x, int y, int c) {
-        int sx = std::min(w - 1, int((x + 0.5) * w / tw)), sy = std::min(h - 1, int((y + 0.5) * h / th));
-        return to8(rgb[3 * (size_t(sy) * w + sx) + c]);
-    };
-    for (int y = 0; y < th; y += 2) {
-        for (int x = 0; x < tw; x++) {
-            std::snprintf(buf, sizeof buf, "\x1b[38;2;%d;%d;%dm", px(x, y, 0), px(x, y, 1), px(x, y, 2));
-            s += buf;
-            if (y + 1 < th) {
-                std::snprintf(buf, sizeof buf, "\x1b[48;2;%d;%d;%dm", px(x, y + 1, 0), px(x, y + 1, 1), px(x, y + 1, 2));
-                s += buf;
-            } else {
-                s += "\x1b[49m";
-            }
-            s += "\xe2\x96\x80"; // U+2580 UPPER HALF BLOCK
-        }
-        s += "\x1b[0m\x1b[K\n";
-    }
-    s += status + "\x1b[K\n";
-    return s;
+bool same_camera(const Scene& a, const Scene& b) {
+    return a.eye == b.eye && a.target == b.target && a.up == b.up && a.fov_deg == b.fov_deg;
 }
 
 } // namespace
 
 int cmd_preview(const Args& a) {
-    a.only({"--preview-file", "--terminal", "--width", "--height", "--refresh", "--param", "-q", "--quiet"});
+    a.only({"--preview-file", "--terminal", "--window", "--width", "--height", "--refresh", "--param", "-q", "--quiet"});
     if (a.positional.size() != 1) usage_error("'preview' takes one FILE.isf");
     const std::string input = a.positional[0];
     const std::string out = a.value("--preview-file");
-    bool terminal = a.has("--terminal");
-    if (out.empty() && !terminal) {
-        if (!isatty(1)) usage_error("'preview' needs --preview-file FILE.png, or a terminal (--terminal)");
-        terminal = true;
-    }
+    bool terminal = a.has("--terminal"), want_window = a.has("--window");
     uint64_t width = a.count("--width", 0, ISF_MAX_SIDE), height = a.count("--height", 0, ISF_MAX_SIDE);
     if ((a.has("--width") && width == 0) || (a.has("--height") && height == 0))
         usage_error("an image needs at least one pixel in each direction");
     double refresh_ms = a.number("--refresh", 200, 10, 60000);
     bool quiet = a.has("-q") || a.has("--quiet");
+    if (want_window && !window_supported()) {
+        std::fprintf(stderr, "isfc: error: --window: isfc was built without SDL2 (install libsdl2-dev and rebuild)\n");
+        return 1;
+    }
+    // with no output named: a window when there is a display, else the terminal
+    bool try_window = want_window || (out.empty() && !terminal && window_supported() && std::getenv("DISPLAY"));
+    if (out.empty() && !terminal && !try_window) {
+        if (!isatty(1)) usage_error("'preview' needs --preview-file FILE.png, --window or a terminal (--terminal)");
+        terminal = true;
+    }
     if (!out.empty()) {
         std::string why = check_output_path(out, input);
         if (!why.empty()) {
@@ -155,13 +112,6 @@ int cmd_preview(const Args& a) {
         std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
         return 1;
     }
-    int cols = 80;
-    if (terminal) {
-        winsize ws{};
-        if (ioctl(1, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) cols = ws.ws_col;
-        std::fputs("\x1b[2J", stdout);
-    }
-
     auto jit = Jit::create(err);
     if (!jit) {
         std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
@@ -170,61 +120,96 @@ int cmd_preview(const Args& a) {
     auto old_int = std::signal(SIGINT, on_stop);
     auto old_term = std::signal(SIGTERM, on_stop);
     auto changed_at = Clock::now();
-    std::unique_ptr<Live> live = load(a, *jit, int(width), int(height));
-    if (!live && !quiet) std::fprintf(stderr, "isfc: preview: waiting for a good version of %s\n", input.c_str());
-    bool fresh = true;       // no frame shown since the last (re)load
-    bool shown_done = false; // the finished image is shown
-    unsigned reloads = 0;
-    auto next_poll = Clock::now(), next_frame = Clock::now();
-    std::vector<float> rgb;
-    int rc = 0;
-    while (!g_stop.load()) {
-        auto now = Clock::now();
-        bool done = true;
-        if (live) {
-            isf_stats st;
-            isf_renderer_stats(live->r, &st);
-            done = st.done;
-            if (!done) {
-                // the first frame of a (re)load comes after a few iterations: the coarse estimate at once
-                double slice = fresh ? 0 : std::max(1.0, std::min(ms_between(now, next_frame), 100.0)) / 1000;
-                done = isf_renderer_step(live->r, fresh ? 64 : 0, slice);
+    std::vector<double> params;
+    std::shared_ptr<Compiled> c = load(a, *jit, params);
+    if (!c && !quiet) std::fprintf(stderr, "isfc: preview: waiting for a good version of %s\n", input.c_str());
+
+    std::unique_ptr<Window> window;
+    if (try_window) {
+        Scene sc = c ? c->fr->scene : Scene{};
+        int w = width ? int(width) : sc.width, h = height ? int(height) : sc.height;
+        window = Window::open(w, h, "isfc preview: " + input, err);
+        if (!window) {
+            if (want_window) {
+                std::fprintf(stderr, "isfc: error: cannot open a window: %s\n", err.c_str());
+                std::signal(SIGINT, old_int);
+                std::signal(SIGTERM, old_term);
+                return 1;
             }
-        }
-        now = Clock::now();
-        if (live && (fresh || now >= next_frame || (done && !shown_done))) {
-            const isf_camera* cam = isf_renderer_camera(live->r);
-            int w = cam->width, h = cam->height;
-            rgb.assign(3 * size_t(w) * h, 0);
-            isf_image img{rgb.data(), nullptr, nullptr, nullptr, nullptr};
-            isf_renderer_snapshot(live->r, &img);
-            isf_stats st;
-            isf_renderer_stats(live->r, &st);
-            char status[256];
-            std::snprintf(status, sizeof status, "%s: %llu iterations, top <f> %.3g, %.2f s%s", input.c_str(),
-                          (unsigned long long)st.iterations, st.top_variance, st.seconds, st.done ? ", done" : "");
-            if (!out.empty()) {
-                std::string e = write_image(out, w, h, 3, rgb.data());
-                if (!e.empty()) {
-                    std::fprintf(stderr, "isfc: error: %s\n", e.c_str());
-                    rc = 1;
-                    break;
+            if (out.empty() && !terminal) {
+                if (!isatty(1)) {
+                    std::fprintf(stderr, "isfc: error: cannot open a window (%s), and stdout is not a terminal: use --preview-file FILE.png\n",
+                                 err.c_str());
+                    std::signal(SIGINT, old_int);
+                    std::signal(SIGTERM, old_term);
+                    return 1;
                 }
+                terminal = true;
             }
-            if (terminal) {
-                std::fputs(terminal_frame(rgb, w, h, cols, status).c_str(), stdout);
-                std::fflush(stdout);
-            }
-            if (fresh && !quiet)
-                std::fprintf(stderr, "isfc: preview: %s %s; first frame %.0f ms after the change\n",
-                             reloads ? "reloaded" : "loaded", input.c_str(), ms_between(changed_at, Clock::now()));
-            if (st.done && !shown_done && !quiet)
-                std::fprintf(stderr, "isfc: preview: done (%llu iterations, %.2f s)\n", (unsigned long long)st.iterations,
-                             st.seconds);
-            fresh = false;
-            shown_done = st.done;
-            next_frame = now + std::chrono::microseconds(int64_t(refresh_ms * 1000));
         }
+    }
+    LiveOutputs lo;
+    lo.file = out;
+    lo.terminal = terminal;
+    lo.window = window.get();
+    lo.label = input;
+    if (terminal) {
+        winsize ws{};
+        if (ioctl(1, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) lo.cols = ws.ws_col;
+        std::fputs("\x1b[2J", stdout);
+    }
+    if (!quiet)
+        lo.on_done = [](const isf_stats& st) {
+            std::lock_guard<std::mutex> lock(output_mutex());
+            std::fprintf(stderr, "isfc: preview: done (%llu iterations, %.2f s)\n", (unsigned long long)st.iterations, st.seconds);
+        };
+    LiveView live(lo, refresh_ms);
+    Scene file_scene, view_scene; // the camera of the file, and the one shown (moved in the window)
+    unsigned reloads = 0;
+    int rc = 0;
+    // (re)starts the render of c with the camera of view_scene
+    auto restart = [&](bool report) {
+        isf_view view = view_of(view_scene, int(width), int(height));
+        isf_shading sh = shading_of(c->fr->scene);
+        isf_bounds b = bounds_of(c->fr->scene);
+        if (!live.start(c, view, sh, b, params, err)) {
+            std::fprintf(stderr, "isfc: error: cannot render %s: %s\n", input.c_str(), err.c_str());
+            return false;
+        }
+        if (report && !quiet) {
+            std::lock_guard<std::mutex> lock(output_mutex());
+            std::fprintf(stderr, "isfc: preview: %s %s; first frame %.0f ms after the change\n", reloads ? "reloaded" : "loaded",
+                         input.c_str(), ms_between(changed_at, Clock::now()));
+        }
+        return true;
+    };
+    if (c) {
+        file_scene = view_scene = c->fr->scene;
+        if (!restart(true)) c = nullptr;
+    }
+    auto next_poll = Clock::now();
+    while (!g_stop.load()) {
+        if (window) {
+            window->wait(20);
+            WindowEvents ev = window->take();
+            if (ev.quit) break;
+            if (ev.aov >= 0) live.set_aov(Aov(ev.aov));
+            if (c && (ev.orbit_dx != 0 || ev.orbit_dy != 0 || ev.zoom != 0)) {
+                int w = width ? int(width) : view_scene.width, h = height ? int(height) : view_scene.height;
+                orbit(view_scene, -ev.orbit_dx * 180.0 / w, ev.orbit_dy * 180.0 / h);
+                if (ev.zoom) isf::cli::zoom(view_scene, std::pow(1.1, ev.zoom));
+                restart(false);
+            }
+        } else {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        std::string failure = live.failure();
+        if (!failure.empty()) {
+            std::fprintf(stderr, "isfc: error: %s\n", failure.c_str());
+            rc = 1;
+            break;
+        }
+        auto now = Clock::now();
         if (now >= next_poll) {
             next_poll = now + std::chrono::milliseconds(20);
             std::string t;
@@ -232,19 +217,37 @@ int cmd_preview(const Args& a) {
             if (s != stamp && read_file(input, t, err) && (stamp = s, t != text)) {
                 text = std::move(t);
                 changed_at = Clock::now();
-                auto next = load(a, *jit, int(width), int(height));
+                std::vector<double> next_params;
+                auto next = load(a, *jit, next_params);
                 if (next) {
-                    live = std::move(next);
+                    Scene old_file = file_scene, old_view = view_scene;
+                    // the camera stays where the viewer moved it, unless the file's camera changed
+                    if (!same_camera(next->fr->scene, file_scene)) view_scene = next->fr->scene;
+                    else {
+                        Scene keep = view_scene;
+                        view_scene = next->fr->scene;
+                        view_scene.eye = keep.eye, view_scene.target = keep.target, view_scene.up = keep.up,
+                        view_scene.fov_deg = keep.fov_deg;
+                    }
+                    file_scene = next->fr->scene;
+                    auto prev = std::move(c);
+                    std::vector<double> prev_params = params;
+                    c = std::move(next);
+                    params = std::move(next_params);
                     reloads++;
-                    fresh = true;
-                    shown_done = false;
+                    if (!restart(true)) { // (the renderer refused the new settings: the last good surface stays)
+                        c = std::move(prev);
+                        params = std::move(prev_params);
+                        file_scene = old_file, view_scene = old_view;
+                    }
                 } else if (!quiet) {
+                    std::lock_guard<std::mutex> lock(output_mutex());
                     std::fprintf(stderr, "isfc: preview: %s has errors; keeping the last good surface\n", input.c_str());
                 }
             }
         }
-        if (!live || (done && shown_done)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    live.stop();
     std::signal(SIGINT, old_int);
     std::signal(SIGTERM, old_term);
     return rc;

@@ -62,32 +62,16 @@ struct Frame {
     }
 };
 
-// An AOV as written: raw floats for float formats; scaled to 0..1 for the others (depth: near is
-// bright, background 0; normal: 0.5 + n/2; variance: divided by its largest finite value).
+// An AOV as written: raw floats for float formats; scaled to 0..1 for the others (aov_for_display).
 std::string write_aov(const Aov& aov, const Frame& f) {
     size_t n = size_t(f.w) * f.h;
     bool raw = image_format_is_float(aov.path);
-    if (aov.name == "normal") {
-        if (raw) return write_image(aov.path, f.w, f.h, 3, f.normal.data());
-        std::vector<float> v(3 * n);
-        for (size_t p = 0; p < n; p++) {
-            bool bg = f.coverage[p] == 0;
-            for (int i = 0; i < 3; i++) v[3 * p + i] = bg ? 0.0f : 0.5f + 0.5f * f.normal[3 * p + i];
-        }
-        return write_image(aov.path, f.w, f.h, 3, v.data());
-    }
-    const std::vector<float>& src = aov.name == "depth" ? f.depth : aov.name == "variance" ? f.variance : f.coverage;
-    if (raw || aov.name == "coverage") return write_image(aov.path, f.w, f.h, 1, src.data());
-    std::vector<float> v(n, 0.0f);
-    float lo = INFINITY, hi = -INFINITY;
-    for (size_t p = 0; p < n; p++)
-        if (std::isfinite(src[p]) && f.coverage[p] != 0) lo = std::min(lo, src[p]), hi = std::max(hi, src[p]);
-    for (size_t p = 0; p < n; p++) {
-        if (!(std::isfinite(src[p]) && f.coverage[p] != 0)) continue;
-        if (aov.name == "depth") v[p] = hi > lo ? 1.0f - 0.9f * (src[p] - lo) / (hi - lo) : 1.0f;
-        else v[p] = hi > 0 ? src[p] / hi : 0.0f;
-    }
-    return write_image(aov.path, f.w, f.h, 1, v.data());
+    const std::vector<float>& src = aov.name == "depth" ? f.depth : aov.name == "variance" ? f.variance
+                                  : aov.name == "normal" ? f.normal : f.coverage;
+    if (raw || aov.name == "coverage") return write_image(aov.path, f.w, f.h, aov.name == "normal" ? 3 : 1, src.data());
+    int channels = 1;
+    std::vector<float> v = aov_for_display(aov.name, n, src.data(), f.coverage.data(), channels);
+    return write_image(aov.path, f.w, f.h, channels, v.data());
 }
 
 const char* method_name(int m) {

@@ -65,7 +65,8 @@ inline Run isfc_in(const std::vector<std::string>& args, const std::string& dir 
     std::string cmd;
     if (!dir.empty()) cmd += "cd " + quote(dir) + " && ";
     if (vmem_kib && !kSanitized) cmd += "ulimit -v " + std::to_string(vmem_kib) + " && ";
-    cmd += "timeout 60 " + quote(ISFC_PATH);
+    // (never a window: the tests that want one start their own X server)
+    cmd += "timeout 60 env -u DISPLAY -u WAYLAND_DISPLAY " + quote(ISFC_PATH);
     for (const std::string& a : args) cmd += " " + quote(a);
     cmd += " > " + quote(d + "/stdout") + " 2> " + quote(d + "/stderr") + " < /dev/null";
     int w = std::system(("bash -c " + quote(cmd)).c_str());

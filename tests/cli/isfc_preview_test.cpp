@@ -87,7 +87,7 @@ TEST_CASE("isfc preview: renders, reloads on a change, survives a broken edit", 
 
 TEST_CASE("isfc preview: wrong command lines", "[cli][preview]") {
     check_usage_error(isfc({"preview"}), "'preview' takes one FILE.isf");
-    check_usage_error(isfc({"preview", kSphere}), "'preview' needs --preview-file FILE.png, or a terminal");
+    check_usage_error(isfc({"preview", kSphere}), "'preview' needs --preview-file FILE.png, --window or a terminal");
     check_usage_error(isfc({"preview", kSphere, "--terminal", "--refresh", "1"}), "'--refresh' needs a number from 10");
     check_usage_error(isfc({"preview", kSphere, "--terminal", "--samples", "2"}), "'preview' does not take the option '--samples'");
     Run r = isfc({"preview", kSphere, "--preview-file", kSphere});
