@@ -11,7 +11,8 @@ function(isf_test_kind kind)
   target_compile_definitions(test_${kind} PRIVATE
     ISF_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ISF_BINARY_DIR="${PROJECT_BINARY_DIR}"
     ISFC_PATH="$<TARGET_FILE:isfc>")
-  catch_discover_tests(test_${kind} PROPERTIES LABELS ${kind})
+  # --warn NoTests: a test whose name CTest cut (at a semicolon, say) matches nothing and fails
+  catch_discover_tests(test_${kind} EXTRA_ARGS --warn NoTests PROPERTIES LABELS ${kind})
 endfunction()
 
 foreach(kind unit property error cli golden)
@@ -35,8 +36,8 @@ if(_stress_srcs)
   target_compile_options(test_stress PRIVATE ${ISF_WARNINGS})
   target_include_directories(test_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_stress PRIVATE ISF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  catch_discover_tests(test_stress TEST_SPEC "[fast]" PROPERTIES LABELS stress-fast TIMEOUT 600)
-  catch_discover_tests(test_stress TEST_SPEC "~[fast]" PROPERTIES LABELS stress-full TIMEOUT 1800)
+  catch_discover_tests(test_stress TEST_SPEC "[fast]" EXTRA_ARGS --warn NoTests PROPERTIES LABELS stress-fast TIMEOUT 600)
+  catch_discover_tests(test_stress TEST_SPEC "~[fast]" EXTRA_ARGS --warn NoTests PROPERTIES LABELS stress-full TIMEOUT 1800)
 endif()
 if(TARGET test_unit)
   target_link_libraries(test_unit PRIVATE isf_session) # the REPL's session model

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <thread>
 
 namespace isf::cli {
 
@@ -253,7 +252,10 @@ void LiveView::set_aov(Aov a) {
     }
 }
 
-Aov LiveView::aov() const { return aov_; }
+Aov LiveView::aov() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return aov_;
+}
 
 void LiveView::set_window(Window* w) {
     std::lock_guard<std::mutex> lock(mu_);
@@ -264,19 +266,6 @@ isf_stats LiveView::stats() {
     isf_stats st{};
     if (r_) isf_renderer_stats(r_, &st);
     return st;
-}
-
-bool LiveView::wait_done(double ms) {
-    auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(int64_t(ms * 1000));
-    while (true) {
-        if (!r_) return false;
-        {
-            std::lock_guard<std::mutex> lock(mu_);
-            if (done_reported_) return true; // the final frame has been shown
-        }
-        if (std::chrono::steady_clock::now() >= until) return false;
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
 }
 
 std::string LiveView::failure() {

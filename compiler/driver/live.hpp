@@ -90,8 +90,6 @@ class LiveView {
     bool running() const { return r_ != nullptr; }
     // The statistics of the current render (zeros before the first start).
     isf_stats stats();
-    // Waits until the current render is complete or ms milliseconds pass; true when complete.
-    bool wait_done(double ms);
     // Milliseconds from the start() call to its first frame.
     double first_frame_ms() const { return first_frame_ms_; }
     // Why a frame could not be shown (the preview file could not be written), or "".
@@ -116,7 +114,7 @@ class LiveView {
         void alloc(int w, int h);
         isf_image image();
     } snap_, shown_;
-    std::mutex mu_; // the buffers, the outputs, aov_
+    mutable std::mutex mu_; // the buffers, the outputs, aov_
     Aov aov_ = Aov::Shade;
     isf_stats last_{};
     bool done_reported_ = false;

@@ -649,9 +649,9 @@ int cmd_repl(const Args& a) {
             while (!stopping.load()) {
                 if (!window->wait(50)) continue;
                 WindowEvents ev = window->take();
-                if (ev.quit) {
-                    std::lock_guard<std::mutex> lock(repl.mu);
+                if (ev.quit) { // the window goes; the REPL (and any other preview) goes on
                     if (live) live->set_window(nullptr);
+                    window.reset();
                     say("(the preview window is closed; :quit leaves the REPL)\n");
                     break;
                 }

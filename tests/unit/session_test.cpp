@@ -12,7 +12,7 @@
 
 using namespace isf::repl;
 
-TEST_CASE("session: an input is complete at the ';' or '}' that closes it", "[unit][session]") {
+TEST_CASE("session: an input is complete at the semicolon or brace that closes it", "[unit][session]") {
     CHECK(input_complete("let r = 1;"));
     CHECK(input_complete("let r = 1;\n  "));
     CHECK(!input_complete("let r = 1"));
