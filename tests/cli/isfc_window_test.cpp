@@ -226,7 +226,13 @@ TEST_CASE("isfc repl --window: the live view in the window, and a drag that :sav
     // q closes the window; the REPL goes on
     CHECK(x.run({"xdotool", "mousemove", std::to_string(W / 2), std::to_string(H / 2), "key", "q"}, o, e) == 0);
     CHECK(wait_for([&] { return has(screen(), "(the preview window is closed; :quit leaves the REPL)"); }, 10));
-    CHECK(wait_for([&] { return x.run({"xdotool", "search", "--name", "isfc repl"}, o, e) != 0; }, 10)); // (gone)
+    bool gone = wait_for([&] { return x.run({"xdotool", "search", "--name", "isfc repl"}, o, e) != 0; }, 10);
+    if (!gone) {
+        std::string tree, te;
+        x.run({"xwininfo", "-root", "-tree"}, tree, te);
+        INFO("windows: " << o << "\n" << tree);
+        CHECK(gone);
+    }
     line(":camera");
     CHECK(wait_for([&] { return has(screen(), "fov = 40;"); }));
     line(":quit");
