@@ -4,9 +4,10 @@
 //   first frame: 64 iterations and a snapshot (what isfc preview and isfc repl show first);
 //   1 % frame:   the first state whose coverage error against the exact reference (the reference
 //                renderer, one ray per pixel, computed once beforehand) is at most 1 %;
-// and the complete render.  The renderer steps in slices of 2 ms; after each, a snapshot is compared
-// with the reference outside the timing (so the 1 % figure is accurate to one slice).  Median of
-// --runs runs.  Usage: edit_latency [--runs N] [--width W --height H] FILE.isf...
+// and the complete render.  Rendering is deterministic: a first, untimed pass finds the iteration
+// count of the 1 % frame (comparing a snapshot with the reference every 1 % of the iterations so far,
+// at least every 500), then each timed run steps straight to it and takes a snapshot there.  Median
+// of --runs runs.  Usage: edit_latency [--runs N] [--width W --height H] FILE.isf...
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
 #include "compiler/scene_render.hpp"
@@ -48,8 +49,8 @@ int main(int argc, char** argv) {
         return 1;
     }
     std::printf("%d x %d, median of %d runs (compile = frontend + JIT)\n\n", W, H, runs);
-    std::printf("| scene | compile ms | first frame ms | 1 %% coverage error ms | complete ms | final coverage error %% |\n");
-    std::printf("| --- | ---: | ---: | ---: | ---: | ---: |\n");
+    std::printf("| scene | compile ms | first frame ms | 1 %% coverage error ms | complete ms | 1 %% at iteration | iterations | final coverage error %% |\n");
+    std::printf("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n");
     for (const std::string& f : files) {
         std::ifstream in(f);
         std::stringstream ss;
@@ -61,6 +62,8 @@ int main(int argc, char** argv) {
         bool have_ref = false;
         std::vector<double> t_compile, t_first, t_one, t_done, final_err;
         bool one_reached = true;
+        uint64_t n_one = 0; // iterations to the 1 % frame (UINT64_MAX: never)
+        uint64_t total_iterations = 0;
         for (int run = 0; run < runs; run++) {
             auto t0 = Clock::now();
             auto fr = isf::compile_source(f, text);
@@ -102,30 +105,52 @@ int main(int argc, char** argv) {
             }
             isf_render_options o;
             isf_render_options_default(&o);
+            isf_image img{rgb.data(), depth.data(), nullptr, nullptr, nullptr};
+            isf_metrics m;
+            if (n_one == 0) { // once: the iteration count at which the error first is 1 % (not timed)
+                isf_renderer* rr = isf_renderer_create(&v, &s, &b, &surf, &o, e, sizeof e);
+                if (!rr) {
+                    std::fprintf(stderr, "%s\n", e);
+                    return 1;
+                }
+                bool done = isf_renderer_step(rr, 64, 0);
+                uint64_t it = 64;
+                while (true) {
+                    isf_renderer_snapshot(rr, &img);
+                    isf_compare_images(W, H, rgb.data(), depth.data(), ref_rgb.data(), ref_depth.data(), pixel_angle, &m);
+                    if (m.coverage_error <= 1.0 || done) break;
+                    uint64_t slice = std::max<uint64_t>(500, it / 100);
+                    done = isf_renderer_step(rr, slice, 0);
+                    isf_stats st;
+                    isf_renderer_stats(rr, &st);
+                    it = st.iterations;
+                }
+                n_one = m.coverage_error <= 1.0 ? it : UINT64_MAX;
+                isf_renderer_destroy(rr);
+            }
+            // timed: compile, then as a live view would: 64 iterations and a frame, on to the 1 % frame,
+            // on to the end
             isf_renderer* rr = isf_renderer_create(&v, &s, &b, &surf, &o, e, sizeof e);
             if (!rr) {
                 std::fprintf(stderr, "%s\n", e);
                 return 1;
             }
-            isf_image img{rgb.data(), depth.data(), nullptr, nullptr, nullptr};
             bool done = isf_renderer_step(rr, 64, 0);
             isf_renderer_snapshot(rr, &img);
             auto t2 = Clock::now();
-            double elapsed = ms(t0, t2); // compile, create, 64 iterations, snapshot
             double one = -1;
-            isf_metrics m;
-            auto check = [&] {
-                isf_compare_images(W, H, rgb.data(), depth.data(), ref_rgb.data(), ref_depth.data(), pixel_angle, &m);
-                if (one < 0 && m.coverage_error <= 1.0) one = elapsed;
-            };
-            check();
-            while (!done) {
-                auto a = Clock::now();
-                done = isf_renderer_step(rr, 0, 0.002);
+            if (n_one != UINT64_MAX) {
+                if (!done && n_one > 64) done = isf_renderer_step(rr, n_one - 64, 0);
                 isf_renderer_snapshot(rr, &img);
-                elapsed += ms(a, Clock::now());
-                check(); // (not timed)
+                one = ms(t0, Clock::now());
             }
+            while (!done) done = isf_renderer_step(rr, 0, 0);
+            isf_renderer_snapshot(rr, &img);
+            double elapsed = ms(t0, Clock::now());
+            isf_compare_images(W, H, rgb.data(), depth.data(), ref_rgb.data(), ref_depth.data(), pixel_angle, &m);
+            isf_stats fin;
+            isf_renderer_stats(rr, &fin);
+            total_iterations = fin.iterations;
             t_compile.push_back(ms(t0, t1));
             t_first.push_back(ms(t0, t2));
             t_done.push_back(elapsed);
@@ -139,8 +164,9 @@ int main(int argc, char** argv) {
         char one_s[64];
         if (one_reached) std::snprintf(one_s, sizeof one_s, "%.0f", median(t_one));
         else std::snprintf(one_s, sizeof one_s, "not reached");
-        std::printf("| %s | %.0f | %.0f | %s | %.0f | %.2f |\n", name.c_str(), median(t_compile), median(t_first), one_s,
-                    median(t_done), median(final_err));
+        std::printf("| %s | %.0f | %.0f | %s | %.0f | %llu | %llu | %.2f |\n", name.c_str(), median(t_compile), median(t_first),
+                    one_s, median(t_done), (unsigned long long)(one_reached ? n_one : 0), (unsigned long long)total_iterations,
+                    median(final_err));
         std::fflush(stdout);
     }
     return 0;

@@ -20,6 +20,9 @@
 
 #if defined(ISF_HAVE_SDL2) && ISF_HAVE_SDL2
 #include <SDL.h>
+#include <X11/Xlib.h> // (the header only: for the error handler below; libX11 is SDL's, loaded by SDL)
+#include <cstdio>
+#include <dlfcn.h>
 #define ISF_WINDOW_SDL 1
 #else
 #define ISF_WINDOW_SDL 0
@@ -101,6 +104,29 @@ void handle(const SDL_Event& e, WindowEvents& ev, bool& redraw) {
     }
 }
 
+// Xlib's default error handler prints the error and exits the process with status 1.  SDL 2.26 can
+// race into one as the window closes: a wake-up event (XSendEvent on its second connection) queued for
+// the window it then destroys fails as a BadWindow when SDL_Quit closes that connection (seen under
+// load in the window tests, about 1 run in 10).  So errors are not fatal: a BadWindow is ignored, any
+// other printed.  The handler is installed before SDL_Init, because SDL puts its own in front of the
+// one it finds and puts that one back when it quits, which is when this error comes.
+int x_error(Display*, XErrorEvent* e) {
+    if (e->error_code != BadWindow)
+        std::fprintf(stderr, "isfc: warning: X error %d (request %d.%d) in the preview window\n", int(e->error_code),
+                     int(e->request_code), int(e->minor_code));
+    return 0;
+}
+
+// Loads libX11 (SDL's X11 backend loads the same library) and installs x_error; returns the handle
+// to dlclose after SDL_Quit, or null when there is no libX11 (a Wayland-only system: nothing to guard).
+void* install_x_error_handler() {
+    void* x11 = dlopen("libX11.so.6", RTLD_LAZY | RTLD_LOCAL);
+    if (!x11) return nullptr;
+    using Handler = int (*)(Display*, XErrorEvent*);
+    if (auto set = reinterpret_cast<Handler (*)(Handler)>(dlsym(x11, "XSetErrorHandler"))) set(&x_error);
+    return x11;
+}
+
 // The window thread: opens the window, reports through s.open_done, runs until s.stop, closes it all.
 void run(Window::State& s, int w, int h, std::string title) {
     // The program handles SIGINT itself; a preview is no game (keep the compositor, allow the screen saver);
@@ -114,12 +140,15 @@ void run(Window::State& s, int w, int h, std::string title) {
     SDL_Window* win = nullptr;
     SDL_Renderer* ren = nullptr;
     std::string why;
-    if (SDL_Init(SDL_INIT_VIDEO) != 0)
+    void* x11 = install_x_error_handler();
+    if (SDL_Init(SDL_INIT_VIDEO) != 0) {
         why = std::string("cannot initialise SDL video: ") + SDL_GetError();
-    else if (!(win = SDL_CreateWindow(title.c_str(), 0, 0, w, h, SDL_WINDOW_SHOWN)))
-        why = std::string("cannot create the window: ") + SDL_GetError();
-    else if (!(ren = SDL_CreateRenderer(win, -1, SDL_RENDERER_SOFTWARE)))
-        why = std::string("cannot create SDL's software renderer: ") + SDL_GetError();
+    } else {
+        if (!(win = SDL_CreateWindow(title.c_str(), 0, 0, w, h, SDL_WINDOW_SHOWN)))
+            why = std::string("cannot create the window: ") + SDL_GetError();
+        else if (!(ren = SDL_CreateRenderer(win, -1, SDL_RENDERER_SOFTWARE)))
+            why = std::string("cannot create SDL's software renderer: ") + SDL_GetError();
+    }
     {
         std::lock_guard lk(s.m);
         s.open_done = true;
@@ -200,6 +229,7 @@ void run(Window::State& s, int w, int h, std::string title) {
     if (ren) SDL_DestroyRenderer(ren);
     if (win) SDL_DestroyWindow(win);
     SDL_Quit();
+    if (x11) dlclose(x11);
 }
 
 bool has_env(const char* name) {

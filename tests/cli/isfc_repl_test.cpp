@@ -270,7 +270,9 @@ TEST_CASE("isfc repl: an interactive session in a terminal (tmux)", "[cli][repl]
     REQUIRE(wait_for("isfc: repl: not changed; the last good surface stays"));
     CHECK(has(screen(), "<stdin>:4:11: error: unknown name 'q'"));
     // Ctrl-C drops the line being typed
+    REQUIRE(wait_for("isf>\n")); // (the prompt is back: keys typed before it, with a Ctrl-C, the terminal would drop)
     type("surface = sphere(p, 7");
+    REQUIRE(wait_for("isf> surface = sphere(p, 7"));
     key("C-c");
     REQUIRE(wait_for("^C"));
     type(":show normal");

@@ -157,8 +157,8 @@ TEST_CASE("isfc preview --window: the window shows the render, and keys, the whe
     // q ends it: status 0
     xdo({"key", "q"});
     REQUIRE(wait_for([&] { return exists(d + "/rc") && !isf::test::read_text(d + "/rc").empty(); }));
+    INFO("stderr: " << err() << "\nstdout: " << isf::test::read_text(d + "/out"));
     CHECK(isf::test::read_text(d + "/rc") == "0\n");
-    INFO("stderr: " << err());
     CHECK(!has(err(), "error"));
 }
 
