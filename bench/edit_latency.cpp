@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
             isf_view v = isf::view_of(fr->scene, W, H);
             isf_shading s = isf::shading_of(fr->scene);
             isf_bounds b = isf::bounds_of(fr->scene);
-            isf_surface surf{k.point, k.raa, params.data(), int(params.size()), k.value};
+            isf_kernels surf{k.point, k.raa, params.data(), int(params.size()), k.value};
             char e[256];
             if (!have_ref) { // the exact reference, once (not timed)
                 isf_render_options o;

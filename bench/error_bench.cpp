@@ -112,7 +112,7 @@ void tear_down(Setup& s) {
 }
 
 isf_renderer* make_renderer(const Setup& s, const isf_render_options& ro) {
-    isf_surface surf{s.k.point, s.k.raa, s.params.data(), int(s.params.size()), s.k.value};
+    isf_kernels surf{s.k.point, s.k.raa, s.params.data(), int(s.params.size()), s.k.value};
     char err[256];
     isf_renderer* r = isf_renderer_create(&s.view, &s.shade, &s.bounds, &surf, &ro, err, sizeof err);
     if (!r) std::fprintf(stderr, "cannot create a renderer: %s\n", err);

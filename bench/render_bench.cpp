@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
         isf_view v = isf::view_of(fr->scene, W, H);
         isf_shading s = isf::shading_of(fr->scene);
         isf_bounds b = isf::bounds_of(fr->scene);
-        isf_surface surf{k.point, k.raa, params.data(), int(params.size()), k.value};
+        isf_kernels surf{k.point, k.raa, params.data(), int(params.size()), k.value};
         double t[2];
         uint64_t iters[2];
         double mib[2];

@@ -1,17 +1,18 @@
 # The compiler: lowering, passes, interpreter, LLVM code generation and JIT, and the isfc driver.
-# Only codegen.cpp and jit.cpp include LLVM headers.
+# Only codegen.cpp, jit.cpp and aot.cpp include LLVM headers.
 add_library(isf_compiler STATIC
   graph.cpp lower.cpp pipeline.cpp interp.cpp interval.cpp frontend.cpp
   passes/fold.cpp passes/simplify.cpp passes/cse.cpp passes/dce.cpp
-  codegen.cpp jit.cpp)
-target_include_directories(isf_compiler PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/compiler)
+  codegen.cpp jit.cpp aot.cpp api.cpp)
+target_include_directories(isf_compiler PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/compiler
+  PRIVATE ${PROJECT_SOURCE_DIR}/runtime/internal) # (api.cpp: the C API's internals)
 target_compile_options(isf_compiler PRIVATE ${ISF_WARNINGS})
 target_link_libraries(isf_compiler PUBLIC isf_lang isf_runtime Threads::Threads)
 
-# LLVM: the shared libLLVM, headers as SYSTEM (quiet), only for the two files that use them.
+# LLVM: the shared libLLVM, headers as SYSTEM (quiet), only for the three files that use them.
 target_include_directories(isf_compiler SYSTEM PRIVATE ${LLVM_INCLUDE_DIRS})
 separate_arguments(ISF_LLVM_DEFS NATIVE_COMMAND ${LLVM_DEFINITIONS})
-set_source_files_properties(codegen.cpp jit.cpp PROPERTIES COMPILE_OPTIONS "${ISF_LLVM_DEFS}")
+set_source_files_properties(codegen.cpp jit.cpp aot.cpp PROPERTIES COMPILE_OPTIONS "${ISF_LLVM_DEFS}")
 target_link_libraries(isf_compiler PRIVATE LLVM)
 
 # Image files (isfc, and the tests' golden images).  OpenImageIO is in a module loaded on first use.
@@ -51,7 +52,7 @@ target_link_libraries(isf_session PUBLIC isf_lang)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 
-add_executable(isfc driver/isfc.cpp driver/cli.cpp driver/render.cpp driver/compare.cpp driver/import.cpp driver/preview.cpp
+add_executable(isfc driver/isfc.cpp driver/cli.cpp driver/render.cpp driver/compare.cpp driver/import.cpp driver/compile.cpp driver/preview.cpp
   driver/live.cpp driver/repl.cpp)
 target_link_libraries(isfc PRIVATE isf_compiler isf_image isf_session PkgConfig::LIBEDIT)
 target_include_directories(isfc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/driver)

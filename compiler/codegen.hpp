@@ -1,5 +1,5 @@
 // LLVM code generation of the two kernels of a graph (see runtime/include/isf/kernel.h for their ABI).
-// One of the two files (with jit.cpp) that include LLVM headers.
+// One of the files (with jit.cpp and aot.cpp) that include LLVM headers.
 #pragma once
 #include "graph.hpp"
 
@@ -25,6 +25,13 @@ std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph&
 
 // Optimises the module for tm (the new pass manager, O2 by default).
 void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level = 2);
+
+// The backend's time grows faster than linearly with the size of a kernel's one basic block (measured:
+// 6800 nodes, 1.9 s at the default level against 0.15 s without optimisation), while on small kernels
+// the optimised code is some 20% faster: kernels of graphs bigger than this are compiled by a target
+// machine that does not optimise (the IR optimiser still runs on every kernel).  The JIT and the
+// ahead-of-time compiler (aot.cpp) both follow it, so that both make the same code.
+constexpr size_t kFastCodegenNodes = 2000;
 
 // Machine code for the module, as an object file in memory.  Returns false with err on failure.
 bool emit_object(llvm::Module& m, llvm::TargetMachine& tm, llvm::SmallVectorImpl<char>& out, std::string& err);

@@ -26,12 +26,6 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 }
 } // namespace
 
-// The backend's time grows faster than linearly with the size of a kernel's one basic block (measured:
-// 6800 nodes, 1.9 s at the default level against 0.15 s without optimisation), while on small kernels
-// the optimised code is some 20% faster: big kernels are compiled by a target machine that does not
-// optimise (the IR optimiser still runs on every kernel).
-constexpr size_t kFastCodegenNodes = 2000;
-
 struct Jit::Impl {
     std::unique_ptr<llvm::orc::LLJIT> jit;
     std::unique_ptr<llvm::TargetMachine> tm;      // optimising backend

@@ -3,7 +3,11 @@
 #pragma once
 #include "scene.hpp"
 
+#include "isf/isf.h"
 #include "isf/render.h"
+
+#include <string>
+#include <vector>
 
 namespace isf {
 
@@ -32,6 +36,60 @@ inline isf_bounds bounds_of(const Scene& sc) {
     for (int i = 0; i < 3; i++) b.center[i] = sc.bounds_center[i], b.min[i] = sc.bounds_min[i], b.max[i] = sc.bounds_max[i];
     b.radius = sc.bounds_radius;
     return b;
+}
+
+
+// The scene as the C API's struct (isf/isf.h); width and height 0 keep the scene's image size.
+inline isf_scene scene_c(const Scene& sc, int width = 0, int height = 0) {
+    isf_scene s{};
+    for (int i = 0; i < 3; i++) {
+        s.eye[i] = sc.eye[i], s.target[i] = sc.target[i], s.up[i] = sc.up[i];
+        s.light_direction[i] = sc.light_dir[i], s.light_color[i] = sc.light_color[i], s.albedo[i] = sc.albedo[i];
+        s.background[i] = sc.background[i];
+        s.bounds_center[i] = sc.bounds_center[i], s.bounds_min[i] = sc.bounds_min[i], s.bounds_max[i] = sc.bounds_max[i];
+    }
+    s.fov_deg = sc.fov_deg;
+    s.ambient = sc.ambient, s.specular = sc.specular, s.shininess = sc.shininess;
+    s.width = width ? width : sc.width;
+    s.height = height ? height : sc.height;
+    s.bounds = sc.bounds == Scene::Bounds::Sphere ? ISF_BOUNDS_SPHERE : sc.bounds == Scene::Bounds::Box ? ISF_BOUNDS_BOX : ISF_BOUNDS_NONE;
+    s.bounds_radius = sc.bounds_radius;
+    return s;
+}
+
+// isfc renders through the C API (isf/isf.h), as an embedding program does: the JIT's kernels, the
+// param values and the scene go into a descriptor in memory, of the kind `isfc compile` writes into an
+// object file, and isf_surface_from_aot makes the surface; the renderer is isf_renderer_new's.  The
+// kernels' code must outlive the renderer (the caller keeps it).  Null with err on failure.
+inline isf_renderer* api_renderer(isf_point_fn point, isf_raa_fn raa, isf_value_fn value, const std::vector<std::string>& names,
+                                  const std::vector<double>& values, const isf_scene& scene, const isf_render_options* ro,
+                                  std::string& err) {
+    std::vector<const char*> n;
+    for (const std::string& s : names) n.push_back(s.c_str());
+    isf_aot_surface d{};
+    d.abi = ISF_AOT_ABI;
+    d.nparams = uint32_t(names.size());
+    d.name = "isfc";
+    d.source = "";
+    d.point = reinterpret_cast<const void*>(point);
+    d.raa = reinterpret_cast<const void*>(raa);
+    d.value = reinterpret_cast<const void*>(value);
+    d.param_names = n.data();
+    d.param_defaults = values.data();
+    d.scene = scene;
+    isf_surface* s = nullptr;
+    isf_status st = isf_surface_from_aot(&d, &s);
+    if (st != ISF_OK) {
+        err = std::string("the scene or the kernels were refused (") + isf_status_string(st) + ")";
+        return nullptr;
+    }
+    isf_renderer* r = nullptr;
+    if (isf_renderer_new(s, ro, &r) != ISF_OK) {
+        err = isf_surface_error(s);
+        if (err.rfind("cannot render: ", 0) == 0) err = err.substr(15);
+    }
+    isf_surface_destroy(s); // (the renderer holds its own reference)
+    return r;
 }
 
 } // namespace isf

@@ -15,6 +15,7 @@
  * / 2^L.  Depth marching walks that tree (fig. 3) without rounding drift.
  */
 #include "isf/render.h"
+#include "isf_api_internal.h"
 
 #include "isf/noise.h"
 
@@ -82,6 +83,11 @@ struct isf_renderer {
     isf_stats st;
     pthread_mutex_t mu;
     atomic_int cancel;
+    /* the C API (api.c): the message of its last failure on this renderer, and what to call when it
+     * is destroyed (the surface's reference) */
+    char message[ISF_RENDERER_MESSAGE_SIZE];
+    void (*on_destroy)(void *);
+    void *on_destroy_arg;
     int started;
 };
 
@@ -836,7 +842,7 @@ static void planes_from_slices(isf_renderer *r, const isf_view *view) {
 /* the renderer                                                                                   */
 
 isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shading, const isf_bounds *bounds,
-                                  const isf_surface *surface, const isf_render_options *options, char *err,
+                                  const isf_kernels *surface, const isf_render_options *options, char *err,
                                   size_t errlen) {
     char dummy[8];
     if (!err || errlen == 0) err = dummy, errlen = sizeof dummy;
@@ -948,8 +954,18 @@ void isf_renderer_destroy(isf_renderer *r) {
     free(r->params);
     free(r->curve);
     if (r->st.width) pthread_mutex_destroy(&r->mu);
+    void (*on_destroy)(void *) = r->on_destroy;
+    void *arg = r->on_destroy_arg;
     free(r);
+    if (on_destroy) on_destroy(arg);
 }
+
+void isf__renderer_on_destroy(isf_renderer *r, void (*fn)(void *), void *arg) {
+    r->on_destroy = fn;
+    r->on_destroy_arg = arg;
+}
+
+char *isf__renderer_message(isf_renderer *r) { return r->message; }
 
 /* The first iteration's set-up: the root cell (the whole frustum). */
 static void start(isf_renderer *r) {
@@ -1017,10 +1033,12 @@ void isf_renderer_cancel(isf_renderer *r) {
     if (r) atomic_store(&r->cancel, 1);
 }
 
-void isf_renderer_stats(isf_renderer *r, isf_stats *s) {
+isf_status isf_renderer_stats(isf_renderer *r, isf_stats *s) {
+    if (!r || !s) return ISF_ERROR_ARGUMENT;
     pthread_mutex_lock(&r->mu);
     *s = r->st;
     pthread_mutex_unlock(&r->mu);
+    return ISF_OK;
 }
 
 const float *isf_renderer_variance_curve(isf_renderer *r, size_t *n) {

@@ -49,7 +49,7 @@ struct SceneRenderer {
         if (opt) o = *opt;
         else isf_render_options_default(&o);
         o.method = method;
-        isf_surface surf{k.point, k.raa, params.data(), int(params.size()), k.value};
+        isf_kernels surf{k.point, k.raa, params.data(), int(params.size()), k.value};
         char err[256];
         r = isf_renderer_create(&v, &s, &b, &surf, &o, err, sizeof err);
         if (!r) throw std::runtime_error(std::string("cannot create a renderer: ") + err);

@@ -52,6 +52,7 @@ static const OptionSpec kOptions[] = {
     {"--json", "a JSON file"},    {"--max-nodes", "a number of operations"}, {"--compile-time-limit", "seconds"},
     {"--max-queue-mb", "a number of MiB"}, {"--preview-file", "an image path"}, {"--terminal", nullptr},
     {"--refresh", "milliseconds"}, {"--window", nullptr}, {"--no-preview", nullptr}, {"--max-snapshots", "a number of files"},    {"--refine-leaves", "0, 1 or 2"}, {"--color", nullptr},   {"--no-color", nullptr},
+    {"--name", "a C identifier"}, {"--cpu", "generic or host"},
 };
 
 bool Args::has(const std::string& name) const {
@@ -76,7 +77,7 @@ void Args::only(std::initializer_list<const char*> allowed) const {
         bool ok = n == "--color" || n == "--no-color";
         // the compile limits go with every command that compiles a surface
         bool compiles = command == "check" || command == "emit-ir" || command == "emit-llvm" || command == "eval" ||
-                        command == "render" || command == "preview" || command == "repl";
+                        command == "render" || command == "preview" || command == "repl" || command == "compile";
         ok |= compiles && (n == "--max-nodes" || n == "--compile-time-limit");
         for (const char* o : allowed) ok |= n == o;
         if (!ok) usage_error("'" + command + "' does not take the option '" + n + "'");

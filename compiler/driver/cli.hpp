@@ -48,6 +48,7 @@ bool read_file(const std::string& path, std::string& text, std::string& err);
 
 int cmd_render(const Args& a);
 int cmd_import(const Args& a);
+int cmd_compile(const Args& a);
 int cmd_compare(const Args& a);
 int cmd_preview(const Args& a);
 int cmd_repl(const Args& a);

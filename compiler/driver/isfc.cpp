@@ -5,6 +5,7 @@
 //   isfc eval FILE X Y Z [--radius R]  the point kernel (value, gradient) and the rAA range over a box
 //   isfc render FILE -o OUT [...]      render (render.cpp)
 //   isfc compare TEST.exr REF.exr      the error of one image set against another (compare.cpp)
+//   isfc compile FILE -o OUT.o         the kernels and a descriptor ahead of time, an object file (compile.cpp)
 // Exit status: 0 success, 1 errors in the input, 2 a wrong command line.
 #include "cli.hpp"
 #include "interp.hpp"
@@ -47,6 +48,12 @@ commands:
                                     or the terminal and/or rewrites OUT.png, and reloads FILE when it
                                     changes (errors are printed; the last good image stays); Ctrl-C ends it
   import FILE.vm -o FILE.isf        translate a peer model (the .vm format of Fidget and MPR) to isf
+  compile FILE.isf -o OUT.o [--name NAME] [--cpu generic|host] [-q]
+                                    compile the kernels ahead of time: an object file with the three
+                                    kernels and the constant isf_aot_NAME (an isf_aot_surface of isf.h:
+                                    params, scene), to link with libisf_runtime alone (no LLVM at run
+                                    time); NAME defaults to the file's base name; --cpu generic (the
+                                    default) runs on any x86-64, host uses this machine's CPU
   check FILE.isf [--timings]        check a file and compile both kernels (exit 0, or 1 with diagnostics)
   emit-ir FILE.isf [--after-each]   print the optimised expression graph (or the graph after every pass)
   emit-llvm FILE.isf [-O N]         print the optimised LLVM IR of the point and rAA kernels
@@ -231,6 +238,7 @@ int main(int argc, char** argv) {
         if (a.command == "eval") return cmd_eval(a);
         if (a.command == "render") return cmd_render(a);
         if (a.command == "import") return cmd_import(a);
+        if (a.command == "compile") return cmd_compile(a);
         if (a.command == "compare") return cmd_compare(a);
         if (a.command == "preview") return cmd_preview(a);
         if (a.command == "repl") return cmd_repl(a);

@@ -1,6 +1,7 @@
 #include "live.hpp"
 
 #include "image_io.hpp"
+#include "scene_render.hpp"
 #include "window.hpp"
 
 #include <algorithm>
@@ -146,20 +147,17 @@ void LiveView::stop() {
     r_ = nullptr;
 }
 
-bool LiveView::start(std::shared_ptr<Compiled> c, const isf_view& view, const isf_shading& shading,
-                     const isf_bounds& bounds, const std::vector<double>& params, std::string& err) {
+bool LiveView::start(std::shared_ptr<Compiled> c, const Scene& scene, const std::vector<double>& params, std::string& err) {
     auto t0 = std::chrono::steady_clock::now();
-    std::vector<double> p = params;
-    p.push_back(0); // never an empty array (and as isfc render passes them: one more, 0)
+    // through the C API, as an embedding program renders (scene_render.hpp)
+    std::vector<std::string> names;
+    for (const auto& p : c->fr->graph.params) names.push_back(p.name);
+    std::vector<double> values = params;
+    values.resize(names.size(), 0);
     isf_render_options ro;
     isf_render_options_default(&ro);
-    isf_surface surf{c->k.point, c->k.raa, p.data(), int(p.size()), c->k.value};
-    char rerr[256];
-    isf_renderer* r = isf_renderer_create(&view, &shading, &bounds, &surf, &ro, rerr, sizeof rerr);
-    if (!r) {
-        err = rerr;
-        return false;
-    }
+    isf_renderer* r = api_renderer(c->k.point, c->k.raa, c->k.value, names, values, scene_c(scene), &ro, err);
+    if (!r) return false;
     stop();
     r_ = r;
     c_ = std::move(c);

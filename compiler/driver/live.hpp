@@ -75,11 +75,10 @@ class LiveView {
     LiveView(const LiveView&) = delete;
     LiveView& operator=(const LiveView&) = delete;
 
-    // Stops the render in progress and starts one of c seen through view (params: the values of
-    // c's params, in order).  Shows the first frame before it returns.  False with err when the
+    // Stops the render in progress and starts one of c with scene (its camera, light, image size and
+    // bounds; params: the values of c's params, in order).  Shows the first frame before it returns.  False with err when the
     // renderer cannot be made: the previous render (stopped) and its image stay.
-    bool start(std::shared_ptr<Compiled> c, const isf_view& view, const isf_shading& shading, const isf_bounds& bounds,
-               const std::vector<double>& params, std::string& err);
+    bool start(std::shared_ptr<Compiled> c, const Scene& scene, const std::vector<double>& params, std::string& err);
     // Stops the threads; the last frame stays shown.
     void stop();
     // Which buffer is shown; redraws the last frame.

@@ -169,10 +169,10 @@ int cmd_preview(const Args& a) {
     int rc = 0;
     // (re)starts the render of c with the camera of view_scene
     auto restart = [&](bool report) {
-        isf_view view = view_of(view_scene, int(width), int(height));
-        isf_shading sh = shading_of(c->fr->scene);
-        isf_bounds b = bounds_of(c->fr->scene);
-        if (!live.start(c, view, sh, b, params, err)) {
+        Scene sc = view_scene; // (the file's scene, with the camera where the window moved it)
+        if (width) sc.width = int(width);
+        if (height) sc.height = int(height);
+        if (!live.start(c, sc, params, err)) {
             std::fprintf(stderr, "isfc: error: cannot render %s: %s\n", input.c_str(), err.c_str());
             return false;
         }

@@ -264,8 +264,6 @@ int cmd_render(const Args& a) {
 
     // the renderer
     isf_view view = view_of(fr->scene, int(width), int(height));
-    isf_shading sh = shading_of(fr->scene);
-    isf_bounds bounds = bounds_of(fr->scene);
     isf_render_options ro;
     isf_render_options_default(&ro);
     ro.method = method == "raycast" ? ISF_METHOD_RAYCAST : method == "reference" ? ISF_METHOD_REFERENCE : ISF_METHOD_PROGRESSIVE;
@@ -276,11 +274,13 @@ int cmd_render(const Args& a) {
     ro.variance_every = variance_every;
     ro.max_queue_bytes = queue_mb << 20;
     if (a.has("--max-queue-mb")) ro.max_queue = UINT64_MAX; // the bytes alone bound it
-    isf_surface surf{k.point, k.raa, params.data(), int(params.size()), k.value};
-    char rerr[256];
-    isf_renderer* r = isf_renderer_create(&view, &sh, &bounds, &surf, &ro, rerr, sizeof rerr);
+    // through the C API, as an embedding program renders (scene_render.hpp)
+    std::vector<std::string> names;
+    for (const auto& p : fr->graph.params) names.push_back(p.name);
+    std::vector<double> values(params.begin(), params.begin() + names.size());
+    isf_renderer* r = api_renderer(k.point, k.raa, k.value, names, values, scene_c(fr->scene, int(width), int(height)), &ro, err);
     if (!r) {
-        std::fprintf(stderr, "isfc: error: cannot render %s: %s\n", input.c_str(), rerr);
+        std::fprintf(stderr, "isfc: error: cannot render %s: %s\n", input.c_str(), err.c_str());
         return 1;
     }
     Frame frame;

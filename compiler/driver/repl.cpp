@@ -164,8 +164,7 @@ struct Repl {
     // Restarts the live view with the current state.
     bool restart(std::string& why) {
         if (!c || !live) return true;
-        isf_view view = view_of(scene);
-        return live->start(c, view, shading_of(scene), bounds_of(scene), params, why);
+        return live->start(c, scene, params, why);
     }
 
     // Makes cand the session when it compiles (and renders): the new surface is JIT-compiled and the
@@ -399,16 +398,13 @@ struct Repl {
         if (!why.empty()) return complain("isfc: error: " + why + "\n");
         preload_image_module();
         // the options and steps of 'isfc render FILE -o OUT', so that the image is the same
-        isf_view view = view_of(s, int(W), int(H));
-        isf_shading sh = shading_of(s);
-        isf_bounds b = bounds_of(s);
+        std::vector<std::string> names;
+        for (const auto& p : cc->fr->graph.params) names.push_back(p.name);
         isf_render_options ro;
         isf_render_options_default(&ro);
-        pv.push_back(0); // (as isfc render passes them)
-        isf_surface surf{cc->k.point, cc->k.raa, pv.data(), int(pv.size()), cc->k.value};
-        char rerr[256];
-        isf_renderer* r = isf_renderer_create(&view, &sh, &b, &surf, &ro, rerr, sizeof rerr);
-        if (!r) return complain(std::string("isfc: error: cannot render: ") + rerr + "\n");
+        std::string err;
+        isf_renderer* r = api_renderer(cc->k.point, cc->k.raa, cc->k.value, names, pv, scene_c(s, int(W), int(H)), &ro, err);
+        if (!r) return complain("isfc: error: cannot render: " + err + "\n");
         g_interrupted.store(0);
         g_foreground.store(r);
         while (!isf_renderer_step(r, 0, 0.1)) {

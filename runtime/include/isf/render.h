@@ -18,6 +18,7 @@
 #ifndef ISF_RENDER_H
 #define ISF_RENDER_H
 
+#include "isf/isf.h"
 #include "isf/kernel.h"
 
 #include <stddef.h>
@@ -45,7 +46,7 @@ typedef struct isf_shading {
     double ambient, specular, shininess;
 } isf_shading;
 
-enum { ISF_BOUNDS_NONE = 0, ISF_BOUNDS_SPHERE = 1, ISF_BOUNDS_BOX = 2 };
+/* kind: ISF_BOUNDS_* (isf/isf.h) */
 typedef struct isf_bounds {
     int kind;
     double center[3], radius; /* sphere */
@@ -71,99 +72,30 @@ int isf_camera_make(const isf_view *view, isf_camera *cam, char *err, size_t err
 void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, double vb, double ta, double tb,
                      isf_raa xyz[3]);
 
-/* The progressive renderer; the ray-casting baseline; the reference (ground truth for the benchmark:
- * per pixel the first root along the ray through its centre, isolated with the rAA kernel down to
- * 2^-16 pixel footprints and refined to near machine precision, never stopping early at an interval
- * whose ends have the same sign; optionally supersampled). */
-enum { ISF_METHOD_PROGRESSIVE = 0, ISF_METHOD_RAYCAST = 1, ISF_METHOD_REFERENCE = 2 };
+/* The methods (ISF_METHOD_*) and isf_render_options are in isf/isf.h.  The reference: per pixel the
+ * first root along the ray through its centre, isolated with the rAA kernel down to 2^-16 pixel
+ * footprints and refined to near machine precision, never stopping early at an interval whose ends
+ * have the same sign; optionally supersampled. */
 #define ISF_MAX_SAMPLES 16
 #define ISF_DEFAULT_QUEUE_BYTES (1ull << 30) /* 1 GiB: 33.5 million cells */
 
-typedef struct isf_render_options {
-    int method;
-    /* Depth planes; when t_far <= t_near they are derived (from the bounds, or else by rAA tests of
-     * the frustum in depth slices). */
-    double t_near, t_far;
-    /* Progressive: a leaf cell also has a depth extent (w_t of eq. 9c) of at most this many pixel
-     * footprints (0: the paper's leaf rule, eq. 10, alone). */
-    double leaf_depth;
-    /* Progressive, how a leaf is shaded.  0: at its centre, as the paper does.  1: where the ray through
-     * the pixel centre it covers meets the surface inside it or a few leaf depths behind (a few secant
-     * steps with the value kernel); without a sign change there, at the centre.  2 (the default): as 1,
-     * and without a sign change, the ray caster's test (1/16 footprint) from the leaf on decides:
-     * shaded at the first root, or background; the finished image then covers what the ray
-     * caster's does (it costs such leaves, at silhouettes and sub-pixel detail, a ray test each). */
-    int refine_leaves;
-    /* Ray caster: the isolated root interval is at most this many pixel footprints long before the
-     * point kernel refines it (the accuracy setting of the baseline). */
-    double ray_tolerance;
-    /* Record the top-of-queue variance every this many iterations (0: off); the curve of fig. 5. */
-    uint64_t variance_every;
-    /* Cells kept in the queue at most (0: 8 per pixel, plus 4096), and bytes the queue may take at most
-     * (0: ISF_DEFAULT_QUEUE_BYTES); the smaller bound holds.  A cell that does not fit is not queued:
-     * it stays as it was rendered, at its coarser level, and is counted in isf_stats.queue_dropped. */
-    uint64_t max_queue;
-    uint64_t max_queue_bytes;
-    /* Progressive: shading records kept before those no pixel shows any more are dropped (0: 2 per
-     * pixel, at least 131072).  Bounds the records' memory (32 bytes each) at about 2 per pixel
-     * however long the render runs; the image is the same. */
-    uint64_t max_records;
-    /* Reference: the shaded colour averages samples x samples rays over each pixel (0 or 1: the centre
-     * ray alone; at most ISF_MAX_SAMPLES). */
-    int samples;
-} isf_render_options;
-
-/* The defaults: progressive, derived depth planes, leaf_depth 1, refine_leaves 2, ray_tolerance 1/16. */
-void isf_render_options_default(isf_render_options *o);
-
-typedef struct isf_surface {
+typedef struct isf_kernels {
     isf_point_fn point;   /* value and gradient: shading, and the ray caster's root refinement */
     isf_raa_fn raa;       /* range over a cell */
     const double *params; /* copied by isf_renderer_create */
     int nparams;
     isf_value_fn value;   /* optional (NULL: the point kernel's value): root refinement */
-} isf_surface;
+} isf_kernels;
 
-typedef struct isf_stats {
-    int method;
-    int done;       /* 1 when the image is complete */
-    int cancelled;  /* 1 when cancelled */
-    int width, height;
-    uint64_t iterations;      /* progressive: cells taken from the queue; ray caster, reference: pixels */
-    uint64_t cells_pushed;    /* into the queue */
-    uint64_t cells_discarded; /* tested and excluded (0 not in the range) */
-    uint64_t leaves;          /* leaf cells rendered */
-    uint64_t march_steps;     /* cells tested while marching in depth */
-    uint64_t raa_evals, point_evals, value_evals; /* kernel evaluations of each kind */
-    uint64_t octaves_evaluated, octaves_skipped;  /* fractal noise octaves in rAA (isf/noise.h) during
-                                                     the steps (counters shared by all threads) */
-    uint64_t peak_queue, peak_queue_bytes;
-    uint64_t records;         /* shading records written (32 bytes each) */
-    uint64_t records_live;    /* records held now (after the last compaction, those pixels show) */
-    uint64_t compactions;     /* times the records no pixel shows were dropped */
-    uint64_t memory_bytes;    /* the renderer's own memory at its peak: pixels, records, queue */
-    uint64_t queue_dropped;   /* cells not kept because the queue was full */
-    double seconds;           /* spent in steps */
-    double t_near, t_far;
-    double top_variance;      /* <f> of the cell at the top of the queue now (0 when empty) */
-    size_t cell_bytes;        /* sizeof the queue's cell */
-    /* Progressive: the deepest cell accepted (rendered or queued), as its number of k-d splits from
-     * the root (u, v and t together: the t-tree level plus the halvings of the image-plane extent),
-     * and its t-tree level alone (at most 52, ISF_MAX_T_LEVEL). */
-    uint32_t max_level, max_t_level;
-    /* Progressive: marches cut at their bound of tests (4096), their cells then halved in the image plane
-     * and, at a pixel, decided by the ray caster's test (docs/renderer.md). */
-    uint64_t marches_cut;
-} isf_stats;
+/* isf_stats: isf/isf.h */
 
 /* The deepest level of the t-tree of cells: t = t_near + i h, h = (t_far - t_near) / 2^L, stays exact. */
 #define ISF_MAX_T_LEVEL 52
 
-typedef struct isf_renderer isf_renderer;
 
 /* Creates a renderer; returns NULL with a message in err on invalid input (never aborts). */
 isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shading, const isf_bounds *bounds,
-                                  const isf_surface *surface, const isf_render_options *options, char *err,
+                                  const isf_kernels *surface, const isf_render_options *options, char *err,
                                   size_t errlen);
 void isf_renderer_destroy(isf_renderer *r); /* NULL is fine */
 
@@ -172,7 +104,7 @@ void isf_renderer_destroy(isf_renderer *r); /* NULL is fine */
 int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_seconds);
 /* Makes the running step (and every later one) return soon; thread-safe. */
 void isf_renderer_cancel(isf_renderer *r);
-void isf_renderer_stats(isf_renderer *r, isf_stats *s);
+/* isf_renderer_stats: isf/isf.h (returns ISF_ERROR_ARGUMENT for a NULL r or s) */
 const isf_camera *isf_renderer_camera(const isf_renderer *r);
 
 /* The top-of-queue variance recorded every variance_every iterations: *n values; pointer valid until
@@ -187,9 +119,7 @@ const float *isf_renderer_variance_curve(isf_renderer *r, size_t *n);
  *   normal:   unit normal there (the gradient's direction); 0 for background
  *   variance: <f> of that cell; 0 for background
  *   coverage: 1 where a cell that may hold the surface covers the pixel, else 0 */
-typedef struct isf_image {
-    float *rgb, *depth, *normal, *variance, *coverage;
-} isf_image;
+/* (isf_image: isf/isf.h) */
 void isf_renderer_snapshot(isf_renderer *r, const isf_image *out);
 
 /* The reference's first intersection along the ray through the image point (u, v) (pixel (i, j) has

@@ -1,0 +1,228 @@
+// Ahead-of-time kernels: objects that the freshly built `isfc compile` made at build time
+// (tests/CMakeLists.txt) are linked into this executable.  Each descriptor is read field by field (so
+// that a layout that differs from isf.h's shows up as wrong values), compared with the front end's
+// params and scene for the same file, and its three kernels are compared with the JIT's, bit for bit,
+// on random points and random rAA cells: the two are the same IR through the same optimiser and the
+// same backend, for another CPU (--cpu generic) or the same one (--cpu host).
+#include "random_graph.hpp"
+#include "support.hpp"
+
+#include "isf/isf.h"
+#include "isf/kernel.h"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cfloat>
+#include <cstddef>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+extern "C" {
+extern const isf_aot_surface isf_aot_params, isf_aot_params_host, isf_aot_cellular, isf_aot_csg, isf_aot_orbit,
+    isf_aot_ops, isf_aot_big;
+// the kernels are symbols of their own too
+void isf_aot_params_point(const double p[3], const double* params, double out[4]);
+void isf_aot_params_raa(const isf_raa xyz[3], const double* params, isf_raa* out);
+double isf_aot_params_value(const double p[3], const double* params);
+}
+
+using namespace isf;
+using namespace isf::test;
+
+namespace {
+
+struct Case {
+    const isf_aot_surface* desc;
+    const char* name;
+    std::string path;
+    bool host;
+};
+
+std::vector<Case> cases() {
+    return {
+        {&isf_aot_params, "params", source_path("examples/params.isf"), false},
+        {&isf_aot_params_host, "params_host", source_path("examples/params.isf"), true},
+        {&isf_aot_cellular, "cellular", source_path("examples/paper/fig8_cellular.isf"), false},
+        {&isf_aot_csg, "csg", source_path("examples/csg.isf"), false},
+        {&isf_aot_orbit, "orbit", source_path("examples/planet/orbit.isf"), true},
+        {&isf_aot_ops, "ops", source_path("tests/unit/aot_ops.isf"), false},
+        {&isf_aot_big, "big", std::string(ISF_AOT_DIR) + "/big.isf", false},
+    };
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(const isf_raa& a, const isf_raa& b) {
+    return same_bits(a.c, b.c) && same_bits(a.u, b.u) && same_bits(a.v, b.v) && same_bits(a.t, b.t) && same_bits(a.k, b.k);
+}
+std::string show(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%a (%.17g)", v, v);
+    return buf;
+}
+
+void check_vec3(const double (&a)[3], const Vec3d& b) {
+    for (int i = 0; i < 3; i++) CHECK(same_bits(a[i], b[i]));
+}
+
+// The region to sample: the bounds, or the cube of half-width 2 about the origin.
+void region(const Scene& sc, Vec3d& lo, Vec3d& hi) {
+    for (int i = 0; i < 3; i++) {
+        if (sc.bounds == Scene::Bounds::Sphere)
+            lo[i] = sc.bounds_center[i] - 1.1 * sc.bounds_radius, hi[i] = sc.bounds_center[i] + 1.1 * sc.bounds_radius;
+        else if (sc.bounds == Scene::Bounds::Box)
+            lo[i] = 1.1 * sc.bounds_min[i], hi[i] = 1.1 * sc.bounds_max[i];
+        else
+            lo[i] = -2, hi[i] = 2;
+    }
+}
+
+} // namespace
+
+TEST_CASE("aot: the descriptors hold the file's params and scene", "[unit][aot]") {
+    for (const Case& c : cases()) {
+        INFO(c.name << ": " << c.path);
+        const isf_aot_surface& d = *c.desc;
+        auto fr = compile_ok(read_text(c.path), c.path);
+        const Graph& g = fr->graph;
+        const Scene& sc = fr->scene;
+        CHECK(d.abi == ISF_AOT_ABI);
+        REQUIRE(d.nparams == g.params.size());
+        REQUIRE(d.name != nullptr);
+        CHECK(std::string(d.name) == c.name);
+        REQUIRE(d.source != nullptr);
+        CHECK(std::string(d.source) == c.path);
+        CHECK(d.point != nullptr);
+        CHECK(d.raa != nullptr);
+        CHECK(d.value != nullptr);
+        REQUIRE(d.param_names != nullptr);
+        REQUIRE(d.param_defaults != nullptr);
+        for (size_t i = 0; i < g.params.size(); i++) {
+            REQUIRE(d.param_names[i] != nullptr);
+            CHECK(std::string(d.param_names[i]) == g.params[i].name);
+            CHECK(same_bits(d.param_defaults[i], g.params[i].value));
+        }
+        CHECK(d.param_names[d.nparams] == nullptr); // the names end with a NULL
+
+        const isf_scene& s = d.scene;
+        check_vec3(s.eye, sc.eye);
+        check_vec3(s.target, sc.target);
+        check_vec3(s.up, sc.up);
+        CHECK(same_bits(s.fov_deg, sc.fov_deg));
+        check_vec3(s.light_direction, sc.light_dir);
+        check_vec3(s.light_color, sc.light_color);
+        check_vec3(s.albedo, sc.albedo);
+        CHECK(same_bits(s.ambient, sc.ambient));
+        CHECK(same_bits(s.specular, sc.specular));
+        CHECK(same_bits(s.shininess, sc.shininess));
+        CHECK(s.width == sc.width);
+        CHECK(s.height == sc.height);
+        check_vec3(s.background, sc.background);
+        int bounds = sc.bounds == Scene::Bounds::Sphere ? ISF_BOUNDS_SPHERE
+                     : sc.bounds == Scene::Bounds::Box  ? ISF_BOUNDS_BOX
+                                                        : ISF_BOUNDS_NONE;
+        CHECK(s.bounds == bounds);
+        check_vec3(s.bounds_center, sc.bounds_center);
+        CHECK(same_bits(s.bounds_radius, sc.bounds_radius));
+        check_vec3(s.bounds_min, sc.bounds_min);
+        check_vec3(s.bounds_max, sc.bounds_max);
+    }
+    // what the files set, so that the comparisons above are not of defaults alone
+    CHECK(isf_aot_params.nparams == 3);
+    CHECK(std::string(isf_aot_params.param_names[2]) == "freq");
+    CHECK(isf_aot_params.param_defaults[1] == 0.08);
+    CHECK(isf_aot_params.scene.eye[1] == 1.2);
+    CHECK(isf_aot_cellular.scene.bounds == ISF_BOUNDS_SPHERE);
+    CHECK(isf_aot_cellular.scene.bounds_radius == 1.55);
+    CHECK(isf_aot_csg.scene.bounds == ISF_BOUNDS_BOX);
+    CHECK(isf_aot_csg.scene.bounds_min[0] == -1.2);
+    CHECK(isf_aot_csg.scene.bounds_max[2] == 1.2);
+    CHECK(isf_aot_csg.nparams == 0);
+    CHECK(isf_aot_csg.scene.specular == 0.3);
+    CHECK(isf_aot_orbit.scene.light_direction[0] == 0.6);
+    CHECK(isf_aot_orbit.scene.albedo[2] == 0.42);
+    // the layout isf.h declares, on this target (x86-64 and other LP64 targets)
+    if (sizeof(void*) == 8) {
+        CHECK(offsetof(isf_aot_surface, param_defaults) == 56);
+        CHECK(offsetof(isf_aot_surface, scene) == 64);
+        CHECK(offsetof(isf_scene, bounds_center) == 216);
+        CHECK(sizeof(isf_scene) == 296);
+        CHECK(sizeof(isf_aot_surface) == 64 + 296);
+    }
+}
+
+TEST_CASE("aot: the kernels are the descriptor's and have their own symbols", "[unit][aot]") {
+    CHECK(isf_aot_params.point == reinterpret_cast<const void*>(&isf_aot_params_point));
+    CHECK(isf_aot_params.raa == reinterpret_cast<const void*>(&isf_aot_params_raa));
+    CHECK(isf_aot_params.value == reinterpret_cast<const void*>(&isf_aot_params_value));
+    CHECK(isf_aot_params.point != isf_aot_params_host.point);
+}
+
+TEST_CASE("aot: the kernels give the JIT's doubles, bit for bit", "[unit][aot]") {
+    const double kInf = std::numeric_limits<double>::infinity();
+    const double kSpecial[] = {0.0, -0.0, 1.0, -1.0, 1e-310, DBL_MIN, 1e300, -1e300, kInf, -kInf,
+                               std::numeric_limits<double>::quiet_NaN()};
+    for (const Case& c : cases()) {
+        INFO(c.name << (c.host ? " (--cpu host)" : " (--cpu generic)") << ": " << c.path);
+        const isf_aot_surface& d = *c.desc;
+        auto fr = compile_ok(read_text(c.path), c.path);
+        if (std::string(c.name) == "big") CHECK(fr->graph.size() > 2000); // the non-optimising backend
+        Kernels jk = kernels(fr->graph);
+        auto point = reinterpret_cast<isf_point_fn>(const_cast<void*>(d.point));
+        auto value = reinterpret_cast<isf_value_fn>(const_cast<void*>(d.value));
+        auto raa = reinterpret_cast<isf_raa_fn>(const_cast<void*>(d.raa));
+        Vec3d lo, hi;
+        region(fr->scene, lo, hi);
+        double scale = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+        Rng rng(77);
+        std::vector<double> params = default_params(fr->graph);
+        long points = 0, cells = 0, mismatches = 0;
+        for (int round = 0; round < 4000 && mismatches < 5; round++) {
+            // the defaults, then now and then other values of the params
+            if (round % 500 == 250)
+                for (size_t i = 0; i + 1 < params.size(); i++) params[i] = d.param_defaults[i] * uniform(rng, 0.5, 1.5);
+            if (round % 500 == 0)
+                for (size_t i = 0; i + 1 < params.size(); i++) params[i] = d.param_defaults[i];
+            double p[3];
+            for (int i = 0; i < 3; i++) p[i] = uniform(rng, lo[i], hi[i]);
+            if (round % 20 == 0) p[uniform_int(rng, 0, 2)] = kSpecial[uniform_int(rng, 0, int(std::size(kSpecial)) - 1)];
+            double a[4], b[4];
+            point(p, params.data(), a);
+            jk.point(p, params.data(), b);
+            double va = value(p, params.data()), vb = jk.value(p, params.data());
+            points++;
+            bool ok = same_bits(va, vb);
+            for (int i = 0; i < 4; i++) ok = ok && same_bits(a[i], b[i]);
+            if (!ok) {
+                mismatches++;
+                FAIL_CHECK("point (" << show(p[0]) << ", " << show(p[1]) << ", " << show(p[2]) << "):\n aot  " << show(a[0])
+                                     << " " << show(a[1]) << " " << show(a[2]) << " " << show(a[3]) << " value " << show(va)
+                                     << "\n jit  " << show(b[0]) << " " << show(b[1]) << " " << show(b[2]) << " "
+                                     << show(b[3]) << " value " << show(vb));
+            }
+
+            // a cell about the point, small (as in rendering) to the size of the region
+            isf_raa cell[3];
+            double radius = log_uniform(rng, 1e-9, 0.5) * scale;
+            random_cell(rng, 1, radius, cell);
+            for (int i = 0; i < 3; i++) cell[i].c = std::isfinite(p[i]) ? p[i] : uniform(rng, lo[i], hi[i]);
+            isf_raa ra, rb;
+            raa(cell, params.data(), &ra);
+            jk.raa(cell, params.data(), &rb);
+            cells++;
+            if (!same_bits(ra, rb)) {
+                mismatches++;
+                FAIL_CHECK("cell x " << show_raa(cell[0]) << "\n     y " << show_raa(cell[1]) << "\n     z "
+                                     << show_raa(cell[2]) << "\n aot " << show_raa(ra) << "\n jit " << show_raa(rb));
+            }
+        }
+        jit().release(jk.handle);
+        INFO(points << " points, " << cells << " cells");
+        CHECK(mismatches == 0);
+        CHECK(points == 4000);
+        CHECK(cells == 4000);
+    }
+}
