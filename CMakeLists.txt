@@ -83,3 +83,6 @@ if(BUILD_TESTING)
     add_subdirectory(tests/fuzz)
   endif()
 endif()
+
+# Installation: shared libraries, the header, isfc, a CMake package and pkg-config files (package/).
+add_subdirectory(package)

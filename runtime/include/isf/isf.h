@@ -91,7 +91,8 @@ typedef struct isf_scene {
 
 typedef struct isf_surface isf_surface;
 
-/* Compiles isf source text with the JIT (libisf only; libisf_runtime returns ISF_ERROR_UNSUPPORTED).
+/* Compiles isf source text with the JIT (in libisf only: a program linked with libisf_runtime alone
+ * has no such symbol, and gets its kernels from isf_surface_from_aot).
  * name is what the diagnostics call the source (a file name; NULL: "<source>").  *out is set to a
  * handle in every case but an invalid argument: on ISF_ERROR_COMPILE it is a surface that holds only
  * the diagnostics (isf_surface_error, isf_surface_diagnostic) and renders nothing; destroy it. */
