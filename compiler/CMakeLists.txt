@@ -25,7 +25,8 @@ target_include_directories(isf_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/driver)
 target_compile_options(isf_image PRIVATE ${ISF_WARNINGS})
 target_compile_definitions(isf_image PRIVATE ISF_OIIO_MODULE_BUILD="$<TARGET_FILE:isf_oiio>"
   ISF_OIIO_MODULE_INSTALL="${CMAKE_INSTALL_PREFIX}/lib/isf/libisf_oiio.so")
-target_link_libraries(isf_image PUBLIC ${CMAKE_DL_LIBS} Threads::Threads)
+target_link_libraries(isf_image PUBLIC ${CMAKE_DL_LIBS} Threads::Threads PRIVATE isf_runtime)
+target_include_directories(isf_image PRIVATE ${PROJECT_SOURCE_DIR}/runtime/internal) # (the runtime's AOV scaling)
 add_dependencies(isf_image isf_oiio)
 
 # The preview window (SDL2, on a thread of its own); without SDL2 the same file builds to stubs that say so.

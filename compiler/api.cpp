@@ -4,6 +4,7 @@
 // first use.
 #include "frontend.hpp"
 #include "jit.hpp"
+#include "scene_render.hpp"
 
 #include "isf_api_internal.h"
 
@@ -34,23 +35,6 @@ extern "C" void release_code(void* p) {
     auto* c = static_cast<Code*>(p);
     c->jit->release(c->handle);
     delete c;
-}
-
-isf_scene scene_of(const isf::Scene& sc) {
-    isf_scene s;
-    isf_scene_default(&s);
-    for (int i = 0; i < 3; i++) {
-        s.eye[i] = sc.eye[i], s.target[i] = sc.target[i], s.up[i] = sc.up[i];
-        s.light_direction[i] = sc.light_dir[i], s.light_color[i] = sc.light_color[i], s.albedo[i] = sc.albedo[i];
-        s.background[i] = sc.background[i];
-        s.bounds_center[i] = sc.bounds_center[i], s.bounds_min[i] = sc.bounds_min[i], s.bounds_max[i] = sc.bounds_max[i];
-    }
-    s.fov_deg = sc.fov_deg;
-    s.ambient = sc.ambient, s.specular = sc.specular, s.shininess = sc.shininess;
-    s.width = sc.width, s.height = sc.height;
-    s.bounds = sc.bounds == isf::Scene::Bounds::Sphere ? ISF_BOUNDS_SPHERE : sc.bounds == isf::Scene::Bounds::Box ? ISF_BOUNDS_BOX : ISF_BOUNDS_NONE;
-    s.bounds_radius = sc.bounds_radius;
-    return s;
 }
 
 isf_status failed(isf_surface** out, isf_status st, const std::string& message, const std::vector<int>& lines = {},
@@ -90,7 +74,7 @@ isf_status compile_text(const std::string& text, const std::string& n, isf_surfa
         std::vector<const char*> names;
         std::vector<double> defaults;
         for (const auto& p : fr->graph.params) names.push_back(p.name.c_str()), defaults.push_back(p.value);
-        isf_scene sc = scene_of(fr->scene);
+        isf_scene sc = isf::scene_c(fr->scene);
         auto* code = new Code{jit, k.handle};
         *out = isf_surface_make(n.c_str(), k.point, k.raa, k.value, int(names.size()), names.data(), defaults.data(), &sc,
                                 release_code, code);

@@ -1,6 +1,7 @@
 // A compiled scene's settings as the renderer's structs (isf/render.h): what isfc render, the
 // benchmarks and the tests hand to isf_renderer_create.
 #pragma once
+#include "jit.hpp"
 #include "scene.hpp"
 
 #include "isf/isf.h"
@@ -57,25 +58,27 @@ inline isf_scene scene_c(const Scene& sc, int width = 0, int height = 0) {
     return s;
 }
 
-// isfc renders through the C API (isf/isf.h), as an embedding program does: the JIT's kernels, the
-// param values and the scene go into a descriptor in memory, of the kind `isfc compile` writes into an
-// object file, and isf_surface_from_aot makes the surface; the renderer is isf_renderer_new's.  The
-// kernels' code must outlive the renderer (the caller keeps it).  Null with err on failure.
-inline isf_renderer* api_renderer(isf_point_fn point, isf_raa_fn raa, isf_value_fn value, const std::vector<std::string>& names,
-                                  const std::vector<double>& values, const isf_scene& scene, const isf_render_options* ro,
-                                  std::string& err) {
-    std::vector<const char*> n;
-    for (const std::string& s : names) n.push_back(s.c_str());
+// isfc renders through the C API (isf/isf.h), as an embedding program does: the JIT's kernels k of
+// the graph g, the params' values (one per param of g, in order; more are ignored) and the scene go
+// into a descriptor in memory, of the kind `isfc compile` writes into an object file, and
+// isf_surface_from_aot makes the surface; the renderer is isf_renderer_new's.  The kernels' code must
+// outlive the renderer (the caller keeps it).  Null with err on failure.
+inline isf_renderer* api_renderer(const Kernels& k, const Graph& g, const std::vector<double>& values,
+                                  const isf_scene& scene, const isf_render_options* ro, std::string& err) {
+    std::vector<const char*> names;
+    for (const ParamInfo& p : g.params) names.push_back(p.name.c_str());
+    std::vector<double> v = values;
+    v.resize(names.size() + 1, 0);
     isf_aot_surface d{};
     d.abi = ISF_AOT_ABI;
     d.nparams = uint32_t(names.size());
     d.name = "isfc";
     d.source = "";
-    d.point = reinterpret_cast<const void*>(point);
-    d.raa = reinterpret_cast<const void*>(raa);
-    d.value = reinterpret_cast<const void*>(value);
-    d.param_names = n.data();
-    d.param_defaults = values.data();
+    d.point = reinterpret_cast<const void*>(k.point);
+    d.raa = reinterpret_cast<const void*>(k.raa);
+    d.value = reinterpret_cast<const void*>(k.value);
+    d.param_names = names.data();
+    d.param_defaults = v.data();
     d.scene = scene;
     isf_surface* s = nullptr;
     isf_status st = isf_surface_from_aot(&d, &s);

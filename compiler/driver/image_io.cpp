@@ -1,5 +1,7 @@
 #include "image_io.hpp"
 
+#include "isf_api_internal.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
@@ -339,25 +341,11 @@ std::string read_image_set(const std::string& path, ImageSet& s) {
 }
 
 std::vector<float> aov_for_display(const std::string& name, size_t n, const float* src, const float* coverage, int& channels) {
-    if (name == "normal") {
-        channels = 3;
-        std::vector<float> v(3 * n);
-        for (size_t p = 0; p < n; p++) {
-            bool bg = coverage[p] == 0;
-            for (int i = 0; i < 3; i++) v[3 * p + i] = bg ? 0.0f : 0.5f + 0.5f * src[3 * p + i];
-        }
-        return v;
-    }
-    channels = 1;
-    std::vector<float> v(n, 0.0f);
-    float lo = INFINITY, hi = -INFINITY;
-    for (size_t p = 0; p < n; p++)
-        if (std::isfinite(src[p]) && coverage[p] != 0) lo = std::min(lo, src[p]), hi = std::max(hi, src[p]);
-    for (size_t p = 0; p < n; p++) {
-        if (!(std::isfinite(src[p]) && coverage[p] != 0)) continue;
-        if (name == "depth") v[p] = hi > lo ? 1.0f - 0.9f * (src[p] - lo) / (hi - lo) : 1.0f;
-        else v[p] = hi > 0 ? src[p] / hi : 0.0f;
-    }
+    // the runtime's scaling (isf_renderer_write_image's), so that isfc and an embedding program agree
+    int buffer = name == "normal" ? ISF_BUFFER_NORMAL : name == "depth" ? ISF_BUFFER_DEPTH : ISF_BUFFER_VARIANCE;
+    std::vector<float> v(3 * n);
+    isf_buffer_display(buffer, n, src, coverage, v.data(), &channels);
+    v.resize(size_t(channels) * n);
     return v;
 }
 

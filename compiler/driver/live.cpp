@@ -150,13 +150,9 @@ void LiveView::stop() {
 bool LiveView::start(std::shared_ptr<Compiled> c, const Scene& scene, const std::vector<double>& params, std::string& err) {
     auto t0 = std::chrono::steady_clock::now();
     // through the C API, as an embedding program renders (scene_render.hpp)
-    std::vector<std::string> names;
-    for (const auto& p : c->fr->graph.params) names.push_back(p.name);
-    std::vector<double> values = params;
-    values.resize(names.size(), 0);
     isf_render_options ro;
     isf_render_options_default(&ro);
-    isf_renderer* r = api_renderer(c->k.point, c->k.raa, c->k.value, names, values, scene_c(scene), &ro, err);
+    isf_renderer* r = api_renderer(c->k, c->fr->graph, params, scene_c(scene), &ro, err);
     if (!r) return false;
     stop();
     r_ = r;

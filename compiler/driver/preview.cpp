@@ -60,7 +60,6 @@ std::shared_ptr<Compiled> load(const Args& a, Jit& jit, std::vector<double>& par
     auto fr = front(a);
     if (!fr) return nullptr;
     if (!param_values(fr->graph, a, params)) return nullptr;
-    params.pop_back(); // (LiveView adds the trailing 0 itself)
     std::string err;
     auto c = compile_kernels(std::move(fr), jit, err);
     if (!c) {

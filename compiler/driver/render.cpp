@@ -275,10 +275,7 @@ int cmd_render(const Args& a) {
     ro.max_queue_bytes = queue_mb << 20;
     if (a.has("--max-queue-mb")) ro.max_queue = UINT64_MAX; // the bytes alone bound it
     // through the C API, as an embedding program renders (scene_render.hpp)
-    std::vector<std::string> names;
-    for (const auto& p : fr->graph.params) names.push_back(p.name);
-    std::vector<double> values(params.begin(), params.begin() + names.size());
-    isf_renderer* r = api_renderer(k.point, k.raa, k.value, names, values, scene_c(fr->scene, int(width), int(height)), &ro, err);
+    isf_renderer* r = api_renderer(k, fr->graph, params, scene_c(fr->scene, int(width), int(height)), &ro, err);
     if (!r) {
         std::fprintf(stderr, "isfc: error: cannot render %s: %s\n", input.c_str(), err.c_str());
         return 1;

@@ -398,12 +398,10 @@ struct Repl {
         if (!why.empty()) return complain("isfc: error: " + why + "\n");
         preload_image_module();
         // the options and steps of 'isfc render FILE -o OUT', so that the image is the same
-        std::vector<std::string> names;
-        for (const auto& p : cc->fr->graph.params) names.push_back(p.name);
         isf_render_options ro;
         isf_render_options_default(&ro);
         std::string err;
-        isf_renderer* r = api_renderer(cc->k.point, cc->k.raa, cc->k.value, names, pv, scene_c(s, int(W), int(H)), &ro, err);
+        isf_renderer* r = api_renderer(cc->k, cc->fr->graph, pv, scene_c(s, int(W), int(H)), &ro, err);
         if (!r) return complain("isfc: error: cannot render: " + err + "\n");
         g_interrupted.store(0);
         g_foreground.store(r);

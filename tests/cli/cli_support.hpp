@@ -5,6 +5,7 @@
 #include "support.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <dirent.h>
 #include <fstream>
@@ -12,6 +13,7 @@
 #include <string>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <thread>
 #include <unistd.h>
 #include <vector>
 
@@ -112,6 +114,24 @@ inline std::string write_file(const std::string& name, const std::string& text) 
 const std::string kSphere = isf::test::source_path("examples/sphere.isf");
 
 inline bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// How many times part occurs in s.
+inline size_t count(const std::string& s, const std::string& part) {
+    size_t n = 0;
+    for (size_t at = s.find(part); at != std::string::npos; at = s.find(part, at + 1)) n++;
+    return n;
+}
+
+// Waits until done() holds (polling every 50 ms), for at most seconds: a deadline that turns a hang
+// into a failure, not a timing.
+template <class F> bool wait_for(F done, double seconds = 60) {
+    auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+        if (done()) return true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return done();
+}
 
 inline size_t count_lines_starting(const std::string& s, const std::string& prefix) {
     size_t n = 0, pos = 0;

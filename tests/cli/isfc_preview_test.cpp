@@ -13,22 +13,6 @@
 
 namespace {
 
-// Waits until done() holds (polling every 50 ms), for at most seconds.
-template <class F> bool wait_for(F done, double seconds = 60) {
-    auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < end) {
-        if (done()) return true;
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    return done();
-}
-
-size_t count(const std::string& s, const std::string& part) {
-    size_t n = 0;
-    for (size_t at = s.find(part); at != std::string::npos; at = s.find(part, at + 1)) n++;
-    return n;
-}
-
 // The lit pixels of an 8-bit preview image.
 long lit(const std::string& path) {
     int w, h, c;

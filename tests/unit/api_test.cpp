@@ -326,7 +326,8 @@ TEST_CASE("api: image files", "[unit][api]") {
     CHECK(std::memcmp(pfm.data(), depth.data(), n * sizeof(float)) == 0);
     REQUIRE(isf_renderer_write_image(r.r, (dir + "/normal.pfm").c_str(), ISF_BUFFER_NORMAL) == ISF_OK);
     CHECK(back("normal.pfm", c) == normal);
-    // the 8-bit AOVs are scaled as isfc scales them (isf::aov_for_display)
+    // the 8-bit AOVs are scaled as isfc scales them (isf::aov_for_display, which calls the runtime's
+    // scaling), then rounded as the PNG writer rounds
     REQUIRE(isf_renderer_write_image(r.r, (dir + "/variance.pgm").c_str(), ISF_BUFFER_VARIANCE) == ISF_OK);
     std::vector<float> pgm = back("variance.pgm", c);
     REQUIRE(c == 1);
