@@ -38,7 +38,7 @@ struct Jit::Impl {
 Jit::Jit() : impl_(std::make_unique<Impl>()) {}
 Jit::~Jit() = default;
 
-std::unique_ptr<Jit> Jit::create(std::string& err) {
+std::unique_ptr<Jit> Jit::create(std::string& err, Cpu cpu) {
     static std::once_flag once;
     std::call_once(once, [] {
         llvm::InitializeNativeTarget();
@@ -48,6 +48,10 @@ std::unique_ptr<Jit> Jit::create(std::string& err) {
     if (!jtmb) {
         err = "cannot detect the host target: " + llvm::toString(jtmb.takeError());
         return nullptr;
+    }
+    if (cpu == Cpu::Generic) { // the baseline, as compiler/aot.cpp's --cpu generic
+        jtmb->setCPU(jtmb->getTargetTriple().getArch() == llvm::Triple::x86_64 ? "x86-64" : "generic");
+        jtmb->setFeatures("");
     }
     jtmb->setCodeGenOptLevel(llvm::CodeGenOptLevel::None);
     auto tm_fast = jtmb->createTargetMachine();

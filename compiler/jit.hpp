@@ -29,9 +29,14 @@ struct JitOptions {
 
 class Jit {
   public:
-    // One per process is enough; thread-safe.  Returns nullptr with err set when the host has no
-    // usable target.
-    static std::unique_ptr<Jit> create(std::string& err);
+    // The code's instruction set: the host CPU's (the default, the fastest), or the architecture's
+    // baseline (x86-64 without extensions), the code `isfc compile --cpu generic` emits: the same
+    // values on every CPU of the architecture (tests compare the two).
+    enum class Cpu { Host, Generic };
+
+    // One per process (and CPU) is enough; thread-safe.  Returns nullptr with err set when the host has
+    // no usable target.
+    static std::unique_ptr<Jit> create(std::string& err, Cpu cpu = Cpu::Host);
     ~Jit();
 
     // Compiles both kernels of g (outputs[0]).  Returns false with err on an internal error.
@@ -41,7 +46,7 @@ class Jit {
     void release(uint64_t handle);
     // The optimised LLVM IR of both kernels, as text (isfc emit-llvm).
     bool emit_llvm(const Graph& g, std::string& ir, std::string& err, const JitOptions& opt = {});
-    // The host CPU the code is generated for.
+    // The CPU the code is generated for (LLVM's name: "x86-64" for Cpu::Generic on x86-64).
     std::string cpu() const;
 
   private:

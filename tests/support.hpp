@@ -14,16 +14,25 @@
 
 namespace isf::test {
 
-// One JIT for the whole test process.
-inline Jit& jit() {
-    static std::unique_ptr<Jit> j = [] {
+// One JIT per CPU for the whole test process: the host CPU's instructions (what isfc runs), or the
+// architecture's baseline (what `isfc compile --cpu generic` emits, and what any other CPU of the
+// architecture runs the same way).  A test of generated code runs on both (both_cpus below).
+inline Jit& jit(Jit::Cpu cpu = Jit::Cpu::Host) {
+    auto make = [](Jit::Cpu c) {
         std::string err;
-        auto p = Jit::create(err);
+        auto p = Jit::create(err, c);
         if (!p) throw std::runtime_error("cannot create the JIT: " + err);
         return p;
-    }();
-    return *j;
+    };
+    if (cpu == Jit::Cpu::Generic) {
+        static std::unique_ptr<Jit> g = make(Jit::Cpu::Generic);
+        return *g;
+    }
+    static std::unique_ptr<Jit> h = make(Jit::Cpu::Host);
+    return *h;
 }
+inline constexpr Jit::Cpu both_cpus[] = {Jit::Cpu::Host, Jit::Cpu::Generic};
+inline const char* cpu_name(Jit::Cpu c) { return c == Jit::Cpu::Host ? "--cpu host" : "--cpu generic"; }
 
 // Compiles source; throws with the diagnostics when it does not compile.
 inline std::unique_ptr<FrontendResult> compile_ok(const std::string& source, const std::string& name = "test.isf") {
@@ -38,10 +47,10 @@ inline std::string compile_errors(const std::string& source, const std::string& 
     return r->ok ? std::string() : r->messages();
 }
 
-inline Kernels kernels(const Graph& g) {
+inline Kernels kernels(const Graph& g, Jit::Cpu cpu = Jit::Cpu::Host) {
     Kernels k;
     std::string err;
-    if (!jit().compile(g, k, err)) throw std::runtime_error("JIT: " + err);
+    if (!jit(cpu).compile(g, k, err)) throw std::runtime_error("JIT: " + err);
     return k;
 }
 

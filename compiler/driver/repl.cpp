@@ -28,6 +28,7 @@
 #include <iostream>
 #include <sstream>
 #include <sys/ioctl.h>
+#include <termios.h>
 #include <thread>
 #include <unistd.h>
 
@@ -517,6 +518,19 @@ struct Input {
         el_set(el, EL_HIST, history, hist);
         el_set(el, EL_SIGNAL, 1);
     }
+    // While a terminal preview draws at the top of the screen, the terminal must not echo keys itself:
+    // between two prompts (a command running, a compile) it would echo them wherever the cursor is at
+    // that moment, inside the image when a frame is being drawn.  With ECHO off outside the prompt too,
+    // keys typed ahead wait in the terminal and libedit echoes them on the prompt's line once it reads.
+    void no_echo_between_prompts() {
+        if (!el || echo_off) return;
+        if (tcgetattr(0, &saved_tty) != 0) return;
+        termios t = saved_tty;
+        t.c_lflag &= ~tcflag_t(ECHO);
+        if (tcsetattr(0, TCSADRAIN, &t) != 0) return;
+        echo_off = true;
+        el_set(el, EL_SETTY, "-x", "-echo", static_cast<const char*>(nullptr)); // libedit's execute mode: no echo
+    }
     ~Input() {
         if (hist) {
             HistEvent ev;
@@ -524,7 +538,10 @@ struct Input {
             history_end(hist);
         }
         if (el) el_end(el);
+        if (echo_off) tcsetattr(0, TCSADRAIN, &saved_tty);
     }
+    bool echo_off = false;
+    termios saved_tty{};
     // One line, without its newline; false at the end of the input.  interrupted: Ctrl-C was pressed.
     bool line(bool continuing, std::string& out, bool& interrupted) {
         interrupted = false;
@@ -542,15 +559,18 @@ struct Input {
             }
             out.assign(s, size_t(n));
             while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-            if (!trim(out).empty()) {
-                HistEvent ev;
-                history(hist, &ev, H_ENTER, out.c_str());
-            }
             return true;
         }
         if (!std::getline(std::cin, out)) return false;
         if (!out.empty() && out.back() == '\r') out.pop_back();
         return true;
+    }
+    // One entry of the history: a command, or a whole input however many lines it took (recalled, it
+    // comes back whole, its lines joined by newlines).
+    void remember(const std::string& text) {
+        if (!hist || trim(text).empty()) return;
+        HistEvent ev;
+        history(hist, &ev, H_ENTER, text.c_str());
     }
 };
 
@@ -667,6 +687,7 @@ int cmd_repl(const Args& a) {
     else if (interactive) say("isfc repl: type definitions, or :help\n");
 
     Input in(interactive);
+    if (lo.terminal) in.no_echo_between_prompts();
     std::string pending;
     size_t line_no = 0, pending_first = 1;
     while (true) {
@@ -680,19 +701,27 @@ int cmd_repl(const Args& a) {
             continue;
         }
         line_no++;
+        if (!pending.empty() && repl::continuation_is_command(line)) {
+            // a command typed while an input is unfinished: the input is dropped, the command runs
+            say("(the unfinished input from line %zu is dropped: it never reached the session)\n", pending_first);
+            pending.clear();
+        }
         if (pending.empty()) {
             std::string t = trim(line);
             if (t.empty()) continue;
             if (t[0] == ':') {
+                in.remember(t);
                 if (!repl.command(t)) break;
                 continue;
             }
             pending_first = line_no;
         }
         pending += line + "\n";
-        // an empty line ends an input that is not complete yet (its errors then show)
+        // an empty line ends an input that is not complete yet (its errors then show); so does a lexical
+        // error no further line can mend
         if (repl::input_complete(pending) || trim(line).empty()) {
             // (without the blank lines after it: an error at its end points at its last line)
+            in.remember(trim_right(pending));
             repl.definitions(trim_right(pending), "<stdin>", pending_first);
             pending.clear();
         }

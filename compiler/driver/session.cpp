@@ -2,6 +2,7 @@
 
 #include "lang/lexer.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -37,8 +38,14 @@ std::string trim_right(std::string s) {
 
 bool input_complete(const std::string& text) {
     Lexed L(text);
-    for (const Diagnostic& d : L.diags.all())
-        if (d.message.find("unterminated") != std::string::npos) return false;
+    // A comment left open may still close.  Any other lexical error (a character the language does not
+    // have, a malformed number) no further line can mend: the input ends at once, and its errors show.
+    bool open_comment = false;
+    for (const Diagnostic& d : L.diags.all()) {
+        if (d.message.find("unterminated") != std::string::npos) open_comment = true;
+        else return true;
+    }
+    if (open_comment) return false;
     int depth = 0;
     Tok last = Tok::End;
     for (const Token& t : L.toks) {
@@ -49,6 +56,16 @@ bool input_complete(const std::string& text) {
     }
     if (last == Tok::End) return true; // only whitespace and comments
     return depth <= 0 && (last == Tok::Semi || last == Tok::RBrace);
+}
+
+bool continuation_is_command(const std::string& line) {
+    size_t i = 0;
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) i++;
+    if (i + 1 >= line.size() || line[i] != ':' || !std::isalpha(static_cast<unsigned char>(line[i + 1]))) return false;
+    size_t j = i + 1;
+    while (j < line.size() && (std::isalnum(static_cast<unsigned char>(line[j])) || line[j] == '_')) j++;
+    std::string word = line.substr(i + 1, j - i - 1);
+    return word != "scalar" && word != "vec3";
 }
 
 Entry make_entry(const std::string& text) {

@@ -19,7 +19,12 @@ struct Entry {
 
 // Whether text is a whole input: every bracket closed, no comment left open, and it ends in ';' or in
 // the '}' of a block (or it is only whitespace and comments).  A REPL reads more lines until it is.
+// Text with a lexical error other than an open comment is complete too: no line can mend it.
 bool input_complete(const std::string& text);
+
+// Whether a line typed while an input is unfinished is a REPL command (':' and a command's letters)
+// rather than more of the input: only a ':' before a type name (`fn f(p\n: vec3)`) continues it.
+bool continuation_is_command(const std::string& line);
 
 // Splits source text that parses into its items (lexically: an item starts at its keyword and ends at
 // the ';' or '}' that closes it at bracket depth 0).  begin/end are each item's byte range in text.

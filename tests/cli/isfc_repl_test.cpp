@@ -196,6 +196,42 @@ TEST_CASE("isfc repl: :load, settings, the preview file and :show", "[cli][repl]
     CHECK(has(saved, "image { width = 48; height = 32;"));
 }
 
+TEST_CASE("isfc repl: an unfinished input does not swallow the next command", "[cli][repl]") {
+    std::string d = fresh_dir("repl-unfinished");
+    const std::string script =
+        "surface = sphere(p, 1);\n"   // 1
+        ":size 32 24\n"               // 2
+        "let broken = (1 +\n"         // 3: unfinished (an open bracket) ...
+        ":save one.isf\n"             // 4: ... a command: the input is dropped, the save happens
+        "@@@ broken ???\n"            // 5: lexical errors: no line can finish it, so it ends at once
+        ":render one.png\n"           // 6: a command, not more of line 5
+        "let k = 2 *\n"               // 7: unfinished again ...
+        "  3;\n"                      // 8: ... and finished: a two-line input still works
+        "fn f(q\n"                    // 9: a ':' before a type continues the input
+        "  :scalar) = q + k;\n"       // 10
+        "let z = f(\n"                // 11
+        ":quit\n"                     // 12: quits; the unfinished line 11 is dropped
+        "surface = never(p);\n";      // not read
+    Run r = repl_run(d, script);
+    INFO("stdout:\n" << r.out << "\nstderr:\n" << r.err);
+    CHECK(r.status == 0);
+    CHECK(has(r.out, "(the unfinished input from line 3 is dropped: it never reached the session)"));
+    CHECK(has(r.out, "saved one.isf"));
+    CHECK(has(r.err, "<stdin>:5:1: error: unexpected character '@'"));
+    CHECK(!has(r.err, "one.isf")); // the command was never lexed as isf
+    CHECK(!has(r.err, "one.png"));
+    CHECK(has(r.out, "wrote one.png (32x24, "));
+    CHECK(has(r.out, "defined k; compiled"));
+    CHECK(has(r.out, "defined fn f; compiled"));
+    CHECK(has(r.out, "(the unfinished input from line 11 is dropped: it never reached the session)"));
+    CHECK(!has(r.err, "never"));
+    CHECK(isf::test::read_text(d + "/one.isf").find("broken") == std::string::npos);
+    int w, h;
+    std::vector<float> px = pixels(d + "/one.png", w, h);
+    CHECK(w == 32);
+    CHECK(lit(px) > 0);
+}
+
 TEST_CASE("isfc repl: wrong command lines", "[cli][repl]") {
     check_usage_error(isfc({"repl", "a.isf", "b.isf"}), "'repl' takes at most one FILE.isf");
     check_usage_error(isfc({"repl", "--no-preview", "--terminal"}), "contradict each other");
@@ -223,7 +259,7 @@ TEST_CASE("isfc repl: an interactive session in a terminal (tmux)", "[cli][repl]
         ~Kill() { std::system((tmux + " kill-server > /dev/null 2>&1").c_str()); }
     } kill{tmux};
     std::string cmd = "cd " + quote(d) + " && env -u DISPLAY -u WAYLAND_DISPLAY HOME=" + quote(d) + " " + quote(ISFC_PATH) +
-                      " repl --terminal --refresh 20; echo EXIT=$? > status";
+                      " repl --terminal --refresh 20; s=$?; stty -a > stty_after; echo EXIT=$s > status";
     REQUIRE(std::system((tmux + " new-session -d -x 100 -y 40 " + quote(cmd)).c_str()) == 0);
     auto screen = [&](bool colour = false) {
         std::string f = d + "/screen";
@@ -279,6 +315,71 @@ TEST_CASE("isfc repl: an interactive session in a terminal (tmux)", "[cli][repl]
     key("Enter");
     REQUIRE(wait_for("showing normal"));
     CHECK(wait_for("isfc repl: normal,"));
+    // an unfinished input, then a command at the continuation prompt: the command runs
+    type("let broken = (1 +");
+    key("Enter");
+    REQUIRE(wait_for("...>"));
+    type(":render u.png 32 24");
+    key("Enter");
+    REQUIRE(wait_for("wrote u.png (32x24, "));
+    CHECK(has(screen(), "(the unfinished input from line 6 is dropped: it never reached the session)"));
+    // a line no further line can finish ends at once, with its errors
+    type("@@@ broken");
+    key("Enter");
+    REQUIRE(wait_for("<stdin>:8:1: error: unexpected character '@'"));
+    // history keeps a two-line input as one entry: Up brings back both lines
+    type("let m =");
+    key("Enter");
+    REQUIRE(wait_for("...>"));
+    type("0.25;");
+    key("Enter");
+    REQUIRE(wait_for("defined m; compiled"));
+    REQUIRE(wait_for("isf>\n"));
+    key("Up");
+    REQUIRE(wait_for("isf> let m =\n0.25;"));
+    key("C-u");
+    // keys typed while a command runs: the terminal does not echo them (a frame being drawn would take
+    // them into the image); libedit echoes them on the prompt's line once it reads them
+    std::string pane_tty = [&] {
+        std::string f = d + "/tty";
+        std::system((tmux + " display -p '#{pane_tty}' > " + quote(f)).c_str());
+        std::string t = isf::test::read_text(f);
+        while (!t.empty() && (t.back() == '\n' || t.back() == ' ')) t.pop_back();
+        return t;
+    }();
+    REQUIRE(!pane_tty.empty());
+    auto echo_in = [](const std::string& f) {
+        std::string t = " " + isf::test::read_text(f) + " ";
+        for (char& ch : t)
+            if (ch == '\n' || ch == ';') ch = ' ';
+        return has(t, " -echo ") ? std::string("off") : has(t, " echo ") ? std::string("on") : "unknown:\n" + t;
+    };
+    auto echo_flag = [&] {
+        std::string f = d + "/stty";
+        std::system(("stty -F " + quote(pane_tty) + " -a > " + quote(f) + " 2>&1").c_str());
+        return echo_in(f);
+    };
+    REQUIRE(wait_for("isf>\n"));
+    type(":render slow.png 1200 1200");
+    key("Enter");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    bool rendering = !exists(d + "/slow.png");
+    CHECK(echo_flag() == "off");
+    for (int i = 0; i < 40; i++) {
+        type("zz");
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    REQUIRE(wait_for("wrote slow.png (1200x1200, "));
+    REQUIRE(wait_for("isf> zzzz"));
+    {
+        // the preview's rows (above the prompt's region) hold the image and its status line only
+        std::string sc = screen();
+        size_t status_at = sc.find("isfc repl: ");
+        REQUIRE(status_at != std::string::npos);
+        CHECK(sc.substr(0, status_at).find('z') == std::string::npos);
+    }
+    INFO("the render was " << (rendering ? "still running" : "already done") << " when the keys were typed");
+    key("C-u");
     type(":save s.isf");
     key("Enter");
     REQUIRE(wait_for("saved s.isf"));
@@ -287,7 +388,14 @@ TEST_CASE("isfc repl: an interactive session in a terminal (tmux)", "[cli][repl]
     auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (!exists(d + "/status") && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     CHECK(isf::test::read_text(d + "/status") == "EXIT=0\n");
-    // the line dropped by Ctrl-C never reached the session
-    CHECK(isf::test::read_text(d + "/s.isf") == "// saved by isfc repl\nsurface = sphere(p, 1);\nlet k =\n0.5;\n");
-    CHECK(exists(d + "/.isfc_history"));
+    // the line dropped by Ctrl-C, the dropped unfinished input and the broken line never reached the session
+    CHECK(isf::test::read_text(d + "/s.isf") == "// saved by isfc repl\nsurface = sphere(p, 1);\nlet k =\n0.5;\nlet m =\n0.25;\n");
+    // the history file: the two-line input is one entry (libedit writes its newline as \012)
+    std::string hist = isf::test::read_text(d + "/.isfc_history");
+    INFO("history:\n" << hist);
+    CHECK(has(hist, "\nlet\\040m\\040=\\0120.25;\n"));
+    CHECK(has(hist, "\n:render\\040u.png\\04032\\04024\n"));
+    CHECK(!has(hist, "\n0.25;\n"));
+    // the terminal as it was: echo back on after the REPL
+    CHECK(echo_in(d + "/stty_after") == "on");
 }

@@ -71,39 +71,46 @@ inline void print_raa(const char* what, const isf_raa& r) {
     std::abort();
 }
 
-// One JIT for the process.
-inline Jit& jit() {
-    static std::unique_ptr<Jit> j = [] {
+// One JIT per CPU for the process: the host's instructions and the baseline's (--cpu generic).
+inline Jit& jit(Jit::Cpu cpu) {
+    auto make = [](Jit::Cpu c) {
         std::string err;
-        auto p = Jit::create(err);
+        auto p = Jit::create(err, c);
         if (!p) {
             std::fprintf(stderr, "cannot create the JIT: %s\n", err.c_str());
             std::abort();
         }
         return p;
-    }();
-    return *j;
+    };
+    if (cpu == Jit::Cpu::Generic) {
+        static std::unique_ptr<Jit> g = make(Jit::Cpu::Generic);
+        return *g;
+    }
+    static std::unique_ptr<Jit> h = make(Jit::Cpu::Host);
+    return *h;
 }
 
-// The kernels of a graph, compared against the interpreter; the code is freed on destruction.
-struct Diff {
+// The kernels of a graph for one CPU, compared against the interpreter (NaN as NaN: its bits are the
+// instructions' choice); the code is freed on destruction.
+struct CpuDiff {
     const Graph& g;
+    Jit::Cpu cpu;
     Kernels k;
     Interpreter interp;
     std::vector<double> params;
 
-    explicit Diff(const Graph& graph) : g(graph), interp(graph) {
+    CpuDiff(const Graph& graph, Jit::Cpu c) : g(graph), cpu(c), interp(graph) {
         for (const auto& p : g.params) params.push_back(p.value);
         params.push_back(0); // never an empty array
         std::string err;
-        if (!jit().compile(g, k, err)) {
+        if (!jit(cpu).compile(g, k, err)) {
             std::fprintf(stderr, "JIT failed: %s\ngraph:\n%s", err.c_str(), print_graph(g).c_str());
             std::abort();
         }
     }
-    ~Diff() { jit().release(k.handle); }
-    Diff(const Diff&) = delete;
-    Diff& operator=(const Diff&) = delete;
+    ~CpuDiff() { jit(cpu).release(k.handle); }
+    CpuDiff(const CpuDiff&) = delete;
+    CpuDiff& operator=(const CpuDiff&) = delete;
 
     void point(const double p[3]) {
         double out[4];
@@ -114,7 +121,7 @@ struct Diff {
             if (!same(out[i], want[i])) {
                 std::fprintf(stderr, "point kernel %s at p = (%a, %a, %a): JIT %a, interpreter %a\n",
                              i == 0 ? "value" : "gradient", p[0], p[1], p[2], out[i], want[i]);
-                mismatch(g, "point kernel");
+                mismatch(g, cpu == Jit::Cpu::Host ? "point kernel (--cpu host)" : "point kernel (--cpu generic)");
             }
         // the value kernel is the point kernel's value alone
         if (k.value) {
@@ -122,7 +129,7 @@ struct Diff {
             if (!same(v, want[0])) {
                 std::fprintf(stderr, "value kernel at p = (%a, %a, %a): JIT %a, interpreter %a\n", p[0], p[1], p[2], v,
                              want[0]);
-                mismatch(g, "value kernel");
+                mismatch(g, cpu == Jit::Cpu::Host ? "value kernel (--cpu host)" : "value kernel (--cpu generic)");
             }
         }
     }
@@ -134,8 +141,22 @@ struct Diff {
             for (int i = 0; i < 3; i++) print_raa("cell", xyz[i]);
             print_raa("JIT        ", got);
             print_raa("interpreter", want);
-            mismatch(g, "rAA kernel");
+            mismatch(g, cpu == Jit::Cpu::Host ? "rAA kernel (--cpu host)" : "rAA kernel (--cpu generic)");
         }
+    }
+};
+
+// Both CPUs' kernels against the interpreter: the host's and the baseline's (what other CPUs run).
+struct Diff {
+    CpuDiff host, generic;
+    explicit Diff(const Graph& graph) : host(graph, Jit::Cpu::Host), generic(graph, Jit::Cpu::Generic) {}
+    void point(const double p[3]) {
+        host.point(p);
+        generic.point(p);
+    }
+    void raa(const isf_raa xyz[3]) {
+        host.raa(xyz);
+        generic.raa(xyz);
     }
 };
 

@@ -1,9 +1,11 @@
 // Ahead-of-time kernels: objects that the freshly built `isfc compile` made at build time
 // (tests/CMakeLists.txt) are linked into this executable.  Each descriptor is read field by field (so
 // that a layout that differs from isf.h's shows up as wrong values), compared with the front end's
-// params and scene for the same file, and its three kernels are compared with the JIT's, bit for bit,
-// on random points and random rAA cells: the two are the same IR through the same optimiser and the
-// same backend, for another CPU (--cpu generic) or the same one (--cpu host).
+// params and scene for the same file, and its three kernels are compared with the JIT's on random
+// points and random rAA cells, for the JIT's two CPUs (the host's and the baseline, --cpu generic):
+// every double the same, bit for bit, except that two NaNs are equal whatever their sign and payload
+// (IEEE 754 leaves those to the instructions, and an AVX2 CPU's selection gives -nan where the
+// baseline's gives nan).
 #include "random_graph.hpp"
 #include "support.hpp"
 
@@ -55,8 +57,13 @@ std::vector<Case> cases() {
 }
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
-bool same_bits(const isf_raa& a, const isf_raa& b) {
-    return same_bits(a.c, b.c) && same_bits(a.u, b.u) && same_bits(a.v, b.v) && same_bits(a.t, b.t) && same_bits(a.k, b.k);
+// The same value: bit for bit (so +0 and -0 differ), NaN equal to NaN.
+bool same(double a, double b) {
+    if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+    return same_bits(a, b);
+}
+bool same(const isf_raa& a, const isf_raa& b) {
+    return same(a.c, b.c) && same(a.u, b.u) && same(a.v, b.v) && same(a.t, b.t) && same(a.k, b.k);
 }
 std::string show(double v) {
     char buf[64];
@@ -161,68 +168,90 @@ TEST_CASE("aot: the kernels are the descriptor's and have their own symbols", "[
     CHECK(isf_aot_params.point != isf_aot_params_host.point);
 }
 
-TEST_CASE("aot: the kernels give the JIT's doubles, bit for bit", "[unit][aot]") {
+// Which comparison needs which CPU: none needs the same one.  The AOT object and the JIT of the same
+// CPU are the same IR through the same optimiser and backend (the same instructions); against the JIT
+// of the other CPU the instructions differ (AVX encodings, other selections), but every operation of
+// the kernels is IEEE-exact or a call of the same libm and the same natively compiled rules, and
+// nothing is contracted or reassociated, so the values are the same: only NaNs' bits may differ.  Both
+// pairs are checked, so that the suite passes on any x86-64 CPU and fails if code generation for one
+// CPU starts to change a value.
+TEST_CASE("aot: the kernels give the JIT's doubles on both CPUs", "[unit][aot]") {
     const double kInf = std::numeric_limits<double>::infinity();
     const double kSpecial[] = {0.0, -0.0, 1.0, -1.0, 1e-310, DBL_MIN, 1e300, -1e300, kInf, -kInf,
                                std::numeric_limits<double>::quiet_NaN()};
-    for (const Case& c : cases()) {
-        INFO(c.name << (c.host ? " (--cpu host)" : " (--cpu generic)") << ": " << c.path);
-        const isf_aot_surface& d = *c.desc;
-        auto fr = compile_ok(read_text(c.path), c.path);
-        if (std::string(c.name) == "big") CHECK(fr->graph.size() > 2000); // the non-optimising backend
-        Kernels jk = kernels(fr->graph);
-        auto point = reinterpret_cast<isf_point_fn>(const_cast<void*>(d.point));
-        auto value = reinterpret_cast<isf_value_fn>(const_cast<void*>(d.value));
-        auto raa = reinterpret_cast<isf_raa_fn>(const_cast<void*>(d.raa));
-        Vec3d lo, hi;
-        region(fr->scene, lo, hi);
-        double scale = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-        Rng rng(77);
-        std::vector<double> params = default_params(fr->graph);
-        long points = 0, cells = 0, mismatches = 0;
-        for (int round = 0; round < 4000 && mismatches < 5; round++) {
-            // the defaults, then now and then other values of the params
-            if (round % 500 == 250)
-                for (size_t i = 0; i + 1 < params.size(); i++) params[i] = d.param_defaults[i] * uniform(rng, 0.5, 1.5);
-            if (round % 500 == 0)
-                for (size_t i = 0; i + 1 < params.size(); i++) params[i] = d.param_defaults[i];
-            double p[3];
-            for (int i = 0; i < 3; i++) p[i] = uniform(rng, lo[i], hi[i]);
-            if (round % 20 == 0) p[uniform_int(rng, 0, 2)] = kSpecial[uniform_int(rng, 0, int(std::size(kSpecial)) - 1)];
-            double a[4], b[4];
-            point(p, params.data(), a);
-            jk.point(p, params.data(), b);
-            double va = value(p, params.data()), vb = jk.value(p, params.data());
-            points++;
-            bool ok = same_bits(va, vb);
-            for (int i = 0; i < 4; i++) ok = ok && same_bits(a[i], b[i]);
-            if (!ok) {
-                mismatches++;
-                FAIL_CHECK("point (" << show(p[0]) << ", " << show(p[1]) << ", " << show(p[2]) << "):\n aot  " << show(a[0])
-                                     << " " << show(a[1]) << " " << show(a[2]) << " " << show(a[3]) << " value " << show(va)
-                                     << "\n jit  " << show(b[0]) << " " << show(b[1]) << " " << show(b[2]) << " "
-                                     << show(b[3]) << " value " << show(vb));
-            }
+    for (const Case& c : cases())
+        for (Jit::Cpu jit_cpu : both_cpus) {
+            bool same_cpu = c.host == (jit_cpu == Jit::Cpu::Host);
+            INFO(c.name << (c.host ? " (--cpu host)" : " (--cpu generic)") << " against the JIT's " << cpu_name(jit_cpu)
+                        << (same_cpu ? " (the same instructions)" : " (other instructions)") << ": " << c.path);
+            const isf_aot_surface& d = *c.desc;
+            auto fr = compile_ok(read_text(c.path), c.path);
+            if (std::string(c.name) == "big") CHECK(fr->graph.size() > 2000); // the non-optimising backend
+            Kernels jk = kernels(fr->graph, jit_cpu);
+            auto point = reinterpret_cast<isf_point_fn>(const_cast<void*>(d.point));
+            auto value = reinterpret_cast<isf_value_fn>(const_cast<void*>(d.value));
+            auto raa = reinterpret_cast<isf_raa_fn>(const_cast<void*>(d.raa));
+            Vec3d lo, hi;
+            region(fr->scene, lo, hi);
+            double scale = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+            Rng rng(77);
+            std::vector<double> params = default_params(fr->graph);
+            long points = 0, cells = 0, mismatches = 0, nans = 0;
+            for (int round = 0; round < 4000 && mismatches < 5; round++) {
+                // the defaults, then now and then other values of the params
+                if (round % 500 == 250)
+                    for (size_t i = 0; i + 1 < params.size(); i++) params[i] = d.param_defaults[i] * uniform(rng, 0.5, 1.5);
+                if (round % 500 == 0)
+                    for (size_t i = 0; i + 1 < params.size(); i++) params[i] = d.param_defaults[i];
+                double p[3];
+                for (int i = 0; i < 3; i++) p[i] = uniform(rng, lo[i], hi[i]);
+                if (round % 20 == 0) p[uniform_int(rng, 0, 2)] = kSpecial[uniform_int(rng, 0, int(std::size(kSpecial)) - 1)];
+                double a[4], b[4];
+                point(p, params.data(), a);
+                jk.point(p, params.data(), b);
+                double va = value(p, params.data()), vb = jk.value(p, params.data());
+                points++;
+                bool ok = same(va, vb);
+                for (int i = 0; i < 4; i++) ok = ok && same(a[i], b[i]);
+                nans += std::isnan(va);
+                if (!ok) {
+                    mismatches++;
+                    FAIL_CHECK("point (" << show(p[0]) << ", " << show(p[1]) << ", " << show(p[2]) << "):\n aot  " << show(a[0])
+                                         << " " << show(a[1]) << " " << show(a[2]) << " " << show(a[3]) << " value " << show(va)
+                                         << "\n jit  " << show(b[0]) << " " << show(b[1]) << " " << show(b[2]) << " "
+                                         << show(b[3]) << " value " << show(vb));
+                }
 
-            // a cell about the point, small (as in rendering) to the size of the region
-            isf_raa cell[3];
-            double radius = log_uniform(rng, 1e-9, 0.5) * scale;
-            random_cell(rng, 1, radius, cell);
-            for (int i = 0; i < 3; i++) cell[i].c = std::isfinite(p[i]) ? p[i] : uniform(rng, lo[i], hi[i]);
-            isf_raa ra, rb;
-            raa(cell, params.data(), &ra);
-            jk.raa(cell, params.data(), &rb);
-            cells++;
-            if (!same_bits(ra, rb)) {
-                mismatches++;
-                FAIL_CHECK("cell x " << show_raa(cell[0]) << "\n     y " << show_raa(cell[1]) << "\n     z "
-                                     << show_raa(cell[2]) << "\n aot " << show_raa(ra) << "\n jit " << show_raa(rb));
+                // a cell about the point, small (as in rendering) to the size of the region
+                isf_raa cell[3];
+                double radius = log_uniform(rng, 1e-9, 0.5) * scale;
+                random_cell(rng, 1, radius, cell);
+                for (int i = 0; i < 3; i++) cell[i].c = std::isfinite(p[i]) ? p[i] : uniform(rng, lo[i], hi[i]);
+                isf_raa ra, rb;
+                raa(cell, params.data(), &ra);
+                jk.raa(cell, params.data(), &rb);
+                cells++;
+                if (!same(ra, rb)) {
+                    mismatches++;
+                    FAIL_CHECK("cell x " << show_raa(cell[0]) << "\n     y " << show_raa(cell[1]) << "\n     z "
+                                         << show_raa(cell[2]) << "\n aot " << show_raa(ra) << "\n jit " << show_raa(rb));
+                }
             }
+            jit(jit_cpu).release(jk.handle);
+            INFO(points << " points (" << nans << " NaN values), " << cells << " cells");
+            CHECK(mismatches == 0);
+            CHECK(points == 4000);
+            CHECK(cells == 4000);
         }
-        jit().release(jk.handle);
-        INFO(points << " points, " << cells << " cells");
-        CHECK(mismatches == 0);
-        CHECK(points == 4000);
-        CHECK(cells == 4000);
-    }
+}
+
+TEST_CASE("aot: NaN compares as a value, whatever its bits", "[unit][aot]") {
+    // the comparison above: a NaN of either sign equals a NaN, and nothing else; zeros keep their sign
+    double qnan = std::numeric_limits<double>::quiet_NaN(), neg = -qnan;
+    CHECK(!same_bits(qnan, neg));
+    CHECK(same(qnan, neg));
+    CHECK(!same(qnan, 0.0));
+    CHECK(!same(1.0, qnan));
+    CHECK(!same(0.0, -0.0));
+    CHECK(same(-0.0, -0.0));
 }

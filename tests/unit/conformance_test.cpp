@@ -41,12 +41,21 @@ std::string show(const isf_raa& r) {
     return "{c " + show(r.c) + ", u " + show(r.u) + ", v " + show(r.v) + ", t " + show(r.t) + ", k " + show(r.k) + "}";
 }
 
+// The JIT's code for one CPU against the interpreter (the natively compiled rules and libm): every
+// double the same, NaN as NaN (the sign and payload of a NaN are the instructions' choice, and differ
+// between CPUs).  Run for the host CPU and for the baseline (--cpu generic): the suite must pass on any
+// CPU of the architecture.
 struct Checker {
     Graph g;
+    Jit::Cpu cpu;
     Kernels k;
     Interpreter interp;
     std::vector<double> params;
-    explicit Checker(Graph graph) : g(std::move(graph)), k(kernels(g)), interp(g), params(default_params(g)) {}
+    Checker(Graph graph, Jit::Cpu c)
+        : g(std::move(graph)), cpu(c), k(kernels(g, c)), interp(g), params(default_params(g)) {}
+    ~Checker() { jit(cpu).release(k.handle); }
+    Checker(const Checker&) = delete;
+    Checker& operator=(const Checker&) = delete;
 
     void point(const double p[3]) {
         double out[4];
@@ -148,10 +157,12 @@ TEST_CASE("JIT and interpreter agree on every op", "[unit][conformance]") {
             // a param operand
             graphs.push_back(graph_of([&](Graph& g, uint32_t x, uint32_t, uint32_t) { return g.add({op, 0, x, g.add({Op::Param, 0})}); }, 1));
         }
-        for (Graph& g : graphs) {
-            Checker c(std::move(g));
-            exercise(c, rng);
-        }
+        for (Graph& g : graphs)
+            for (Jit::Cpu cpu : both_cpus) {
+                INFO(cpu_name(cpu));
+                Checker c(g, cpu);
+                exercise(c, rng);
+            }
     }
 }
 
@@ -161,15 +172,18 @@ TEST_CASE("JIT and interpreter agree on random expression graphs", "[unit][confo
         GraphGen gen(rng, 2);
         Graph g = gen.make(6);
         REQUIRE(g.verify() == "");
-        Checker c(std::move(g));
-        for (int i = 0; i < 200; i++) {
-            double p[3] = {uniform(rng, -3, 3), uniform(rng, -3, 3), uniform(rng, -3, 3)};
-            c.point(p);
-        }
-        for (int i = 0; i < 200; i++) {
-            isf_raa xyz[3];
-            random_cell(rng, log_uniform(rng, 1e-2, 1e2), log_uniform(rng, 1e-9, 1e1), xyz);
-            c.raa(xyz);
+        for (Jit::Cpu cpu : both_cpus) {
+            INFO(cpu_name(cpu));
+            Checker c(g, cpu);
+            for (int i = 0; i < 200; i++) {
+                double p[3] = {uniform(rng, -3, 3), uniform(rng, -3, 3), uniform(rng, -3, 3)};
+                c.point(p);
+            }
+            for (int i = 0; i < 200; i++) {
+                isf_raa xyz[3];
+                random_cell(rng, log_uniform(rng, 1e-2, 1e2), log_uniform(rng, 1e-9, 1e1), xyz);
+                c.raa(xyz);
+            }
         }
     }
 }
