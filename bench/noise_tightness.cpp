@@ -53,6 +53,7 @@ std::vector<Cell> make_cells(int n, double r, std::mt19937_64& rng) {
                 a.t = r * (u01(rng) - 0.5);
                 a.k = 0.1 * r * u01(rng);
             }
+            isf_raa_make(&a, a.c, a.u, a.v, a.t, a.k);
         }
     }
     return cells;

@@ -7,13 +7,15 @@
 // neither folds nor rewrites them (pow(x, 0.5) stays pow): the kernel computes what the reference says.
 //
 // rAA kernel: each node is a call of its rule in runtime/raa.c, compiled natively into the runtime
-// (the JIT resolves isf_raa_* to it; an ahead-of-time kernel links the runtime library), on a 40-byte
-// value in a stack slot.  How the rules stay conservative under rounding is written in raa.c; the
+// (the JIT resolves isf_raa_* to it; an ahead-of-time kernel links the runtime library), on a 56-byte
+// value (the affine form and its hull) in a stack slot.  How the rules stay conservative under rounding is written in raa.c; the
 // kernel itself only moves values between the calls.  (Inlining the rules, from LLVM bitcode of raa.c,
 // was measured: kernels no faster, compiles 10-15 times slower; see BENCHMARKS.md.)
 #include "codegen.hpp"
 
 #include "raa_form.hpp"
+
+#include "isf/raa.h"
 
 #include <llvm/IR/IRBuilder.h>
 #include <llvm/IR/LegacyPassManager.h>
@@ -307,6 +309,10 @@ class PointGen {
     }
 };
 
+// isf_raa: c, u, v, t, k, lo, hi
+constexpr int kRaaDoubles = 7;
+static_assert(sizeof(isf_raa) == 8 * kRaaDoubles, "isf_raa is 7 doubles");
+
 class RaaGen {
   public:
     RaaGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
@@ -314,7 +320,7 @@ class RaaGen {
     void build(const std::string& name) {
         llvm::Type* ptr = b_.getPtrTy();
         llvm::Type* dbl = b_.getDoubleTy();
-        raa_ty_ = llvm::ArrayType::get(dbl, 5);
+        raa_ty_ = llvm::ArrayType::get(dbl, kRaaDoubles);
         auto* fty = llvm::FunctionType::get(b_.getVoidTy(), {ptr, ptr, ptr}, false);
         llvm::Function* fn = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
         fn->addFnAttr(llvm::Attribute::NoUnwind);
@@ -348,8 +354,9 @@ class RaaGen {
             case Op::VarX:
             case Op::VarY:
             case Op::VarZ: {
+                // the coordinate's affine part; its hull is made from it (the caller's is not read)
                 llvm::Value* src = b_.CreateConstGEP1_32(raa_ty_, xyz, int(nd.op) - int(Op::VarX));
-                b_.CreateMemCpy(z, llvm::MaybeAlign(8), src, llvm::MaybeAlign(8), 40);
+                call("isf_raa_var", {z, src});
                 break;
             }
             case Op::PowI: call("isf_raa_powi", {z, a, b_.getInt32(nd.iarg)}); break;
@@ -368,7 +375,7 @@ class RaaGen {
             }
             }
         }
-        b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot[g_.outputs[0]], llvm::MaybeAlign(8), 40);
+        b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot[g_.outputs[0]], llvm::MaybeAlign(8), 8 * kRaaDoubles);
         b_.CreateRetVoid();
     }
 
@@ -384,6 +391,8 @@ class RaaGen {
         llvm::Type* dbl = b_.getDoubleTy();
         b_.CreateStore(v, b_.CreateConstGEP1_32(dbl, z, 0));
         for (int k = 1; k < 5; k++) b_.CreateStore(c(0.0), b_.CreateConstGEP1_32(dbl, z, k));
+        b_.CreateStore(v, b_.CreateConstGEP1_32(dbl, z, 5)); // the hull [v, v]
+        b_.CreateStore(v, b_.CreateConstGEP1_32(dbl, z, 6));
     }
     void call(const char* sym, std::initializer_list<llvm::Value*> args) {
         llvm::Function* f = m_.getFunction(sym);

@@ -140,11 +140,11 @@ isf_raa Interpreter::raa(const isf_raa xyz[3], const double* params, size_t outp
         }
         switch (nd.op) {
         case Op::Const: isf_raa_const(z, nd.value); break;
-        case Op::BConst: *z = isf_raa{nd.value, 0, 0, 0, 0}; break;
+        case Op::BConst: *z = isf_raa{nd.value, 0, 0, 0, 0, nd.value, nd.value}; break;
         case Op::Param: isf_raa_const(z, params[nd.iarg]); break;
-        case Op::VarX: *z = xyz[0]; break;
-        case Op::VarY: *z = xyz[1]; break;
-        case Op::VarZ: *z = xyz[2]; break;
+        case Op::VarX: isf_raa_var(z, &xyz[0]); break;
+        case Op::VarY: isf_raa_var(z, &xyz[1]); break;
+        case Op::VarZ: isf_raa_var(z, &xyz[2]); break;
         case Op::PowI: isf_raa_powi(z, a, nd.iarg); break;
         case Op::Neg: isf_raa_neg(z, a); break;
         case Op::Add: isf_raa_add(z, a, b); break;

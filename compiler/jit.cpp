@@ -80,7 +80,7 @@ std::unique_ptr<Jit> Jit::create(std::string& err, Cpu cpu) {
         rules[es.intern(name)] = {llvm::orc::ExecutorAddr::fromPtr(fn), llvm::JITSymbolFlags::Exported};
     };
 #define RULE(name) def("isf_raa_" #name, &isf_raa_##name);
-    RULE(const) RULE(scale) RULE(divc) RULE(powi) RULE(neg) RULE(add) RULE(sub) RULE(mul) RULE(div) RULE(square)
+    RULE(const) RULE(var) RULE(scale) RULE(divc) RULE(powi) RULE(neg) RULE(add) RULE(sub) RULE(mul) RULE(div) RULE(square)
     RULE(pow) RULE(sqrt) RULE(exp) RULE(log) RULE(sin) RULE(cos) RULE(abs) RULE(min) RULE(max) RULE(floor)
     RULE(fract) RULE(lt) RULE(le) RULE(gt) RULE(ge) RULE(eq) RULE(ne) RULE(and) RULE(or) RULE(not) RULE(select)
     RULE(perlin) RULE(sparse) RULE(worley) RULE(fractal)

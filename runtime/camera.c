@@ -97,5 +97,6 @@ void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, dou
         double mag = fabs(x->c) + fabs(cam->o[i]) + fabs(c0) + (fabs(t0) + fabs(te)) * m + fabs(x->u) + fabs(x->v) +
                      fabs(x->t) + k;
         x->k = (k + 8 * U * mag) * (1.0 + 0x1p-46) + 0x1p-1022;
+        isf_raa_make(x, x->c, x->u, x->v, x->t, x->k); /* its hull: the affine range */
     }
 }

@@ -106,6 +106,8 @@ static void affine_around(isf_raa *z, const isf_raa in[3], double v, const doubl
     double mag = 0;
     for (int k = 0; k < 3; k++) mag += fabs(g[k]) * (fabs(in[k].u) + fabs(in[k].v) + fabs(in[k].t));
     r.k = up(kk + e + 4 * U * (mag + fabs(v)));
+    r.lo = -INFINITY; /* (the hull: the affine range) */
+    r.hi = INFINITY;
     if (!(fabs(r.c) + rad(&r) < INFINITY)) set_top(&r);
     *z = r;
 }
@@ -115,6 +117,8 @@ static void interval(isf_raa *z, double lo, double hi) {
     z->c = 0.5 * lo + 0.5 * hi;
     z->u = z->v = z->t = 0;
     z->k = up(0.5 * hi - 0.5 * lo + 2 * U * (fabs(lo) + fabs(hi)));
+    z->lo = lo;
+    z->hi = hi;
     if (!(lo > -INFINITY && hi < INFINITY)) set_top(z);
 }
 
@@ -123,6 +127,8 @@ static void centred(isf_raa *z, double v, double e) {
     z->c = v;
     z->u = z->v = z->t = 0;
     z->k = up(e + 2 * U * fabs(v));
+    z->lo = -INFINITY; /* (the hull: the affine range) */
+    z->hi = INFINITY;
     if (!(fabs(v) + e < INFINITY)) set_top(z);
 }
 
@@ -132,8 +138,9 @@ static void narrower(isf_raa *z, const isf_raa *a, const isf_raa *b) {
 }
 
 static void widen_k(isf_raa *z, double e) {
-    if (isf_raa_is_top(z)) return;
-    z->k = up(z->k + e);
+    if (isf_raa_affine_ok(z)) z->k = up(z->k + e);
+    if (z->lo > -INFINITY) z->lo = z->lo - up(e);
+    if (z->hi < INFINITY) z->hi = z->hi + up(e);
 }
 
 /* x - c for an exact constant c */
@@ -282,7 +289,7 @@ static void perlin_global(isf_raa *z) { centred(z, 0.0, ISF_PERLIN_BOUND + POINT
 
 void isf_raa_perlin_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form) {
     isf_raa in[3] = {*x, *y, *w};
-    if (isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w)) {
+    if (!isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w)) {
         perlin_global(z); /* noise is bounded everywhere: the whole line is not needed */
         return;
     }
@@ -452,7 +459,7 @@ static double sparse_weight_near(const local_region *g, const double lo[3], cons
 void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form) {
     isf_raa in[3] = {*x, *y, *w};
     const double global = ISF_SPARSE_BOUND + POINT_ERR;
-    if (isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w)) {
+    if (!isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w)) {
         centred(z, 0.0, global);
         return;
     }
@@ -699,7 +706,7 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
     double B = worley_bound(which);
     isf_raa gl;
     interval(&gl, -POINT_ERR, B + POINT_ERR);
-    if (isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w)) {
+    if (!isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w)) {
         *z = gl;
         return;
     }
@@ -895,9 +902,9 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
                     double lacunarity, double gain, int seed, int skip) {
     isf_raa sum;
     isf_raa_const(&sum, 0.0);
-    if (isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w)) skip = 2; /* everything is a bound */
+    if (!isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w)) skip = 2; /* everything is a bound */
     isf_raa in[3] = {*x, *y, *w};
-    double r = isf_raa_is_top(x) || isf_raa_is_top(y) || isf_raa_is_top(w) ? INFINITY : region_radius(in);
+    double r = !isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w) ? INFINITY : region_radius(in);
     double amp = 1, freq = 1;
     int i = 0;
     uint64_t done = 0;

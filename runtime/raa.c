@@ -16,7 +16,13 @@
  *    f used for those bounds carries its libm error.  No bound is ever taken from samples.
  *  - finish() adds the relative error over all coefficients, then rounds k up by 2^-46 relative plus
  *    DBL_MIN, which dominates the rounding of the sums that form k.
- * A value with a non-finite coefficient is top; every rule maps top (or its own overflow) to top.
+ *  - The hull: every rule also computes an interval image of its operands' ranges (the affine range and
+ *    the hull intersected, bounds() below), with ends rounded outward (hdn/hup: monotone rounding keeps
+ *    the point kernel's double inside, the margin keeps the exact real result inside), libm values
+ *    widened by their error.  Infinite ends are values too (a half-line holds +inf); an image that may
+ *    be NaN (inf - inf, 0 * inf) is top.
+ * A value with a non-finite affine coefficient is affine top; with an unbounded hull too it is top, the
+ * whole line; every rule maps top to top.
  */
 #include "isf/raa.h"
 
@@ -27,33 +33,38 @@
 #define LIBM_REL (4 * U) /* glibc's exp, log, sin, cos, pow: within 1 ulp; we allow 2 */
 #define TWO_PI 6.283185307179586
 #define PI 3.141592653589793
-/* An interval image replaces an affine result only when the affine radius exceeds it by this factor:
- * the affine form keeps the correlation that later operations need (bench/tightness measured the
- * interval taken whenever merely narrower: 0.165 -> 0.947 of the interval width on examples/blend),
- * but on wide cells of strongly curved functions (x^-6 on [-4.2, -2.7]) the interval is far better. */
-#define IV_FACTOR 2.0
 
 /* ---------------------------------------------------------------------------------------------- */
 /* helpers                                                                                        */
 
 static inline double up(double x) { return x * (1.0 + 0x1p-46) + DBL_MIN; }
 static inline double rad(const isf_raa *x) { return fabs(x->u) + fabs(x->v) + fabs(x->t) + x->k; }
+/* the affine part is unusable (affine top); the hull may still bound the value */
 static inline int top_in(const isf_raa *x) { return !(fabs(x->c) + rad(x) < INFINITY); }
-static inline void set_top(isf_raa *z) {
+static inline void set_affine_top(isf_raa *z) {
     z->c = NAN;
     z->u = z->v = z->t = 0.0;
     z->k = INFINITY;
 }
+static inline void set_top(isf_raa *z) {
+    set_affine_top(z);
+    z->lo = -INFINITY;
+    z->hi = INFINITY;
+}
 static inline void set_exact(isf_raa *z, double c) {
     z->c = c;
     z->u = z->v = z->t = z->k = 0.0;
+    z->lo = z->hi = c;
 }
 /* A double >= s (resp. <= s) as real numbers, for s the rounded value of a real sum. */
 static inline double next_up(double s) { return s + (fabs(s) * 0x1p-50 + 0x1p-1060); }
 static inline double next_down(double s) { return s - (fabs(s) * 0x1p-50 + 0x1p-1060); }
+/* The same for hull ends, which may be infinite (an infinite end stays as it is). */
+static inline double hup(double s) { return fabs(s) < INFINITY ? next_up(s) : s; }
+static inline double hdn(double s) { return fabs(s) < INFINITY ? next_down(s) : s; }
 
-/* Rigorous interval [a, b] of a non-top value. */
-static inline void bounds(const isf_raa *x, double *a, double *b) {
+/* Rigorous interval [a, b] of the affine part of a value that is not affine top. */
+static inline void affine_bounds(const isf_raa *x, double *a, double *b) {
     double r = rad(x);
     r = r == 0.0 ? 0.0 : up(r);
     *a = x->c - r;
@@ -64,15 +75,54 @@ static inline void bounds(const isf_raa *x, double *a, double *b) {
     }
 }
 
+/* The range [a, b] of a value: the affine range (when the affine part is finite) and the hull
+ * intersected.  Either end may be infinite for affine top. */
+static inline void bounds(const isf_raa *x, double *a, double *b) {
+    double lo = x->lo, hi = x->hi;
+    if (!(lo <= hi)) lo = -INFINITY, hi = INFINITY; /* (NaN ends: nothing known from the hull) */
+    if (!top_in(x)) {
+        double p, q;
+        affine_bounds(x, &p, &q);
+        if (p > lo) lo = p;
+        if (q < hi) hi = q;
+        if (lo > hi) affine_bounds(x, &lo, &hi); /* (cannot be for sound operands) */
+    }
+    *a = lo;
+    *b = hi;
+}
+
+/* Sets the hull of z (whose affine part is set) to [lo, hi]: NaN ends make z top.  An affine top with a
+ * finite hull becomes the hull as an affine form (its private symbol), so later rules keep the affine
+ * arithmetic going; a hull that is the whole line with an affine top is top. */
+static void emit_interval(isf_raa *z, double lo, double hi);
+static inline void set_hull(isf_raa *z, double lo, double hi) {
+    if (lo != lo || hi != hi) {
+        set_top(z);
+        return;
+    }
+    if (lo > hi) lo = -INFINITY, hi = INFINITY; /* (no image: nothing known from it) */
+    if (top_in(z)) {
+        if (lo > -INFINITY && hi < INFINITY) {
+            emit_interval(z, lo, hi);
+            return;
+        }
+        set_affine_top(z);
+    }
+    z->lo = lo;
+    z->hi = hi;
+}
+
 /* z->c, u, v, t are set; kk >= 0 is the private part plus explicit error terms; rel (in units of U)
- * is added over the magnitude of every coefficient. */
+ * is added over the magnitude of every coefficient.  The hull is left open (the whole line): the rule
+ * sets it after. */
 static inline void finish(isf_raa *z, double kk, double rel) {
     double mag = fabs(z->c) + fabs(z->u) + fabs(z->v) + fabs(z->t) + kk;
     z->k = up(kk + rel * U * mag);
-    if (!(fabs(z->c) + rad(z) < INFINITY)) set_top(z);
+    z->lo = -INFINITY;
+    z->hi = INFINITY;
+    if (!(fabs(z->c) + rad(z) < INFINITY)) set_affine_top(z);
 }
 
-static void emit_interval(isf_raa *z, double lo, double hi);
 static inline void widen(double *lo, double *hi, double rel);
 
 /* ---------------------------------------------------------------------------------------------- */
@@ -83,90 +133,162 @@ void isf_raa_const(isf_raa *z, double c) {
     if (!isfinite(c)) set_top(z);
 }
 void isf_raa_top(isf_raa *z) { set_top(z); }
-int isf_raa_is_top(const isf_raa *x) { return top_in(x); }
+void isf_raa_make(isf_raa *z, double c, double u, double v, double t, double k) {
+    z->c = c;
+    z->u = u;
+    z->v = v;
+    z->t = t;
+    z->k = k;
+    z->lo = -INFINITY;
+    z->hi = INFINITY;
+    if (top_in(z) || !(k >= 0.0)) set_top(z);
+    else affine_bounds(z, &z->lo, &z->hi);
+}
+void isf_raa_var(isf_raa *z, const isf_raa *x) { isf_raa_make(z, x->c, x->u, x->v, x->t, x->k); }
+int isf_raa_is_top(const isf_raa *x) {
+    if (!top_in(x)) return 0;
+    return !(x->lo > -INFINITY) && !(x->hi < INFINITY);
+}
+int isf_raa_affine_ok(const isf_raa *x) { return !top_in(x); }
 double isf_raa_radius(const isf_raa *x) {
-    if (top_in(x)) return INFINITY;
-    double r = rad(x);
-    return r == 0.0 ? 0.0 : up(r);
-}
-void isf_raa_range(const isf_raa *x, double *lo, double *hi) {
-    if (top_in(x)) {
-        *lo = -INFINITY;
-        *hi = INFINITY;
-        return;
-    }
-    bounds(x, lo, hi);
-}
-int isf_raa_may_contain_zero(const isf_raa *x) {
-    if (top_in(x)) return 1;
     double a, b;
     bounds(x, &a, &b);
-    return a <= 0.0 && b >= 0.0;
+    if (!(a > -INFINITY && b < INFINITY)) return INFINITY;
+    double h = 0.5 * b - 0.5 * a; /* (rounded up below) */
+    h = up(h);
+    if (!top_in(x)) {
+        double r = rad(x);
+        r = r == 0.0 ? 0.0 : up(r);
+        if (r < h) h = r;
+    }
+    return h;
+}
+void isf_raa_range(const isf_raa *x, double *lo, double *hi) { bounds(x, lo, hi); }
+int isf_raa_may_contain_zero(const isf_raa *x) {
+    double a, b;
+    bounds(x, &a, &b);
+    return !(a > 0.0) && !(b < 0.0);
 }
 
 /* ---------------------------------------------------------------------------------------------- */
 /* linear operations                                                                              */
 
-void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
-    if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
-        set_top(z);
+/* Hull images of the linear operations, from the operands' ranges; an end that is NaN (inf - inf)
+ * makes the result top in set_hull. */
+static inline void hull_add(const isf_raa *x, const isf_raa *y, double *lo, double *hi) {
+    double a, b, c, d;
+    bounds(x, &a, &b);
+    bounds(y, &c, &d);
+    double l = a + c, h = b + d;
+    if (l != l || h != h) l = h = NAN;
+    *lo = hdn(l);
+    *hi = hup(h);
+}
+static inline void hull_sub(const isf_raa *x, const isf_raa *y, double *lo, double *hi) {
+    double a, b, c, d;
+    bounds(x, &a, &b);
+    bounds(y, &c, &d);
+    double l = a - d, h = b - c;
+    if (l != l || h != h) l = h = NAN;
+    *lo = hdn(l);
+    *hi = hup(h);
+}
+/* [a, b] * c for an exact c; 0 * inf is NaN (the point kernel's too). */
+static inline void hull_scale(double a, double b, double c, double *lo, double *hi) {
+    double p = a * c, q = b * c;
+    if (p != p || q != q) {
+        *lo = *hi = NAN;
         return;
     }
+    *lo = hdn(fmin(p, q));
+    *hi = hup(fmax(p, q));
+}
+
+void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    double lo, hi;
+    hull_add(x, y, &lo, &hi);
     isf_raa r;
-    r.c = x->c + y->c;
-    r.u = x->u + y->u;
-    r.v = x->v + y->v;
-    r.t = x->t + y->t;
-    finish(&r, x->k + y->k, 2); /* U per coefficient; U for the point kernel's rounding */
+    if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
+        set_affine_top(&r);
+    } else {
+        r.c = x->c + y->c;
+        r.u = x->u + y->u;
+        r.v = x->v + y->v;
+        r.t = x->t + y->t;
+        finish(&r, x->k + y->k, 2); /* U per coefficient; U for the point kernel's rounding */
+    }
+    set_hull(&r, lo, hi);
     *z = r;
 }
 
 void isf_raa_sub(isf_raa *z, const isf_raa *x, const isf_raa *y) {
-    if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
-        set_top(z);
-        return;
-    }
+    double lo, hi;
+    hull_sub(x, y, &lo, &hi);
     isf_raa r;
-    r.c = x->c - y->c;
-    r.u = x->u - y->u;
-    r.v = x->v - y->v;
-    r.t = x->t - y->t;
-    finish(&r, x->k + y->k, 2);
+    if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
+        set_affine_top(&r);
+    } else {
+        r.c = x->c - y->c;
+        r.u = x->u - y->u;
+        r.v = x->v - y->v;
+        r.t = x->t - y->t;
+        finish(&r, x->k + y->k, 2);
+    }
+    set_hull(&r, lo, hi);
     *z = r;
 }
 
 void isf_raa_neg(isf_raa *z, const isf_raa *x) {
-    isf_raa r = {-x->c, -x->u, -x->v, -x->t, x->k}; /* exact */
-    if (top_in(&r)) set_top(&r);
+    isf_raa r = {-x->c, -x->u, -x->v, -x->t, x->k, -x->hi, -x->lo}; /* exact */
+    if (top_in(&r)) {
+        set_affine_top(&r);
+        set_hull(&r, r.lo, r.hi);
+    }
     *z = r;
 }
 
 void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
-    if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
+    if (!isfinite(c)) { /* an infinite or NaN constant: nothing is kept */
         set_top(z);
         return;
     }
+    double a, b, lo, hi;
+    bounds(x, &a, &b);
+    hull_scale(a, b, c, &lo, &hi);
     isf_raa r;
-    r.c = x->c * c;
-    r.u = x->u * c;
-    r.v = x->v * c;
-    r.t = x->t * c;
-    finish(&r, fabs(c) * x->k, 2);
-    if (!isfinite(c)) set_top(&r);
+    if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
+        set_affine_top(&r);
+    } else {
+        r.c = x->c * c;
+        r.u = x->u * c;
+        r.v = x->v * c;
+        r.t = x->t * c;
+        finish(&r, fabs(c) * x->k, 2);
+        if (!isfinite(c)) set_affine_top(&r);
+    }
+    set_hull(&r, lo, hi);
     *z = r;
 }
 
 void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
-    if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
-        set_top(z);
-        return;
+    double a, b;
+    bounds(x, &a, &b);
+    double p = a / c, q = b / c, lo = NAN, hi = NAN;
+    if (p == p && q == q && c != 0.0) { /* (x / 0 may be NaN: 0 / 0) */
+        lo = hdn(fmin(p, q));
+        hi = hup(fmax(p, q));
     }
     isf_raa r;
-    r.c = x->c / c;
-    r.u = x->u / c;
-    r.v = x->v / c;
-    r.t = x->t / c;
-    finish(&r, x->k / fabs(c), 2);
+    if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
+        set_affine_top(&r);
+    } else {
+        r.c = x->c / c;
+        r.u = x->u / c;
+        r.v = x->v / c;
+        r.t = x->t / c;
+        finish(&r, x->k / fabs(c), 2);
+    }
+    set_hull(&r, lo, hi);
     *z = r;
 }
 
@@ -175,11 +297,18 @@ void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
 
 static inline int exact_value(const isf_raa *x) { return x->u == 0.0 && x->v == 0.0 && x->t == 0.0 && x->k == 0.0; }
 
-void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
-    if (top_in(x) || top_in(y)) {
-        set_top(z);
+/* [a, b] * [c, d]: the extreme corner products, rounded outward; a NaN corner (0 * inf) is NaN. */
+static inline void hull_mul(double a, double b, double c, double d, double *lo, double *hi) {
+    double p1 = a * c, p2 = a * d, p3 = b * c, p4 = b * d;
+    if (p1 != p1 || p2 != p2 || p3 != p3 || p4 != p4) {
+        *lo = *hi = NAN;
         return;
     }
+    *lo = hdn(fmin(fmin(p1, p2), fmin(p3, p4)));
+    *hi = hup(fmax(fmax(p1, p2), fmax(p3, p4)));
+}
+
+void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     /* an exact operand (a param, or a value that is constant over the cell): the scale rule, cheaper
      * and as tight */
     if (exact_value(y)) {
@@ -190,10 +319,20 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         isf_raa_scale(z, y, x->c);
         return;
     }
+    double lx, hx, ly, hy, lo, hi;
+    bounds(x, &lx, &hx);
+    bounds(y, &ly, &hy);
+    hull_mul(lx, hx, ly, hy, &lo, &hi);
+    isf_raa r;
+    if (top_in(x) || top_in(y)) {
+        set_affine_top(&r);
+        set_hull(&r, lo, hi);
+        *z = r;
+        return;
+    }
     double pu = x->u * y->u, pv = x->v * y->v, pt = x->t * y->t;
     double diag = fabs(pu) + fabs(pv) + fabs(pt);
     double cc = x->c * y->c;
-    isf_raa r;
     /* The diagonal terms x_i*y_i*e_i^2 lie in x_i*y_i*[0, 1]: their midpoint goes to the centre. */
     r.c = cc + 0.5 * (pu + pv + pt);
     double a1 = x->c * y->u, a2 = y->c * x->u;
@@ -211,24 +350,23 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     double err = 2 * U * (fabs(cc) + diag) + U * (fabs(a1) + fabs(a2) + fabs(b1) + fabs(b2) + fabs(c1) + fabs(c2)) +
                  8 * U * rr;
     finish(&r, kk + err, 2);
-    /* The interval product of the two ranges, when much narrower (wide uncorrelated operands).  It
-     * can only be when the product of the radii is comparable to the linear part (otherwise both are
-     * about |x.c| ry + |y.c| rx): the test spares the common case its cost. */
-    if (rr >= 0.5 * (fabs(x->c) * ry + fabs(y->c) * rx)) {
-        double lx, hx, ly, hy;
-        bounds(x, &lx, &hx);
-        bounds(y, &ly, &hy);
-        double p1 = lx * ly, p2 = lx * hy, p3 = hx * ly, p4 = hx * hy;
-        double lo = fmin(fmin(p1, p2), fmin(p3, p4)), hi = fmax(fmax(p1, p2), fmax(p3, p4));
-        widen(&lo, &hi, 2 * U);
-        if (lo > -INFINITY && hi < INFINITY && !(rad(&r) <= IV_FACTOR * (0.5 * hi - 0.5 * lo))) emit_interval(&r, lo, hi);
-    }
+    set_hull(&r, lo, hi);
     *z = r;
 }
 
 void isf_raa_square(isf_raa *z, const isf_raa *x) {
+    double a, b, lo, hi;
+    bounds(x, &a, &b);
+    if (a >= 0.0) lo = a * a, hi = b * b;
+    else if (b <= 0.0) lo = b * b, hi = a * a;
+    else lo = 0.0, hi = fmax(a * a, b * b);
+    lo = fmax(hdn(lo), 0.0);
+    hi = hup(hi);
+    isf_raa r;
     if (top_in(x)) {
-        set_top(z);
+        set_affine_top(&r);
+        set_hull(&r, lo, hi);
+        *z = r;
         return;
     }
     /* x = c + d with |d| <= R: x^2 = c^2 + 2c*d + d^2 and d^2 lies in [0, R^2]. */
@@ -236,7 +374,6 @@ void isf_raa_square(isf_raa *z, const isf_raa *x) {
     R = R == 0.0 ? 0.0 : up(R);
     double h = 0.5 * (R * R);
     double cc = x->c * x->c;
-    isf_raa r;
     r.c = cc + h;
     double two_c = 2.0 * x->c;
     r.u = two_c * x->u;
@@ -244,6 +381,7 @@ void isf_raa_square(isf_raa *z, const isf_raa *x) {
     r.t = two_c * x->t;
     double kk = fabs(two_c) * x->k + h;
     finish(&r, kk + U * cc + 2 * U * h, 2);
+    set_hull(&r, lo, hi);
     *z = r;
 }
 
@@ -304,27 +442,38 @@ static void piece(ebounds *e, double c0, double p, double q, double alpha, int s
     if (hi > e->hi) e->hi = hi;
 }
 
-/* Interval [lo, hi] as a value with only the private symbol (hi >= lo, rigorous). */
+/* Interval [lo, hi] as a value with only the private symbol (hi >= lo, rigorous), its hull [lo, hi]; an
+ * infinite end gives an affine top with that hull. */
 static void emit_interval(isf_raa *z, double lo, double hi) {
     isf_raa r;
-    r.c = 0.5 * lo + 0.5 * hi;
-    r.u = r.v = r.t = 0.0;
-    double kk = 0.5 * hi - 0.5 * lo;
-    finish(&r, kk + 2 * U * (fabs(r.c) + kk), 0);
-    if (!(lo > -INFINITY && hi < INFINITY)) set_top(&r);
+    if (lo != lo || hi != hi || lo > hi) {
+        set_top(z);
+        return;
+    }
+    if (!(lo > -INFINITY && hi < INFINITY)) {
+        set_affine_top(&r);
+    } else {
+        r.c = 0.5 * lo + 0.5 * hi;
+        r.u = r.v = r.t = 0.0;
+        double kk = 0.5 * hi - 0.5 * lo;
+        finish(&r, kk + 2 * U * (fabs(r.c) + kk), 0);
+        if (top_in(&r)) set_affine_top(&r);
+    }
+    r.lo = lo;
+    r.hi = hi;
     *z = r;
 }
 
 /* [lo, hi] widened by rel relative (the libm error of the values and the point kernel's rounding). */
 static inline void widen(double *lo, double *hi, double rel) {
-    *lo -= 2 * rel * fabs(*lo) + DBL_MIN;
-    *hi += 2 * rel * fabs(*hi) + DBL_MIN;
+    if (fabs(*lo) < INFINITY) *lo -= 2 * rel * fabs(*lo) + DBL_MIN;
+    if (fabs(*hi) < INFINITY) *hi += 2 * rel * fabs(*hi) + DBL_MIN;
 }
 
 /*
  * z = alpha*(x - x.c) + zeta +- delta, where [e->lo, e->hi] bounds f(x) - alpha*(x - x.c) over x's
- * range (the pieces were measured from c0 = x.c).  [ilo, ihi], when ilo <= ihi, is a rigorous interval
- * image of f over the same range: taken instead when it is much narrower (IV_FACTOR).
+ * range (the pieces were measured from c0 = x.c), and the hull [ilo, ihi], a rigorous interval image of
+ * f over the same range.
  */
 static void emit(isf_raa *z, const isf_raa *x, double alpha, const ebounds *e, double ilo, double ihi) {
     double zeta = 0.5 * e->lo + 0.5 * e->hi;
@@ -336,9 +485,16 @@ static void emit(isf_raa *z, const isf_raa *x, double alpha, const ebounds *e, d
     r.v = alpha * x->v;
     r.t = alpha * x->t;
     finish(&r, fabs(alpha) * x->k + delta, 2);
-    if (!(e->lo > -INFINITY && e->hi < INFINITY) || !isfinite(alpha)) set_top(&r);
-    if (ilo <= ihi && ilo > -INFINITY && ihi < INFINITY && !(rad(&r) <= IV_FACTOR * (0.5 * ihi - 0.5 * ilo)))
-        emit_interval(&r, ilo, ihi);
+    if (!(e->lo > -INFINITY && e->hi < INFINITY) || !isfinite(alpha)) set_affine_top(&r);
+    set_hull(&r, ilo, ihi);
+    *z = r;
+}
+
+/* z = the hull [lo, hi] alone, for an operand whose affine part is top. */
+static inline void hull_only(isf_raa *z, double lo, double hi) {
+    isf_raa r;
+    set_affine_top(&r);
+    set_hull(&r, lo, hi);
     *z = r;
 }
 
@@ -377,21 +533,27 @@ static void recip_pos(isf_raa *z, const isf_raa *x, double a, double b) {
 }
 
 void isf_raa_recip(isf_raa *z, const isf_raa *x) {
-    if (top_in(x)) {
-        set_top(z);
-        return;
-    }
     double a, b;
     bounds(x, &a, &b);
+    if (!(a > 0.0) && !(b < 0.0)) {
+        set_top(z); /* 0 in the divisor: the whole line, never a finite range */
+        return;
+    }
+    if (top_in(x)) { /* 1/x is monotone on each side of 0; 1/inf = 0 */
+        double lo = 1.0 / b, hi = 1.0 / a;
+        widen(&lo, &hi, U);
+        if (a > 0.0 && lo < 0.0) lo = 0.0;
+        if (b < 0.0 && hi > 0.0) hi = 0.0;
+        hull_only(z, lo, hi);
+        return;
+    }
     if (a > 0.0) {
         recip_pos(z, x, a, b);
-    } else if (b < 0.0) {
+    } else {
         isf_raa nx, r;
         isf_raa_neg(&nx, x);
         recip_pos(&r, &nx, -b, -a);
         isf_raa_neg(z, &r);
-    } else {
-        set_top(z); /* 0 in the divisor: the whole line, never a finite range */
     }
 }
 
@@ -407,23 +569,23 @@ void isf_raa_div(isf_raa *z, const isf_raa *x, const isf_raa *y) {
 /* sqrt, exp, log                                                                                 */
 
 void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
-    if (top_in(x)) {
-        set_top(z);
-        return;
-    }
     double a, b;
     bounds(x, &a, &b);
     if (b <= 0.0) {
         set_exact(z, 0.0); /* every value clamps to 0 */
         return;
     }
-    ebounds e;
-    eb_init(&e);
     double sb = sqrt(b), sa = a > 0.0 ? sqrt(a) : 0.0;
-    double alpha;
     double ilo = sa, ihi = sb;
     widen(&ilo, &ihi, U);
     if (ilo < 0.0) ilo = 0.0;
+    if (top_in(x)) {
+        hull_only(z, ilo, ihi);
+        return;
+    }
+    ebounds e;
+    eb_init(&e);
+    double alpha;
     if (a >= 0.0) {
         alpha = 1.0 / (sa + sb); /* the secant (sqrt b - sqrt a)/(b - a), without cancellation */
         double m = clampd(0.25 / (alpha * alpha), a, b);
@@ -441,15 +603,15 @@ void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
 }
 
 void isf_raa_exp(isf_raa *z, const isf_raa *x) {
-    if (top_in(x)) {
-        set_top(z);
-        return;
-    }
     double a, b;
     bounds(x, &a, &b);
     double ea = exp(a), eb = exp(b);
-    if (!(eb < INFINITY)) {
-        set_top(z);
+    double ilo = ea, ihi = eb;
+    widen(&ilo, &ihi, LIBM_REL);
+    if (ilo < 0.0) ilo = 0.0;
+    if (top_in(x) || !(eb < INFINITY)) {
+        /* an overflow at the upper end: the half-line [e^a, inf] (the point kernel's exp is inf there) */
+        hull_only(z, ilo, ihi);
         return;
     }
     double w = b - a, alpha;
@@ -461,9 +623,6 @@ void isf_raa_exp(isf_raa *z, const isf_raa *x) {
         alpha = (eb - ea) / w;
     double m = alpha > 0.0 ? clampd(log(alpha), a, b) : a;
     double em = exp(m);
-    double ilo = ea, ihi = eb;
-    widen(&ilo, &ihi, LIBM_REL);
-    if (ilo < 0.0) ilo = 0.0;
     ebounds e;
     eb_init(&e);
     piece(&e, x->c, a, b, alpha, CONVEX, ea, eb, m, em, em, LIBM_REL, eb);
@@ -471,10 +630,6 @@ void isf_raa_exp(isf_raa *z, const isf_raa *x) {
 }
 
 void isf_raa_log(isf_raa *z, const isf_raa *x) {
-    if (top_in(x)) {
-        set_top(z);
-        return;
-    }
     const double L = log(DBL_MIN); /* log(x) for every x < DBL_MIN (the language's clamp) */
     double a, b;
     bounds(x, &a, &b);
@@ -483,12 +638,17 @@ void isf_raa_log(isf_raa *z, const isf_raa *x) {
         return;
     }
     double lb = log(b);
+    double ilo = a >= DBL_MIN ? log(a) : L, ihi = lb;
+    widen(&ilo, &ihi, LIBM_REL);
+    if (top_in(x) || !(b < INFINITY)) {
+        hull_only(z, ilo, ihi);
+        return;
+    }
     ebounds e;
     eb_init(&e);
-    double alpha, ilo, ihi = lb;
+    double alpha;
     if (a >= DBL_MIN) {
         double la = log(a);
-        ilo = la;
         if (tiny_width(a, b))
             alpha = 2.0 / (a + b);
         else
@@ -496,13 +656,11 @@ void isf_raa_log(isf_raa *z, const isf_raa *x) {
         double m = clampd(1.0 / alpha, a, b);
         piece(&e, x->c, a, b, alpha, CONCAVE, la, lb, m, log(m), 1.0 / m, LIBM_REL, fmax(fabs(la), fabs(lb)));
     } else {
-        ilo = L;
         alpha = (lb - L) / (b - a);
         piece(&e, x->c, a, DBL_MIN, alpha, LINEAR, L, L, 0, 0, 0, LIBM_REL, fabs(L));
         double m = clampd(1.0 / alpha, DBL_MIN, b);
         piece(&e, x->c, DBL_MIN, b, alpha, CONCAVE, L, lb, m, log(m), 1.0 / m, LIBM_REL, fmax(fabs(lb), fabs(L)));
     }
-    widen(&ilo, &ihi, LIBM_REL);
     emit(z, x, alpha, &e, ilo, ihi);
 }
 
@@ -546,8 +704,12 @@ void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
         return;
     }
     if (n == 1) {
+        double lo = x->lo, hi = x->hi;
         *z = *x;
-        if (top_in(z)) set_top(z);
+        if (top_in(z)) { /* the canonical affine top, the hull kept */
+            set_affine_top(z);
+            set_hull(z, lo, hi);
+        }
         return;
     }
     if (n == 2) {
@@ -569,20 +731,11 @@ void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
         isf_raa_recip(z, &p);
         return;
     }
-    if (top_in(x)) {
-        set_top(z);
-        return;
-    }
     double a, b;
     bounds(x, &a, &b);
     double r = (double)n;
     double rel = LIBM_REL + powi_rel(n);
     double fa = pow(a, r), fb = pow(b, r);
-    if (!(fabs(fa) < INFINITY && fabs(fb) < INFINITY)) {
-        set_top(z);
-        return;
-    }
-    double alpha = tiny_width(a, b) ? r * pow(0.5 * a + 0.5 * b, r - 1.0) : (fb - fa) / (b - a);
     int odd = n & 1;
     /* the interval image: monotone for odd n; for even n, its minimum is at the point nearest 0 */
     double ilo, ihi;
@@ -592,6 +745,11 @@ void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
     else ilo = 0.0, ihi = fmax(fa, fb);
     widen(&ilo, &ihi, rel);
     if (!odd && ilo < 0.0) ilo = 0.0;
+    if (top_in(x) || !(fabs(fa) < INFINITY && fabs(fb) < INFINITY)) {
+        hull_only(z, ilo, ihi);
+        return;
+    }
+    double alpha = tiny_width(a, b) ? r * pow(0.5 * a + 0.5 * b, r - 1.0) : (fb - fa) / (b - a);
     /* For negative x the mirror y = -x is used: x - c = -(y - (-c)), so pieces of y are measured from
      * -c; for odd n, x^n = -y^n and e(x) = -e_y(y) with the same slope; for even n, x^n = y^n and
      * e(x) = e_y(y) with the slope -alpha. */
@@ -687,7 +845,10 @@ void isf_raa_pow(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     isf_raa_log(&l, x);
     isf_raa_mul(&p, y, &l);
     isf_raa_exp(z, &p);
-    if (!top_in(z)) z->k = up(z->k + LIBM_REL * (fabs(z->c) + rad(z))); /* libm pow vs exp(y log x) */
+    /* libm pow vs exp(y log x) */
+    if (!top_in(z)) z->k = up(z->k + LIBM_REL * (fabs(z->c) + rad(z)));
+    widen(&z->lo, &z->hi, LIBM_REL);
+    if (z->lo < 0.0) z->lo = 0.0;
 }
 
 /* ---------------------------------------------------------------------------------------------- */
@@ -706,6 +867,8 @@ static void sinusoid(isf_raa *z, const isf_raa *x, int is_cos) {
     if (!(b - a < TWO_PI) || fabs(a) > 0x1p40 || fabs(b) > 0x1p40) {
         set_exact(z, 0.0);
         z->k = 1.0; /* [-1, 1]: libm's sin and cos never leave it */
+        z->lo = -1.0;
+        z->hi = 1.0;
         return;
     }
 #define F(s) (is_cos ? cos(s) : sin(s))
@@ -767,16 +930,14 @@ void isf_raa_cos(isf_raa *z, const isf_raa *x) { sinusoid(z, x, 1); }
 /* abs, min, max, floor, fract                                                                    */
 
 void isf_raa_abs(isf_raa *z, const isf_raa *x) {
-    if (top_in(x)) {
-        set_top(z);
-        return;
-    }
     double a, b;
     bounds(x, &a, &b);
     if (a >= 0.0) {
         *z = *x; /* fabs is exact */
     } else if (b <= 0.0) {
         isf_raa_neg(z, x);
+    } else if (top_in(x)) {
+        hull_only(z, 0.0, fmax(-a, b));
     } else {
         double alpha = (a + b) / (b - a);
         ebounds e;
@@ -788,12 +949,26 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
 }
 
 static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
-    isf_raa d;
-    isf_raa_sub(&d, x, y);
-    if (top_in(&d) || top_in(x) || top_in(y)) {
-        set_top(z);
+    double lx, hx, ly, hy;
+    bounds(x, &lx, &hx);
+    bounds(y, &ly, &hy);
+    /* disjoint ranges decide at once (the hulls may decide where the affine difference cannot) */
+    if (hx <= ly) { /* x <= y everywhere */
+        *z = is_max ? *y : *x;
         return;
     }
+    if (hy <= lx) { /* x >= y everywhere */
+        *z = is_max ? *x : *y;
+        return;
+    }
+    /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
+    double lo = is_max ? fmax(lx, ly) : fmin(lx, ly), hi = is_max ? fmax(hx, hy) : fmin(hx, hy);
+    if (top_in(x) || top_in(y)) {
+        hull_only(z, lo, hi);
+        return;
+    }
+    isf_raa d;
+    isf_raa_sub(&d, x, y);
     double a, b;
     bounds(&d, &a, &b);
     if (b <= 0.0) { /* x <= y everywhere */
@@ -813,48 +988,46 @@ static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     else
         isf_raa_sub(&r, &s, &ad);
     isf_raa_scale(z, &r, 0.5);
-    /* the interval image [min(lo), min(hi)] (or max), when narrower: min and max round nothing */
-    double lx, hx, ly, hy;
-    bounds(x, &lx, &hx);
-    bounds(y, &ly, &hy);
-    double lo = is_max ? fmax(lx, ly) : fmin(lx, ly), hi = is_max ? fmax(hx, hy) : fmin(hx, hy);
-    if (!(rad(z) <= 0.5 * hi - 0.5 * lo)) emit_interval(z, lo, hi);
+    set_hull(z, lo, hi);
 }
 
 void isf_raa_min(isf_raa *z, const isf_raa *x, const isf_raa *y) { minmax(z, x, y, 0); }
 void isf_raa_max(isf_raa *z, const isf_raa *x, const isf_raa *y) { minmax(z, x, y, 1); }
 
 void isf_raa_floor(isf_raa *z, const isf_raa *x) {
-    if (top_in(x)) {
+    double a, b;
+    bounds(x, &a, &b);
+    if (a != a || b != b || (a == -INFINITY && b == INFINITY)) {
         set_top(z);
         return;
     }
-    double a, b;
-    bounds(x, &a, &b);
     double fa = floor(a), fb = floor(b);
     if (fa == fb)
-        set_exact(z, fa);
+        set_exact(z, fa); /* (an infinite end: floor(inf) = inf, exact only for a == b) */
     else
         emit_interval(z, fa, fb);
 }
 
 void isf_raa_fract(isf_raa *z, const isf_raa *x) {
-    if (top_in(x)) {
-        set_top(z);
-        return;
-    }
     double a, b;
     bounds(x, &a, &b);
+    if (!(a > -INFINITY && b < INFINITY)) {
+        set_top(z); /* inf - floor(inf) is NaN */
+        return;
+    }
     double fa = floor(a), fb = floor(b);
-    if (fa == fb) {
+    if (fa == fb && !top_in(x)) {
         isf_raa r = *x;
         r.c = x->c - fa;
         finish(&r, x->k, 2);
+        set_hull(&r, hdn(a - fa), hup(b - fa));
         *z = r;
     } else {
-        z->c = 0.5; /* [0, 1]: x - floor(x) rounds to 1 for tiny negative x */
-        z->u = z->v = z->t = 0.0;
+        /* [0, 1]: x - floor(x) rounds to 1 for tiny negative x */
+        set_exact(z, 0.5);
         z->k = 0.5;
+        z->lo = 0.0;
+        z->hi = 1.0;
     }
 }
 
@@ -865,6 +1038,8 @@ static inline void set_bool(isf_raa *z, double lo, double hi) {
     z->c = 0.5 * (lo + hi);
     z->u = z->v = z->t = 0.0;
     z->k = 0.5 * (hi - lo);
+    z->lo = lo;
+    z->hi = hi;
 }
 static inline void bool_range(const isf_raa *x, double *lo, double *hi) {
     if (top_in(x)) { /* fix: a top boolean may be false or true (its NaN bounds were dropped by fmin/fmax) */
@@ -886,12 +1061,8 @@ static void less(isf_raa *z, const isf_raa *x, const isf_raa *y, int strict) {
     }
     isf_raa d;
     isf_raa_sub(&d, x, y);
-    if (top_in(&d)) {
-        set_bool(z, 0, 1);
-        return;
-    }
     double a, b;
-    bounds(&d, &a, &b);
+    bounds(&d, &a, &b); /* (top: the whole line, undecided) */
     if (strict ? b < 0.0 : b <= 0.0)
         set_bool(z, 1, 1);
     else if (strict ? a >= 0.0 : a > 0.0)
@@ -913,12 +1084,8 @@ void isf_raa_eq(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     }
     isf_raa d;
     isf_raa_sub(&d, x, y);
-    if (top_in(&d)) {
-        set_bool(z, 0, 1);
-        return;
-    }
     double a, b;
-    bounds(&d, &a, &b);
+    bounds(&d, &a, &b); /* (top: the whole line, undecided) */
     if (a > 0.0 || b < 0.0)
         set_bool(z, 0, 0);
     else
@@ -952,8 +1119,12 @@ void isf_raa_not(isf_raa *z, const isf_raa *x) {
 }
 
 void isf_raa_join(isf_raa *z, const isf_raa *a, const isf_raa *b) {
+    double la, ha, lb, hb;
+    bounds(a, &la, &ha);
+    bounds(b, &lb, &hb);
+    double lo = fmin(la, lb), hi = fmax(ha, hb); /* the interval hull of the two */
     if (top_in(a) || top_in(b)) {
-        set_top(z);
+        hull_only(z, lo, hi);
         return;
     }
     /* Affine join: z = (a + b)/2 in the shared symbols; the half-differences go to k. */
@@ -965,12 +1136,7 @@ void isf_raa_join(isf_raa *z, const isf_raa *a, const isf_raa *b) {
     double kk = fmax(a->k, b->k) + 0.5 * (fabs(a->c - b->c) + fabs(a->u - b->u) + fabs(a->v - b->v) +
                                           fabs(a->t - b->t));
     finish(&r, kk, 2);
-    /* The interval hull, when narrower (the branches are uncorrelated). */
-    double la, ha, lb, hb;
-    bounds(a, &la, &ha);
-    bounds(b, &lb, &hb);
-    double lo = fmin(la, lb), hi = fmax(ha, hb);
-    if (0.5 * (hi - lo) < rad(&r)) emit_interval(&r, lo, hi);
+    set_hull(&r, lo, hi);
     *z = r;
 }
 

@@ -110,6 +110,7 @@ inline void random_cell(Rng& rng, double scale, double r, isf_raa xyz[3]) {
         xyz[i].v = (uniform_int(rng, 0, 1) ? 1 : -1) * r * w[1] / sum;
         xyz[i].t = (uniform_int(rng, 0, 1) ? 1 : -1) * r * w[2] / sum;
         xyz[i].k = r * w[3] / sum;
+        isf_raa_make(&xyz[i], xyz[i].c, xyz[i].u, xyz[i].v, xyz[i].t, xyz[i].k); // its hull: the affine range
     }
 }
 
@@ -140,6 +141,7 @@ inline void inflate_for_samples(isf_raa xyz[3]) {
     for (int i = 0; i < 3; i++) {
         double mag = std::fabs(xyz[i].c) + std::fabs(xyz[i].u) + std::fabs(xyz[i].v) + std::fabs(xyz[i].t) + xyz[i].k;
         xyz[i].k += 8 * 0x1p-53 * mag + 1e-300;
+        isf_raa_make(&xyz[i], xyz[i].c, xyz[i].u, xyz[i].v, xyz[i].t, xyz[i].k);
     }
 }
 

@@ -77,6 +77,7 @@ void random_noise_cell(Rng& rng, isf_raa xyz[3]) {
         if (where == 2) xyz[k].c = uniform(rng, 6.3e6, 6.4e6);                                  // a planet
         if (where == 3) xyz[k].c = uniform(rng, -1e3, 1e3);
         if (where == 4) xyz[k].c = (uniform_int(rng, 0, 1) ? 1 : -1) * log_uniform(rng, 1e15, 1e300); // beyond the lattice
+        isf_raa_make(&xyz[k], xyz[k].c, xyz[k].u, xyz[k].v, xyz[k].t, xyz[k].k);
     }
 }
 
@@ -245,7 +246,10 @@ TEST_CASE("Fractal sums: skipping octaves stays sound and saves evaluations", "[
     for (int i = 0; i < 3000; i++) {
         isf_raa cell[3];
         random_cell(rng, 1.0, log_uniform(rng, 1e-4, 10), cell);
-        for (int k = 0; k < 3; k++) cell[k].c = uniform(rng, -50, 50);
+        for (int k = 0; k < 3; k++) {
+            cell[k].c = uniform(rng, -50, 50);
+            isf_raa_make(&cell[k], cell[k].c, cell[k].u, cell[k].v, cell[k].t, cell[k].k);
+        }
         isf_raa skip, all;
         isf_raa_fractal(&skip, &cell[0], &cell[1], &cell[2], ISF_FRACTAL_FBM, 16, 2.0, 0.5, 3);
         isf_raa_fractal_all(&all, &cell[0], &cell[1], &cell[2], ISF_FRACTAL_FBM, 16, 2.0, 0.5, 3);

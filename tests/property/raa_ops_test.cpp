@@ -125,7 +125,7 @@ struct Rng {
     double logu(double e10lo, double e10hi) { return std::pow(10.0, uni(e10lo, e10hi)); }
 };
 
-isf_raa exact(double c) { return isf_raa{c, 0.0, 0.0, 0.0, 0.0}; }
+isf_raa exact(double c) { return isf_raa{c, 0.0, 0.0, 0.0, 0.0, c, c}; }
 double rad_of(const isf_raa &x) { return std::fabs(x.u) + std::fabs(x.v) + std::fabs(x.t) + x.k; }
 
 // Centre over many magnitudes: 0, tiny, ordinary, huge, integers, both signs.
@@ -250,11 +250,17 @@ isf_raa near_integer(Rng &r) {
 // |c|, |u|, |v|, |t|, k: at most ~5U of their sum, plus underflow): k += 8*2^-53*(|c|+|u|+|v|+|t|+k)
 // + 1e-300.  An exact operand (all coefficients 0) samples to c with no rounding and is passed as is,
 // so that the ops' exact paths are exercised.
+// The hull of a passed operand is its affine range (isf_raa_make), unless the case narrows it (hulls
+// below).
 isf_raa inflate(const isf_raa &x) {
     isf_raa y = x;
-    if (x.u == 0.0 && x.v == 0.0 && x.t == 0.0 && x.k == 0.0) return y;
+    if (x.u == 0.0 && x.v == 0.0 && x.t == 0.0 && x.k == 0.0 && std::isfinite(x.c)) {
+        y.lo = y.hi = x.c;
+        return y;
+    }
     double m = std::fabs(x.c) + std::fabs(x.u) + std::fabs(x.v) + std::fabs(x.t) + x.k;
     if (std::isfinite(m)) y.k = x.k + 8.0 * kU * m + 1e-300;
+    isf_raa_make(&y, y.c, y.u, y.v, y.t, y.k);
     return y;
 }
 
@@ -278,8 +284,8 @@ std::string hexf(double d) {
     return b;
 }
 std::string fmt(const isf_raa &x) {
-    char b[320];
-    std::snprintf(b, sizeof b, "{c=%a, u=%a, v=%a, t=%a, k=%a}", x.c, x.u, x.v, x.t, x.k);
+    char b[400];
+    std::snprintf(b, sizeof b, "{c=%a, u=%a, v=%a, t=%a, k=%a, hull [%a, %a]}", x.c, x.u, x.v, x.t, x.k, x.lo, x.hi);
     return b;
 }
 
@@ -327,6 +333,68 @@ void unary_targets(const isf_raa &x, std::vector<double> &out) {
     out.erase(std::remove_if(out.begin(), out.end(), [&](double t) { return !(t >= lo && t <= hi); }), out.end());
 }
 
+// Hulls of the operands.  Besides the affine range (inflate), an operand may get
+//  - a narrower hull: a random sub-interval of its range (samples whose operand value falls outside it
+//    are not values of the operand, and are skipped);
+//  - no affine part and a half-line hull [L, +inf] or [-inf, H], or a finite hull: its samples are
+//    then drawn from the hull itself, +-inf and huge values included (the doubles an overflowed point
+//    kernel computes).
+// A sample that is NaN requires a top result (a half-line never holds NaN).
+enum class HullMode { Affine, Narrow, Up, Down, Finite };
+struct OperandHull {
+    HullMode mode = HullMode::Affine;
+    std::vector<double> draws; // the values of an operand without an affine part
+};
+bool tri_state_like(const isf_raa &x) { return x.u == 0.0 && x.v == 0.0 && x.t == 0.0 && x.c == 0.5 && x.k == 0.5; }
+void hullify(Rng &r, const isf_raa &op, isf_raa &in, OperandHull &h) {
+    h = OperandHull{};
+    bool exact_op = op.u == 0.0 && op.v == 0.0 && op.t == 0.0 && op.k == 0.0;
+    if (exact_op || tri_state_like(op) || isf_raa_is_top(&in)) return;
+    double lo, hi;
+    isf_raa_range(&in, &lo, &hi);
+    if (!(lo > -kInf && hi < kInf)) return;
+    double w = r.uni();
+    if (w < 0.2) {
+        h.mode = HullMode::Narrow;
+        double f1 = r.uni(0.0, 0.5), f2 = r.uni(0.5, 1.0);
+        in.lo = lo + f1 * (hi - lo);
+        in.hi = lo + f2 * (hi - lo);
+        if (!(in.lo <= in.hi)) in.lo = lo, in.hi = hi;
+        return;
+    }
+    if (w > 0.3) return;
+    double p = r.uni();
+    h.mode = p < 0.4 ? HullMode::Up : (p < 0.8 ? HullMode::Down : HullMode::Finite);
+    in.c = NAN; // no affine part (the canonical affine top)
+    in.u = in.v = in.t = 0.0;
+    in.k = kInf;
+    double L = op.c - rad_of(op), H = op.c + rad_of(op);
+    const double steps[] = {0.0, 1e-300, 1e-9, 1e-3, 0.5, 1.0, 3.0, 40.0, 1e3, 1e20, 1e150, 1e300};
+    if (h.mode == HullMode::Up) {
+        in.lo = L;
+        in.hi = kInf;
+        for (double st : steps) h.draws.push_back(L + st);
+        h.draws.push_back(DBL_MAX);
+        h.draws.push_back(kInf);
+        h.draws.push_back(std::nextafter(L, kInf));
+    } else if (h.mode == HullMode::Down) {
+        in.lo = -kInf;
+        in.hi = H;
+        for (double st : steps) h.draws.push_back(H - st);
+        h.draws.push_back(-DBL_MAX);
+        h.draws.push_back(-kInf);
+        h.draws.push_back(std::nextafter(H, -kInf));
+    } else {
+        in.lo = L;
+        in.hi = H;
+        for (int i = 0; i <= 8; ++i) h.draws.push_back(L + (H - L) * (i / 8.0));
+    }
+    // (only values inside the hull are values of the operand)
+    h.draws.erase(std::remove_if(h.draws.begin(), h.draws.end(), [&](double d) { return !(d >= in.lo && d <= in.hi); }),
+                  h.draws.end());
+    if (h.draws.empty()) h.draws.push_back(in.lo > -kInf ? in.lo : in.hi);
+}
+
 template <class GenF, class RaaF, class PtF>
 void check_op(const char *name, uint64_t seed, Kind kind, GenF gen, RaaF raa, PtF point) {
     Rng rng(seed);
@@ -340,7 +408,11 @@ void check_op(const char *name, uint64_t seed, Kind kind, GenF gen, RaaF raa, Pt
         Case cs;
         gen(rng, cs);
         isf_raa in[4];
-        for (int i = 0; i < cs.nops; ++i) in[i] = inflate(cs.op[i]);
+        OperandHull oh[4];
+        for (int i = 0; i < cs.nops; ++i) {
+            in[i] = inflate(cs.op[i]);
+            hullify(rng, cs.op[i], in[i], oh[i]); // (boolean operands keep theirs)
+        }
         isf_raa z;
         raa(cs, in, z);
         double lo, hi;
@@ -381,15 +453,27 @@ void check_op(const char *name, uint64_t seed, Kind kind, GenF gen, RaaF raa, Pt
             FAIL_CHECK(msg);
         };
         if (!wellformed) report(nullptr, nullptr, 0.0, "boolean result is not a tri-state {0|1|0.5, k 0|0|0.5}");
-        const bool affine = kind == Kind::Value && !isf_raa_is_top(&z);
+        const bool affine = kind == Kind::Value && isf_raa_affine_ok(&z);
         bool need_zero = false;
         auto sample = [&](const double *e) {
             double vals[4], outv[2];
-            for (int i = 0; i < cs.nops; ++i) vals[i] = eval(cs.op[i], e[0], e[1], e[2], e[3 + i]);
+            for (int i = 0; i < cs.nops; ++i) {
+                if (!oh[i].draws.empty()) { // an operand without an affine part: a value of its hull
+                    size_t n = oh[i].draws.size();
+                    size_t j = std::min(n - 1, static_cast<size_t>((e[3 + i] + 1.0) * 0.5 * static_cast<double>(n)));
+                    vals[i] = oh[i].draws[j];
+                    continue;
+                }
+                vals[i] = eval(cs.op[i], e[0], e[1], e[2], e[3 + i]);
+                if (oh[i].mode == HullMode::Narrow && !(vals[i] >= in[i].lo && vals[i] <= in[i].hi)) return; // not a value
+            }
             int nv = point(cs, vals, outv);
             for (int j = 0; j < nv; ++j) {
                 double v = outv[j];
-                if (std::isnan(v)) continue;
+                if (std::isnan(v)) {
+                    if (kind == Kind::Value && !isf_raa_is_top(&z)) report(e, vals, v, "a NaN sample, but the result is not top");
+                    continue;
+                }
                 ++L.samples;
                 if (v < smin) smin = v;
                 if (v > smax) smax = v;
@@ -789,19 +873,19 @@ std::vector<isf_raa> top_variants() {
     isf_raa_top(&canon);
     const double N = NAN;
     return {canon,
-            {kInf, 0, 0, 0, 0},
-            {-kInf, 0, 0, 0, 0},
-            {N, 0, 0, 0, 0},
-            {1.0, kInf, 0, 0, 0},
-            {1.0, 0, -kInf, 0, 0},
-            {1.0, 0, 0, N, 0},
-            {1.0, N, 0, 0, 0},
-            {-2.0, 0, 0, 0, kInf},
-            {0.0, 0, 0, 0, N},
-            {1e308, 1e308, 0, 0, 0},
-            {0.0, 1e308, -1e308, 0, 0},
-            {1.5, 0.25, 0.25, kInf, 1.0},
-            {N, N, N, N, N}};
+            {kInf, 0, 0, 0, 0, -kInf, kInf},
+            {-kInf, 0, 0, 0, 0, -kInf, kInf},
+            {N, 0, 0, 0, 0, -kInf, kInf},
+            {1.0, kInf, 0, 0, 0, -kInf, kInf},
+            {1.0, 0, -kInf, 0, 0, -kInf, kInf},
+            {1.0, 0, 0, N, 0, -kInf, kInf},
+            {1.0, N, 0, 0, 0, -kInf, kInf},
+            {-2.0, 0, 0, 0, kInf, -kInf, kInf},
+            {0.0, 0, 0, 0, N, -kInf, kInf},
+            {1e308, 1e308, 0, 0, 0, -kInf, kInf},
+            {0.0, 1e308, -1e308, 0, 0, -kInf, kInf},
+            {1.5, 0.25, 0.25, kInf, 1.0, -kInf, kInf},
+            {N, N, N, N, N, -kInf, kInf}};
 }
 
 bool canonical_top(const isf_raa &z) {
@@ -811,7 +895,7 @@ bool undecided_or_top(const isf_raa &z) {
     return isf_raa_is_top(&z) || (z.c - z.k <= 0.0 && z.c + z.k >= 1.0);
 }
 bool contains01(const isf_raa &z, double v) { return isf_raa_is_top(&z) || (z.c - z.k <= v && v <= z.c + z.k); }
-isf_raa tri(int s) { return s == 0 ? exact(0.0) : (s == 1 ? exact(1.0) : isf_raa{0.5, 0, 0, 0, 0.5}); }
+isf_raa tri(int s) { return s == 0 ? exact(0.0) : (s == 1 ? exact(1.0) : isf_raa{0.5, 0, 0, 0, 0.5, 0.0, 1.0}); }
 } // namespace
 
 TEST_CASE("rAA ops map top (inf or NaN coefficients) to top", "[property][raa][special]") {
@@ -847,7 +931,7 @@ TEST_CASE("rAA ops map top (inf or NaN coefficients) to top", "[property][raa][s
             CHECK(canonical_top(z));
         }
         // two tops, also two whose huge coefficients cancel
-        const isf_raa M = {-T.c, -T.u, -T.v, -T.t, T.k};
+        const isf_raa M = {-T.c, -T.u, -T.v, -T.t, T.k, -T.hi, -T.lo};
         for (const Bin &op : bin) {
             isf_raa z1, z2;
             op.f(&z1, &T, &T);

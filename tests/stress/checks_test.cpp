@@ -12,6 +12,7 @@ isf_raa_fn g_real = nullptr;
 void centre_only(const isf_raa xyz[3], const double* params, isf_raa* out) {
     g_real(xyz, params, out);
     out->u = out->v = out->t = out->k = 0;
+    out->lo = out->hi = out->c;
 }
 
 } // namespace

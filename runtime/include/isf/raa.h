@@ -3,18 +3,33 @@
  *
  * A value is  x = c + u*eu + v*ev + t*et + k*ek  with eu, ev, et in [-1, 1] shared by every value of one
  * cell evaluation (the cell's image-plane u, v and depth t, Gamito & Maddock 2005, eq. 2) and ek private
- * to the value (k >= 0).  Its range is [c - R, c + R] with R = |u| + |v| + |t| + k (eq. 3).
+ * to the value (k >= 0), together with a hull [lo, hi]: an interval that holds every value too.  The
+ * affine part's range is [c - R, c + R] with R = |u| + |v| + |t| + k (eq. 3); the value's range is the
+ * intersection of the two.  The affine part keeps the correlation between values (x - x is 0); the
+ * hull knows what an affine form cannot say: that a sum of exponentials is positive, that the result of
+ * an overflow is still above some bound.  Every rule computes both, the affine result from the affine
+ * operands, the hull from the operands' ranges, and every rule that needs a domain (log, sqrt, pow,
+ * recip, div) or a decision (min, max, comparisons) uses the intersected range.
  *
  * Contract of every operation (tested by tests/property):
  *   if each operand encloses a set of doubles, the result encloses the double that the point kernel
  *   computes for every combination of them, and the exact real result too, under round-to-nearest.
  * Rounding is accounted for explicitly: every coefficient's rounding error, the point kernel's own
  * rounding (1 ulp for + - * / sqrt, 2 ulps for libm calls) and the error of the approximation are added
- * to k, which is finally rounded up by a relative 2^-46 plus DBL_MIN.  No rounding-mode switch is needed.
+ * to k, which is finally rounded up by a relative 2^-46 plus DBL_MIN; hull ends are rounded outward by
+ * the same margins.  No rounding-mode switch is needed.
  *
- * Special values: a value with any non-finite coefficient is "top", the whole real line (the cell cannot
- * be excluded; it must be refined).  Every operation returns the canonical top {NaN, 0, 0, 0, inf} when
- * an operand is top or its own result overflows.
+ * Special values.  The affine part is either finite or "affine top" (the canonical c = NaN, u = v = t =
+ * 0, k = inf): overflow, or an operand whose affine part is top.  The hull may then still be a
+ * half-line: exp of a range whose upper end overflows is [e^lo, +inf], and a cell can be excluded on
+ * the other side.  A half-line holds the doubles +inf (or -inf) too, never NaN.  A value that may be
+ * NaN (inf - inf, 0 * inf, sin(inf)) is "top": affine top and the hull [-inf, +inf], the whole line (the
+ * cell cannot be excluded; it must be refined).  A finite hull with an affine top is turned into an
+ * affine form with only the private symbol (the hull, as an interval), so that later operations keep
+ * affine arithmetic going.
+ *
+ * Values made outside these rules must give lo and hi (isf_raa_make sets them to the affine range); the
+ * rAA kernels read only the affine part of their inputs xyz (isf_raa_var).
  *
  * Booleans (results of comparisons) are tri-state values in the same struct: false = {0,..,k=0},
  * true = {1,..,k=0}, undecided = {0.5,..,k=0.5}; i.e. the interval [lo, hi] within {0, 1}.
@@ -36,15 +51,24 @@ typedef struct isf_raa {
     double v; /* shared symbol e_v: image-plane vertical */
     double t; /* shared symbol e_t: depth */
     double k; /* private symbol, k >= 0 */
+    double lo, hi; /* the hull: lo <= every value <= hi (either may be infinite) */
 } isf_raa;
 
 /* ---- construction and queries ---- */
 void isf_raa_const(isf_raa *z, double c);
 void isf_raa_top(isf_raa *z);
+/* The affine form c + u eu + v ev + t et + k ek (k >= 0), its hull the affine range. */
+void isf_raa_make(isf_raa *z, double c, double u, double v, double t, double k);
+/* A coordinate of the cell (a kernel's input): x's affine part; its lo and hi are not read. */
+void isf_raa_var(isf_raa *z, const isf_raa *x);
+/* 1 for top: the whole line, NaN included (affine top and no bound on either side). */
 int isf_raa_is_top(const isf_raa *x);
-/* An upper bound of R = |u| + |v| + |t| + k (the variance <f> of eq. 3b). */
+/* 1 when the affine part is finite (its coefficients can be used); 0 for affine top, half-lines too. */
+int isf_raa_affine_ok(const isf_raa *x);
+/* An upper bound of the half-width of the range: the affine R = |u| + |v| + |t| + k (the variance <f>
+ * of eq. 3b), or half the hull's width where that is smaller; inf for a half-line. */
 double isf_raa_radius(const isf_raa *x);
-/* lo <= every enclosed value <= hi; (-inf, inf) for top. */
+/* lo <= every enclosed value <= hi: the affine range and the hull intersected; (-inf, inf) for top. */
 void isf_raa_range(const isf_raa *x, double *lo, double *hi);
 /* 1 when 0 may lie in the range (top included). */
 int isf_raa_may_contain_zero(const isf_raa *x);
