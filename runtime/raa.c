@@ -59,9 +59,10 @@ static inline void set_exact(isf_raa *z, double c) {
 /* A double >= s (resp. <= s) as real numbers, for s the rounded value of a real sum. */
 static inline double next_up(double s) { return s + (fabs(s) * 0x1p-50 + 0x1p-1060); }
 static inline double next_down(double s) { return s - (fabs(s) * 0x1p-50 + 0x1p-1060); }
-/* The same for hull ends, which may be infinite (an infinite end stays as it is). */
-static inline double hup(double s) { return fabs(s) < INFINITY ? next_up(s) : s; }
-static inline double hdn(double s) { return fabs(s) < INFINITY ? next_down(s) : s; }
+/* The same for a hull end s = fl(p op q) of doubles p, q (one rounding: 2 ulps cover the point kernel's
+ * double, below or above by monotone rounding, and the exact real result); an infinite end stays. */
+static inline double hup(double s) { return fabs(s) < INFINITY ? s + (fabs(s) * 0x1p-51 + 0x1p-1070) : s; }
+static inline double hdn(double s) { return fabs(s) < INFINITY ? s - (fabs(s) * 0x1p-51 + 0x1p-1070) : s; }
 
 /* Rigorous interval [a, b] of the affine part of a value that is not affine top. */
 static inline void affine_bounds(const isf_raa *x, double *a, double *b) {
@@ -464,10 +465,12 @@ static void emit_interval(isf_raa *z, double lo, double hi) {
     *z = r;
 }
 
-/* [lo, hi] widened by rel relative (the libm error of the values and the point kernel's rounding). */
+/* [lo, hi] widened by rel relative (the libm error of the values and the point kernel's rounding), and
+ * by 16 subnormal ulps absolute (below DBL_MIN the error of a libm value is absolute: an ulp of 2^-1074;
+ * an absolute DBL_MIN here would double a result near underflow). */
 static inline void widen(double *lo, double *hi, double rel) {
-    if (fabs(*lo) < INFINITY) *lo -= 2 * rel * fabs(*lo) + DBL_MIN;
-    if (fabs(*hi) < INFINITY) *hi += 2 * rel * fabs(*hi) + DBL_MIN;
+    if (fabs(*lo) < INFINITY) *lo -= 2 * rel * fabs(*lo) + 0x1p-1070;
+    if (fabs(*hi) < INFINITY) *hi += 2 * rel * fabs(*hi) + 0x1p-1070;
 }
 
 /*

@@ -112,6 +112,25 @@ TEST_CASE("Progressive, ray-cast and reference renders agree on every example", 
     }
 }
 
+TEST_CASE("A log-sum-exp blend against the reference: no false hit, nothing missed", "[golden][agreement][hull]") {
+    // examples/lse_blend.isf: exponentials from e^-100 to e^100 over the bounds.  Before the hull its
+    // ranges collapsed (a sum of exponentials whose range crossed zero, a log at log(DBL_MIN)) and in
+    // bigger models of the kind every pixel "hit"; here every pixel must be the reference's.
+    std::string src = read_text(source_path("examples/lse_blend.isf"));
+    Rendered prog = render(src, 200, 150), ref = render(src, 200, 150, ISF_METHOD_REFERENCE);
+    REQUIRE(prog.stats.done);
+    long false_hits = 0, missed = 0;
+    for (size_t p = 0; p < prog.coverage.size(); p++) {
+        bool a = prog.coverage[p] != 0, b = ref.coverage[p] != 0;
+        false_hits += a && !b;
+        missed += b && !a;
+    }
+    INFO("the reference covers " << covered(ref) << " pixels; false hits " << false_hits << ", missed " << missed);
+    CHECK(covered(ref) > 5000);
+    CHECK(false_hits == 0);
+    CHECK(missed == 0);
+}
+
 TEST_CASE("Snapshots refine: coverage error against the final image never grows", "[golden][progressive]") {
     for (const char* name : {"examples/sphere.isf", "examples/csg.isf", "examples/gyroid.isf"}) {
         SceneRenderer sr(read_text(source_path(name)), 200, 150);
