@@ -38,6 +38,9 @@
 /* helpers                                                                                        */
 
 static inline double up(double x) { return x * (1.0 + 0x1p-46) + DBL_MIN; }
+/* min and max of two doubles that are not NaN (fmin and fmax are calls into libm) */
+static inline double dmin(double a, double b) { return a < b ? a : b; }
+static inline double dmax(double a, double b) { return a > b ? a : b; }
 static inline double rad(const isf_raa *x) { return fabs(x->u) + fabs(x->v) + fabs(x->t) + x->k; }
 /* the affine part is unusable (affine top); the hull may still bound the value */
 static inline int top_in(const isf_raa *x) { return !(fabs(x->c) + rad(x) < INFINITY); }
@@ -51,10 +54,20 @@ static inline void set_top(isf_raa *z) {
     z->lo = -INFINITY;
     z->hi = INFINITY;
 }
+/* The hull (-inf, +inf) beside a finite affine part means "no more than the affine range": the value's
+ * range is then computed from the affine part when a rule needs it.  Values made without information
+ * beyond their affine range carry it (exact values, coordinates, linear combinations of such values),
+ * so that the linear rules stay as cheap as without a hull.  Any other hull of a value with a finite
+ * affine part is stored intersected with the affine range: reading the range is then two loads. */
+static inline int neutral(const isf_raa *x) { return x->lo == -INFINITY && x->hi == INFINITY; }
+static inline void set_neutral(isf_raa *z) {
+    z->lo = -INFINITY;
+    z->hi = INFINITY;
+}
 static inline void set_exact(isf_raa *z, double c) {
     z->c = c;
     z->u = z->v = z->t = z->k = 0.0;
-    z->lo = z->hi = c;
+    set_neutral(z); /* (its affine range is [c, c]) */
 }
 /* A double >= s (resp. <= s) as real numbers, for s the rounded value of a real sum. */
 static inline double next_up(double s) { return s + (fabs(s) * 0x1p-50 + 0x1p-1060); }
@@ -76,9 +89,19 @@ static inline void affine_bounds(const isf_raa *x, double *a, double *b) {
     }
 }
 
-/* The range [a, b] of a value: the affine range (when the affine part is finite) and the hull
- * intersected.  Either end may be infinite for affine top. */
+/* The range [a, b] of a value: its stored range when that is finite, else the affine range (when the
+ * affine part is finite) intersected with the hull.  Either end may be infinite for affine top. */
+static void bounds_from_affine(const isf_raa *x, double *a, double *b);
 static inline void bounds(const isf_raa *x, double *a, double *b) {
+    double lo = x->lo, hi = x->hi;
+    if (lo > -INFINITY && hi < INFINITY && lo <= hi) {
+        *a = lo;
+        *b = hi;
+        return;
+    }
+    bounds_from_affine(x, a, b);
+}
+static void bounds_from_affine(const isf_raa *x, double *a, double *b) {
     double lo = x->lo, hi = x->hi;
     if (!(lo <= hi)) lo = -INFINITY, hi = INFINITY; /* (NaN ends: nothing known from the hull) */
     if (!top_in(x)) {
@@ -92,10 +115,45 @@ static inline void bounds(const isf_raa *x, double *a, double *b) {
     *b = hi;
 }
 
-/* Sets the hull of z (whose affine part is set) to [lo, hi]: NaN ends make z top.  An affine top with a
- * finite hull becomes the hull as an affine form (its private symbol), so later rules keep the affine
- * arithmetic going; a hull that is the whole line with an affine top is top. */
+/* Sets the hull of z (whose affine part is set) to [lo, hi], intersected with z's affine range; NaN
+ * ends make z top.  An affine top with a finite hull becomes the hull as an affine form (its private
+ * symbol), so later rules keep the affine arithmetic going; a hull that is the whole line with an
+ * affine top is top. */
 static void emit_interval(isf_raa *z, double lo, double hi);
+/* The same for the interval image of a unary rule over its operand's range: it lies within the
+ * result's affine range already (the affine result encloses f over that range), so it is stored as it
+ * is. */
+/* Whether a hull [lo, hi] says more than the affine range [a, b] it lies in: one of its ends is inside
+ * by more than 2^-30 of the affine width (beyond rounding), or it tells a sign the affine range does
+ * not.  Otherwise the value is left neutral: its range is the affine range (no wider, to rounding), and
+ * the linear rules after it keep their fast path. */
+static inline int informative(double lo, double hi, double a, double b) {
+    if ((a < 0.0 && lo >= 0.0) || (b > 0.0 && hi <= 0.0)) return 1; /* a sign the affine form cannot tell */
+    double w = 0x1p-30 * (b - a);
+    return lo - a > w || b - hi > w;
+}
+static inline void set_image(isf_raa *z, double lo, double hi) {
+    if (lo != lo || hi != hi) {
+        set_top(z);
+        return;
+    }
+    if (lo > hi) lo = -INFINITY, hi = INFINITY; /* (no image: nothing known from it) */
+    if (top_in(z)) {
+        if (lo > -INFINITY && hi < INFINITY) {
+            emit_interval(z, lo, hi);
+            return;
+        }
+        set_affine_top(z);
+    } else {
+        double r = rad(z); /* (for the decision only: no margins needed) */
+        if (!informative(lo, hi, z->c - r, z->c + r)) {
+            set_neutral(z);
+            return;
+        }
+    }
+    z->lo = lo;
+    z->hi = hi;
+}
 static inline void set_hull(isf_raa *z, double lo, double hi) {
     if (lo != lo || hi != hi) {
         set_top(z);
@@ -108,19 +166,28 @@ static inline void set_hull(isf_raa *z, double lo, double hi) {
             return;
         }
         set_affine_top(z);
+    } else {
+        double a, b;
+        affine_bounds(z, &a, &b);
+        if (!informative(lo, hi, a, b)) {
+            set_neutral(z);
+            return;
+        }
+        if (a > lo) lo = a;
+        if (b < hi) hi = b;
+        if (lo > hi) lo = a, hi = b; /* (cannot be for sound operands) */
     }
     z->lo = lo;
     z->hi = hi;
 }
 
 /* z->c, u, v, t are set; kk >= 0 is the private part plus explicit error terms; rel (in units of U)
- * is added over the magnitude of every coefficient.  The hull is left open (the whole line): the rule
+ * is added over the magnitude of every coefficient.  The hull is left neutral: a rule with more to say
  * sets it after. */
 static inline void finish(isf_raa *z, double kk, double rel) {
     double mag = fabs(z->c) + fabs(z->u) + fabs(z->v) + fabs(z->t) + kk;
     z->k = up(kk + rel * U * mag);
-    z->lo = -INFINITY;
-    z->hi = INFINITY;
+    set_neutral(z);
     if (!(fabs(z->c) + rad(z) < INFINITY)) set_affine_top(z);
 }
 
@@ -140,10 +207,8 @@ void isf_raa_make(isf_raa *z, double c, double u, double v, double t, double k) 
     z->v = v;
     z->t = t;
     z->k = k;
-    z->lo = -INFINITY;
-    z->hi = INFINITY;
+    set_neutral(z); /* (its range: the affine range) */
     if (top_in(z) || !(k >= 0.0)) set_top(z);
-    else affine_bounds(z, &z->lo, &z->hi);
 }
 void isf_raa_var(isf_raa *z, const isf_raa *x) { isf_raa_make(z, x->c, x->u, x->v, x->t, x->k); }
 int isf_raa_is_top(const isf_raa *x) {
@@ -201,16 +266,16 @@ static inline void hull_scale(double a, double b, double c, double *lo, double *
         *lo = *hi = NAN;
         return;
     }
-    *lo = hdn(fmin(p, q));
-    *hi = hup(fmax(p, q));
+    *lo = hdn(dmin(p, q));
+    *hi = hup(dmax(p, q));
 }
 
 void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
-    double lo, hi;
-    hull_add(x, y, &lo, &hi);
     isf_raa r;
+    int plain = neutral(x) && neutral(y); /* (then the sum's affine range is all a hull could say) */
     if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
         set_affine_top(&r);
+        plain = 0;
     } else {
         r.c = x->c + y->c;
         r.u = x->u + y->u;
@@ -218,16 +283,20 @@ void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         r.t = x->t + y->t;
         finish(&r, x->k + y->k, 2); /* U per coefficient; U for the point kernel's rounding */
     }
-    set_hull(&r, lo, hi);
+    if (!plain) {
+        double lo, hi;
+        hull_add(x, y, &lo, &hi);
+        set_hull(&r, lo, hi);
+    }
     *z = r;
 }
 
 void isf_raa_sub(isf_raa *z, const isf_raa *x, const isf_raa *y) {
-    double lo, hi;
-    hull_sub(x, y, &lo, &hi);
     isf_raa r;
+    int plain = neutral(x) && neutral(y);
     if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
         set_affine_top(&r);
+        plain = 0;
     } else {
         r.c = x->c - y->c;
         r.u = x->u - y->u;
@@ -235,7 +304,11 @@ void isf_raa_sub(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         r.t = x->t - y->t;
         finish(&r, x->k + y->k, 2);
     }
-    set_hull(&r, lo, hi);
+    if (!plain) {
+        double lo, hi;
+        hull_sub(x, y, &lo, &hi);
+        set_hull(&r, lo, hi);
+    }
     *z = r;
 }
 
@@ -243,7 +316,7 @@ void isf_raa_neg(isf_raa *z, const isf_raa *x) {
     isf_raa r = {-x->c, -x->u, -x->v, -x->t, x->k, -x->hi, -x->lo}; /* exact */
     if (top_in(&r)) {
         set_affine_top(&r);
-        set_hull(&r, r.lo, r.hi);
+        set_image(&r, r.lo, r.hi);
     }
     *z = r;
 }
@@ -253,9 +326,6 @@ void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
         set_top(z);
         return;
     }
-    double a, b, lo, hi;
-    bounds(x, &a, &b);
-    hull_scale(a, b, c, &lo, &hi);
     isf_raa r;
     if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
         set_affine_top(&r);
@@ -265,20 +335,19 @@ void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
         r.v = x->v * c;
         r.t = x->t * c;
         finish(&r, fabs(c) * x->k, 2);
-        if (!isfinite(c)) set_affine_top(&r);
+        if (neutral(x)) {
+            *z = r;
+            return;
+        }
     }
-    set_hull(&r, lo, hi);
+    double a, b, lo, hi;
+    bounds(x, &a, &b);
+    hull_scale(a, b, c, &lo, &hi);
+    set_image(&r, lo, hi);
     *z = r;
 }
 
 void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
-    double a, b;
-    bounds(x, &a, &b);
-    double p = a / c, q = b / c, lo = NAN, hi = NAN;
-    if (p == p && q == q && c != 0.0) { /* (x / 0 may be NaN: 0 / 0) */
-        lo = hdn(fmin(p, q));
-        hi = hup(fmax(p, q));
-    }
     isf_raa r;
     if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
         set_affine_top(&r);
@@ -288,8 +357,19 @@ void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
         r.v = x->v / c;
         r.t = x->t / c;
         finish(&r, x->k / fabs(c), 2);
+        if (neutral(x) && c != 0.0) {
+            *z = r;
+            return;
+        }
     }
-    set_hull(&r, lo, hi);
+    double a, b;
+    bounds(x, &a, &b);
+    double p = a / c, q = b / c, lo = NAN, hi = NAN;
+    if (p == p && q == q && c != 0.0) { /* (x / 0 may be NaN: 0 / 0) */
+        lo = hdn(fmin(p, q));
+        hi = hup(fmax(p, q));
+    }
+    set_image(&r, lo, hi);
     *z = r;
 }
 
@@ -305,8 +385,8 @@ static inline void hull_mul(double a, double b, double c, double d, double *lo, 
         *lo = *hi = NAN;
         return;
     }
-    *lo = hdn(fmin(fmin(p1, p2), fmin(p3, p4)));
-    *hi = hup(fmax(fmax(p1, p2), fmax(p3, p4)));
+    *lo = hdn(dmin(dmin(p1, p2), dmin(p3, p4)));
+    *hi = hup(dmax(dmax(p1, p2), dmax(p3, p4)));
 }
 
 void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
@@ -321,11 +401,11 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         return;
     }
     double lx, hx, ly, hy, lo, hi;
-    bounds(x, &lx, &hx);
-    bounds(y, &ly, &hy);
-    hull_mul(lx, hx, ly, hy, &lo, &hi);
     isf_raa r;
     if (top_in(x) || top_in(y)) {
+        bounds(x, &lx, &hx);
+        bounds(y, &ly, &hy);
+        hull_mul(lx, hx, ly, hy, &lo, &hi);
         set_affine_top(&r);
         set_hull(&r, lo, hi);
         *z = r;
@@ -351,26 +431,22 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     double err = 2 * U * (fabs(cc) + diag) + U * (fabs(a1) + fabs(a2) + fabs(b1) + fabs(b2) + fabs(c1) + fabs(c2)) +
                  8 * U * rr;
     finish(&r, kk + err, 2);
-    set_hull(&r, lo, hi);
+    /* The interval product: it can be narrower only when an operand carries a hull, or when the
+     * product of the radii is comparable to the linear part (otherwise both are about
+     * |x.c| ry + |y.c| rx): the test spares the common case its cost. */
+    if (!neutral(x) || !neutral(y) || rr >= 0.5 * (fabs(x->c) * ry + fabs(y->c) * rx)) {
+        bounds(x, &lx, &hx);
+        bounds(y, &ly, &hy);
+        hull_mul(lx, hx, ly, hy, &lo, &hi);
+        set_hull(&r, lo, hi);
+    }
     *z = r;
 }
 
-void isf_raa_square(isf_raa *z, const isf_raa *x) {
-    double a, b, lo, hi;
-    bounds(x, &a, &b);
-    if (a >= 0.0) lo = a * a, hi = b * b;
-    else if (b <= 0.0) lo = b * b, hi = a * a;
-    else lo = 0.0, hi = fmax(a * a, b * b);
-    lo = fmax(hdn(lo), 0.0);
-    hi = hup(hi);
-    isf_raa r;
-    if (top_in(x)) {
-        set_affine_top(&r);
-        set_hull(&r, lo, hi);
-        *z = r;
-        return;
-    }
+/* The affine square of a value that is not affine top (the result's hull left neutral). */
+static void square_affine(isf_raa *z, const isf_raa *x) {
     /* x = c + d with |d| <= R: x^2 = c^2 + 2c*d + d^2 and d^2 lies in [0, R^2]. */
+    isf_raa r;
     double R = rad(x);
     R = R == 0.0 ? 0.0 : up(R);
     double h = 0.5 * (R * R);
@@ -382,7 +458,38 @@ void isf_raa_square(isf_raa *z, const isf_raa *x) {
     r.t = two_c * x->t;
     double kk = fabs(two_c) * x->k + h;
     finish(&r, kk + U * cc + 2 * U * h, 2);
-    set_hull(&r, lo, hi);
+    *z = r;
+}
+
+void isf_raa_square(isf_raa *z, const isf_raa *x) {
+    double a, b, lo, hi;
+    if (neutral(x) && !top_in(x)) {
+        /* the affine range, from the radius the affine square needs too */
+        double R = rad(x);
+        R = R == 0.0 ? 0.0 : up(R);
+        a = x->c - R;
+        b = x->c + R;
+        if (R != 0.0) {
+            a = next_down(a);
+            b = next_up(b);
+        }
+    } else {
+        bounds(x, &a, &b);
+    }
+    if (a >= 0.0) lo = a * a, hi = b * b;
+    else if (b <= 0.0) lo = b * b, hi = a * a;
+    else lo = 0.0, hi = dmax(a * a, b * b);
+    lo = dmax(hdn(lo), 0.0);
+    hi = hup(hi);
+    isf_raa r;
+    if (top_in(x)) {
+        set_affine_top(&r);
+        set_image(&r, lo, hi);
+        *z = r;
+        return;
+    }
+    square_affine(&r, x);
+    set_image(&r, lo, hi);
     *z = r;
 }
 
@@ -489,7 +596,7 @@ static void emit(isf_raa *z, const isf_raa *x, double alpha, const ebounds *e, d
     r.t = alpha * x->t;
     finish(&r, fabs(alpha) * x->k + delta, 2);
     if (!(e->lo > -INFINITY && e->hi < INFINITY) || !isfinite(alpha)) set_affine_top(&r);
-    set_hull(&r, ilo, ihi);
+    set_image(&r, ilo, ihi);
     *z = r;
 }
 
@@ -497,7 +604,7 @@ static void emit(isf_raa *z, const isf_raa *x, double alpha, const ebounds *e, d
 static inline void hull_only(isf_raa *z, double lo, double hi) {
     isf_raa r;
     set_affine_top(&r);
-    set_hull(&r, lo, hi);
+    set_image(&r, lo, hi);
     *z = r;
 }
 
@@ -711,7 +818,7 @@ void isf_raa_powi(isf_raa *z, const isf_raa *x, int n) {
         *z = *x;
         if (top_in(z)) { /* the canonical affine top, the hull kept */
             set_affine_top(z);
-            set_hull(z, lo, hi);
+            set_image(z, lo, hi);
         }
         return;
     }
@@ -953,22 +1060,23 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
 
 static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     double lx, hx, ly, hy;
-    bounds(x, &lx, &hx);
-    bounds(y, &ly, &hy);
-    /* disjoint ranges decide at once (the hulls may decide where the affine difference cannot) */
-    if (hx <= ly) { /* x <= y everywhere */
-        *z = is_max ? *y : *x;
-        return;
-    }
-    if (hy <= lx) { /* x >= y everywhere */
-        *z = is_max ? *x : *y;
-        return;
-    }
-    /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
-    double lo = is_max ? fmax(lx, ly) : fmin(lx, ly), hi = is_max ? fmax(hx, hy) : fmin(hx, hy);
-    if (top_in(x) || top_in(y)) {
-        hull_only(z, lo, hi);
-        return;
+    int plain = neutral(x) && neutral(y) && !top_in(x) && !top_in(y);
+    if (!plain) {
+        /* disjoint ranges decide at once (the hulls may decide where the affine difference cannot) */
+        bounds(x, &lx, &hx);
+        bounds(y, &ly, &hy);
+        if (hx <= ly) { /* x <= y everywhere */
+            *z = is_max ? *y : *x;
+            return;
+        }
+        if (hy <= lx) { /* x >= y everywhere */
+            *z = is_max ? *x : *y;
+            return;
+        }
+        if (top_in(x) || top_in(y)) {
+            hull_only(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
+            return;
+        }
     }
     isf_raa d;
     isf_raa_sub(&d, x, y);
@@ -991,7 +1099,12 @@ static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     else
         isf_raa_sub(&r, &s, &ad);
     isf_raa_scale(z, &r, 0.5);
-    set_hull(z, lo, hi);
+    /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
+    if (plain) {
+        bounds(x, &lx, &hx);
+        bounds(y, &ly, &hy);
+    }
+    set_hull(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
 }
 
 void isf_raa_min(isf_raa *z, const isf_raa *x, const isf_raa *y) { minmax(z, x, y, 0); }
@@ -1023,7 +1136,7 @@ void isf_raa_fract(isf_raa *z, const isf_raa *x) {
         isf_raa r = *x;
         r.c = x->c - fa;
         finish(&r, x->k, 2);
-        set_hull(&r, hdn(a - fa), hup(b - fa));
+        set_image(&r, hdn(a - fa), hup(b - fa));
         *z = r;
     } else {
         /* [0, 1]: x - floor(x) rounds to 1 for tiny negative x */

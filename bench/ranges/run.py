@@ -15,6 +15,7 @@ does not (false hits, "dilation") and the other way round ("erosion").  A render
 import argparse
 import json
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -37,9 +38,9 @@ def render(isfc, model, out, args, method="progressive", aov=None):
 
 
 def twin(name):
-    if name.startswith("lse"):
+    if re.fullmatch(r"lse\d+_s\d+", name):
         return "min" + name[3:]
-    if name.startswith("sminexp10_") or name.startswith("smin10_"):
+    if re.fullmatch(r"smin(exp)?10_s\d+", name):
         return "min10_" + name.split("_", 1)[1]
     return None
 
