@@ -1,6 +1,8 @@
 # Benchmarks (never pass/fail tests): figures go to BENCHMARKS.md.
 add_executable(jit_bench jit_bench.cpp)
 target_link_libraries(jit_bench PRIVATE isf_compiler)
+add_executable(raa_loop raa_loop.cpp)
+target_link_libraries(raa_loop PRIVATE isf_compiler)
 add_executable(ranges ranges.cpp)
 target_link_libraries(ranges PRIVATE isf_compiler)
 add_executable(tightness tightness.cpp)
