@@ -103,7 +103,8 @@ isf_status isf_surface_compile_file(const char *path, isf_surface **out);
 /* The descriptor that `isfc compile FILE.isf -o surface.o --name NAME` emits into the object file as
  * the constant `const isf_aot_surface isf_aot_NAME`, beside the kernels: declare it
  * `extern const isf_aot_surface isf_aot_NAME;` and link the object.  Not to be filled in by hand. */
-#define ISF_AOT_ABI 1
+/* 2: the rAA value (isf/raa.h) carries its hull, lo and hi (56 bytes; 40 in 1). */
+#define ISF_AOT_ABI 2
 typedef struct isf_aot_surface {
     uint32_t abi;          /* ISF_AOT_ABI */
     uint32_t nparams;
