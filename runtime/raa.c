@@ -115,14 +115,6 @@ static void bounds_from_affine(const isf_raa *x, double *a, double *b) {
     *b = hi;
 }
 
-/* Sets the hull of z (whose affine part is set) to [lo, hi], intersected with z's affine range; NaN
- * ends make z top.  An affine top with a finite hull becomes the hull as an affine form (its private
- * symbol), so later rules keep the affine arithmetic going; a hull that is the whole line with an
- * affine top is top. */
-static void emit_interval(isf_raa *z, double lo, double hi);
-/* The same for the interval image of a unary rule over its operand's range: it lies within the
- * result's affine range already (the affine result encloses f over that range), so it is stored as it
- * is. */
 /* Whether a hull [lo, hi] says more than the affine range [a, b] it lies in: one of its ends is inside
  * by more than 2^-30 of the affine width (beyond rounding), or it tells a sign the affine range does
  * not.  Otherwise the value is left neutral: its range is the affine range (no wider, to rounding), and
@@ -132,7 +124,16 @@ static inline int informative(double lo, double hi, double a, double b) {
     double w = 0x1p-30 * (b - a);
     return lo - a > w || b - hi > w;
 }
-static inline void set_image(isf_raa *z, double lo, double hi) {
+
+/* Sets the hull of z (whose affine part is set) to [lo, hi]; NaN ends make z top.  An affine top with a
+ * finite hull becomes the hull as an affine form (its private symbol), so later rules keep the affine
+ * arithmetic going; a hull that is the whole line with an affine top is top.  With a finite affine
+ * part, intersect: the hull is intersected with z's rigorous affine range (set_hull, for binary rules,
+ * whose affine result may be the tighter one); without, it is stored as it is (set_image, for the
+ * interval image of a unary rule over its operand's range: it lies within the result's affine range
+ * already, since the affine result encloses f over that range). */
+static void emit_interval(isf_raa *z, double lo, double hi);
+static inline void store_hull(isf_raa *z, double lo, double hi, int intersect) {
     if (lo != lo || hi != hi) {
         set_top(z);
         return;
@@ -144,6 +145,16 @@ static inline void set_image(isf_raa *z, double lo, double hi) {
             return;
         }
         set_affine_top(z);
+    } else if (intersect) {
+        double a, b;
+        affine_bounds(z, &a, &b);
+        if (!informative(lo, hi, a, b)) {
+            set_neutral(z);
+            return;
+        }
+        if (a > lo) lo = a;
+        if (b < hi) hi = b;
+        if (lo > hi) lo = a, hi = b; /* (cannot be for sound operands) */
     } else {
         double r = rad(z); /* (for the decision only: no margins needed) */
         if (!informative(lo, hi, z->c - r, z->c + r)) {
@@ -154,32 +165,8 @@ static inline void set_image(isf_raa *z, double lo, double hi) {
     z->lo = lo;
     z->hi = hi;
 }
-static inline void set_hull(isf_raa *z, double lo, double hi) {
-    if (lo != lo || hi != hi) {
-        set_top(z);
-        return;
-    }
-    if (lo > hi) lo = -INFINITY, hi = INFINITY; /* (no image: nothing known from it) */
-    if (top_in(z)) {
-        if (lo > -INFINITY && hi < INFINITY) {
-            emit_interval(z, lo, hi);
-            return;
-        }
-        set_affine_top(z);
-    } else {
-        double a, b;
-        affine_bounds(z, &a, &b);
-        if (!informative(lo, hi, a, b)) {
-            set_neutral(z);
-            return;
-        }
-        if (a > lo) lo = a;
-        if (b < hi) hi = b;
-        if (lo > hi) lo = a, hi = b; /* (cannot be for sound operands) */
-    }
-    z->lo = lo;
-    z->hi = hi;
-}
+static inline void set_hull(isf_raa *z, double lo, double hi) { store_hull(z, lo, hi, 1); }
+static inline void set_image(isf_raa *z, double lo, double hi) { store_hull(z, lo, hi, 0); }
 
 /* z->c, u, v, t are set; kk >= 0 is the private part plus explicit error terms; rel (in units of U)
  * is added over the magnitude of every coefficient.  The hull is left neutral: a rule with more to say

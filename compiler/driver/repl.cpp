@@ -721,8 +721,9 @@ int cmd_repl(const Args& a) {
         // error no further line can mend
         if (repl::input_complete(pending) || trim(line).empty()) {
             // (without the blank lines after it: an error at its end points at its last line)
-            in.remember(trim_right(pending));
-            repl.definitions(trim_right(pending), "<stdin>", pending_first);
+            std::string input = trim_right(pending);
+            in.remember(input);
+            repl.definitions(input, "<stdin>", pending_first);
             pending.clear();
         }
         if (g_interrupted.load() && !interactive) break;

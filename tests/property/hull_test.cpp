@@ -118,7 +118,7 @@ TEST_CASE("Hull: the range is the intersection, and decisions use it", "[propert
     CHECK(!isf_raa_may_contain_zero(&x));
     CHECK(isf_raa_radius(&x) <= 0.75 * (1 + 1e-12));
     // sqrt and log take their domain from it: no clamping at 0 / DBL_MIN
-    isf_raa s, l, r, m, c, zero = affine(0, 0), one = affine(1, 0);
+    isf_raa s, l, r, m, c, zero = affine(0, 0);
     isf_raa_sqrt(&s, &x);
     range(s, lo, hi);
     CHECK(lo >= std::sqrt(0.5) - 1e-12);
@@ -146,7 +146,6 @@ TEST_CASE("Hull: the range is the intersection, and decisions use it", "[propert
     isf_raa_sub(&d, &x, &x);
     range(d, lo, hi);
     CHECK(hi - lo < 1e-12);
-    (void)one;
 }
 
 TEST_CASE("Hull: the two-sphere log-sum-exp blend has a tight range", "[property][hull]") {
