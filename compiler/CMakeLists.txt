@@ -1,7 +1,7 @@
 # The compiler: lowering, passes, interpreter, LLVM code generation and JIT, and the isfc driver.
 # Only codegen.cpp, jit.cpp and aot.cpp include LLVM headers.
 add_library(isf_compiler STATIC
-  graph.cpp lower.cpp pipeline.cpp interp.cpp interval.cpp frontend.cpp
+  graph.cpp lower.cpp prune.cpp pipeline.cpp interp.cpp interval.cpp frontend.cpp
   passes/fold.cpp passes/simplify.cpp passes/cse.cpp passes/dce.cpp
   codegen.cpp jit.cpp aot.cpp api.cpp)
 target_include_directories(isf_compiler PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/compiler

@@ -16,6 +16,7 @@
 #include "aot.hpp"
 
 #include "codegen.hpp"
+#include "prune.hpp"
 
 #include "isf/isf.h"
 
@@ -113,6 +114,8 @@ std::unique_ptr<llvm::TargetMachine> make_target_machine(const Target& t, llvm::
 struct DescriptorTypes {
     llvm::StructType* scene = nullptr;
     llvm::StructType* surface = nullptr;
+    llvm::StructType* prune = nullptr;
+    llvm::StructType* choice = nullptr;
 };
 
 DescriptorTypes descriptor_types(llvm::LLVMContext& ctx) {
@@ -138,8 +141,11 @@ DescriptorTypes descriptor_types(llvm::LLVMContext& ctx) {
                                              ptr, ptr, ptr,       // point, raa, value
                                              ptr, ptr,            // param_names, param_defaults
                                              t.scene,             // scene
+                                             ptr, ptr, ptr, ptr,  // point_spec, raa_spec, value_spec, prune
                                          },
                                          "struct.isf_aot_surface");
+    t.prune = llvm::StructType::create(ctx, {i32, i32, i32, ptr, ptr}, "struct.isf_prune_info");
+    t.choice = llvm::StructType::create(ctx, {i32, i32, i32}, "struct.isf_choice");
     return t;
 }
 
@@ -159,7 +165,14 @@ std::string check_layout(const llvm::DataLayout& dl, const DescriptorTypes& t) {
         offsetof(isf_aot_surface, point),       offsetof(isf_aot_surface, raa),
         offsetof(isf_aot_surface, value),       offsetof(isf_aot_surface, param_names),
         offsetof(isf_aot_surface, param_defaults), offsetof(isf_aot_surface, scene),
+        offsetof(isf_aot_surface, point_spec),  offsetof(isf_aot_surface, raa_spec),
+        offsetof(isf_aot_surface, value_spec),  offsetof(isf_aot_surface, prune),
     };
+    const size_t prune_offsets[] = {
+        offsetof(isf_prune_info, nodes),    offsetof(isf_prune_info, output), offsetof(isf_prune_info, nchoices),
+        offsetof(isf_prune_info, args),     offsetof(isf_prune_info, choices),
+    };
+    const size_t choice_offsets[] = {offsetof(isf_choice, node), offsetof(isf_choice, left), offsetof(isf_choice, right)};
     auto check = [&](llvm::StructType* ty, const size_t* offsets, size_t n, size_t size, const char* what) -> std::string {
         const llvm::StructLayout* sl = dl.getStructLayout(ty);
         if (ty->getNumElements() != n) return std::string(what) + ": the number of fields differs";
@@ -174,6 +187,8 @@ std::string check_layout(const llvm::DataLayout& dl, const DescriptorTypes& t) {
     std::string e = check(t.scene, scene_offsets, std::size(scene_offsets), sizeof(isf_scene), "isf_scene");
     if (e.empty())
         e = check(t.surface, surface_offsets, std::size(surface_offsets), sizeof(isf_aot_surface), "isf_aot_surface");
+    if (e.empty()) e = check(t.prune, prune_offsets, std::size(prune_offsets), sizeof(isf_prune_info), "isf_prune_info");
+    if (e.empty()) e = check(t.choice, choice_offsets, std::size(choice_offsets), sizeof(isf_choice), "isf_choice");
     return e;
 }
 
@@ -187,7 +202,7 @@ llvm::Constant* string_constant(llvm::Module& m, const std::string& s) {
 }
 
 void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, const Scene& sc, const AotOptions& opt,
-                    const KernelNames& names) {
+                    const KernelNames& names, const PruneTable& prune) {
     llvm::LLVMContext& ctx = m.getContext();
     llvm::Type* i32 = llvm::Type::getInt32Ty(ctx);
     llvm::Type* f64 = llvm::Type::getDoubleTy(ctx);
@@ -225,10 +240,30 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
                   vec3(sc.albedo), dbl(sc.ambient), dbl(sc.specular), dbl(sc.shininess), u32(uint32_t(sc.width)),
                   u32(uint32_t(sc.height)), vec3(sc.background), u32(uint32_t(bounds)), vec3(sc.bounds_center),
                   dbl(sc.bounds_radius), vec3(sc.bounds_min), vec3(sc.bounds_max)});
+    // the specialised kernels and the graph's choices, when it has some
+    llvm::Constant* null = llvm::ConstantPointerNull::get(ptr);
+    llvm::Constant *point_spec = null, *raa_spec = null, *value_spec = null, *prune_info = null;
+    if (!prune.empty() && !names.raa_spec.empty()) {
+        point_spec = m.getFunction(names.point_spec);
+        raa_spec = m.getFunction(names.raa_spec);
+        value_spec = m.getFunction(names.value_spec);
+        std::vector<llvm::Constant*> args, choices;
+        for (uint32_t a : prune.args) args.push_back(u32(a));
+        for (const isf_choice& c : prune.choices)
+            choices.push_back(llvm::ConstantStruct::get(t.choice, {u32(c.node), u32(c.left), u32(c.right)}));
+        llvm::Constant* args_array = private_array(i32, args, ".prune_args");
+        llvm::Constant* choices_array = private_array(t.choice, choices, ".prune_choices");
+        llvm::Constant* info = llvm::ConstantStruct::get(
+            t.prune, {u32(prune.choice_of.size()), u32(prune.output), u32(prune.choices.size()), args_array, choices_array});
+        auto* gv = new llvm::GlobalVariable(m, t.prune, true, llvm::GlobalValue::PrivateLinkage, info,
+                                            "isf_aot_" + opt.name + ".prune");
+        gv->setAlignment(llvm::Align(8));
+        prune_info = gv;
+    }
     llvm::Constant* desc = llvm::ConstantStruct::get(
         t.surface, {u32(ISF_AOT_ABI), u32(n), string_constant(m, opt.name), string_constant(m, opt.source),
                     m.getFunction(names.point), m.getFunction(names.raa), m.getFunction(names.value), names_array,
-                    defaults_array, scene});
+                    defaults_array, scene, point_spec, raa_spec, value_spec, prune_info});
     auto* gv = new llvm::GlobalVariable(m, t.surface, true, llvm::GlobalValue::ExternalLinkage, desc, "isf_aot_" + opt.name);
     gv->setAlignment(llvm::Align(8));
 }
@@ -253,9 +288,12 @@ bool compile_aot(const Graph& g, const Scene& scene, const AotOptions& opt, std:
     if (!tm_fast) return false;
 
     const std::string prefix = "isf_aot_" + opt.name;
-    KernelNames names{prefix + "_point", prefix + "_raa", prefix + "_value"};
+    KernelNames names{prefix + "_point", prefix + "_raa", prefix + "_value", {}, {}, {}};
+    PruneTable prune = prune_table(g);
+    if (!prune.empty())
+        names.point_spec = prefix + "_point_spec", names.raa_spec = prefix + "_raa_spec", names.value_spec = prefix + "_value_spec";
     llvm::LLVMContext ctx;
-    auto m = build_kernels(ctx, g, names, err);
+    auto m = build_kernels(ctx, g, names, err, &prune);
     if (!m) return false;
     m->setDataLayout(tm->createDataLayout());
     m->setTargetTriple(target.triple);
@@ -267,7 +305,7 @@ bool compile_aot(const Graph& g, const Scene& scene, const AotOptions& opt, std:
         err = "internal error: the descriptor's layout differs from isf.h's (" + layout + ")";
         return false;
     }
-    add_descriptor(*m, types, g, scene, opt, names);
+    add_descriptor(*m, types, g, scene, opt, names, prune);
     m->setPICLevel(llvm::PICLevel::BigPIC);
     std::string verr;
     llvm::raw_string_ostream os(verr);

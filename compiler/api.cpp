@@ -4,6 +4,7 @@
 // first use.
 #include "frontend.hpp"
 #include "jit.hpp"
+#include "prune.hpp"
 #include "scene_render.hpp"
 
 #include "isf_api_internal.h"
@@ -30,6 +31,8 @@ isf::Jit* process_jit(std::string& err) {
 struct Code {
     isf::Jit* jit;
     uint64_t handle;
+    std::shared_ptr<const isf::PruneTable> prune; // what the surface's prune info points into
+    isf_prune_info info{};
 };
 extern "C" void release_code(void* p) {
     auto* c = static_cast<Code*>(p);
@@ -75,12 +78,16 @@ isf_status compile_text(const std::string& text, const std::string& n, isf_surfa
         std::vector<double> defaults;
         for (const auto& p : fr->graph.params) names.push_back(p.name.c_str()), defaults.push_back(p.value);
         isf_scene sc = isf::scene_c(fr->scene);
-        auto* code = new Code{jit, k.handle};
+        auto* code = new Code{jit, k.handle, k.prune, {}};
         *out = isf_surface_make(n.c_str(), k.point, k.raa, k.value, int(names.size()), names.data(), defaults.data(), &sc,
                                 release_code, code);
         if (!*out) {
             release_code(code);
             return ISF_ERROR_MEMORY;
+        }
+        if (code->prune) {
+            code->info = code->prune->info();
+            isf__surface_set_prune(*out, k.point_spec, k.raa_spec, k.value_spec, &code->info);
         }
         return ISF_OK;
     } catch (const std::bad_alloc&) {

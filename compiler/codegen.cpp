@@ -13,6 +13,7 @@
 // was measured: kernels no faster, compiles 10-15 times slower; see BENCHMARKS.md.)
 #include "codegen.hpp"
 
+#include "prune.hpp"
 #include "raa_form.hpp"
 
 #include "isf/raa.h"
@@ -39,22 +40,27 @@ class PointGen {
   public:
     PointGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g), deps_(gradient_deps(g)) {}
 
-    void build(const std::string& name) {
+    // The point kernel (isf_point_fn), or with a table its specialised form (isf_point_spec_fn: the spec
+    // is the third argument).
+    void build(const std::string& name, const PruneTable* pt = nullptr) {
         llvm::Type* dbl = b_.getDoubleTy();
         llvm::Type* ptr = b_.getPtrTy();
-        auto* fty = llvm::FunctionType::get(b_.getVoidTy(), {ptr, ptr, ptr}, false);
+        auto* fty = pt ? llvm::FunctionType::get(b_.getVoidTy(), {ptr, ptr, ptr, ptr}, false)
+                       : llvm::FunctionType::get(b_.getVoidTy(), {ptr, ptr, ptr}, false);
         fn_ = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
         fn_->addFnAttr(llvm::Attribute::NoUnwind);
         for (auto& a : fn_->args()) a.addAttr(llvm::Attribute::NoAlias);
         llvm::Value* p = fn_->getArg(0);
         llvm::Value* params = fn_->getArg(1);
-        llvm::Value* out = fn_->getArg(2);
+        llvm::Value* out = fn_->getArg(pt ? 3 : 2);
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn_));
+        load_spec(pt, pt ? fn_->getArg(2) : nullptr);
         size_t n = g_.size();
         val_.assign(n, nullptr);
         grad_.assign(n, {nullptr, nullptr, nullptr});
         ngrad_.assign(n, {nullptr, nullptr, nullptr});
-        for (uint32_t i = 0; i < n; i++) node(i, p, params);
+        for (uint32_t i = 0; i < n; i++) emit_node(i, p, params);
+        if (pt_) close_run();
         uint32_t o = g_.outputs[0];
         b_.CreateStore(val_[o], b_.CreateConstGEP1_32(dbl, out, 0));
         for (int k = 0; k < 3; k++) {
@@ -64,22 +70,24 @@ class PointGen {
         b_.CreateRetVoid();
     }
 
-    // The value kernel: the same code without the gradient (isf_value_fn).
-    void build_value(const std::string& name) {
+    // The value kernel: the same code without the gradient (isf_value_fn; with a table isf_value_spec_fn).
+    void build_value(const std::string& name, const PruneTable* pt = nullptr) {
         llvm::Type* dbl = b_.getDoubleTy();
         llvm::Type* ptr = b_.getPtrTy();
-        auto* fty = llvm::FunctionType::get(dbl, {ptr, ptr}, false);
+        auto* fty = pt ? llvm::FunctionType::get(dbl, {ptr, ptr, ptr}, false) : llvm::FunctionType::get(dbl, {ptr, ptr}, false);
         fn_ = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
         fn_->addFnAttr(llvm::Attribute::NoUnwind);
         for (auto& a : fn_->args()) a.addAttr(llvm::Attribute::NoAlias);
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn_));
+        load_spec(pt, pt ? fn_->getArg(2) : nullptr);
         size_t n = g_.size();
         std::vector<uint8_t> saved = deps_;
         deps_.assign(n, 0); // no gradient component at all
         val_.assign(n, nullptr);
         grad_.assign(n, {nullptr, nullptr, nullptr});
         ngrad_.assign(n, {nullptr, nullptr, nullptr});
-        for (uint32_t i = 0; i < n; i++) node(i, fn_->getArg(0), fn_->getArg(1));
+        for (uint32_t i = 0; i < n; i++) emit_node(i, fn_->getArg(0), fn_->getArg(1));
+        if (pt_) close_run();
         deps_ = std::move(saved);
         b_.CreateRet(val_[g_.outputs[0]]);
     }
@@ -95,8 +103,109 @@ class PointGen {
     std::vector<std::array<llvm::Value*, 3>> grad_;
     std::vector<std::array<llvm::Value*, 3>> ngrad_; // a noise node's gradient with respect to its arguments
     uint32_t node_index_ = 0;
+    const PruneTable* pt_ = nullptr;     // specialised kernel: the graph's choices
+    llvm::Value* choice_ = nullptr;      // spec->choice
+    llvm::Value* live_ = nullptr;        // spec->live
 
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
+
+    void load_spec(const PruneTable* pt, llvm::Value* spec) {
+        pt_ = pt;
+        if (!pt) return;
+        llvm::Type* ptr = b_.getPtrTy();
+        choice_ = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, spec, 0), "choice");
+        live_ = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, spec, 1), "live");
+    }
+
+    // Node i; in a specialised kernel a prunable node is computed only where spec->live says so (its
+    // value is poison on the other path, where nothing live reads it), one test for a run of nodes
+    // with the same guard (prune.hpp), and a decided choice is its kept operand: the same double, and
+    // the same gradient, as the full select where it decides.
+    static constexpr uint32_t kNoGuard = 0xFFFFFFFFu;
+    uint32_t open_guard_ = kNoGuard;
+    llvm::BasicBlock *guard_from_ = nullptr, *guard_done_ = nullptr;
+    std::vector<uint32_t> guarded_; // the nodes of the open run
+
+    void open_run(uint32_t g) {
+        guard_from_ = b_.GetInsertBlock();
+        llvm::BasicBlock* body = llvm::BasicBlock::Create(ctx_, "live", fn_);
+        guard_done_ = llvm::BasicBlock::Create(ctx_, "next", fn_);
+        llvm::Value* l = b_.CreateLoad(b_.getInt8Ty(), b_.CreateConstGEP1_32(b_.getInt8Ty(), live_, g / 8));
+        l = b_.CreateAnd(l, b_.getInt8(uint8_t(1u << (g % 8))));
+        b_.CreateCondBr(b_.CreateICmpNE(l, b_.getInt8(0)), body, guard_done_);
+        b_.SetInsertPoint(body);
+        open_guard_ = g;
+        guarded_.clear();
+    }
+    void close_run() {
+        if (open_guard_ == kNoGuard) return;
+        llvm::BasicBlock* body_end = b_.GetInsertBlock();
+        b_.CreateBr(guard_done_);
+        b_.SetInsertPoint(guard_done_);
+        auto merge = [&](llvm::Value* v) -> llvm::Value* {
+            if (!v || llvm::isa<llvm::Constant>(v)) return v; // (a constant needs no path)
+            llvm::PHINode* phi = b_.CreatePHI(v->getType(), 2);
+            phi->addIncoming(v, body_end);
+            phi->addIncoming(llvm::PoisonValue::get(v->getType()), guard_from_);
+            return phi;
+        };
+        uint32_t end = guarded_.empty() ? 0 : guarded_.back();
+        for (uint32_t i : guarded_) {
+            if (last_use_[i] <= end && i != g_.outputs[0]) continue; // read only inside the run
+            val_[i] = merge(val_[i]);
+            for (int k = 0; k < 3; k++) grad_[i][k] = merge(grad_[i][k]);
+        }
+        open_guard_ = kNoGuard;
+    }
+
+    // Runs shorter than this are computed unguarded in the point and value kernels (a node costs a few
+    // instructions there: the test and the phis would cost more, and compile slower).  A dead node's
+    // arguments may be poison then; nothing live reads its result.
+    static constexpr uint32_t kMinRun = 1;
+    std::vector<uint32_t> run_len_; // per node: the length of its run of equal guards
+    std::vector<uint32_t> last_use_; // per node: its last user
+
+    void emit_node(uint32_t i, llvm::Value* p, llvm::Value* params) {
+        if (!pt_) return node(i, p, params);
+        if (run_len_.empty()) {
+            size_t n = g_.size();
+            last_use_.assign(n, 0);
+            for (uint32_t u = 0; u < n; u++)
+                for (int k = 0; k < op_arity(g_.nodes[u].op); k++) last_use_[arg(g_.nodes[u], k)] = u;
+            run_len_.assign(n, 1);
+            for (size_t a = 0; a < n;) {
+                size_t b = a + 1;
+                while (b < n && pt_->prunable[b] && pt_->prunable[a] && pt_->guard[b] == pt_->guard[a]) b++;
+                for (size_t k = a; k < b; k++) run_len_[k] = uint32_t(b - a);
+                a = b;
+            }
+        }
+        uint32_t g = pt_->prunable[i] && run_len_[i] >= kMinRun ? pt_->guard[i] : kNoGuard;
+        if (g != open_guard_) {
+            close_run();
+            if (g != kNoGuard) open_run(g);
+        }
+        node(i, p, params);
+        if (g != kNoGuard) guarded_.push_back(i);
+        int j = pt_->choice_of[i];
+        if (j >= 0) {
+            const isf_choice& ch = pt_->choices[j];
+            llvm::Value* st = b_.CreateLoad(b_.getInt8Ty(), b_.CreateConstGEP1_32(b_.getInt8Ty(), choice_, j));
+            llvm::Value* is_l = b_.CreateICmpEQ(st, b_.getInt8(ISF_CHOICE_LEFT));
+            llvm::Value* is_r = b_.CreateICmpEQ(st, b_.getInt8(ISF_CHOICE_RIGHT));
+            auto pick = [&](llvm::Value* l, llvm::Value* r, llvm::Value* full) {
+                return b_.CreateSelect(is_l, l, b_.CreateSelect(is_r, r, full));
+            };
+            val_[i] = pick(val_[ch.left], val_[ch.right], val_[i]);
+            for (int k = 0; k < 3; k++) {
+                if (!grad_[i][k]) continue;
+                llvm::Value* gl = grad_[ch.left][k] ? grad_[ch.left][k] : c(0.0);
+                llvm::Value* gr = grad_[ch.right][k] ? grad_[ch.right][k] : c(0.0);
+                grad_[i][k] = pick(gl, gr, grad_[i][k]);
+            }
+        }
+    }
+
     llvm::Value* libm(const char* name, llvm::Value* x, llvm::Value* y = nullptr) {
         llvm::Type* dbl = b_.getDoubleTy();
         llvm::FunctionType* fty = y ? llvm::FunctionType::get(dbl, {dbl, dbl}, false) : llvm::FunctionType::get(dbl, {dbl}, false);
@@ -317,21 +426,36 @@ class RaaGen {
   public:
     RaaGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
 
-    void build(const std::string& name) {
+    // The rAA kernel (isf_raa_fn), or with a table its specialised form (isf_raa_spec_fn).
+    void build(const std::string& name, const PruneTable* pt = nullptr) {
         llvm::Type* ptr = b_.getPtrTy();
         llvm::Type* dbl = b_.getDoubleTy();
+        llvm::Type* i8 = b_.getInt8Ty();
+        llvm::Type* i32 = b_.getInt32Ty();
         raa_ty_ = llvm::ArrayType::get(dbl, kRaaDoubles);
-        auto* fty = llvm::FunctionType::get(b_.getVoidTy(), {ptr, ptr, ptr}, false);
+        auto* fty = pt ? llvm::FunctionType::get(i32, {ptr, ptr, ptr, ptr, ptr}, false)
+                       : llvm::FunctionType::get(b_.getVoidTy(), {ptr, ptr, ptr}, false);
         llvm::Function* fn = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
         fn->addFnAttr(llvm::Attribute::NoUnwind);
         for (auto& a : fn->args()) a.addAttr(llvm::Attribute::NoAlias);
         llvm::Value* xyz = fn->getArg(0);
         llvm::Value* params = fn->getArg(1);
-        llvm::Value* out = fn->getArg(2);
+        llvm::Value* out = fn->getArg(pt ? 4 : 2);
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn));
         size_t n = g_.size();
         std::vector<llvm::Value*> slot(n, nullptr);
         for (uint32_t i = 0; i < n; i++) slot[i] = b_.CreateAlloca(raa_ty_, nullptr, "v" + std::to_string(i));
+        llvm::Value *choice = nullptr, *live = nullptr, *decided = nullptr, *count = nullptr;
+        constexpr uint32_t kNoGuard = 0xFFFFFFFFu;
+        uint32_t open = kNoGuard;
+        llvm::BasicBlock* done = nullptr;
+        if (pt) {
+            choice = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(2), 0), "choice");
+            live = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(2), 1), "live");
+            decided = fn->getArg(3);
+            count = b_.CreateAlloca(i32, nullptr, "count");
+            b_.CreateStore(b_.getInt32(0), count);
+        }
         for (uint32_t i = 0; i < n; i++) {
             const Node& nd = g_.nodes[i];
             llvm::Value* z = slot[i];
@@ -339,44 +463,83 @@ class RaaGen {
             llvm::Value* a = ar > 0 ? slot[nd.a] : nullptr;
             llvm::Value* bb = ar > 1 ? slot[nd.b] : nullptr;
             llvm::Value* cc = ar > 2 ? slot[nd.c] : nullptr;
-            switch (raa_form(g_, nd)) {
-            case RaaForm::ScaleB: call("isf_raa_scale", {z, a, c(g_.nodes[nd.b].value)}); continue;
-            case RaaForm::ScaleA: call("isf_raa_scale", {z, bb, c(g_.nodes[nd.a].value)}); continue;
-            case RaaForm::DivC: call("isf_raa_divc", {z, a, c(g_.nodes[nd.b].value)}); continue;
-            case RaaForm::Generic: break;
+            uint32_t g = pt && pt->prunable[i] ? pt->guard[i] : kNoGuard;
+            if (g != open) { // one test of spec->live for a run of nodes with the same guard
+                if (done) {
+                    b_.CreateBr(done);
+                    b_.SetInsertPoint(done);
+                    done = nullptr;
+                }
+                open = g;
+                if (g != kNoGuard) {
+                    llvm::BasicBlock* body = llvm::BasicBlock::Create(ctx_, "live", fn);
+                    done = llvm::BasicBlock::Create(ctx_, "next", fn);
+                    llvm::Value* l = b_.CreateLoad(i8, b_.CreateConstGEP1_32(i8, live, g / 8));
+                    l = b_.CreateAnd(l, b_.getInt8(uint8_t(1u << (g % 8))));
+                    b_.CreateCondBr(b_.CreateICmpNE(l, b_.getInt8(0)), body, done);
+                    b_.SetInsertPoint(body);
+                }
             }
-            switch (nd.op) {
-            case Op::Const: call("isf_raa_const", {z, c(nd.value)}); break;
-            case Op::BConst: store_exact(z, c(nd.value)); break;
-            case Op::Param:
-                call("isf_raa_const", {z, b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, params, nd.iarg))});
-                break;
-            case Op::VarX:
-            case Op::VarY:
-            case Op::VarZ: {
-                // the coordinate's affine part; its hull is made from it (the caller's is not read)
-                llvm::Value* src = b_.CreateConstGEP1_32(raa_ty_, xyz, int(nd.op) - int(Op::VarX));
-                call("isf_raa_var", {z, src});
-                break;
-            }
-            case Op::PowI: call("isf_raa_powi", {z, a, b_.getInt32(nd.iarg)}); break;
-            case Op::Perlin: call("isf_raa_perlin", {z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
-            case Op::Sparse: call("isf_raa_sparse", {z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
-            case Op::Worley: call("isf_raa_worley", {z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.iarg)}); break;
-            case Op::Fractal:
-                call("isf_raa_fractal", {z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value), c(nd.value2),
-                                         b_.getInt32(nd.iarg)});
-                break;
-            default: {
-                const char* sym = op_raa_symbol(nd.op);
-                if (ar == 1) call(sym, {z, a});
-                else if (ar == 2) call(sym, {z, a, bb});
-                else call(sym, {z, a, bb, cc});
-            }
+            if (pt && pt->choice_of[i] >= 0) {
+                // decided: the kept operand; undecided: the rule, which may decide it here (raa.c)
+                int j = pt->choice_of[i];
+                llvm::Value* st = b_.CreateConstGEP1_32(i8, choice, j);
+                llvm::Value* dec = b_.CreateConstGEP1_32(i8, decided, j);
+                const char* sym = nd.op == Op::Min ? "isf_raa_min_spec" : nd.op == Op::Max ? "isf_raa_max_spec" : "isf_raa_select_spec";
+                llvm::Value* r = nd.op == Op::Select ? call_i32(sym, {z, a, bb, cc, st, dec}) : call_i32(sym, {z, a, bb, st, dec});
+                b_.CreateStore(b_.CreateAdd(b_.CreateLoad(i32, count), r), count);
+            } else {
+                node(nd, z, a, bb, cc, xyz, params);
             }
         }
+        if (done) {
+            b_.CreateBr(done);
+            b_.SetInsertPoint(done);
+        }
         b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot[g_.outputs[0]], llvm::MaybeAlign(8), 8 * kRaaDoubles);
-        b_.CreateRetVoid();
+        if (pt) b_.CreateRet(b_.CreateLoad(i32, count));
+        else b_.CreateRetVoid();
+    }
+
+    void node(const Node& nd, llvm::Value* z, llvm::Value* a, llvm::Value* bb, llvm::Value* cc, llvm::Value* xyz,
+              llvm::Value* params) {
+        llvm::Type* dbl = b_.getDoubleTy();
+        int ar = op_arity(nd.op);
+        switch (raa_form(g_, nd)) {
+        case RaaForm::ScaleB: call("isf_raa_scale", {z, a, c(g_.nodes[nd.b].value)}); return;
+        case RaaForm::ScaleA: call("isf_raa_scale", {z, bb, c(g_.nodes[nd.a].value)}); return;
+        case RaaForm::DivC: call("isf_raa_divc", {z, a, c(g_.nodes[nd.b].value)}); return;
+        case RaaForm::Generic: break;
+        }
+        switch (nd.op) {
+        case Op::Const: call("isf_raa_const", {z, c(nd.value)}); break;
+        case Op::BConst: store_exact(z, c(nd.value)); break;
+        case Op::Param:
+            call("isf_raa_const", {z, b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, params, nd.iarg))});
+            break;
+        case Op::VarX:
+        case Op::VarY:
+        case Op::VarZ: {
+            // the coordinate's affine part; its hull is made from it (the caller's is not read)
+            llvm::Value* src = b_.CreateConstGEP1_32(raa_ty_, xyz, int(nd.op) - int(Op::VarX));
+            call("isf_raa_var", {z, src});
+            break;
+        }
+        case Op::PowI: call("isf_raa_powi", {z, a, b_.getInt32(nd.iarg)}); break;
+        case Op::Perlin: call("isf_raa_perlin", {z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
+        case Op::Sparse: call("isf_raa_sparse", {z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
+        case Op::Worley: call("isf_raa_worley", {z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.iarg)}); break;
+        case Op::Fractal:
+            call("isf_raa_fractal", {z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value), c(nd.value2),
+                                     b_.getInt32(nd.iarg)});
+            break;
+        default: {
+            const char* sym = op_raa_symbol(nd.op);
+            if (ar == 1) call(sym, {z, a});
+            else if (ar == 2) call(sym, {z, a, bb});
+            else call(sym, {z, a, bb, cc});
+        }
+        }
     }
 
   private:
@@ -394,26 +557,34 @@ class RaaGen {
         b_.CreateStore(v, b_.CreateConstGEP1_32(dbl, z, 5)); // the hull [v, v]
         b_.CreateStore(v, b_.CreateConstGEP1_32(dbl, z, 6));
     }
-    void call(const char* sym, std::initializer_list<llvm::Value*> args) {
+    llvm::CallInst* call(const char* sym, std::initializer_list<llvm::Value*> args, llvm::Type* ret = nullptr) {
         llvm::Function* f = m_.getFunction(sym);
         if (!f) {
             std::vector<llvm::Type*> tys;
             for (llvm::Value* a : args) tys.push_back(a->getType());
-            f = llvm::Function::Create(llvm::FunctionType::get(b_.getVoidTy(), tys, false), llvm::Function::ExternalLinkage,
-                                       sym, m_);
+            f = llvm::Function::Create(llvm::FunctionType::get(ret ? ret : b_.getVoidTy(), tys, false),
+                                       llvm::Function::ExternalLinkage, sym, m_);
         }
-        b_.CreateCall(f, args);
+        return b_.CreateCall(f, args);
+    }
+    llvm::Value* call_i32(const char* sym, std::initializer_list<llvm::Value*> args) {
+        return call(sym, args, b_.getInt32Ty());
     }
 };
 
 } // namespace
 
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
-                                            std::string& err) {
+                                            std::string& err, const PruneTable* prune) {
     auto m = std::make_unique<llvm::Module>("isf_kernels", ctx);
-    PointGen(*m, g).build(names.point);
-    PointGen(*m, g).build_value(names.value);
-    RaaGen(*m, g).build(names.raa);
+    if (!names.point.empty()) PointGen(*m, g).build(names.point);
+    if (!names.value.empty()) PointGen(*m, g).build_value(names.value);
+    if (!names.raa.empty()) RaaGen(*m, g).build(names.raa);
+    if (prune && !prune->empty() && !names.raa_spec.empty()) {
+        PointGen(*m, g).build(names.point_spec, prune);
+        PointGen(*m, g).build_value(names.value_spec, prune);
+        RaaGen(*m, g).build(names.raa_spec, prune);
+    }
     // libm calls stay calls, with the semantics the interpreter sees
     for (llvm::Function& f : *m)
         for (llvm::BasicBlock& bb : f)

@@ -16,12 +16,17 @@ struct KernelNames {
     std::string point = "isf_kernel_point";
     std::string raa = "isf_kernel_raa";
     std::string value = "isf_kernel_value";
+    // The specialised kernels (isf/kernel.h), made when these are set and the graph has choices.
+    std::string point_spec, raa_spec, value_spec;
 };
+struct PruneTable;
 
-// Builds a module holding the kernels (point, value, rAA); the rAA kernel calls the rules isf_raa_* of runtime/raa.c.
+// Builds a module holding the kernels (point, value, rAA) whose names are not empty, and the specialised
+// ones when prune has choices and their names are set; the rAA kernels call the rules isf_raa_* of
+// runtime/raa.c.
 // Returns nullptr with err set on failure (an internal error).
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
-                                            std::string& err);
+                                            std::string& err, const PruneTable* prune = nullptr);
 
 // Optimises the module for tm (the new pass manager, O2 by default).
 void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level = 2);
@@ -32,6 +37,11 @@ void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level = 2);
 // machine that does not optimise (the IR optimiser still runs on every kernel).  The JIT and the
 // ahead-of-time compiler (aot.cpp) both follow it, so that both make the same code.
 constexpr size_t kFastCodegenNodes = 2000;
+// The specialised kernels have a branch for every run of prunable nodes: their backend time grows
+// sooner (the colonnade's 823 nodes: 1.5 s of 2.4 s), and the rAA kernel's time is in its rules, not
+// its own code.  The JIT compiles them in a module of their own, without backend optimisation past
+// this size.
+constexpr size_t kFastCodegenSpecNodes = 400;
 
 // Machine code for the module, as an object file in memory.  Returns false with err on failure.
 bool emit_object(llvm::Module& m, llvm::TargetMachine& tm, llvm::SmallVectorImpl<char>& out, std::string& err);

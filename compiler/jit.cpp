@@ -1,6 +1,7 @@
 #include "jit.hpp"
 
 #include "codegen.hpp"
+#include "prune.hpp"
 
 #include "isf/noise.h"
 #include "isf/raa.h"
@@ -83,7 +84,7 @@ std::unique_ptr<Jit> Jit::create(std::string& err, Cpu cpu) {
     RULE(const) RULE(var) RULE(scale) RULE(divc) RULE(powi) RULE(neg) RULE(add) RULE(sub) RULE(mul) RULE(div) RULE(square)
     RULE(pow) RULE(sqrt) RULE(exp) RULE(log) RULE(sin) RULE(cos) RULE(abs) RULE(min) RULE(max) RULE(floor)
     RULE(fract) RULE(lt) RULE(le) RULE(gt) RULE(ge) RULE(eq) RULE(ne) RULE(and) RULE(or) RULE(not) RULE(select)
-    RULE(perlin) RULE(sparse) RULE(worley) RULE(fractal)
+    RULE(perlin) RULE(sparse) RULE(worley) RULE(fractal) RULE(min_choice) RULE(max_choice) RULE(select_choice) RULE(min_spec) RULE(max_spec) RULE(select_spec)
 #undef RULE
     def("isf_perlin", &isf_perlin);
     def("isf_sparse", &isf_sparse);
@@ -107,25 +108,54 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     auto t0 = std::chrono::steady_clock::now();
     uint64_t id = impl_->next++;
     KernelNames names{"isf_kernel_point_" + std::to_string(id), "isf_kernel_raa_" + std::to_string(id),
-                      "isf_kernel_value_" + std::to_string(id)};
+                      "isf_kernel_value_" + std::to_string(id), {}, {}, {}};
+    std::shared_ptr<const PruneTable> prune;
+    if (opt.prune) {
+        auto t = std::make_shared<PruneTable>(prune_table(g));
+        if (!t->empty()) {
+            prune = t;
+            names.point_spec = "isf_kernel_point_spec_" + std::to_string(id);
+            names.raa_spec = "isf_kernel_raa_spec_" + std::to_string(id);
+            names.value_spec = "isf_kernel_value_spec_" + std::to_string(id);
+        }
+    }
+    // Two modules: the plain kernels, and the specialised ones (codegen.hpp, kFastCodegenSpecNodes).
     auto ctx = std::make_unique<llvm::LLVMContext>();
-    auto m = build_kernels(*ctx, g, names, err);
+    KernelNames plain = names, spec = names;
+    plain.point_spec.clear(), plain.raa_spec.clear(), plain.value_spec.clear();
+    spec.point.clear(), spec.raa.clear(), spec.value.clear();
+    auto m = build_kernels(*ctx, g, plain, err);
     if (!m) return false;
-    m->setDataLayout(impl_->jit->getDataLayout());
-    m->setTargetTriple(impl_->tm->getTargetTriple().str());
+    std::unique_ptr<llvm::Module> ms;
+    if (prune) {
+        ms = build_kernels(*ctx, g, spec, err, prune.get());
+        if (!ms) return false;
+    }
     if (timings) timings->build_ms = ms_since(t0);
-    auto t1 = std::chrono::steady_clock::now();
-    optimize_module(*m, *impl_->tm, opt.opt_level);
-    if (timings) timings->optimize_ms = ms_since(t1);
-    auto t2 = std::chrono::steady_clock::now();
-    llvm::SmallVector<char, 0> obj;
-    llvm::TargetMachine& tm = g.size() > kFastCodegenNodes ? *impl_->tm_fast : *impl_->tm;
-    if (!emit_object(*m, tm, obj, err)) return false;
     auto& jd = impl_->jit->getMainJITDylib();
     auto rt = jd.createResourceTracker();
-    auto buf = std::make_unique<llvm::SmallVectorMemoryBuffer>(std::move(obj), names.point + ".o", false);
-    if (auto e = impl_->jit->addObjectFile(rt, std::move(buf))) {
-        err = "JIT: " + llvm::toString(std::move(e));
+    double opt_ms = 0, codegen_ms = 0;
+    auto add = [&](llvm::Module& mod, bool fast) {
+        mod.setDataLayout(impl_->jit->getDataLayout());
+        mod.setTargetTriple(impl_->tm->getTargetTriple().str());
+        auto t1 = std::chrono::steady_clock::now();
+        optimize_module(mod, *impl_->tm, opt.opt_level);
+        opt_ms += ms_since(t1);
+        auto t2 = std::chrono::steady_clock::now();
+        llvm::SmallVector<char, 0> obj;
+        if (!emit_object(mod, fast ? *impl_->tm_fast : *impl_->tm, obj, err)) return false;
+        auto buf = std::make_unique<llvm::SmallVectorMemoryBuffer>(std::move(obj), mod.getName().str() + ".o", false);
+        if (auto e = impl_->jit->addObjectFile(rt, std::move(buf))) {
+            err = "JIT: " + llvm::toString(std::move(e));
+            return false;
+        }
+        codegen_ms += ms_since(t2);
+        return true;
+    };
+    bool ok = add(*m, g.size() > kFastCodegenNodes) && (!ms || add(*ms, g.size() > kFastCodegenSpecNodes));
+    if (timings) timings->optimize_ms = opt_ms, timings->codegen_ms = codegen_ms;
+    if (!ok) {
+        if (auto e = rt->remove()) llvm::consumeError(std::move(e));
         return false;
     }
     auto p = impl_->jit->lookup(names.point);
@@ -143,12 +173,28 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         err = "JIT lookup: " + llvm::toString(v.takeError());
         return false;
     }
+    out = Kernels{};
     out.point = p->toPtr<isf_point_fn>();
     out.raa = r->toPtr<isf_raa_fn>();
     out.value = v->toPtr<isf_value_fn>();
     out.handle = id;
+    if (prune) {
+        auto ps = impl_->jit->lookup(names.point_spec);
+        auto rs = impl_->jit->lookup(names.raa_spec);
+        auto vs = impl_->jit->lookup(names.value_spec);
+        if (!ps || !rs || !vs) {
+            err = "JIT lookup of the specialised kernels failed";
+            if (!ps) llvm::consumeError(ps.takeError());
+            if (!rs) llvm::consumeError(rs.takeError());
+            if (!vs) llvm::consumeError(vs.takeError());
+            return false;
+        }
+        out.point_spec = ps->toPtr<isf_point_spec_fn>();
+        out.raa_spec = rs->toPtr<isf_raa_spec_fn>();
+        out.value_spec = vs->toPtr<isf_value_spec_fn>();
+        out.prune = prune;
+    }
     impl_->trackers[id] = rt;
-    if (timings) timings->codegen_ms = ms_since(t2);
     return true;
 }
 
@@ -163,7 +209,11 @@ void Jit::release(uint64_t handle) {
 bool Jit::emit_llvm(const Graph& g, std::string& ir, std::string& err, const JitOptions& opt) {
     std::lock_guard<std::mutex> lock(impl_->mu);
     llvm::LLVMContext ctx;
-    auto m = build_kernels(ctx, g, KernelNames{}, err);
+    PruneTable prune = prune_table(g);
+    KernelNames names;
+    if (opt.prune && !prune.empty()) names.point_spec = "isf_kernel_point_spec", names.raa_spec = "isf_kernel_raa_spec",
+                                     names.value_spec = "isf_kernel_value_spec";
+    auto m = build_kernels(ctx, g, names, err, &prune);
     if (!m) return false;
     m->setDataLayout(impl_->jit->getDataLayout());
     m->setTargetTriple(impl_->tm->getTargetTriple().str());

@@ -16,15 +16,24 @@ struct JitTimings {
     double codegen_ms = 0;  // machine code and linking in the JIT
 };
 
+struct PruneTable;
+
 struct Kernels {
     isf_point_fn point = nullptr;
     isf_raa_fn raa = nullptr;
     isf_value_fn value = nullptr; // the point kernel's value alone
     uint64_t handle = 0;          // for Jit::release
+    // The specialised kernels and the graph's choices (isf/kernel.h, prune.hpp); null when the graph
+    // has no choice (min, max, select) or JitOptions::prune is off.
+    isf_point_spec_fn point_spec = nullptr;
+    isf_raa_spec_fn raa_spec = nullptr;
+    isf_value_spec_fn value_spec = nullptr;
+    std::shared_ptr<const PruneTable> prune;
 };
 
 struct JitOptions {
     int opt_level = 2; // 0..3 for the IR optimiser
+    bool prune = true; // also the specialised kernels, where the graph has choices
 };
 
 class Jit {

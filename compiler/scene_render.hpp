@@ -2,6 +2,7 @@
 // benchmarks and the tests hand to isf_renderer_create.
 #pragma once
 #include "jit.hpp"
+#include "prune.hpp"
 #include "scene.hpp"
 
 #include "isf/isf.h"
@@ -80,6 +81,14 @@ inline isf_renderer* api_renderer(const Kernels& k, const Graph& g, const std::v
     d.param_names = names.data();
     d.param_defaults = v.data();
     d.scene = scene;
+    isf_prune_info info{};
+    if (k.prune) { // (the renderer copies what it needs of info)
+        info = k.prune->info();
+        d.point_spec = reinterpret_cast<const void*>(k.point_spec);
+        d.raa_spec = reinterpret_cast<const void*>(k.raa_spec);
+        d.value_spec = reinterpret_cast<const void*>(k.value_spec);
+        d.prune = &info;
+    }
     isf_surface* s = nullptr;
     isf_status st = isf_surface_from_aot(&d, &s);
     if (st != ISF_OK) {

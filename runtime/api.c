@@ -24,6 +24,11 @@ struct isf_surface {
     isf_point_fn point;
     isf_raa_fn raa;
     isf_value_fn value;
+    /* pruning (NULL: none); the owner keeps prune's arrays */
+    isf_point_spec_fn point_spec;
+    isf_raa_spec_fn raa_spec;
+    isf_value_spec_fn value_spec;
+    const isf_prune_info *prune;
     int nparams;
     char **names;
     double *values; /* nparams + 1 (a trailing 0: never an empty array) */
@@ -214,7 +219,22 @@ isf_status isf_surface_from_aot(const isf_aot_surface *d, isf_surface **out) {
     memcpy(&raa, &d->raa, sizeof raa);
     memcpy(&value, &d->value, sizeof value);
     *out = isf_surface_make(d->name, point, raa, value, (int)d->nparams, d->param_names, d->param_defaults, &d->scene, NULL, NULL);
-    return *out ? ISF_OK : ISF_ERROR_MEMORY;
+    if (!*out) return ISF_ERROR_MEMORY;
+    if (d->prune && d->point_spec && d->raa_spec && d->value_spec) {
+        isf_point_spec_fn ps;
+        isf_raa_spec_fn rs;
+        isf_value_spec_fn vs;
+        memcpy(&ps, &d->point_spec, sizeof ps);
+        memcpy(&rs, &d->raa_spec, sizeof rs);
+        memcpy(&vs, &d->value_spec, sizeof vs);
+        isf__surface_set_prune(*out, ps, rs, vs, d->prune);
+    }
+    return ISF_OK;
+}
+
+void isf__surface_set_prune(isf_surface *s, isf_point_spec_fn point_spec, isf_raa_spec_fn raa_spec,
+                            isf_value_spec_fn value_spec, const isf_prune_info *prune) {
+    s->point_spec = point_spec, s->raa_spec = raa_spec, s->value_spec = value_spec, s->prune = prune;
 }
 
 void isf_surface_destroy(isf_surface *s) { surface_unref(s); }
@@ -339,7 +359,7 @@ isf_status isf_renderer_new(isf_surface *s, const isf_render_options *options, i
     if (options) o = *options;
     else isf_render_options_default(&o);
     /* the params with a trailing 0, as isfc passes them */
-    isf_kernels k = {s->point, s->raa, s->values, s->nparams + 1, s->value};
+    isf_kernels k = {s->point, s->raa, s->values, s->nparams + 1, s->value, s->point_spec, s->raa_spec, s->value_spec, s->prune};
     char err[256];
     isf_renderer *r = isf_renderer_create(&view, &sh, &b, &k, &o, err, sizeof err);
     if (!r) return isf__surface_fail(s, ISF_ERROR_ARGUMENT, "cannot render: %s", err);

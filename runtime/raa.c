@@ -1045,7 +1045,12 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
     }
 }
 
-static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
+/* min (is_max = 0) or max of x and y.  Returns the choice that holds at every point of the cell: ISF_CHOICE_LEFT
+ * when the point kernel's min(x, y) is x's double wherever x and y are evaluated there (x <= y for min: its
+ * select keeps x on ties), ISF_CHOICE_RIGHT when it is y's (y < x strictly: a tie would keep x, whose zero
+ * sign or gradient may differ), else ISF_CHOICE_BOTH.  The ranges enclose the point kernel's doubles, so
+ * the decisions hold for them too. */
+static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     double lx, hx, ly, hy;
     int plain = neutral(x) && neutral(y) && !top_in(x) && !top_in(y);
     if (!plain) {
@@ -1054,15 +1059,15 @@ static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
         bounds(y, &ly, &hy);
         if (hx <= ly) { /* x <= y everywhere */
             *z = is_max ? *y : *x;
-            return;
+            return is_max ? (hx < ly ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
         }
         if (hy <= lx) { /* x >= y everywhere */
             *z = is_max ? *x : *y;
-            return;
+            return is_max ? ISF_CHOICE_LEFT : (hy < lx ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
         }
         if (top_in(x) || top_in(y)) {
             hull_only(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
-            return;
+            return ISF_CHOICE_BOTH;
         }
     }
     isf_raa d;
@@ -1071,11 +1076,11 @@ static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     bounds(&d, &a, &b);
     if (b <= 0.0) { /* x <= y everywhere */
         *z = is_max ? *y : *x;
-        return;
+        return is_max ? (b < 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
     }
     if (a >= 0.0) { /* x >= y everywhere */
         *z = is_max ? *x : *y;
-        return;
+        return is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
     }
     /* min = (x + y)/2 - |x - y|/2, max = (x + y)/2 + |x - y|/2 */
     isf_raa s, ad, r;
@@ -1092,10 +1097,34 @@ static void minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
         bounds(y, &ly, &hy);
     }
     set_hull(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
+    return ISF_CHOICE_BOTH;
 }
 
-void isf_raa_min(isf_raa *z, const isf_raa *x, const isf_raa *y) { minmax(z, x, y, 0); }
-void isf_raa_max(isf_raa *z, const isf_raa *x, const isf_raa *y) { minmax(z, x, y, 1); }
+void isf_raa_min(isf_raa *z, const isf_raa *x, const isf_raa *y) { (void)minmax(z, x, y, 0); }
+void isf_raa_max(isf_raa *z, const isf_raa *x, const isf_raa *y) { (void)minmax(z, x, y, 1); }
+int isf_raa_min_choice(isf_raa *z, const isf_raa *x, const isf_raa *y) { return minmax(z, x, y, 0); }
+int isf_raa_max_choice(isf_raa *z, const isf_raa *x, const isf_raa *y) { return minmax(z, x, y, 1); }
+
+/* The choices of a specialised rAA kernel (isf/kernel.h): *state decided, the kept operand (the other
+ * may not have been computed); else the rule, whose decision goes to *decided. */
+int isf_raa_min_spec(isf_raa *z, const isf_raa *x, const isf_raa *y, const uint8_t *state, uint8_t *decided) {
+    if (*state != ISF_CHOICE_BOTH) {
+        *z = *state == ISF_CHOICE_LEFT ? *x : *y;
+        return 0;
+    }
+    int c = minmax(z, x, y, 0);
+    if (c != ISF_CHOICE_BOTH) *decided = (uint8_t)c;
+    return c != ISF_CHOICE_BOTH;
+}
+int isf_raa_max_spec(isf_raa *z, const isf_raa *x, const isf_raa *y, const uint8_t *state, uint8_t *decided) {
+    if (*state != ISF_CHOICE_BOTH) {
+        *z = *state == ISF_CHOICE_LEFT ? *x : *y;
+        return 0;
+    }
+    int c = minmax(z, x, y, 1);
+    if (c != ISF_CHOICE_BOTH) *decided = (uint8_t)c;
+    return c != ISF_CHOICE_BOTH;
+}
 
 void isf_raa_floor(isf_raa *z, const isf_raa *x) {
     double a, b;
@@ -1243,13 +1272,32 @@ void isf_raa_join(isf_raa *z, const isf_raa *a, const isf_raa *b) {
     *z = r;
 }
 
-void isf_raa_select(isf_raa *z, const isf_raa *cond, const isf_raa *a, const isf_raa *b) {
+/* select(cond, a, b): ISF_CHOICE_LEFT where cond is true over the whole cell (the value is a's), RIGHT where it
+ * is false. */
+int isf_raa_select_choice(isf_raa *z, const isf_raa *cond, const isf_raa *a, const isf_raa *b) {
     double lo, hi;
     bool_range(cond, &lo, &hi);
-    if (lo == 1.0)
+    if (lo == 1.0) {
         *z = *a;
-    else if (hi == 0.0)
+        return ISF_CHOICE_LEFT;
+    }
+    if (hi == 0.0) {
         *z = *b;
-    else
-        isf_raa_join(z, a, b);
+        return ISF_CHOICE_RIGHT;
+    }
+    isf_raa_join(z, a, b);
+    return ISF_CHOICE_BOTH;
+}
+void isf_raa_select(isf_raa *z, const isf_raa *cond, const isf_raa *a, const isf_raa *b) {
+    (void)isf_raa_select_choice(z, cond, a, b);
+}
+int isf_raa_select_spec(isf_raa *z, const isf_raa *cond, const isf_raa *a, const isf_raa *b, const uint8_t *state,
+                        uint8_t *decided) {
+    if (*state != ISF_CHOICE_BOTH) {
+        *z = *state == ISF_CHOICE_LEFT ? *a : *b;
+        return 0;
+    }
+    int c = isf_raa_select_choice(z, cond, a, b);
+    if (c != ISF_CHOICE_BOTH) *decided = (uint8_t)c;
+    return c != ISF_CHOICE_BOTH;
 }

@@ -9,15 +9,22 @@
  * snapshot resolves indices into the AOVs.  Records live in chunks that never move, so a reader needs
  * only the index buffer to be consistent.
  *
- * Cells (32 bytes): the image-plane intervals [ua, ub] x [va, vb] as floats (they are dyadic fractions of
+ * Cells (40 bytes): the image-plane intervals [ua, ub] x [va, vb] as floats (they are dyadic fractions of
  * the image size, exact in a float), the variance <f> (the priority) and the depth as a node of the
  * binary tree of t-splits: level L, index i, t in [t_near + i h, t_near + (i + 1) h], h = (t_far - t_near)
  * / 2^L.  Depth marching walks that tree (fig. 3) without rounding drift.
+ *
+ * Pruning (isf/spec.h, docs/renderer.md "Pruning"): each cell carries two specialisations of the
+ * surface: spec, which holds over the cell, and col, which holds over its column behind it (its image
+ * rectangle from its near depth to t_far).  A cell is tested with its parent's spec and keeps what the
+ * test decides; marching and the rays of leaves leave the cell, so they use col (refined per block as
+ * the march descends).  A cell that reaches t_far has col = spec.
  */
 #include "isf/render.h"
 #include "isf_api_internal.h"
 
 #include "isf/noise.h"
+#include "isf/spec.h"
 
 #include <float.h>
 #include <math.h>
@@ -44,7 +51,10 @@ typedef struct cell {
     float var;
     uint32_t level;
     uint64_t index;
+    uint32_t spec, col; /* specialisations (PLAIN: the plain kernels) */
 } cell;
+
+#define PLAIN UINT32_MAX /* no specialisation: the plain kernels */
 
 typedef struct record {
     float rgb[3];
@@ -60,6 +70,13 @@ struct isf_renderer {
     isf_point_fn point;
     isf_raa_fn raa;
     isf_value_fn value;
+    isf_raa_spec_fn raa_spec;
+    isf_point_spec_fn point_spec;
+    isf_value_spec_fn value_spec;
+    isf_specs *specs;   /* NULL: no pruning */
+    uint8_t *decided;   /* the rAA kernel's decisions, ISF_CHOICE_BOTH between tests */
+    uint32_t root_spec; /* 0 with pruning, else PLAIN */
+    uint32_t root_live; /* the nodes the output uses (for live_nodes without pruning) */
     double *params;
     double pu_len;     /* |pu|: a pixel's width at depth 1 */
     double light[3];   /* unit, towards the light */
@@ -211,31 +228,43 @@ static PROFILED void fill(isf_renderer *r, double ua, double ub, double va, doub
 /* ---------------------------------------------------------------------------------------------- */
 /* values along a ray                                                                             */
 
-/* f at o + t d, by the value kernel (or the point kernel's value). */
-static PROFILED double value_at(isf_renderer *r, const double d[3], double t) {
+/* The point kernel at x under the specialisation spec (which must hold at x). */
+static void point_at(isf_renderer *r, uint32_t spec, const double x[3], double out[4]) {
+    r->st.point_evals++;
+    if (spec == PLAIN)
+        r->point(x, r->params, out);
+    else
+        r->point_spec(x, r->params, isf_specs_get(r->specs, spec), out);
+}
+
+/* f at o + t d, by the value kernel (or the point kernel's value), under spec. */
+static PROFILED double value_at(isf_renderer *r, uint32_t spec, const double d[3], double t) {
     double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
+    if (spec != PLAIN) {
+        r->st.value_evals++;
+        return r->value_spec(x, r->params, isf_specs_get(r->specs, spec));
+    }
     if (r->value) {
         r->st.value_evals++;
         return r->value(x, r->params);
     }
-    r->st.point_evals++;
     double out[4];
-    r->point(x, r->params, out);
+    point_at(r, spec, x, out);
     return out[0];
 }
 
 /* A root of f along o + t d in [a, b], where fa = f(a) and fb = f(b) have opposite signs: the Illinois
  * variant of regula falsi (bisection where the secant leaves the bracket), until the bracket is at
  * most tol long or after maxit evaluations. */
-static PROFILED double refine_root(isf_renderer *r, const double d[3], double a, double b, double fa, double fb, double tol,
-                          int maxit) {
+static PROFILED double refine_root(isf_renderer *r, uint32_t spec, const double d[3], double a, double b, double fa,
+                                   double fb, double tol, int maxit) {
     int side = 0;
     double c = 0.5 * (a + b);
     for (int it = 0; it < maxit && b - a > tol; it++) {
         c = (a * fb - b * fa) / (fb - fa);
         if (!(c > a && c < b)) c = 0.5 * (a + b);
         if (!(c > a && c < b)) break; /* the bracket is down to adjacent doubles */
-        double fc = value_at(r, d, c);
+        double fc = value_at(r, spec, d, c);
         if (fc == 0 || isnan(fc)) return c;
         if ((fc < 0) == (fb < 0)) {
             b = c, fb = fc;
@@ -307,23 +336,47 @@ static void cell_t(const isf_renderer *r, uint32_t level, uint64_t index, double
     *tb = (index + 1 == (1ull << level)) ? r->t_far : r->t_near + (double)(index + 1) * h;
 }
 
-/* Evaluates the rAA kernel over a cell; returns 1 when 0 may lie in the range; *var = <f>. */
-static PROFILED int test_cell(isf_renderer *r, double ua, double ub, double va, double vb, double ta, double tb, float *var) {
+/* Evaluates the rAA kernel over a cell under the specialisation spec (which must hold over it); returns
+ * 1 when 0 may lie in the range; *var = <f>.  With refined, *refined = spec refined by what this test
+ * decided when it returns 1 (it holds over this cell; a cell that is excluded needs none), else spec. */
+static PROFILED int test_cell(isf_renderer *r, uint32_t spec, double ua, double ub, double va, double vb, double ta,
+                              double tb, float *var, uint32_t *refined) {
     isf_raa xyz[3], f;
     isf_cell_coords(&r->cam, ua, ub, va, vb, ta, tb, xyz);
-    r->raa(xyz, r->params, &f);
+    int decided = 0;
+    if (spec == PLAIN) {
+        r->raa(xyz, r->params, &f);
+        r->st.live_nodes += r->root_live;
+    } else {
+        decided = r->raa_spec(xyz, r->params, isf_specs_get(r->specs, spec), r->decided, &f);
+        r->st.live_nodes += isf_specs_live(r->specs, spec);
+    }
     r->st.raa_evals++;
     double rad = isf_raa_radius(&f);
     *var = (float)rad;
-    if (isf_raa_may_contain_zero(&f)) return 1;
+    int hit = isf_raa_may_contain_zero(&f);
+    if (refined) *refined = spec;
+    if (decided) {
+        if (hit && refined)
+            *refined = isf_specs_refine(r->specs, spec, r->decided); /* (clears r->decided) */
+        else
+            memset(r->decided, ISF_CHOICE_BOTH, isf_specs_nchoices(r->specs));
+    }
+    if (hit) return 1;
     r->st.cells_discarded++;
     return 0;
 }
 
+/* The last cell of its level in depth: it reaches t_far. */
+static int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
+
+/* Tests c under its spec (its parent's), which it refines; a cell that reaches t_far has its column's. */
 static int test(isf_renderer *r, cell *c) {
     double ta, tb;
     cell_t(r, c->level, c->index, &ta, &tb);
-    return test_cell(r, c->ua, c->ub, c->va, c->vb, ta, tb, &c->var);
+    int hit = test_cell(r, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &c->var, &c->spec);
+    if (reaches_far(c)) c->col = c->spec;
+    return hit;
 }
 
 /* How first_root (the ray caster, below) accepts an interval. */
@@ -335,16 +388,16 @@ enum {
     ROOT_EXACT  /* the reference: a sign change within 2^-16 footprints, or 2^-40 of the depth */
 };
 
-static int first_root(isf_renderer *r, double u, double v, int mode, const double d[3], double t_start, double *t_hit,
-                      float *var_hit);
+static int first_root(isf_renderer *r, uint32_t spec, double u, double v, int mode, const double d[3], double t_start,
+                      double *t_hit, float *var_hit);
 
 /* Renders a cell into a record that its pixels then show: shaded at its centre (eq. 11); a leaf (with
  * refine_leaves) where the ray through the one pixel centre it covers meets the surface. */
-/* Shades the point x (the point kernel's gradient) and shows it in the pixels of c. */
-static void shade_cell_at(isf_renderer *r, const cell *c, const double x[3], double variance) {
+/* Shades the point x (the point kernel's gradient, under spec, which holds at x) and shows it in the
+ * pixels of c. */
+static void shade_cell_at(isf_renderer *r, const cell *c, uint32_t spec, const double x[3], double variance) {
     double out[4];
-    r->point(x, r->params, out);
-    r->st.point_evals++;
+    point_at(r, spec, x, out);
     fill(r, c->ua, c->ub, c->va, c->vb, shade_point(r, x, out + 1, variance));
 }
 
@@ -356,6 +409,7 @@ static void render_cell(isf_renderer *r, const cell *c, int leaf) {
     double ta, tb;
     cell_t(r, c->level, c->index, &ta, &tb);
     double u0 = 0.5 * ((double)c->ua + c->ub), v0 = 0.5 * ((double)c->va + c->vb), t0 = 0.5 * (ta + tb);
+    uint32_t spec = c->spec; /* holds at the point shaded: the cell's centre, or where its pixel's ray meets f */
     if (leaf && r->opt.refine_leaves && i1 == i0 + 1 && j1 == j0 + 1) {
         u0 = i0 + 0.5;
         v0 = j0 + 0.5;
@@ -365,13 +419,13 @@ static void render_cell(isf_renderer *r, const cell *c, int leaf) {
          * ta or behind; as ranges are conservative, a leaf that passes its test often lies a little in
          * front of the surface.  Look for the sign change in the leaf, then in 1, 2 and 4 leaf depths
          * behind it. */
-        double len = tb - ta, a = ta, fa = value_at(r, d, ta);
+        double len = tb - ta, a = ta, fa = value_at(r, c->col, d, ta);
         int found = 0;
         for (int k = 0; k < 4 && !isnan(fa); k++) {
-            double b = ta + len * (double)(1 << k), fb = value_at(r, d, b);
+            double b = ta + len * (double)(1 << k), fb = value_at(r, c->col, d, b);
             if (isnan(fb)) break;
             if ((fa < 0) != (fb < 0)) {
-                t0 = refine_root(r, d, a, b, fa, fb, 1e-3 * len, 8);
+                t0 = refine_root(r, c->col, d, a, b, fa, fb, 1e-3 * len, 8);
                 found = 1;
                 break;
             }
@@ -385,16 +439,17 @@ static void render_cell(isf_renderer *r, const cell *c, int leaf) {
              * miss the surface: at silhouettes, and where it has detail finer than a pixel. */
             double t;
             float var;
-            if (!first_root(r, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
+            if (!first_root(r, c->col, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
                 fill(r, c->ua, c->ub, c->va, c->vb, 0);
                 return;
             }
             t0 = t;
         }
+        if (!(t0 >= ta && t0 <= tb)) spec = c->col; /* behind the leaf: its column's */
     }
     double x[3];
     for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t0 * (u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i]);
-    shade_cell_at(r, c, x, c->var);
+    shade_cell_at(r, c, spec, x, c->var);
 }
 
 /* The extents of eq. 9 (without the factors of 2), and the pixel footprint at the cell's depth. */
@@ -489,16 +544,19 @@ static PROFILED int march(isf_renderer *r, cell *c) {
             jj >>= 1;
             l--;
         }
+        uint32_t spec = c->col; /* behind c; refined inside each block that passes */
         while (1) {
             double ta, tb;
             cell_t(r, l, jj, &ta, &tb);
             float var;
             r->st.march_steps++;
             steps++;
-            if (test_cell(r, c->ua, c->ub, c->va, c->vb, ta, tb, &var)) {
+            if (test_cell(r, spec, c->ua, c->ub, c->va, c->vb, ta, tb, &var, &spec)) {
                 if (l == k) {
                     c->index = jj;
                     c->var = var;
+                    c->spec = spec;
+                    if (reaches_far(c)) c->col = spec;
                     return 1;
                 }
                 l++;
@@ -567,10 +625,10 @@ static void march_cut(isf_renderer *r, cell *c) {
         cell_t(r, c->level, c->index, &ta, &tb);
         for (int i = 0; i < 3; i++) d[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
         r->st.leaves++;
-        if (first_root(r, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
+        if (first_root(r, c->col, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
             double x[3];
             for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t * d[i];
-            shade_cell_at(r, c, x, var);
+            shade_cell_at(r, c, c->col, x, var);
         } else {
             fill(r, c->ua, c->ub, c->va, c->vb, 0);
         }
@@ -650,8 +708,8 @@ static void iterate(isf_renderer *r) {
  * a root in front of another.  A sign change is then refined with the value kernel to near machine
  * precision.  Returns 1 on a hit, with t and
  * the variance of the interval. */
-static int first_root(isf_renderer *r, double u, double v, int mode, const double d[3], double t_start, double *t_hit,
-                      float *var_hit) {
+static int first_root(isf_renderer *r, uint32_t spec, double u, double v, int mode, const double d[3], double t_start,
+                      double *t_hit, float *var_hit) {
     struct {
         double a, b;
     } stack[2 * MAX_LEVEL + 8];
@@ -665,16 +723,16 @@ static int first_root(isf_renderer *r, double u, double v, int mode, const doubl
         sp--;
         double ta = stack[sp].a, tb = stack[sp].b;
         float var;
-        if (!test_cell(r, u, u, v, v, ta, tb, &var)) continue;
+        if (!test_cell(r, spec, u, u, v, v, ta, tb, &var, NULL)) continue;
         double tol = tol_px * tb * r->pu_len;
         double mid = 0.5 * (ta + tb);
         int last = !(mid > ta && mid < tb) || sp + 2 > (int)(sizeof stack / sizeof stack[0]) ||
                    (exact && tb - ta <= 0x1p-40 * tb);
         if (tb - ta <= tol || last) {
-            double fa = value_at(r, d, ta), fb = value_at(r, d, tb);
+            double fa = value_at(r, spec, d, ta), fb = value_at(r, spec, d, tb);
             int change = (fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb);
             if (change || !exact || last) {
-                *t_hit = change ? refine_root(r, d, ta, tb, fa, fb, 0x1p-50 * tb, 200) : mid;
+                *t_hit = change ? refine_root(r, spec, d, ta, tb, fa, fb, 0x1p-50 * tb, 200) : mid;
                 *var_hit = var;
                 return 1;
             }
@@ -703,11 +761,10 @@ static void cast_ray(isf_renderer *r, uint64_t p) {
     float var;
     ray_dir(r, u, v, d);
     uint32_t rec = 0;
-    if (first_root(r, u, v, exact ? ROOT_EXACT : ROOT_RAY, d, r->t_near, &t, &var)) {
+    if (first_root(r, PLAIN, u, v, exact ? ROOT_EXACT : ROOT_RAY, d, r->t_near, &t, &var)) {
         double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
         double out[4];
-        r->point(x, r->params, out);
-        r->st.point_evals++;
+        point_at(r, PLAIN, x, out);
         rec = shade_point(r, x, out + 1, var);
         if (rec) rec_at(r, rec)->depth = (float)(t * norm3(d));
     }
@@ -722,11 +779,10 @@ static void cast_ray(isf_renderer *r, uint64_t p) {
                 double ds[3], ts;
                 float vars, rgb[3];
                 ray_dir(r, us, vs, ds);
-                if (first_root(r, us, vs, ROOT_EXACT, ds, r->t_near, &ts, &vars)) {
+                if (first_root(r, PLAIN, us, vs, ROOT_EXACT, ds, r->t_near, &ts, &vars)) {
                     double x[3] = {r->cam.o[0] + ts * ds[0], r->cam.o[1] + ts * ds[1], r->cam.o[2] + ts * ds[2]};
                     double out[4];
-                    r->point(x, r->params, out);
-                    r->st.point_evals++;
+                    point_at(r, PLAIN, x, out);
                     shade_color(r, x, out + 1, rgb, NULL);
                 } else {
                     for (int c = 0; c < 3; c++) rgb[c] = (float)r->shade.background[c];
@@ -745,7 +801,7 @@ int isf_renderer_pick(isf_renderer *r, double u, double v, double *distance, dou
         double d[3], t;
         float var;
         ray_dir(r, u, v, d);
-        hit = first_root(r, u, v, ROOT_EXACT, d, r->t_near, &t, &var);
+        hit = first_root(r, PLAIN, u, v, ROOT_EXACT, d, r->t_near, &t, &var);
         if (hit) {
             if (distance) *distance = t * norm3(d);
             if (point)
@@ -817,7 +873,8 @@ static void planes_from_slices(isf_renderer *r, const isf_view *view) {
             for (int a = 0; a < n; a++)
                 for (int b = 0; b < n; b++) {
                     float var;
-                    if (test_cell(r, W * a / n, W * (a + 1) / n, H * b / n, H * (b + 1) / n, ta, tb, &var)) any = 1;
+                    if (test_cell(r, PLAIN, W * a / n, W * (a + 1) / n, H * b / n, H * (b + 1) / n, ta, tb, &var, NULL))
+                        any = 1;
                 }
             if (!any) break;      /* every tile excludes 0: empty */
             if (level == 3) occupied = 1;
@@ -828,6 +885,7 @@ static void planes_from_slices(isf_renderer *r, const isf_view *view) {
         }
     }
     r->st.cells_discarded = 0; /* these tests are not the renderer's */
+    r->st.live_nodes = 0;
     if (first < 0) {
         r->empty = 1;
         r->t_near = lo_t;
@@ -891,6 +949,29 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     r->point = surface->point;
     r->raa = surface->raa;
     r->value = surface->value;
+    r->root_spec = PLAIN;
+    const isf_prune_info *pi = surface->prune;
+    int can_prune = pi && pi->nchoices > 0 && pi->nodes > 0 && surface->raa_spec && surface->point_spec && surface->value_spec;
+    if (can_prune) {
+        uint8_t *c = calloc(pi->nchoices, 1), *live = malloc(((size_t)pi->nodes + 7) / 8);
+        if (c && live) r->root_live = isf_prune_live(pi, c, live, 0);
+        free(c);
+        free(live);
+        r->st.graph_nodes = pi->nodes;
+    }
+    if (can_prune && !o.no_prune && o.method == ISF_METHOD_PROGRESSIVE) {
+        r->specs = isf_specs_create(pi, o.max_spec_bytes);
+        r->decided = calloc(pi->nchoices, 1);
+        if (!r->specs || !r->decided) {
+            snprintf(err, errlen, "out of memory for the specialisations of the surface");
+            isf_renderer_destroy(r);
+            return NULL;
+        }
+        r->raa_spec = surface->raa_spec;
+        r->point_spec = surface->point_spec;
+        r->value_spec = surface->value_spec;
+        r->root_spec = 0;
+    }
     r->params = calloc((size_t)surface->nparams + 1, sizeof(double));
     size_t npix = (size_t)r->cam.width * r->cam.height;
     r->pix = calloc(npix, sizeof *r->pix);
@@ -953,6 +1034,8 @@ void isf_renderer_destroy(isf_renderer *r) {
     free(r->ss_rgb);
     free(r->params);
     free(r->curve);
+    isf_specs_destroy(r->specs);
+    free(r->decided);
     if (r->st.width) pthread_mutex_destroy(&r->mu);
     void (*on_destroy)(void *) = r->on_destroy;
     void *arg = r->on_destroy_arg;
@@ -971,7 +1054,7 @@ char *isf__renderer_message(isf_renderer *r) { return r->message; }
 static void start(isf_renderer *r) {
     r->started = 1;
     if (r->opt.method != ISF_METHOD_PROGRESSIVE || r->empty) return;
-    cell root = {0.0f, (float)r->cam.width, 0.0f, (float)r->cam.height, 0.0f, 0, 0};
+    cell root = {0.0f, (float)r->cam.width, 0.0f, (float)r->cam.height, 0.0f, 0, 0, r->root_spec, r->root_spec};
     if (test(r, &root)) accept(r, &root);
 }
 
@@ -1018,7 +1101,13 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
     uint64_t mem = (uint64_t)r->cam.width * r->cam.height * sizeof(uint32_t) +
                    (uint64_t)((r->nrecords + CHUNK - 1) / CHUNK) * CHUNK * sizeof(record) + r->nchunks * sizeof(record *) +
                    r->heap_cap * sizeof(cell) + r->curve_cap * sizeof(float) +
-                   (r->ss_rgb ? 3 * (uint64_t)r->cam.width * r->cam.height * sizeof(float) : 0);
+                   (r->ss_rgb ? 3 * (uint64_t)r->cam.width * r->cam.height * sizeof(float) : 0) +
+                   (r->specs ? isf_specs_bytes(r->specs) : 0);
+    if (r->specs) {
+        r->st.specs = isf_specs_count(r->specs);
+        r->st.spec_bytes = isf_specs_bytes(r->specs);
+        r->st.specs_refused = isf_specs_refused(r->specs);
+    }
     if (mem > r->st.memory_bytes) r->st.memory_bytes = mem;
     r->st.seconds += now_seconds() - t0;
     uint64_t oct1, skip1;

@@ -86,6 +86,8 @@ render options:
                           coarser level, and isfc says so
   --max-snapshots N       write at most N snapshot files (default 1000; the last is the final state)
   --all-octaves           evaluate every octave of fractal noise in rAA (no skipping; to compare)
+  --no-prune              progressive: evaluate the whole surface in every cell (no per-cell
+                          specialisation of min, max and select; to compare: the image is the same)
   -q, --quiet             no progress bar (there is none when stderr is not a terminal)
 
 compile limits (every command that compiles a surface):
@@ -205,7 +207,7 @@ int cmd_eval(const Args& a) {
     std::printf("gradient = (%.17g, %.17g, %.17g)\n", out[1], out[2], out[3]);
     isf_raa xyz[3];
     for (int i = 0; i < 3; i++) {
-        xyz[i] = {p[i], 0, 0, 0, 0};
+        xyz[i] = {p[i], 0, 0, 0, 0, 0, 0};
         if (i == 0) xyz[i].u = radius;
         if (i == 1) xyz[i].v = radius;
         if (i == 2) xyz[i].t = radius;

@@ -117,6 +117,11 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"max_level\": " + u(s.max_level) + ",\n";
     j += "  \"max_t_level\": " + u(s.max_t_level) + ",\n";
     j += "  \"marches_cut\": " + u(s.marches_cut) + ",\n";
+    j += "  \"graph_nodes\": " + u(s.graph_nodes) + ",\n";
+    j += "  \"live_nodes\": " + u(s.live_nodes) + ",\n";
+    j += "  \"specs\": " + u(s.specs) + ",\n";
+    j += "  \"spec_bytes\": " + u(s.spec_bytes) + ",\n";
+    j += "  \"specs_refused\": " + u(s.specs_refused) + ",\n";
     j += "  \"t_near\": " + json_number(s.t_near) + ",\n";
     j += "  \"t_far\": " + json_number(s.t_far);
     if (curve_every) {
@@ -133,7 +138,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
 int cmd_render(const Args& a) {
     a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
             "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet",
-            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots"});
+            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune"});
     if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
     if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
     const std::string input = a.positional[0];
@@ -273,6 +278,7 @@ int cmd_render(const Args& a) {
     ro.refine_leaves = int(refine_leaves);
     ro.variance_every = variance_every;
     ro.max_queue_bytes = queue_mb << 20;
+    ro.no_prune = a.has("--no-prune");
     if (a.has("--max-queue-mb")) ro.max_queue = UINT64_MAX; // the bytes alone bound it
     // through the C API, as an embedding program renders (scene_render.hpp)
     isf_renderer* r = api_renderer(k, fr->graph, params, scene_c(fr->scene, int(width), int(height)), &ro, err);

@@ -18,6 +18,9 @@ extern "C" {
 isf_surface *isf_surface_make(const char *name, isf_point_fn point, isf_raa_fn raa, isf_value_fn value, int nparams,
                               const char *const *names, const double *defaults, const isf_scene *scene,
                               void (*release)(void *owner), void *owner);
+/* Its specialised kernels and the graph's choices (pruning): the owner keeps prune's arrays. */
+void isf__surface_set_prune(isf_surface *s, isf_point_spec_fn point_spec, isf_raa_spec_fn raa_spec,
+                            isf_value_spec_fn value_spec, const isf_prune_info *prune);
 /* A surface that failed: its message (formatted diagnostics) and its errors one by one. */
 isf_surface *isf_surface_make_failed(const char *message, size_t ndiag, const int *lines, const int *columns,
                                      const char *const *messages);

@@ -145,9 +145,9 @@ TEST_CASE("render limits degrade gracefully and say so", "[cli][hostile]") {
     CHECK(q.status == 0);
     std::string stats = isf::test::read_text(d + "/q.json");
     CHECK(has(stats, "\"done\": true"));
-    CHECK(has(stats, "\"peak_queue_bytes\": 1048576"));
+    CHECK(has(stats, "\"peak_queue_bytes\": 1048560")); // 26214 cells of 40 bytes
     CHECK_FALSE(has(stats, "\"queue_dropped\": 0,"));
-    CHECK(has(q.err, "isfc: warning: the cell queue reached its cap (32768 cells, 1.0 MiB)"));
+    CHECK(has(q.err, "isfc: warning: the cell queue reached its cap (26214 cells, 1.0 MiB)"));
     // without the cap at this size, no warning
     Run full = limited({"render", kSphere, "-o", "f.png", "--width", "400", "--height", "300", "--stats", "f.json"}, d);
     CHECK(full.status == 0);

@@ -314,7 +314,7 @@ TEST_CASE("Render statistics are consistent", "[golden][stats]") {
     CHECK(s.march_steps > 0);
     CHECK(s.peak_queue > 0);
     CHECK(s.peak_queue_bytes == s.peak_queue * s.cell_bytes);
-    CHECK(s.cell_bytes == 32);
+    CHECK(s.cell_bytes == 40);
     CHECK(s.t_near > 0);
     CHECK(s.t_far > s.t_near);
     CHECK(s.queue_dropped == 0);

@@ -11,6 +11,8 @@
 
 #include "isf/isf.h"
 #include "isf/kernel.h"
+#include "isf/spec.h"
+#include "compiler/prune.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -18,6 +20,7 @@
 #include <cfloat>
 #include <cstddef>
 #include <cmath>
+#include <memory>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -157,7 +160,8 @@ TEST_CASE("aot: the descriptors hold the file's params and scene", "[unit][aot]"
         CHECK(offsetof(isf_aot_surface, scene) == 64);
         CHECK(offsetof(isf_scene, bounds_center) == 216);
         CHECK(sizeof(isf_scene) == 296);
-        CHECK(sizeof(isf_aot_surface) == 64 + 296);
+        CHECK(offsetof(isf_aot_surface, point_spec) == 64 + 296);
+        CHECK(sizeof(isf_aot_surface) == 64 + 296 + 32);
     }
 }
 
@@ -243,6 +247,83 @@ TEST_CASE("aot: the kernels give the JIT's doubles on both CPUs", "[unit][aot]")
             CHECK(points == 4000);
             CHECK(cells == 4000);
         }
+}
+
+TEST_CASE("aot: the specialised kernels and the choices are the JIT's", "[unit][aot][prune]") {
+    int with_choices = 0;
+    for (const Case& c : cases()) {
+        INFO(c.name << ": " << c.path);
+        const isf_aot_surface& d = *c.desc;
+        auto fr = compile_ok(read_text(c.path), c.path);
+        PruneTable t = prune_table(fr->graph);
+        if (t.empty()) {
+            CHECK(d.prune == nullptr);
+            CHECK(d.raa_spec == nullptr);
+            CHECK(d.point_spec == nullptr);
+            CHECK(d.value_spec == nullptr);
+            continue;
+        }
+        with_choices++;
+        REQUIRE(d.prune != nullptr);
+        REQUIRE(d.raa_spec != nullptr);
+        REQUIRE(d.point_spec != nullptr);
+        REQUIRE(d.value_spec != nullptr);
+        const isf_prune_info& pi = *d.prune;
+        REQUIRE(pi.nodes == fr->graph.size());
+        CHECK(pi.output == t.output);
+        REQUIRE(pi.nchoices == t.choices.size());
+        CHECK(std::memcmp(pi.args, t.args.data(), t.args.size() * sizeof(uint32_t)) == 0);
+        for (uint32_t j = 0; j < pi.nchoices; j++) {
+            CHECK(pi.choices[j].node == t.choices[j].node);
+            CHECK(pi.choices[j].left == t.choices[j].left);
+            CHECK(pi.choices[j].right == t.choices[j].right);
+        }
+        auto point = reinterpret_cast<isf_point_spec_fn>(const_cast<void*>(d.point_spec));
+        auto value = reinterpret_cast<isf_value_spec_fn>(const_cast<void*>(d.value_spec));
+        auto raa = reinterpret_cast<isf_raa_spec_fn>(const_cast<void*>(d.raa_spec));
+        Kernels jk = kernels(fr->graph, c.host ? Jit::Cpu::Host : Jit::Cpu::Generic);
+        REQUIRE(jk.raa_spec);
+        std::unique_ptr<isf_specs, void (*)(isf_specs*)> specs(isf_specs_create(&pi, 0), isf_specs_destroy);
+        REQUIRE(specs);
+        std::vector<uint8_t> da(pi.nchoices, ISF_CHOICE_BOTH), db(pi.nchoices, ISF_CHOICE_BOTH);
+        std::vector<double> params = default_params(fr->graph);
+        Vec3d lo, hi;
+        region(fr->scene, lo, hi);
+        double scale = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+        Rng rng(5);
+        long decided = 0, mismatches = 0;
+        for (int round = 0; round < 1000 && mismatches < 5; round++) {
+            isf_raa cell[3];
+            random_cell(rng, 1, log_uniform(rng, 1e-6, 0.2) * scale, cell);
+            for (int i = 0; i < 3; i++) cell[i].c = uniform(rng, lo[i], hi[i]);
+            isf_raa ra, rb;
+            const isf_spec* root = isf_specs_get(specs.get(), 0);
+            int na = raa(cell, params.data(), root, da.data(), &ra);
+            int nb = jk.raa_spec(cell, params.data(), root, db.data(), &rb);
+            bool ok = na == nb && same(ra, rb) && da == db;
+            uint32_t id = na ? isf_specs_refine(specs.get(), 0, da.data()) : 0;
+            std::fill(db.begin(), db.end(), ISF_CHOICE_BOTH);
+            decided += na > 0;
+            const isf_spec* sp = isf_specs_get(specs.get(), id);
+            double e[6] = {uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1), 0, 0, 0};
+            double p[3], a[4], b[4];
+            sample_point(cell, e, p);
+            point(p, params.data(), sp, a);
+            jk.point_spec(p, params.data(), sp, b);
+            for (int i = 0; i < 4; i++) ok = ok && same(a[i], b[i]);
+            ok = ok && same(value(p, params.data(), sp), jk.value_spec(p, params.data(), sp));
+            if (!ok) {
+                mismatches++;
+                FAIL_CHECK("cell x " << show_raa(cell[0]) << "\n     y " << show_raa(cell[1]) << "\n     z " << show_raa(cell[2])
+                                     << "\n aot " << show_raa(ra) << " (" << na << " decided)\n jit " << show_raa(rb) << " ("
+                                     << nb << " decided)");
+            }
+        }
+        jit(c.host ? Jit::Cpu::Host : Jit::Cpu::Generic).release(jk.handle);
+        CHECK(mismatches == 0);
+        CHECK(decided > 0);
+    }
+    CHECK(with_choices >= 2);
 }
 
 TEST_CASE("aot: NaN compares as a value, whatever its bits", "[unit][aot]") {

@@ -103,8 +103,9 @@ isf_status isf_surface_compile_file(const char *path, isf_surface **out);
 /* The descriptor that `isfc compile FILE.isf -o surface.o --name NAME` emits into the object file as
  * the constant `const isf_aot_surface isf_aot_NAME`, beside the kernels: declare it
  * `extern const isf_aot_surface isf_aot_NAME;` and link the object.  Not to be filled in by hand. */
-/* 2: the rAA value (isf/raa.h) carries its hull, lo and hi (56 bytes; 40 in 1). */
-#define ISF_AOT_ABI 2
+/* 2: the rAA value (isf/raa.h) carries its hull, lo and hi (56 bytes; 40 in 1).
+ * 3: the specialised kernels and the graph's choices (pruning, isf/kernel.h) follow the scene. */
+#define ISF_AOT_ABI 3
 typedef struct isf_aot_surface {
     uint32_t abi;          /* ISF_AOT_ABI */
     uint32_t nparams;
@@ -116,6 +117,10 @@ typedef struct isf_aot_surface {
     const char *const *param_names; /* nparams names, then a NULL */
     const double *param_defaults;   /* nparams values, then a 0 (never an empty array) */
     isf_scene scene;       /* the file's scene */
+    const void *point_spec; /* the specialised kernels, or NULL (a surface without choices) */
+    const void *raa_spec;
+    const void *value_spec;
+    const struct isf_prune_info *prune; /* the graph's choices (NULL with the kernels; isf/kernel.h) */
 } isf_aot_surface;
 
 /* A surface from ahead-of-time kernels (libisf_runtime).  ISF_ERROR_UNSUPPORTED when the descriptor's
@@ -173,6 +178,8 @@ typedef struct isf_render_options {
     uint64_t max_queue_bytes;  /* bytes the queue takes at most (0: 1 GiB) */
     uint64_t max_records;      /* shading records before compaction (0: 2 a pixel, at least 131072) */
     int samples;               /* reference: samples x samples rays a pixel in the shaded image (1) */
+    int no_prune;              /* progressive: evaluate the whole surface in every cell (no specialisation) */
+    uint64_t max_spec_bytes;   /* progressive: memory for specialisations at most (0: 64 MiB) */
 } isf_render_options;
 void isf_render_options_default(isf_render_options *o);
 
@@ -216,6 +223,11 @@ typedef struct isf_stats {
      * t-tree level alone (at most 52). */
     uint32_t max_level, max_t_level;
     uint64_t marches_cut;     /* progressive: depth marches cut at their bound of tests (docs/renderer.md) */
+    /* Progressive, pruning (docs/renderer.md): the specialisations made, their memory, the refinements
+     * refused because it was full, and the graph nodes computed over all rAA evaluations (divide by
+     * raa_evals for the mean; the whole graph's nodes when nothing is pruned). */
+    uint64_t specs, spec_bytes, specs_refused, live_nodes;
+    uint32_t graph_nodes;     /* nodes of the surface's graph (0 when it has no choice to prune) */
 } isf_stats;
 
 /* The statistics so far (any thread; a NULL r or out: ISF_ERROR_ARGUMENT). */

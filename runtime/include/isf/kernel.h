@@ -8,6 +8,8 @@
 
 #include "isf/raa.h"
 
+#include <stdint.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -22,6 +24,44 @@ typedef double (*isf_value_fn)(const double p[3], const double *params);
 /* rAA kernel: *out encloses f over the region spanned by the three rAA coordinates xyz[0..2] (sharing
  * the symbols e_u, e_v, e_t; each with its own private symbol). */
 typedef void (*isf_raa_fn)(const isf_raa xyz[3], const double *params, isf_raa *out);
+
+/* ---- specialised kernels (pruning: runtime/spec.c, docs/renderer.md "Pruning") ----
+ *
+ * The choices of a surface are its min, max and select nodes.  Over a region where one operand of a
+ * choice decides (isf_raa_min_choice: the point kernel's result is that operand's double everywhere in
+ * it), the other operand, and every node only it uses, need not be computed.  A specialisation says per
+ * choice which operand decides (ISF_CHOICE_BOTH: not known), and per graph node whether it is computed.
+ * A region's specialisation holds in every region inside it, so a cell's children start from their
+ * parent's and refine it.  The same isf_spec drives all three kernels; with every choice BOTH and every
+ * node live they compute what the plain kernels compute, bit for bit (tests/unit/prune_test.cpp). */
+typedef struct isf_spec {
+    const uint8_t *choice; /* one byte per choice: ISF_CHOICE_BOTH, _LEFT or _RIGHT (isf/raa.h) */
+    const uint8_t *live;   /* one bit per graph node, node i at bit i % 8 of live[i / 8]: set where it is
+                              computed (isf_prune_live) */
+} isf_spec;
+
+/* rAA under a specialisation.  Every undecided choice that it computes and finds decided over the region
+ * gets decided[j] = ISF_CHOICE_LEFT or _RIGHT; the kernel returns how many.  No other byte of decided is
+ * written. */
+typedef int (*isf_raa_spec_fn)(const isf_raa xyz[3], const double *params, const isf_spec *spec, uint8_t *decided,
+                               isf_raa *out);
+/* Point and value kernels under a specialisation that holds at p. */
+typedef void (*isf_point_spec_fn)(const double p[3], const double *params, const isf_spec *spec, double out[4]);
+typedef double (*isf_value_spec_fn)(const double p[3], const double *params, const isf_spec *spec);
+
+/* The shape of the graph that specialisations need (isfc makes it beside the kernels). */
+#define ISF_NO_ARG 0xFFFFFFFFu
+typedef struct isf_choice {
+    uint32_t node;        /* the min, max or select node */
+    uint32_t left, right; /* the operand kept by ISF_CHOICE_LEFT and by _RIGHT (select: its two arms) */
+} isf_choice;
+typedef struct isf_prune_info {
+    uint32_t nodes;            /* nodes of the graph */
+    uint32_t output;           /* the surface's node */
+    uint32_t nchoices;
+    const uint32_t *args;      /* 3 per node: its arguments, ISF_NO_ARG where it has fewer */
+    const isf_choice *choices; /* in node order */
+} isf_prune_info;
 
 #ifdef __cplusplus
 }

@@ -41,6 +41,8 @@
 #ifndef ISF_RAA_H
 #define ISF_RAA_H
 
+#include <stdint.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -93,6 +95,18 @@ void isf_raa_cos(isf_raa *z, const isf_raa *x);
 void isf_raa_abs(isf_raa *z, const isf_raa *x);
 void isf_raa_min(isf_raa *z, const isf_raa *x, const isf_raa *y);
 void isf_raa_max(isf_raa *z, const isf_raa *x, const isf_raa *y);
+/* The same, returning which operand decides over the whole region (pruning, isf/kernel.h): ISF_CHOICE_LEFT
+ * when the point kernel's min(x, y) (or max) is x's double at every point of it, ISF_CHOICE_RIGHT when it
+ * is y's, else ISF_CHOICE_BOTH. */
+#define ISF_CHOICE_BOTH 0
+#define ISF_CHOICE_LEFT 1
+#define ISF_CHOICE_RIGHT 2
+int isf_raa_min_choice(isf_raa *z, const isf_raa *x, const isf_raa *y);
+int isf_raa_max_choice(isf_raa *z, const isf_raa *x, const isf_raa *y);
+/* In a specialised kernel: with *state decided, z = the kept operand (the other is not read); else the
+ * rule, which stores a decision in *decided and returns 1 (0 when undecided, or already decided). */
+int isf_raa_min_spec(isf_raa *z, const isf_raa *x, const isf_raa *y, const uint8_t *state, uint8_t *decided);
+int isf_raa_max_spec(isf_raa *z, const isf_raa *x, const isf_raa *y, const uint8_t *state, uint8_t *decided);
 void isf_raa_floor(isf_raa *z, const isf_raa *x);
 void isf_raa_fract(isf_raa *z, const isf_raa *x); /* x - floor(x) */
 
@@ -108,6 +122,10 @@ void isf_raa_or(isf_raa *z, const isf_raa *x, const isf_raa *y);
 void isf_raa_not(isf_raa *z, const isf_raa *x);
 /* cond true: a; false: b; undecided: an affine join that encloses both. */
 void isf_raa_select(isf_raa *z, const isf_raa *cond, const isf_raa *a, const isf_raa *b);
+/* The same, returning ISF_CHOICE_LEFT when cond is true over the whole region, RIGHT when false. */
+int isf_raa_select_choice(isf_raa *z, const isf_raa *cond, const isf_raa *a, const isf_raa *b);
+int isf_raa_select_spec(isf_raa *z, const isf_raa *cond, const isf_raa *a, const isf_raa *b, const uint8_t *state,
+                        uint8_t *decided);
 /* An affine form enclosing both a and b (for any values of the shared symbols). */
 void isf_raa_join(isf_raa *z, const isf_raa *a, const isf_raa *b);
 

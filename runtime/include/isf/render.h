@@ -77,7 +77,7 @@ void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, dou
  * footprints and refined to near machine precision, never stopping early at an interval whose ends
  * have the same sign; optionally supersampled. */
 #define ISF_MAX_SAMPLES 16
-#define ISF_DEFAULT_QUEUE_BYTES (1ull << 30) /* 1 GiB: 33.5 million cells */
+#define ISF_DEFAULT_QUEUE_BYTES (1ull << 30) /* 1 GiB: 26.8 million cells */
 
 typedef struct isf_kernels {
     isf_point_fn point;   /* value and gradient: shading, and the ray caster's root refinement */
@@ -85,6 +85,12 @@ typedef struct isf_kernels {
     const double *params; /* copied by isf_renderer_create */
     int nparams;
     isf_value_fn value;   /* optional (NULL: the point kernel's value): root refinement */
+    /* Optional, together (NULL: no pruning): the specialised kernels and the graph's choices
+     * (isf/kernel.h); the renderer copies prune. */
+    isf_point_spec_fn point_spec;
+    isf_raa_spec_fn raa_spec;
+    isf_value_spec_fn value_spec;
+    const isf_prune_info *prune;
 } isf_kernels;
 
 /* isf_stats: isf/isf.h */

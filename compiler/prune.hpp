@@ -1,0 +1,37 @@
+// The choices of a graph (its min, max and select nodes) and what the specialised kernels need of its
+// shape: per node its arguments, per choice the operand each decision keeps, and which nodes some
+// decision can leave uncomputed ("prunable": every path from the output to them passes an operand of a
+// choice).  Nodes that are not prunable are computed under every specialisation, so the specialised
+// kernels test liveness only on the others (runtime/include/isf/kernel.h, docs/renderer.md "Pruning").
+#pragma once
+#include "graph.hpp"
+
+#include "isf/kernel.h"
+
+#include <vector>
+
+namespace isf {
+
+inline bool op_is_choice(Op op) { return op == Op::Min || op == Op::Max || op == Op::Select; }
+
+struct PruneTable {
+    std::vector<uint32_t> args;      // 3 per node, ISF_NO_ARG where the node has fewer
+    std::vector<isf_choice> choices; // in node order
+    std::vector<int32_t> choice_of;  // per node: its index in choices, or -1
+    std::vector<uint8_t> prunable;   // per node: some specialisation may leave it uncomputed
+    // Per prunable node: the node whose live bit it shares (itself, or for a node whose one user is
+    // not a choice, that user's guard: the one is computed exactly when the other is).  The kernels
+    // test one bit for a run of consecutive nodes with the same guard.
+    std::vector<uint32_t> guard;
+    uint32_t output = 0;
+
+    bool empty() const { return choices.empty(); }
+    // A view for the runtime (valid while the table lives).
+    isf_prune_info info() const {
+        return isf_prune_info{uint32_t(choice_of.size()), output, uint32_t(choices.size()), args.data(), choices.data()};
+    }
+};
+
+PruneTable prune_table(const Graph& g);
+
+} // namespace isf

@@ -1,0 +1,186 @@
+/*
+ * Specialisations (isf/spec.h): interned choice vectors, each with its live nodes.
+ *
+ * An entry is one block: its header, the choice bytes, the live bitmap.  Choices are canonical (dead ones
+ * are BOTH), so regions that compute the same nodes the same way share an entry.  The index is open
+ * addressing on a 64-bit FNV-1a hash of the choices, grown at half load.  Memory: nchoices + nodes / 8
+ * bytes an entry plus the header and 8 to 16 bytes of index; the bound counts all of it.
+ */
+#include "isf/spec.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define DEFAULT_MAX_BYTES ((size_t)64 << 20)
+
+typedef struct entry {
+    isf_spec view;   /* points into this block */
+    uint64_t hash;
+    uint32_t nlive;
+} entry;
+
+struct isf_specs {
+    isf_prune_info info; /* its arrays owned here */
+    uint32_t *args;
+    isf_choice *choices;
+    entry **e;
+    size_t n, cap;
+    uint32_t *index; /* id + 1, 0 = empty */
+    size_t index_cap;
+    size_t bytes, max_bytes, refused;
+    uint8_t *merged; /* nchoices bytes */
+    uint8_t *live;   /* its live nodes */
+};
+
+uint32_t isf_prune_live(const isf_prune_info *info, uint8_t *choice, uint8_t *live, int canon) {
+    memset(live, 0, ((size_t)info->nodes + 7) / 8);
+    if (info->nodes == 0) return 0;
+#define LIVE(i) (live[(i) >> 3] & (1u << ((i) & 7)))
+#define SET(i) (live[(i) >> 3] |= (uint8_t)(1u << ((i) & 7)))
+    /* the choices are in node order: walk both downwards together */
+    uint32_t nl = 0;
+    int64_t j = (int64_t)info->nchoices - 1;
+    SET(info->output);
+    for (uint32_t i = info->nodes; i-- > 0;) {
+        int is_choice = 0;
+        while (j >= 0 && info->choices[j].node > i) j--;
+        if (j >= 0 && info->choices[j].node == i) is_choice = 1;
+        if (!LIVE(i)) {
+            if (is_choice && canon) choice[j] = ISF_CHOICE_BOTH;
+            continue;
+        }
+        nl++;
+        if (is_choice && choice[j] != ISF_CHOICE_BOTH) {
+            SET(choice[j] == ISF_CHOICE_LEFT ? info->choices[j].left : info->choices[j].right);
+            continue;
+        }
+        const uint32_t *a = info->args + 3 * (size_t)i;
+        for (int k = 0; k < 3; k++)
+            if (a[k] != ISF_NO_ARG) SET(a[k]);
+    }
+#undef LIVE
+#undef SET
+    return nl;
+}
+
+static uint64_t hash_bytes(const uint8_t *p, size_t n) {
+    uint64_t h = 1469598103934665603ull;
+    for (size_t i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+}
+
+static size_t live_bytes(const isf_specs *s) { return ((size_t)s->info.nodes + 7) / 8; }
+static size_t entry_bytes(const isf_specs *s) { return sizeof(entry) + s->info.nchoices + live_bytes(s) + sizeof(entry *); }
+
+/* Adds an entry for choice (canonical) with its live nodes (nlive of them); returns its id, or UINT32_MAX
+ * when memory is out. */
+static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *live, uint32_t nlive, uint64_t h) {
+    if (s->n >= 0xFFFFFFF0u) return UINT32_MAX;
+    if (s->n == s->cap) {
+        size_t cap = s->cap ? 2 * s->cap : 64;
+        entry **e = realloc(s->e, cap * sizeof *e);
+        if (!e) return UINT32_MAX;
+        s->e = e;
+        s->cap = cap;
+    }
+    if (2 * (s->n + 1) > s->index_cap) {
+        size_t cap = s->index_cap ? 2 * s->index_cap : 128;
+        uint32_t *ix = calloc(cap, sizeof *ix);
+        if (!ix) return UINT32_MAX;
+        for (size_t i = 0; i < s->n; i++) {
+            size_t k = (size_t)s->e[i]->hash & (cap - 1);
+            while (ix[k]) k = (k + 1) & (cap - 1);
+            ix[k] = (uint32_t)i + 1;
+        }
+        s->bytes += (cap - s->index_cap) * sizeof *ix;
+        free(s->index);
+        s->index = ix;
+        s->index_cap = cap;
+    }
+    entry *e = malloc(sizeof(entry) + s->info.nchoices + live_bytes(s));
+    if (!e) return UINT32_MAX;
+    uint8_t *c = (uint8_t *)(e + 1), *l = c + s->info.nchoices;
+    memcpy(c, choice, s->info.nchoices);
+    memcpy(l, live, live_bytes(s));
+    e->view.choice = c;
+    e->view.live = l;
+    e->hash = h;
+    e->nlive = nlive;
+    uint32_t id = (uint32_t)s->n++;
+    s->e[id] = e;
+    size_t k = (size_t)h & (s->index_cap - 1);
+    while (s->index[k]) k = (k + 1) & (s->index_cap - 1);
+    s->index[k] = id + 1;
+    s->bytes += entry_bytes(s);
+    return id;
+}
+
+isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
+    if (!info || info->nchoices == 0 || info->nodes == 0) return NULL;
+    isf_specs *s = calloc(1, sizeof *s);
+    if (!s) return NULL;
+    s->info = *info;
+    s->max_bytes = max_bytes ? max_bytes : DEFAULT_MAX_BYTES;
+    s->args = malloc(3 * (size_t)info->nodes * sizeof *s->args);
+    s->choices = malloc(info->nchoices * sizeof *s->choices);
+    s->merged = calloc(info->nchoices, 1);
+    s->live = malloc(((size_t)info->nodes + 7) / 8);
+    if (!s->args || !s->choices || !s->merged || !s->live) {
+        isf_specs_destroy(s);
+        return NULL;
+    }
+    memcpy(s->args, info->args, 3 * (size_t)info->nodes * sizeof *s->args);
+    memcpy(s->choices, info->choices, info->nchoices * sizeof *s->choices);
+    s->info.args = s->args;
+    s->info.choices = s->choices;
+    s->bytes = sizeof *s + 3 * sizeof(uint32_t) * info->nodes + (sizeof(isf_choice) + 1) * info->nchoices;
+    /* the root: every choice undecided */
+    uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
+    if (add_entry(s, s->merged, s->live, nl, hash_bytes(s->merged, info->nchoices)) != 0) {
+        isf_specs_destroy(s);
+        return NULL;
+    }
+    return s;
+}
+
+void isf_specs_destroy(isf_specs *s) {
+    if (!s) return;
+    for (size_t i = 0; i < s->n; i++) free(s->e[i]);
+    free(s->e);
+    free(s->index);
+    free(s->args);
+    free(s->choices);
+    free(s->merged);
+    free(s->live);
+    free(s);
+}
+
+const isf_spec *isf_specs_get(const isf_specs *s, uint32_t id) { return &s->e[id]->view; }
+uint32_t isf_specs_live(const isf_specs *s, uint32_t id) { return s->e[id]->nlive; }
+uint32_t isf_specs_nchoices(const isf_specs *s) { return s->info.nchoices; }
+size_t isf_specs_count(const isf_specs *s) { return s->n; }
+size_t isf_specs_bytes(const isf_specs *s) { return s->bytes; }
+size_t isf_specs_refused(const isf_specs *s) { return s->refused; }
+
+uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
+    uint32_t nc = s->info.nchoices;
+    const uint8_t *pc = s->e[parent]->view.choice;
+    for (uint32_t j = 0; j < nc; j++) s->merged[j] = decided[j] != ISF_CHOICE_BOTH ? decided[j] : pc[j];
+    memset(decided, ISF_CHOICE_BOTH, nc);
+    uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
+    uint64_t h = hash_bytes(s->merged, nc);
+    for (size_t k = (size_t)h & (s->index_cap - 1); s->index[k]; k = (k + 1) & (s->index_cap - 1)) {
+        entry *e = s->e[s->index[k] - 1];
+        if (e->hash == h && memcmp(e->view.choice, s->merged, nc) == 0) return s->index[k] - 1;
+    }
+    if (s->bytes + entry_bytes(s) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof(uint32_t) : 0) > s->max_bytes) {
+        s->refused++;
+        return parent;
+    }
+    uint32_t id = add_entry(s, s->merged, s->live, nl, h);
+    if (id == UINT32_MAX) {
+        s->refused++;
+        return parent;
+    }
+    return id;
+}

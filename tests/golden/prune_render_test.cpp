@@ -1,0 +1,155 @@
+// Pruning in the renderer (docs/renderer.md "Pruning"): every buffer of a pruned render equals the
+// unpruned one's, bit for bit, on every example with choices and on scenes made for it (choices that
+// flip between neighbouring cells, a union of 1000 spheres in a table too small for it); and pruning
+// does skip nodes.
+#include "render_support.hpp"
+
+#include "compiler/prune.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+
+using namespace isf;
+using namespace isf::test;
+
+namespace {
+
+isf_render_options options(bool prune, uint64_t spec_bytes = 0) {
+    isf_render_options o;
+    isf_render_options_default(&o);
+    o.no_prune = !prune;
+    o.max_spec_bytes = spec_bytes;
+    return o;
+}
+
+Rendered render_with(const std::string& src, int w, int h, bool prune, uint64_t spec_bytes = 0) {
+    isf_render_options o = options(prune, spec_bytes);
+    return render(src, w, h, ISF_METHOD_PROGRESSIVE, &o);
+}
+
+// Renders of one compiled scene with each of the options.
+std::vector<Rendered> renders(const std::string& src, int w, int h, const std::vector<isf_render_options>& opts) {
+    auto fr = compile_ok(src);
+    Kernels k = kernels(fr->graph);
+    std::vector<double> params = default_params(fr->graph);
+    isf_view v = view_of(fr->scene, w, h);
+    isf_shading sh = shading_of(fr->scene);
+    isf_bounds b = bounds_of(fr->scene);
+    isf_prune_info info = k.prune ? k.prune->info() : isf_prune_info{};
+    isf_kernels surf{k.point, k.raa, params.data(), int(params.size()), k.value, k.point_spec, k.raa_spec, k.value_spec,
+                     k.prune ? &info : nullptr};
+    std::vector<Rendered> out;
+    for (const isf_render_options& o : opts) {
+        char err[256];
+        isf_renderer* r = isf_renderer_create(&v, &sh, &b, &surf, &o, err, sizeof err);
+        REQUIRE(r);
+        while (!isf_renderer_step(r, 0, 0)) {
+        }
+        out.emplace_back();
+        take(r, out.back());
+        isf_renderer_destroy(r);
+    }
+    jit().release(k.handle);
+    return out;
+}
+
+// Every buffer, bit for bit (the renders are deterministic: the same cells in the same order).
+void require_same(const Rendered& a, const Rendered& b) {
+    REQUIRE(a.w == b.w);
+    REQUIRE(a.h == b.h);
+    auto eq = [](const std::vector<float>& x, const std::vector<float>& y) {
+        return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
+    };
+    CHECK(eq(a.coverage, b.coverage));
+    CHECK(eq(a.rgb, b.rgb));
+    CHECK(eq(a.depth, b.depth));
+    CHECK(eq(a.normal, b.normal));
+    CHECK(eq(a.variance, b.variance));
+    // the same cells were tested and shaded
+    CHECK(a.stats.raa_evals == b.stats.raa_evals);
+    CHECK(a.stats.iterations == b.stats.iterations);
+    CHECK(a.stats.point_evals == b.stats.point_evals);
+    CHECK(a.stats.value_evals == b.stats.value_evals);
+}
+
+double mean_live(const Rendered& r) { return double(r.stats.live_nodes) / double(r.stats.raa_evals); }
+
+std::string union_of_spheres(int k) {
+    std::ostringstream s;
+    s << "// " << k * k * k << " spheres on a grid\n";
+    int n = 0;
+    for (int i = 0; i < k; i++)
+        for (int j = 0; j < k; j++)
+            for (int l = 0; l < k; l++, n++) {
+                double sp = 2.0 / k, x = -1 + sp * (i + 0.5), y = -1 + sp * (j + 0.5), z = -1 + sp * (l + 0.5);
+                s << "let s" << n << " = " << (n ? "min(s" + std::to_string(n - 1) + ", " : "") << "length(p - [" << x << ", "
+                  << y << ", " << z << "]) - " << 0.4 * sp << (n ? ")" : "") << ";\n";
+            }
+    s << "surface = s" << n - 1 << ";\n"
+      << "camera { eye = [2.6, 2.0, -3.4]; target = [0, 0, 0]; up = [0, 1, 0]; fov = 40; }\n"
+      << "bounds box { min = [-1.1, -1.1, -1.1]; max = [1.1, 1.1, 1.1]; }\n";
+    return s.str();
+}
+
+} // namespace
+
+TEST_CASE("Pruned renders equal unpruned ones on every example with choices", "[golden][prune]") {
+    int with_choices = 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("examples"))) {
+        if (e.path().extension() != ".isf") continue;
+        std::string src = read_text(e.path().string());
+        INFO(e.path().string());
+        Rendered a = render_with(src, 96, 72, true), b = render_with(src, 96, 72, false);
+        require_same(a, b);
+        CHECK(b.stats.specs == 0);
+        if (a.stats.graph_nodes == 0) { // no choice: nothing to prune
+            CHECK(a.stats.specs == 0);
+            continue;
+        }
+        with_choices++;
+        CHECK(a.stats.specs >= 1);
+        CHECK(mean_live(a) <= mean_live(b));
+    }
+    CHECK(with_choices >= 4);
+}
+
+TEST_CASE("Choices that flip between neighbouring cells", "[golden][prune]") {
+    // Two spheres side by side touching the image's centre line, and a third behind them: cells left
+    // of the line keep one, right of it the other, behind the front ones the third; near the line
+    // both stay.
+    const std::string src = "let l = length(p - [-0.55, 0, 0]) - 0.5;\n"
+                            "let r = length(p - [0.55, 0, 0]) - 0.5;\n"
+                            "let back = length(p - [0, 0, 2]) - 1.2;\n"
+                            "surface = min(min(l, r), back);\n"
+                            "camera { eye = [0, 0, -4]; target = [0, 0, 0]; up = [0, 1, 0]; fov = 45; }\n"
+                            "bounds box { min = [-1.3, -1.3, -0.6]; max = [1.3, 1.3, 3.3]; }\n";
+    Rendered a = render_with(src, 128, 96, true), b = render_with(src, 128, 96, false);
+    require_same(a, b);
+    CHECK(a.stats.specs >= 4); // the root, left, right, back (and combinations)
+    CHECK(mean_live(a) < 0.8 * mean_live(b));
+    long covered = 0;
+    for (float c : a.coverage) covered += c != 0;
+    CHECK(covered > a.w * a.h / 8);
+}
+
+TEST_CASE("A union of 1000 spheres: pruned, and the specialisations bounded", "[golden][prune][slow]") {
+    std::string src = union_of_spheres(10);
+    const uint64_t bound = 256 << 10; // 256 KiB: far fewer than this scene would make
+    auto r = renders(src, 64, 48, {options(false), options(true), options(true, bound)});
+    const Rendered &full = r[0], &pruned = r[1], &bounded = r[2];
+    require_same(pruned, full);
+    require_same(bounded, full);
+    CHECK(mean_live(pruned) < 0.7 * mean_live(full)); // (at 64 x 48 a pixel's cell holds many spheres)
+    CHECK(pruned.stats.specs_refused == 0);
+    CHECK(bounded.stats.spec_bytes <= bound);
+    CHECK(bounded.stats.specs_refused > 0);
+    CHECK(bounded.stats.specs < pruned.stats.specs);
+    CHECK(mean_live(bounded) < mean_live(full));
+    INFO("live nodes an evaluation: " << mean_live(full) << " unpruned, " << mean_live(pruned) << " pruned ("
+                                      << pruned.stats.specs << " specialisations, " << pruned.stats.spec_bytes
+                                      << " bytes), " << mean_live(bounded) << " in " << bound << " bytes");
+    SUCCEED();
+}

@@ -1,0 +1,258 @@
+// Pruning (isf/kernel.h, isf/spec.h, docs/renderer.md "Pruning"): the choice rules against sampled
+// values, and the specialised kernels against the plain ones on random graphs and cells: under the root
+// specialisation the same rAA value bit for bit; under what a cell decided, the same point and value
+// kernel doubles at every sampled point of the cell (and of cells inside it), bit for bit (NaN as NaN).
+// ISF_PROPERTY_SCALE=N runs N times as many cells.
+#include "random_graph.hpp"
+#include "support.hpp"
+
+#include "compiler/prune.hpp"
+#include "isf/spec.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+using namespace isf;
+using namespace isf::test;
+
+namespace {
+
+// Equal doubles: bit for bit, except that every NaN equals every NaN (payloads and signs differ between
+// CPUs and code paths; see tests/unit/aot_test.cpp).
+bool same(double a, double b) {
+    if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+bool same_raa(const isf_raa& a, const isf_raa& b) {
+    const double* x = &a.c;
+    const double* y = &b.c;
+    for (int i = 0; i < 7; i++)
+        if (!same(x[i], y[i])) return false;
+    return true;
+}
+
+// A random affine value: shared symbols u, v, t, a private part, and sometimes a narrower hull.
+isf_raa random_value(Rng& rng) {
+    isf_raa x;
+    double r = log_uniform(rng, 1e-4, 2);
+    isf_raa_make(&x, uniform(rng, -2, 2), uniform(rng, -r, r), uniform(rng, -r, r), uniform(rng, -r, r),
+                 uniform_int(rng, 0, 1) ? uniform(rng, 0, r) : 0.0);
+    if (uniform_int(rng, 0, 2) == 0) {
+        // a hull inside the affine range (as a product's or a square's)
+        double lo, hi;
+        isf_raa_range(&x, &lo, &hi);
+        double a = uniform(rng, lo, hi), b = uniform(rng, lo, hi);
+        x.lo = std::fmin(a, b);
+        x.hi = std::fmax(a, b);
+    }
+    return x;
+}
+
+// A value of x at the symbols e (shared e[0..2], private ep); false when it lies outside x's hull (then
+// no real value is there).
+bool value_at(const isf_raa& x, const double e[3], double ep, double* v) {
+    *v = x.c + x.u * e[0] + x.v * e[1] + x.t * e[2] + x.k * ep;
+    if (x.lo > -INFINITY || x.hi < INFINITY) return x.lo <= *v && *v <= x.hi;
+    return true;
+}
+
+} // namespace
+
+TEST_CASE("min, max and select decide only where every value agrees", "[property][prune]") {
+    Rng rng(77);
+    long decided[3] = {0, 0, 0}, checked = 0;
+    for (int it = 0; it < 20000 * property_scale(); it++) {
+        isf_raa x = random_value(rng), y = random_value(rng);
+        if (uniform_int(rng, 0, 3) == 0) y.c = x.c + uniform(rng, -1e-3, 1e-3); // near ties
+        for (int is_max = 0; is_max < 2; is_max++) {
+            isf_raa z;
+            int c = is_max ? isf_raa_max_choice(&z, &x, &y) : isf_raa_min_choice(&z, &x, &y);
+            REQUIRE((c == ISF_CHOICE_BOTH || c == ISF_CHOICE_LEFT || c == ISF_CHOICE_RIGHT));
+            decided[c]++;
+            // the plain rule gives the same value
+            isf_raa w;
+            if (is_max) isf_raa_max(&w, &x, &y);
+            else isf_raa_min(&w, &x, &y);
+            REQUIRE(same_raa(z, w));
+            if (c == ISF_CHOICE_BOTH) continue;
+            REQUIRE(same_raa(z, c == ISF_CHOICE_LEFT ? x : y));
+            for (int s = 0; s < 32; s++) {
+                double e[3] = {uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1)};
+                if (s < 8)
+                    for (int k = 0; k < 3; k++) e[k] = (s >> k) & 1 ? 1.0 : -1.0;
+                double a, b;
+                if (!value_at(x, e, uniform(rng, -1, 1), &a) || !value_at(y, e, uniform(rng, -1, 1), &b)) continue;
+                // the point kernel's select: min keeps a unless b < a, max unless b > a
+                bool keeps_a = is_max ? !(b > a) : !(b < a);
+                checked++;
+                INFO("x " << x.c << " " << x.u << " " << x.v << " " << x.t << " " << x.k << " [" << x.lo << ", " << x.hi
+                          << "]\ny " << y.c << " " << y.u << " " << y.v << " " << y.t << " " << y.k << " [" << y.lo
+                          << ", " << y.hi << "] a " << a << " b " << b);
+                REQUIRE(keeps_a == (c == ISF_CHOICE_LEFT));
+            }
+        }
+    }
+    INFO("both " << decided[0] << ", left " << decided[1] << ", right " << decided[2] << ", samples " << checked);
+    CHECK(decided[1] > 1000);
+    CHECK(decided[2] > 1000);
+    CHECK(checked > 10000);
+
+    // select: a condition true or false over the whole region
+    isf_raa t, f, a = random_value(rng), b = random_value(rng), z;
+    isf_raa_const(&t, 1.0);
+    isf_raa_const(&f, 0.0);
+    CHECK(isf_raa_select_choice(&z, &t, &a, &b) == ISF_CHOICE_LEFT);
+    CHECK(same_raa(z, a));
+    CHECK(isf_raa_select_choice(&z, &f, &a, &b) == ISF_CHOICE_RIGHT);
+    CHECK(same_raa(z, b));
+    isf_raa u;
+    isf_raa_make(&u, 0.5, 0.5, 0, 0, 0); // [0, 1]: undecided
+    CHECK(isf_raa_select_choice(&z, &u, &a, &b) == ISF_CHOICE_BOTH);
+}
+
+TEST_CASE("specialised kernels compute what the plain ones do, where the choices hold", "[property][prune]") {
+    Rng rng(4242);
+    long cells = 0, decided_cells = 0, samples = 0, pruned_nodes = 0, all_nodes = 0, wider = 0, narrower = 0;
+    int graphs = 30 * property_scale();
+    for (int gi = 0; gi < graphs; gi++) {
+        GraphGen gen(rng, 2);
+        Graph g = gen.make(uniform_int(rng, 6, 8));
+        for (Jit::Cpu cpu : both_cpus) {
+            INFO(cpu_name(cpu));
+            Kernels k = kernels(g, cpu);
+            if (!k.prune) { // a graph without a choice has no specialised kernels
+                CHECK(prune_table(g).empty());
+                jit(cpu).release(k.handle);
+                continue;
+            }
+            REQUIRE(k.raa_spec);
+            REQUIRE(k.point_spec);
+            REQUIRE(k.value_spec);
+            isf_prune_info info = k.prune->info();
+            std::unique_ptr<isf_specs, void (*)(isf_specs*)> specs(isf_specs_create(&info, 0), isf_specs_destroy);
+            REQUIRE(specs);
+            std::vector<double> params = default_params(g);
+            std::vector<uint8_t> decided(info.nchoices, ISF_CHOICE_BOTH);
+            for (int ci = 0; ci < 200; ci++) {
+                isf_raa cell[3];
+                random_cell(rng, log_uniform(rng, 1e-2, 10), log_uniform(rng, 1e-6, 1.0), cell);
+                inflate_for_samples(cell);
+                // the root: the plain kernel's value, bit for bit
+                isf_raa plain, spec;
+                k.raa(cell, params.data(), &plain);
+                int n = k.raa_spec(cell, params.data(), isf_specs_get(specs.get(), 0), decided.data(), &spec);
+                cells++;
+                INFO("graph:\n" << print_graph(g));
+                REQUIRE(same_raa(plain, spec));
+                uint32_t id = n ? isf_specs_refine(specs.get(), 0, decided.data()) : 0;
+                for (uint8_t d : decided) REQUIRE(d == ISF_CHOICE_BOTH); // (refine clears it)
+                if (n) decided_cells++;
+                pruned_nodes += isf_specs_live(specs.get(), id);
+                all_nodes += isf_specs_live(specs.get(), 0);
+                const isf_spec* s = isf_specs_get(specs.get(), id);
+                auto check_points = [&](const isf_raa c[3], const isf_spec* sp) {
+                    for (const auto& e : cell_samples(rng, 8)) {
+                        double p[3], a[4], b[4];
+                        sample_point(c, e.data(), p);
+                        k.point(p, params.data(), a);
+                        k.point_spec(p, params.data(), sp, b);
+                        samples++;
+                        for (int q = 0; q < 4; q++)
+                            if (!same(a[q], b[q]))
+                                FAIL("point kernel component " << q << " at (" << p[0] << ", " << p[1] << ", " << p[2]
+                                                               << "): " << a[q] << " plain, " << b[q] << " specialised");
+                        double va = k.value(p, params.data()), vb = k.value_spec(p, params.data(), sp);
+                        if (!same(va, vb)) FAIL("value kernel: " << va << " plain, " << vb << " specialised");
+                    }
+                };
+                check_points(cell, s);
+                // a cell inside: refined further from the cell's specialisation, and sound
+                isf_raa sub[3];
+                double e0[6];
+                for (double& x : e0) x = uniform(rng, -0.5, 0.5);
+                double centre[3];
+                sample_point(cell, e0, centre);
+                for (int i = 0; i < 3; i++) {
+                    sub[i] = cell[i];
+                    sub[i].c = centre[i];
+                    sub[i].u *= 0.25, sub[i].v *= 0.25, sub[i].t *= 0.25, sub[i].k *= 0.25;
+                    isf_raa_make(&sub[i], sub[i].c, sub[i].u, sub[i].v, sub[i].t, sub[i].k);
+                }
+                isf_raa ps, pf;
+                int n2 = k.raa_spec(sub, params.data(), s, decided.data(), &ps);
+                k.raa(sub, params.data(), &pf);
+                uint32_t id2 = n2 ? isf_specs_refine(specs.get(), id, decided.data()) : id;
+                check_points(sub, isf_specs_get(specs.get(), id2));
+                double lo, hi, flo, fhi;
+                isf_raa_range(&ps, &lo, &hi);
+                isf_raa_range(&pf, &flo, &fhi);
+                for (const auto& e : cell_samples(rng, 8)) {
+                    double p[3], v[4];
+                    sample_point(sub, e.data(), p);
+                    k.point(p, params.data(), v);
+                    if (std::isnan(v[0])) continue;
+                    if (!(lo <= v[0] && v[0] <= hi))
+                        FAIL("the specialised rAA range [" << lo << ", " << hi << "] misses " << v[0]);
+                }
+                if (hi - lo > fhi - flo) wider++;
+                if (hi - lo < fhi - flo) narrower++;
+            }
+            jit(cpu).release(k.handle);
+        }
+    }
+    INFO("cells " << cells << " (" << decided_cells << " decided something), samples " << samples << ", live nodes "
+                  << pruned_nodes << " of " << all_nodes << "; inner cells whose specialised range is wider "
+                  << wider << ", narrower " << narrower);
+    CHECK(decided_cells > cells / 10);
+    CHECK(pruned_nodes < all_nodes);
+    CHECK(samples > 100000);
+    // A decided choice is its kept operand's value, which is what the plain rule returns wherever it
+    // decides the same way again; on these cells it always did (rAA is not inclusion-monotone in
+    // general, so this is measured, not proved).
+    CHECK(wider == 0);
+}
+
+TEST_CASE("specialisations: canonical, shared, and bounded in memory", "[unit][prune]") {
+    // min(if x < 0 then b else a, c): deciding the select leaves one arm; deciding the min leaves c
+    auto fr = compile_ok("let a = length(p - [1, 0, 0]) - 0.5;\n"
+                         "let b = length(p + [1, 0, 0]) - 0.5;\n"
+                         "let c = length(p - [0, 3, 0]) - 0.5;\n"
+                         "surface = min(if x < 0 then b else a, c);\n");
+    PruneTable t = prune_table(fr->graph);
+    REQUIRE(t.choices.size() == 2);
+    isf_prune_info info = t.info();
+    std::unique_ptr<isf_specs, void (*)(isf_specs*)> s(isf_specs_create(&info, 0), isf_specs_destroy);
+    REQUIRE(s);
+    CHECK(isf_specs_count(s.get()) == 1);
+    uint32_t root_live = isf_specs_live(s.get(), 0);
+    std::vector<uint8_t> d(2, ISF_CHOICE_BOTH);
+    // choices are in node order: the select is choice 0, the min choice 1
+    REQUIRE(fr->graph.nodes[t.choices[0].node].op == Op::Select);
+    REQUIRE(fr->graph.nodes[t.choices[1].node].op == Op::Min);
+    d[1] = ISF_CHOICE_RIGHT; // the min keeps c: the select and both arms are dead
+    uint32_t only_c = isf_specs_refine(s.get(), 0, d.data());
+    CHECK(only_c == 1);
+    CHECK(isf_specs_live(s.get(), only_c) < root_live / 2);
+    // deciding the dead select too gives the same (canonical) specialisation
+    d[0] = ISF_CHOICE_LEFT;
+    d[1] = ISF_CHOICE_RIGHT;
+    CHECK(isf_specs_refine(s.get(), 0, d.data()) == only_c);
+    d[0] = ISF_CHOICE_LEFT; // from only_c: still only c
+    CHECK(isf_specs_refine(s.get(), only_c, d.data()) == only_c);
+    d[0] = ISF_CHOICE_LEFT; // the select keeps b: a is dead, c and b live
+    uint32_t keep_b = isf_specs_refine(s.get(), 0, d.data());
+    CHECK(keep_b == 2);
+    CHECK(isf_specs_live(s.get(), keep_b) < root_live);
+    CHECK(isf_specs_live(s.get(), keep_b) > isf_specs_live(s.get(), only_c));
+    CHECK(isf_specs_count(s.get()) == 3);
+    // a full table keeps the parent's
+    std::unique_ptr<isf_specs, void (*)(isf_specs*)> small(isf_specs_create(&info, 1), isf_specs_destroy);
+    REQUIRE(small); // (the root is always there)
+    d[1] = ISF_CHOICE_RIGHT;
+    CHECK(isf_specs_refine(small.get(), 0, d.data()) == 0);
+    CHECK(isf_specs_refused(small.get()) == 1);
+    CHECK(isf_specs_count(small.get()) == 1);
+}
