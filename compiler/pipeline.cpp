@@ -23,6 +23,7 @@ Graph run_pipeline(Graph g, const PipelineOptions& opt, const std::function<void
         step("dce", eliminate_dead_code);
         if (g.size() == before && g.nodes == snapshot) break;
     }
+    step("balance", balance_minmax);
     return g;
 }
 

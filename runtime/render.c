@@ -532,6 +532,12 @@ static PROFILED int march(isf_renderer *r, cell *c) {
     uint64_t end = 1ull << k;
     uint64_t j = c->index + 1;
     uint64_t steps = 0;
+    /* the blocks that passed, per level, with their refined specialisations: a block inside one of them
+     * is tested under it (else under c's column's) */
+    uint64_t pass_index[MAX_LEVEL + 1];
+    uint32_t pass_spec[MAX_LEVEL + 1];
+    uint8_t pass_valid[MAX_LEVEL + 1];
+    memset(pass_valid, 0, sizeof pass_valid);
     while (j < end) {
         if (steps >= MARCH_BUDGET) {
             c->index = j;
@@ -544,14 +550,20 @@ static PROFILED int march(isf_renderer *r, cell *c) {
             jj >>= 1;
             l--;
         }
-        uint32_t spec = c->col; /* behind c; refined inside each block that passes */
         while (1) {
             double ta, tb;
             cell_t(r, l, jj, &ta, &tb);
             float var;
+            uint32_t spec = c->col; /* behind c; refined inside each block that passes */
+            for (uint32_t m = l; m-- > 0;)
+                if (pass_valid[m] && pass_index[m] == jj >> (l - m)) {
+                    spec = pass_spec[m];
+                    break;
+                }
             r->st.march_steps++;
             steps++;
             if (test_cell(r, spec, c->ua, c->ub, c->va, c->vb, ta, tb, &var, &spec)) {
+                pass_valid[l] = 1, pass_index[l] = jj, pass_spec[l] = spec;
                 if (l == k) {
                     c->index = jj;
                     c->var = var;
@@ -712,10 +724,12 @@ static int first_root(isf_renderer *r, uint32_t spec, double u, double v, int mo
                       double *t_hit, float *var_hit) {
     struct {
         double a, b;
+        uint32_t spec; /* holds over the interval (refined by its parent interval's test) */
     } stack[2 * MAX_LEVEL + 8];
     int sp = 0;
     stack[sp].a = t_start;
     stack[sp].b = r->t_far;
+    stack[sp].spec = spec;
     sp++;
     double tol_px = mode == ROOT_RAY ? r->opt.ray_tolerance : mode == ROOT_LEAF ? 1.0 / 16 : 0x1p-16;
     int exact = mode == ROOT_EXACT;
@@ -723,7 +737,7 @@ static int first_root(isf_renderer *r, uint32_t spec, double u, double v, int mo
         sp--;
         double ta = stack[sp].a, tb = stack[sp].b;
         float var;
-        if (!test_cell(r, spec, u, u, v, v, ta, tb, &var, NULL)) continue;
+        if (!test_cell(r, stack[sp].spec, u, u, v, v, ta, tb, &var, &spec)) continue;
         double tol = tol_px * tb * r->pu_len;
         double mid = 0.5 * (ta + tb);
         int last = !(mid > ta && mid < tb) || sp + 2 > (int)(sizeof stack / sizeof stack[0]) ||
@@ -739,9 +753,11 @@ static int first_root(isf_renderer *r, uint32_t spec, double u, double v, int mo
         }
         stack[sp].a = mid;
         stack[sp].b = tb;
+        stack[sp].spec = spec;
         sp++;
         stack[sp].a = ta;
         stack[sp].b = mid;
+        stack[sp].spec = spec;
         sp++;
     }
     return 0;

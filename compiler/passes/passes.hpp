@@ -21,4 +21,8 @@ Graph eliminate_common_subexpressions(const Graph& g);
 // Removes every node that no output reaches; keeps the order.  (dce.cpp)
 Graph eliminate_dead_code(const Graph& g);
 
+// Rebuilds chains of min (or max) whose inner links have no other use as balanced trees over the same
+// operands in the same order (exact, NaN and signed zero included).  (balance.cpp)
+Graph balance_minmax(const Graph& g);
+
 } // namespace isf

@@ -120,7 +120,8 @@ TEST_CASE("isfc emit-ir", "[cli]") {
     CHECK(a.status == 0);
     CHECK(a.err.empty());
     CHECK(a.out.rfind("; ---- after lowered: ", 0) == 0);
-    for (const char* pass : {"; ---- after dce: ", "; ---- after fold: ", "; ---- after simplify: ", "; ---- after cse: "})
+    for (const char* pass : {"; ---- after dce: ", "; ---- after fold: ", "; ---- after simplify: ", "; ---- after cse: ",
+                             "; ---- after balance: "})
         CHECK(count_lines_starting(a.out, pass) >= 1);
     CHECK(count_lines_starting(a.out, "output surface = %") == count_lines_starting(a.out, "; ---- after "));
 
