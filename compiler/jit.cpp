@@ -135,11 +135,11 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     auto& jd = impl_->jit->getMainJITDylib();
     auto rt = jd.createResourceTracker();
     double opt_ms = 0, codegen_ms = 0;
-    auto add = [&](llvm::Module& mod, bool fast) {
+    auto add = [&](llvm::Module& mod, bool fast, int level) {
         mod.setDataLayout(impl_->jit->getDataLayout());
         mod.setTargetTriple(impl_->tm->getTargetTriple().str());
         auto t1 = std::chrono::steady_clock::now();
-        optimize_module(mod, *impl_->tm, opt.opt_level);
+        optimize_module(mod, *impl_->tm, level);
         opt_ms += ms_since(t1);
         auto t2 = std::chrono::steady_clock::now();
         llvm::SmallVector<char, 0> obj;
@@ -152,7 +152,9 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         codegen_ms += ms_since(t2);
         return true;
     };
-    bool ok = add(*m, g.size() > kFastCodegenNodes) && (!ms || add(*ms, g.size() > kFastCodegenSpecNodes));
+    bool spec_fast = g.size() > kFastCodegenSpecNodes;
+    bool ok = add(*m, g.size() > kFastCodegenNodes, opt.opt_level) &&
+              (!ms || add(*ms, spec_fast, spec_fast ? std::min(opt.opt_level, 1) : opt.opt_level));
     if (timings) timings->optimize_ms = opt_ms, timings->codegen_ms = codegen_ms;
     if (!ok) {
         if (auto e = rt->remove()) llvm::consumeError(std::move(e));

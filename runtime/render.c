@@ -538,6 +538,7 @@ static PROFILED int march(isf_renderer *r, cell *c) {
     uint32_t pass_spec[MAX_LEVEL + 1];
     uint8_t pass_valid[MAX_LEVEL + 1];
     memset(pass_valid, 0, sizeof pass_valid);
+    uint32_t col = c->col; /* holds behind c; the found cell's */
     while (j < end) {
         if (steps >= MARCH_BUDGET) {
             c->index = j;
@@ -564,11 +565,12 @@ static PROFILED int march(isf_renderer *r, cell *c) {
             steps++;
             if (test_cell(r, spec, c->ua, c->ub, c->va, c->vb, ta, tb, &var, &spec)) {
                 pass_valid[l] = 1, pass_index[l] = jj, pass_spec[l] = spec;
+                if (jj + 1 == (1ull << l)) col = spec; /* a block that reaches t_far: its column's */
                 if (l == k) {
                     c->index = jj;
                     c->var = var;
                     c->spec = spec;
-                    if (reaches_far(c)) c->col = spec;
+                    c->col = col;
                     return 1;
                 }
                 l++;
