@@ -580,10 +580,10 @@ std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph&
     if (!names.point.empty()) PointGen(*m, g).build(names.point);
     if (!names.value.empty()) PointGen(*m, g).build_value(names.value);
     if (!names.raa.empty()) RaaGen(*m, g).build(names.raa);
-    if (prune && !prune->empty() && !names.raa_spec.empty()) {
-        PointGen(*m, g).build(names.point_spec, prune);
-        PointGen(*m, g).build_value(names.value_spec, prune);
-        RaaGen(*m, g).build(names.raa_spec, prune);
+    if (prune && !prune->empty()) {
+        if (!names.point_spec.empty()) PointGen(*m, g).build(names.point_spec, prune);
+        if (!names.value_spec.empty()) PointGen(*m, g).build_value(names.value_spec, prune);
+        if (!names.raa_spec.empty()) RaaGen(*m, g).build(names.raa_spec, prune);
     }
     // libm calls stay calls, with the semantics the interpreter sees
     for (llvm::Function& f : *m)

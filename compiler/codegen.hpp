@@ -38,9 +38,10 @@ void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level = 2);
 // ahead-of-time compiler (aot.cpp) both follow it, so that both make the same code.
 constexpr size_t kFastCodegenNodes = 2000;
 // The specialised kernels have a branch for every run of prunable nodes: their backend time grows
-// sooner (the colonnade's 823 nodes: 1.5 s of 2.4 s), and the rAA kernel's time is in its rules, not
-// its own code.  The JIT compiles them in a module of their own, without backend optimisation past
-// this size.
+// sooner (the colonnade's 823 nodes: 1.5 s of 2.4 s at O2 with the optimising backend).  The JIT
+// compiles them in modules of their own: the rAA kernel's time is in its rules, not its own code, so it
+// is always optimised at O1 without backend optimisation; the point and value kernels too past this
+// size.
 constexpr size_t kFastCodegenSpecNodes = 400;
 
 // Machine code for the module, as an object file in memory.  Returns false with err on failure.

@@ -119,17 +119,24 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
             names.value_spec = "isf_kernel_value_spec_" + std::to_string(id);
         }
     }
-    // Two modules: the plain kernels, and the specialised ones (codegen.hpp, kFastCodegenSpecNodes).
+    // Three modules: the plain kernels; the specialised point and value kernels; the specialised rAA
+    // kernel, whose time is in its rules, not its own code, and whose branches make the backend slow:
+    // compiled at O1 without backend optimisation (codegen.hpp, kFastCodegenSpecNodes).
     auto ctx = std::make_unique<llvm::LLVMContext>();
-    KernelNames plain = names, spec = names;
+    KernelNames plain = names, spec_pv, spec_raa;
     plain.point_spec.clear(), plain.raa_spec.clear(), plain.value_spec.clear();
-    spec.point.clear(), spec.raa.clear(), spec.value.clear();
+    spec_pv.point.clear(), spec_pv.raa.clear(), spec_pv.value.clear();
+    spec_raa = spec_pv;
+    spec_pv.point_spec = names.point_spec, spec_pv.value_spec = names.value_spec;
+    spec_raa.raa_spec = names.raa_spec;
     auto m = build_kernels(*ctx, g, plain, err);
     if (!m) return false;
-    std::unique_ptr<llvm::Module> ms;
+    std::unique_ptr<llvm::Module> mpv, mraa;
     if (prune) {
-        ms = build_kernels(*ctx, g, spec, err, prune.get());
-        if (!ms) return false;
+        mpv = build_kernels(*ctx, g, spec_pv, err, prune.get());
+        if (!mpv) return false;
+        mraa = build_kernels(*ctx, g, spec_raa, err, prune.get());
+        if (!mraa) return false;
     }
     if (timings) timings->build_ms = ms_since(t0);
     auto& jd = impl_->jit->getMainJITDylib();
@@ -154,7 +161,8 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     };
     bool spec_fast = g.size() > kFastCodegenSpecNodes;
     bool ok = add(*m, g.size() > kFastCodegenNodes, opt.opt_level) &&
-              (!ms || add(*ms, spec_fast, spec_fast ? std::min(opt.opt_level, 1) : opt.opt_level));
+              (!mpv || add(*mpv, spec_fast, spec_fast ? std::min(opt.opt_level, 1) : opt.opt_level)) &&
+              (!mraa || add(*mraa, true, std::min(opt.opt_level, 1)));
     if (timings) timings->optimize_ms = opt_ms, timings->codegen_ms = codegen_ms;
     if (!ok) {
         if (auto e = rt->remove()) llvm::consumeError(std::move(e));
