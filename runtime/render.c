@@ -779,7 +779,7 @@ static void cast_ray(isf_renderer *r, uint64_t p) {
     float var;
     ray_dir(r, u, v, d);
     uint32_t rec = 0;
-    if (first_root(r, PLAIN, u, v, exact ? ROOT_EXACT : ROOT_RAY, d, r->t_near, &t, &var)) {
+    if (first_root(r, r->root_spec, u, v, exact ? ROOT_EXACT : ROOT_RAY, d, r->t_near, &t, &var)) {
         double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
         double out[4];
         point_at(r, PLAIN, x, out);
@@ -797,7 +797,7 @@ static void cast_ray(isf_renderer *r, uint64_t p) {
                 double ds[3], ts;
                 float vars, rgb[3];
                 ray_dir(r, us, vs, ds);
-                if (first_root(r, PLAIN, us, vs, ROOT_EXACT, ds, r->t_near, &ts, &vars)) {
+                if (first_root(r, r->root_spec, us, vs, ROOT_EXACT, ds, r->t_near, &ts, &vars)) {
                     double x[3] = {r->cam.o[0] + ts * ds[0], r->cam.o[1] + ts * ds[1], r->cam.o[2] + ts * ds[2]};
                     double out[4];
                     point_at(r, PLAIN, x, out);
@@ -819,7 +819,7 @@ int isf_renderer_pick(isf_renderer *r, double u, double v, double *distance, dou
         double d[3], t;
         float var;
         ray_dir(r, u, v, d);
-        hit = first_root(r, PLAIN, u, v, ROOT_EXACT, d, r->t_near, &t, &var);
+        hit = first_root(r, r->root_spec, u, v, ROOT_EXACT, d, r->t_near, &t, &var);
         if (hit) {
             if (distance) *distance = t * norm3(d);
             if (point)
@@ -977,7 +977,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         free(live);
         r->st.graph_nodes = pi->nodes;
     }
-    if (can_prune && !o.no_prune && o.method == ISF_METHOD_PROGRESSIVE) {
+    if (can_prune && !o.no_prune) { /* (the ray caster and the reference prune along their rays too) */
         r->specs = isf_specs_create(pi, o.max_spec_bytes);
         r->decided = calloc(pi->nchoices, 1);
         if (!r->specs || !r->decided) {

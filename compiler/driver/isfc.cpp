@@ -86,7 +86,7 @@ render options:
                           coarser level, and isfc says so
   --max-snapshots N       write at most N snapshot files (default 1000; the last is the final state)
   --all-octaves           evaluate every octave of fractal noise in rAA (no skipping; to compare)
-  --no-prune              progressive: evaluate the whole surface in every cell (no per-cell
+  --no-prune              evaluate the whole surface in every cell and ray interval (no
                           specialisation of min, max and select; to compare: the image is the same)
   -q, --quiet             no progress bar (there is none when stderr is not a terminal)
 

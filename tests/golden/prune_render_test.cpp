@@ -116,6 +116,19 @@ TEST_CASE("Pruned renders equal unpruned ones on every example with choices", "[
     CHECK(with_choices >= 4);
 }
 
+TEST_CASE("The ray caster and the reference prune along their rays, to the same image", "[golden][prune]") {
+    std::string src = read_text(source_path("examples/csg.isf"));
+    for (int method : {ISF_METHOD_RAYCAST, ISF_METHOD_REFERENCE}) {
+        INFO("method " << method);
+        isf_render_options on = options(true), off = options(false);
+        on.method = off.method = method;
+        auto r = renders(src, 64, 48, {on, off});
+        require_same(r[0], r[1]);
+        CHECK(r[0].stats.specs > 1);
+        CHECK(mean_live(r[0]) < mean_live(r[1]));
+    }
+}
+
 TEST_CASE("Choices that flip between neighbouring cells", "[golden][prune]") {
     // Two spheres side by side touching the image's centre line, and a third behind them: cells left
     // of the line keep one, right of it the other, behind the front ones the third; near the line

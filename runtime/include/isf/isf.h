@@ -178,8 +178,8 @@ typedef struct isf_render_options {
     uint64_t max_queue_bytes;  /* bytes the queue takes at most (0: 1 GiB) */
     uint64_t max_records;      /* shading records before compaction (0: 2 a pixel, at least 131072) */
     int samples;               /* reference: samples x samples rays a pixel in the shaded image (1) */
-    int no_prune;              /* progressive: evaluate the whole surface in every cell (no specialisation) */
-    uint64_t max_spec_bytes;   /* progressive: memory for specialisations at most (0: 64 MiB) */
+    int no_prune;              /* evaluate the whole surface everywhere (no specialisation per cell or ray interval) */
+    uint64_t max_spec_bytes;   /* memory for specialisations at most (0: 64 MiB) */
 } isf_render_options;
 void isf_render_options_default(isf_render_options *o);
 
@@ -223,7 +223,7 @@ typedef struct isf_stats {
      * t-tree level alone (at most 52). */
     uint32_t max_level, max_t_level;
     uint64_t marches_cut;     /* progressive: depth marches cut at their bound of tests (docs/renderer.md) */
-    /* Progressive, pruning (docs/renderer.md): the specialisations made, their memory, the refinements
+    /* Pruning (docs/renderer.md): the specialisations made, their memory, the refinements
      * refused because it was full, and the graph nodes computed over all rAA evaluations (divide by
      * raa_evals for the mean; the whole graph's nodes when nothing is pruned). */
     uint64_t specs, spec_bytes, specs_refused, live_nodes;
