@@ -10,9 +10,9 @@
  * only the index buffer to be consistent.
  *
  * Cells (40 bytes): the image-plane intervals [ua, ub] x [va, vb] as floats (they are dyadic fractions of
- * the image size, exact in a float), the variance <f> (the priority) and the depth as a node of the
- * binary tree of t-splits: level L, index i, t in [t_near + i h, t_near + (i + 1) h], h = (t_far - t_near)
- * / 2^L.  Depth marching walks that tree (fig. 3) without rounding drift.
+ * the image size, exact in a float), the variance <f> (the priority), three ids for pruning (below) and
+ * the depth as a node of the binary tree of t-splits: level L, index i (8 and 56 bits of one word),
+ * t in [t_near + i h, t_near + (i + 1) h], h = (t_far - t_near) / 2^L.  Depth marching walks that tree (fig. 3) without rounding drift.
  *
  * Pruning (isf/spec.h, docs/renderer.md "Pruning"): each cell carries two specialisations of the
  * surface: spec, which holds over the cell, and col, which holds over its column behind it (its image
@@ -49,10 +49,22 @@
 typedef struct cell {
     float ua, ub, va, vb;
     float var;
-    uint32_t level;
-    uint64_t index;
-    uint32_t spec, col; /* specialisations (PLAIN: the plain kernels) */
+    uint32_t spec, col;   /* specialisations (PLAIN: the plain kernels) */
+    uint32_t tnode;       /* its t-ancestry (below) */
+    uint64_t index : 56;  /* < 2^52 */
+    uint64_t level : 8;   /* <= 52 */
 } cell;
+
+/* The t-ancestry of the cells: a node per t-split, the split cell's t-block (level, index) and its
+ * specialisation, which holds over its image rectangle and every block inside; a cell's node is the
+ * deepest whose block holds the cell's and whose rectangle holds its own.  A march tests a block behind
+ * its cell under the deepest ancestor that holds the block.  Node 0 is the root (the whole depth).  The
+ * nodes live for the render, bounded (then cells keep their parent's node). */
+typedef struct tnode {
+    uint64_t index;
+    uint32_t level, spec;
+    uint32_t parent; /* UINT32_MAX for the root */
+} tnode;
 
 #define PLAIN UINT32_MAX /* no specialisation: the plain kernels */
 
@@ -77,6 +89,8 @@ struct isf_renderer {
     uint8_t *decided;   /* the rAA kernel's decisions, ISF_CHOICE_BOTH between tests */
     uint32_t root_spec; /* 0 with pruning, else PLAIN */
     uint32_t root_live; /* the nodes the output uses (for live_nodes without pruning) */
+    tnode *tnodes;      /* with pruning */
+    size_t ntnodes, tnodes_cap, max_tnodes;
     double *params;
     double pu_len;     /* |pu|: a pixel's width at depth 1 */
     double light[3];   /* unit, towards the light */
@@ -370,6 +384,36 @@ static PROFILED int test_cell(isf_renderer *r, uint32_t spec, double ua, double 
 /* The last cell of its level in depth: it reaches t_far. */
 static int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
 
+/* The deepest ancestor at or above node n whose block holds the block (level, index). */
+static uint32_t tnode_holding(const isf_renderer *r, uint32_t n, uint32_t level, uint64_t index) {
+    while (n != UINT32_MAX) {
+        const tnode *t = &r->tnodes[n];
+        if (t->level <= level && (index >> (level - t->level)) == t->index) return n;
+        n = t->parent;
+    }
+    return 0;
+}
+
+/* A node for the t-split of c (its children's); c's own when the ancestry is full. */
+static uint32_t tnode_split(isf_renderer *r, const cell *c) {
+    if (!r->tnodes || c->spec == PLAIN) return c->tnode;
+    if (r->ntnodes == r->tnodes_cap) {
+        if (r->tnodes_cap >= r->max_tnodes) return c->tnode;
+        size_t cap = r->tnodes_cap * 2;
+        if (cap > r->max_tnodes) cap = r->max_tnodes;
+        tnode *t = realloc(r->tnodes, cap * sizeof *t);
+        if (!t) return c->tnode;
+        r->tnodes = t;
+        r->tnodes_cap = cap;
+    }
+    tnode *t = &r->tnodes[r->ntnodes];
+    t->index = c->index;
+    t->level = c->level;
+    t->spec = c->spec;
+    t->parent = c->tnode;
+    return (uint32_t)r->ntnodes++;
+}
+
 /* Tests c under its spec (its parent's), which it refines; a cell that reaches t_far has its column's. */
 static int test(isf_renderer *r, cell *c) {
     double ta, tb;
@@ -555,8 +599,13 @@ static PROFILED int march(isf_renderer *r, cell *c) {
             double ta, tb;
             cell_t(r, l, jj, &ta, &tb);
             float var;
-            uint32_t spec = c->col; /* behind c; refined inside each block that passes */
-            for (uint32_t m = l; m-- > 0;)
+            /* behind c: its column's, or its deepest t-ancestor's that holds the block; refined inside
+             * each block that passes */
+            uint32_t spec = c->col;
+            uint32_t anc = r->tnodes ? tnode_holding(r, c->tnode, l, jj) : 0;
+            int anc_level = anc ? (int)r->tnodes[anc].level : -1;
+            if (anc) spec = r->tnodes[anc].spec;
+            for (uint32_t m = l; m-- > 0 && (int)m > anc_level;)
                 if (pass_valid[m] && pass_index[m] == jj >> (l - m)) {
                     spec = pass_spec[m];
                     break;
@@ -567,6 +616,7 @@ static PROFILED int march(isf_renderer *r, cell *c) {
                 pass_valid[l] = 1, pass_index[l] = jj, pass_spec[l] = spec;
                 if (jj + 1 == (1ull << l)) col = spec; /* a block that reaches t_far: its column's */
                 if (l == k) {
+                    if (r->tnodes) c->tnode = tnode_holding(r, c->tnode, k, jj);
                     c->index = jj;
                     c->var = var;
                     c->spec = spec;
@@ -700,6 +750,7 @@ static void iterate(isf_renderer *r) {
         split_in_plane(r, &c, split_u);
     } else {
         cell front = c, back = c;
+        front.tnode = back.tnode = tnode_split(r, &c);
         front.level = back.level = c.level + 1;
         front.index = 2 * c.index;
         back.index = 2 * c.index + 1;
@@ -989,6 +1040,17 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         r->point_spec = surface->point_spec;
         r->value_spec = surface->value_spec;
         r->root_spec = 0;
+        r->tnodes_cap = 1024;
+        r->tnodes = malloc(r->tnodes_cap * sizeof *r->tnodes);
+        r->max_tnodes = (o.max_spec_bytes ? o.max_spec_bytes : (64ull << 20)) / sizeof(tnode);
+        if (r->max_tnodes < 1) r->max_tnodes = 1;
+        if (!r->tnodes) {
+            snprintf(err, errlen, "out of memory for the specialisations of the surface");
+            isf_renderer_destroy(r);
+            return NULL;
+        }
+        r->tnodes[0] = (tnode){0, 0, 0, UINT32_MAX};
+        r->ntnodes = 1;
     }
     r->params = calloc((size_t)surface->nparams + 1, sizeof(double));
     size_t npix = (size_t)r->cam.width * r->cam.height;
@@ -1054,6 +1116,7 @@ void isf_renderer_destroy(isf_renderer *r) {
     free(r->curve);
     isf_specs_destroy(r->specs);
     free(r->decided);
+    free(r->tnodes);
     if (r->st.width) pthread_mutex_destroy(&r->mu);
     void (*on_destroy)(void *) = r->on_destroy;
     void *arg = r->on_destroy_arg;
@@ -1072,7 +1135,8 @@ char *isf__renderer_message(isf_renderer *r) { return r->message; }
 static void start(isf_renderer *r) {
     r->started = 1;
     if (r->opt.method != ISF_METHOD_PROGRESSIVE || r->empty) return;
-    cell root = {0.0f, (float)r->cam.width, 0.0f, (float)r->cam.height, 0.0f, 0, 0, r->root_spec, r->root_spec};
+    cell root = {.ua = 0.0f, .ub = (float)r->cam.width, .va = 0.0f, .vb = (float)r->cam.height, .var = 0.0f,
+                 .spec = r->root_spec, .col = r->root_spec, .tnode = 0, .index = 0, .level = 0};
     if (test(r, &root)) accept(r, &root);
 }
 
@@ -1120,7 +1184,7 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
                    (uint64_t)((r->nrecords + CHUNK - 1) / CHUNK) * CHUNK * sizeof(record) + r->nchunks * sizeof(record *) +
                    r->heap_cap * sizeof(cell) + r->curve_cap * sizeof(float) +
                    (r->ss_rgb ? 3 * (uint64_t)r->cam.width * r->cam.height * sizeof(float) : 0) +
-                   (r->specs ? isf_specs_bytes(r->specs) : 0);
+                   (r->specs ? isf_specs_bytes(r->specs) : 0) + r->tnodes_cap * sizeof(tnode);
     if (r->specs) {
         r->st.specs = isf_specs_count(r->specs);
         r->st.spec_bytes = isf_specs_bytes(r->specs);
