@@ -1107,23 +1107,21 @@ int isf_raa_max_choice(isf_raa *z, const isf_raa *x, const isf_raa *y) { return 
 
 /* The choices of a specialised rAA kernel (isf/kernel.h): *state decided, the kept operand (the other
  * may not have been computed); else the rule, whose decision goes to *decided. */
-int isf_raa_min_spec(isf_raa *z, const isf_raa *x, const isf_raa *y, const uint8_t *state, uint8_t *decided) {
+static int minmax_spec(isf_raa *z, const isf_raa *x, const isf_raa *y, const uint8_t *state, uint8_t *decided,
+                       int is_max) {
     if (*state != ISF_CHOICE_BOTH) {
         *z = *state == ISF_CHOICE_LEFT ? *x : *y;
         return 0;
     }
-    int c = minmax(z, x, y, 0);
+    int c = minmax(z, x, y, is_max);
     if (c != ISF_CHOICE_BOTH) *decided = (uint8_t)c;
     return c != ISF_CHOICE_BOTH;
 }
+int isf_raa_min_spec(isf_raa *z, const isf_raa *x, const isf_raa *y, const uint8_t *state, uint8_t *decided) {
+    return minmax_spec(z, x, y, state, decided, 0);
+}
 int isf_raa_max_spec(isf_raa *z, const isf_raa *x, const isf_raa *y, const uint8_t *state, uint8_t *decided) {
-    if (*state != ISF_CHOICE_BOTH) {
-        *z = *state == ISF_CHOICE_LEFT ? *x : *y;
-        return 0;
-    }
-    int c = minmax(z, x, y, 1);
-    if (c != ISF_CHOICE_BOTH) *decided = (uint8_t)c;
-    return c != ISF_CHOICE_BOTH;
+    return minmax_spec(z, x, y, state, decided, 1);
 }
 
 void isf_raa_floor(isf_raa *z, const isf_raa *x) {

@@ -4,7 +4,9 @@
 #include "compiler/interp.hpp"
 #include "compiler/jit.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
@@ -52,6 +54,13 @@ inline Kernels kernels(const Graph& g, Jit::Cpu cpu = Jit::Cpu::Host) {
     std::string err;
     if (!jit(cpu).compile(g, k, err)) throw std::runtime_error("JIT: " + err);
     return k;
+}
+
+// The same double: bit for bit (so +0 and -0 differ), except that every NaN equals every NaN (payloads
+// and signs differ between CPUs and code paths: never compare NaN bit patterns).
+inline bool same_double(double a, double b) {
+    if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+    return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
 inline std::string read_text(const std::string& path) {

@@ -17,10 +17,6 @@ using namespace isf::test;
 
 namespace {
 
-bool same(double a, double b) {
-    if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
-    return std::memcmp(&a, &b, sizeof a) == 0;
-}
 
 // The depth of the longest path of min/max links from node i.
 int chain_depth(const Graph& g, uint32_t i, std::vector<int>& memo) {
@@ -83,8 +79,8 @@ TEST_CASE("balanced min and max chains compute what the chains do", "[property][
             points++;
             INFO("graph:\n" << print_graph(g) << "balanced:\n" << print_graph(b) << "at (" << p[0] << ", " << p[1] << ", "
                             << p[2] << ")");
-            REQUIRE(same(u.value, v.value));
-            for (int k = 0; k < 3; k++) REQUIRE(same(u.grad[k], v.grad[k]));
+            REQUIRE(same_double(u.value, v.value));
+            for (int k = 0; k < 3; k++) REQUIRE(same_double(u.grad[k], v.grad[k]));
             // the balanced graph's range is sound
             isf_raa cell[3];
             random_cell(rng, 2, log_uniform(rng, 1e-4, 0.5), cell);

@@ -20,17 +20,11 @@ using namespace isf::test;
 
 namespace {
 
-// Equal doubles: bit for bit, except that every NaN equals every NaN (payloads and signs differ between
-// CPUs and code paths; see tests/unit/aot_test.cpp).
-bool same(double a, double b) {
-    if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
-    return std::memcmp(&a, &b, sizeof a) == 0;
-}
 bool same_raa(const isf_raa& a, const isf_raa& b) {
     const double* x = &a.c;
     const double* y = &b.c;
     for (int i = 0; i < 7; i++)
-        if (!same(x[i], y[i])) return false;
+        if (!same_double(x[i], y[i])) return false;
     return true;
 }
 
@@ -161,11 +155,11 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                         k.point_spec(p, params.data(), sp, b);
                         samples++;
                         for (int q = 0; q < 4; q++)
-                            if (!same(a[q], b[q]))
+                            if (!same_double(a[q], b[q]))
                                 FAIL("point kernel component " << q << " at (" << p[0] << ", " << p[1] << ", " << p[2]
                                                                << "): " << a[q] << " plain, " << b[q] << " specialised");
                         double va = k.value(p, params.data()), vb = k.value_spec(p, params.data(), sp);
-                        if (!same(va, vb)) FAIL("value kernel: " << va << " plain, " << vb << " specialised");
+                        if (!same_double(va, vb)) FAIL("value kernel: " << va << " plain, " << vb << " specialised");
                     }
                 };
                 check_points(cell, s);
