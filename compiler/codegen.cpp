@@ -115,6 +115,9 @@ class PointGen {
         llvm::Type* ptr = b_.getPtrTy();
         choice_ = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, spec, 0), "choice");
         live_ = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, spec, 1), "live");
+        last_use_.assign(g_.size(), 0);
+        for (uint32_t u = 0; u < g_.size(); u++)
+            for (int k = 0; k < op_arity(g_.nodes[u].op); k++) last_use_[arg(g_.nodes[u], k)] = u;
     }
 
     // Node i; in a specialised kernel a prunable node is computed only where spec->live says so (its
@@ -158,29 +161,12 @@ class PointGen {
         open_guard_ = kNoGuard;
     }
 
-    // Runs shorter than this are computed unguarded in the point and value kernels (a node costs a few
-    // instructions there: the test and the phis would cost more, and compile slower).  A dead node's
-    // arguments may be poison then; nothing live reads its result.
-    static constexpr uint32_t kMinRun = 1;
-    std::vector<uint32_t> run_len_; // per node: the length of its run of equal guards
-    std::vector<uint32_t> last_use_; // per node: its last user
+    // (Computing short runs unguarded was measured: slower to compile, BENCHMARKS.md "Pruning".)
+    std::vector<uint32_t> last_use_; // per node: its last user (a run's phis are for the nodes read after it)
 
     void emit_node(uint32_t i, llvm::Value* p, llvm::Value* params) {
         if (!pt_) return node(i, p, params);
-        if (run_len_.empty()) {
-            size_t n = g_.size();
-            last_use_.assign(n, 0);
-            for (uint32_t u = 0; u < n; u++)
-                for (int k = 0; k < op_arity(g_.nodes[u].op); k++) last_use_[arg(g_.nodes[u], k)] = u;
-            run_len_.assign(n, 1);
-            for (size_t a = 0; a < n;) {
-                size_t b = a + 1;
-                while (b < n && pt_->prunable[b] && pt_->prunable[a] && pt_->guard[b] == pt_->guard[a]) b++;
-                for (size_t k = a; k < b; k++) run_len_[k] = uint32_t(b - a);
-                a = b;
-            }
-        }
-        uint32_t g = pt_->prunable[i] && run_len_[i] >= kMinRun ? pt_->guard[i] : kNoGuard;
+        uint32_t g = pt_->prunable[i] ? pt_->guard[i] : kNoGuard;
         if (g != open_guard_) {
             close_run();
             if (g != kNoGuard) open_run(g);
