@@ -8,7 +8,6 @@
 // count of the 1 % frame (comparing a snapshot with the reference every 1 % of the iterations so far,
 // at least every 500), then each timed run steps straight to it and takes a snapshot there.  Median
 // of --runs runs.  Usage: edit_latency [--runs N] [--width W --height H] FILE.isf...
-#include "compiler/prune.hpp"
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
 #include "compiler/scene_render.hpp"
@@ -84,8 +83,7 @@ int main(int argc, char** argv) {
             isf_view v = isf::view_of(fr->scene, W, H);
             isf_shading s = isf::shading_of(fr->scene);
             isf_bounds b = isf::bounds_of(fr->scene);
-            isf_prune_info info = k.prune ? k.prune->info() : isf_prune_info{};
-            isf_kernels surf{k.point, k.raa, params.data(), int(params.size()), k.value, k.point_spec, k.raa_spec, k.value_spec, k.prune ? &info : nullptr};
+            isf_kernels surf = kernels_c(k, params);
             char e[256];
             if (!have_ref) { // the exact reference, once (not timed)
                 isf_render_options o;

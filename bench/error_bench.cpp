@@ -9,7 +9,6 @@
 // compile time reported apart); a render's time runs from the renderer's creation (which derives the
 // depth planes) through its steps, snapshots and error measurement excluded.  The renders are
 // deterministic (one thread), so the error of a point is the same in every run.
-#include "compiler/prune.hpp"
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
 #include "compiler/scene_render.hpp"
@@ -113,8 +112,7 @@ void tear_down(Setup& s) {
 }
 
 isf_renderer* make_renderer(const Setup& s, const isf_render_options& ro) {
-    isf_prune_info info = s.k.prune ? s.k.prune->info() : isf_prune_info{};
-    isf_kernels surf{s.k.point, s.k.raa, s.params.data(), int(s.params.size()), s.k.value, s.k.point_spec, s.k.raa_spec, s.k.value_spec, s.k.prune ? &info : nullptr};
+    isf_kernels surf = kernels_c(s.k, s.params);
     char err[256];
     isf_renderer* r = isf_renderer_create(&s.view, &s.shade, &s.bounds, &surf, &ro, err, sizeof err);
     if (!r) std::fprintf(stderr, "cannot create a renderer: %s\n", err);

@@ -1,7 +1,6 @@
 // Wall time of the progressive renderer against the ray caster, per file, in one run: median of N
 // renders each (the kernels compiled once, outside the timing), iterations, and the renderer's peak
 // memory.  Usage: render_bench [--runs N] [--width W --height H] FILE.isf...
-#include "compiler/prune.hpp"
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
 #include "compiler/scene_render.hpp"
@@ -60,8 +59,7 @@ int main(int argc, char** argv) {
         isf_view v = isf::view_of(fr->scene, W, H);
         isf_shading s = isf::shading_of(fr->scene);
         isf_bounds b = isf::bounds_of(fr->scene);
-        isf_prune_info info = k.prune ? k.prune->info() : isf_prune_info{};
-        isf_kernels surf{k.point, k.raa, params.data(), int(params.size()), k.value, k.point_spec, k.raa_spec, k.value_spec, k.prune ? &info : nullptr};
+        isf_kernels surf = kernels_c(k, params);
         double t[2];
         uint64_t iters[2];
         double mib[2];

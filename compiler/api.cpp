@@ -86,7 +86,7 @@ isf_status compile_text(const std::string& text, const std::string& n, isf_surfa
             return ISF_ERROR_MEMORY;
         }
         if (code->prune) {
-            code->info = code->prune->info();
+            code->info = k.prune_info;
             isf__surface_set_prune(*out, k.point_spec, k.raa_spec, k.value_spec, &code->info);
         }
         return ISF_OK;

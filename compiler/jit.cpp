@@ -203,6 +203,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         out.raa_spec = rs->toPtr<isf_raa_spec_fn>();
         out.value_spec = vs->toPtr<isf_value_spec_fn>();
         out.prune = prune;
+        out.prune_info = prune->info();
     }
     impl_->trackers[id] = rt;
     return true;

@@ -29,6 +29,8 @@ struct Kernels {
     isf_raa_spec_fn raa_spec = nullptr;
     isf_value_spec_fn value_spec = nullptr;
     std::shared_ptr<const PruneTable> prune;
+    isf_prune_info prune_info{}; // a view of *prune (copies share the table, so it stays valid)
+    const isf_prune_info* prune_view() const { return prune ? &prune_info : nullptr; }
 };
 
 struct JitOptions {

@@ -2,7 +2,6 @@
 // benchmarks and the tests hand to isf_renderer_create.
 #pragma once
 #include "jit.hpp"
-#include "prune.hpp"
 #include "scene.hpp"
 
 #include "isf/isf.h"
@@ -30,6 +29,13 @@ inline isf_shading shading_of(const Scene& sc) {
         s.background[i] = sc.background[i];
     s.ambient = sc.ambient, s.specular = sc.specular, s.shininess = sc.shininess;
     return s;
+}
+
+// The JIT's kernels as the renderer's struct, with params (one per param, then a 0); both must outlive
+// the renderer's creation.
+inline isf_kernels kernels_c(const Kernels& k, const std::vector<double>& params) {
+    return isf_kernels{k.point,      k.raa,      params.data(), int(params.size()), k.value,
+                       k.point_spec, k.raa_spec, k.value_spec,  k.prune_view()};
 }
 
 inline isf_bounds bounds_of(const Scene& sc) {
@@ -81,13 +87,11 @@ inline isf_renderer* api_renderer(const Kernels& k, const Graph& g, const std::v
     d.param_names = names.data();
     d.param_defaults = v.data();
     d.scene = scene;
-    isf_prune_info info{};
-    if (k.prune) { // (the renderer copies what it needs of info)
-        info = k.prune->info();
+    if (k.prune) {
         d.point_spec = reinterpret_cast<const void*>(k.point_spec);
         d.raa_spec = reinterpret_cast<const void*>(k.raa_spec);
         d.value_spec = reinterpret_cast<const void*>(k.value_spec);
-        d.prune = &info;
+        d.prune = k.prune_view();
     }
     isf_surface* s = nullptr;
     isf_status st = isf_surface_from_aot(&d, &s);

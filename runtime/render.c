@@ -790,27 +790,28 @@ static int first_root(isf_renderer *r, uint32_t spec, double u, double v, int mo
         sp--;
         double ta = stack[sp].a, tb = stack[sp].b;
         float var;
-        if (!test_cell(r, stack[sp].spec, u, u, v, v, ta, tb, &var, &spec)) continue;
+        uint32_t held; /* the interval's, refined by its test */
+        if (!test_cell(r, stack[sp].spec, u, u, v, v, ta, tb, &var, &held)) continue;
         double tol = tol_px * tb * r->pu_len;
         double mid = 0.5 * (ta + tb);
         int last = !(mid > ta && mid < tb) || sp + 2 > (int)(sizeof stack / sizeof stack[0]) ||
                    (exact && tb - ta <= 0x1p-40 * tb);
         if (tb - ta <= tol || last) {
-            double fa = value_at(r, spec, d, ta), fb = value_at(r, spec, d, tb);
+            double fa = value_at(r, held, d, ta), fb = value_at(r, held, d, tb);
             int change = (fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb);
             if (change || !exact || last) {
-                *t_hit = change ? refine_root(r, spec, d, ta, tb, fa, fb, 0x1p-50 * tb, 200) : mid;
+                *t_hit = change ? refine_root(r, held, d, ta, tb, fa, fb, 0x1p-50 * tb, 200) : mid;
                 *var_hit = var;
                 return 1;
             }
         }
         stack[sp].a = mid;
         stack[sp].b = tb;
-        stack[sp].spec = spec;
+        stack[sp].spec = held;
         sp++;
         stack[sp].a = ta;
         stack[sp].b = mid;
-        stack[sp].spec = spec;
+        stack[sp].spec = held;
         sp++;
     }
     return 0;

@@ -2,7 +2,6 @@
 #pragma once
 #include "support.hpp"
 
-#include "compiler/prune.hpp"
 #include "compiler/scene_render.hpp"
 #include "isf/render.h"
 
@@ -50,8 +49,7 @@ struct SceneRenderer {
         if (opt) o = *opt;
         else isf_render_options_default(&o);
         o.method = method;
-        isf_prune_info info = k.prune ? k.prune->info() : isf_prune_info{};
-        isf_kernels surf{k.point, k.raa, params.data(), int(params.size()), k.value, k.point_spec, k.raa_spec, k.value_spec, k.prune ? &info : nullptr};
+        isf_kernels surf = kernels_c(k, params);
         char err[256];
         r = isf_renderer_create(&v, &s, &b, &surf, &o, err, sizeof err);
         if (!r) throw std::runtime_error(std::string("cannot create a renderer: ") + err);

@@ -4,7 +4,6 @@
 // does skip nodes.
 #include "render_support.hpp"
 
-#include "compiler/prune.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -38,9 +37,7 @@ std::vector<Rendered> renders(const std::string& src, int w, int h, const std::v
     isf_view v = view_of(fr->scene, w, h);
     isf_shading sh = shading_of(fr->scene);
     isf_bounds b = bounds_of(fr->scene);
-    isf_prune_info info = k.prune ? k.prune->info() : isf_prune_info{};
-    isf_kernels surf{k.point, k.raa, params.data(), int(params.size()), k.value, k.point_spec, k.raa_spec, k.value_spec,
-                     k.prune ? &info : nullptr};
+    isf_kernels surf = kernels_c(k, params);
     std::vector<Rendered> out;
     for (const isf_render_options& o : opts) {
         char err[256];

@@ -179,7 +179,8 @@ typedef struct isf_render_options {
     uint64_t max_records;      /* shading records before compaction (0: 2 a pixel, at least 131072) */
     int samples;               /* reference: samples x samples rays a pixel in the shaded image (1) */
     int no_prune;              /* evaluate the whole surface everywhere (no specialisation per cell or ray interval) */
-    uint64_t max_spec_bytes;   /* memory for specialisations at most (0: 64 MiB) */
+    uint64_t max_spec_bytes;   /* memory for specialisations at most (0: 64 MiB), and as much again for the
+                                  t-ancestry of the cells that marching uses (docs/renderer.md) */
 } isf_render_options;
 void isf_render_options_default(isf_render_options *o);
 
