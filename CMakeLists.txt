@@ -27,9 +27,11 @@ set(ISF_WARNINGS -Wall -Wextra -Wno-unused-parameter -Werror=switch -Werror=retu
 
 # Robustness builds (off by default; see docs/fuzzing.md).
 #   ISF_SANITIZE  AddressSanitizer + UndefinedBehaviorSanitizer on all of the project's code (make test-sanitize)
+#   ISF_TSAN      ThreadSanitizer on all of the project's code (make test-tsan)
 #   ISF_FUZZ      libFuzzer targets in tests/fuzz (clang only; make fuzz), the project's code built with
 #                 -fsanitize=fuzzer-no-link,address,undefined
 option(ISF_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(ISF_TSAN "Build with -fsanitize=thread (make test-tsan)" OFF)
 option(ISF_FUZZ "Build the libFuzzer targets (clang)" OFF)
 if(ISF_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "ISF_FUZZ needs clang (CC=clang-19 CXX=clang++-19)")
@@ -46,6 +48,13 @@ if(ISF_SANITIZE OR ISF_FUZZ)
   endif()
   add_compile_options(${ISF_SAN_FLAGS} -g)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(ISF_TSAN)
+  if(ISF_SANITIZE OR ISF_FUZZ)
+    message(FATAL_ERROR "ISF_TSAN does not combine with ISF_SANITIZE or ISF_FUZZ")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
 endif()
 
 # ---- Dependencies (all from Debian packages; scripts/setup.sh installs them) ----

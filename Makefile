@@ -3,7 +3,7 @@ BUILD   ?= build
 JOBS    ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all setup configure build test demo bench clean test-sanitize fuzz fuzz-build fuzz-smoke stress
+.PHONY: all setup configure build test demo bench clean test-sanitize test-tsan fuzz fuzz-build fuzz-smoke stress
 
 all: build
 
@@ -56,6 +56,19 @@ $(SAN_BUILD)/build.ninja: | setup
 test-sanitize: setup $(SAN_BUILD)/build.ninja
 	cmake --build $(SAN_BUILD) -j $(SAN_JOBS)
 	bash scripts/test-sanitize.sh $(SAN_BUILD) $(SAN_JOBS) $(SAN_CTEST_ARGS)   # every report fatal; leaks checked
+
+# The threaded renderer under ThreadSanitizer (docs/renderer.md, "Threads"): the tests that render with
+# several threads, the refiner and display threads, the C API's threads, pruning.  Every report is fatal.
+TSAN_BUILD  ?= build-tsan
+TSAN_CTEST_ARGS ?= -R "threads|[Rr]efiner|[Dd]isplay|[Ss]napshot|[Cc]ancel|[Pp]run"
+
+$(TSAN_BUILD)/build.ninja: | setup
+	CC=$(SAN_CC) CXX=$(SAN_CXX) cmake -S . -B $(TSAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DISF_TSAN=ON $(CMAKE_FLAGS)
+
+test-tsan: setup $(TSAN_BUILD)/build.ninja
+	cmake --build $(TSAN_BUILD) -j $(SAN_JOBS) --target test_golden test_unit isfc
+	cd $(TSAN_BUILD) && TSAN_OPTIONS="halt_on_error=1:abort_on_error=1:second_deadlock_stack=1" \
+	  ctest --output-on-failure -j $(SAN_JOBS) --timeout 1800 -L "golden|unit" $(TSAN_CTEST_ARGS)
 
 $(FUZZ_BUILD)/build.ninja: | setup
 	CC=clang-19 CXX=clang++-19 cmake -S . -B $(FUZZ_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DISF_FUZZ=ON $(CMAKE_FLAGS)

@@ -122,6 +122,9 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"specs\": " + u(s.specs) + ",\n";
     j += "  \"spec_bytes\": " + u(s.spec_bytes) + ",\n";
     j += "  \"specs_refused\": " + u(s.specs_refused) + ",\n";
+    j += "  \"threads\": " + u(uint64_t(s.threads)) + ",\n";
+    j += "  \"steals\": " + u(s.steals) + ",\n";
+    j += "  \"cells_stolen\": " + u(s.cells_stolen) + ",\n";
     j += "  \"t_near\": " + json_number(s.t_near) + ",\n";
     j += "  \"t_far\": " + json_number(s.t_far);
     if (curve_every) {
@@ -138,7 +141,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
 int cmd_render(const Args& a) {
     a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
             "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet",
-            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune"});
+            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune", "--threads"});
     if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
     if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
     const std::string input = a.positional[0];
@@ -147,6 +150,8 @@ int cmd_render(const Args& a) {
     if (method != "progressive" && method != "raycast" && method != "reference")
         usage_error("'--method' is progressive, raycast or reference, not '" + method + "'");
     uint64_t samples = a.count("--samples", 1, ISF_MAX_SAMPLES);
+    uint64_t threads = a.count("--threads", 0, 64);
+    if (a.has("--threads") && threads == 0) usage_error("'--threads' is 1 to 64 (without it: one a core)");
     if (a.has("--samples") && (samples == 0 || method != "reference"))
         usage_error(samples == 0 ? "'--samples' needs 1 to " + std::to_string(ISF_MAX_SAMPLES) + " samples per pixel side"
                                  : "'--samples' is for '--method reference'");
@@ -279,6 +284,7 @@ int cmd_render(const Args& a) {
     ro.variance_every = variance_every;
     ro.max_queue_bytes = queue_mb << 20;
     ro.no_prune = a.has("--no-prune");
+    ro.threads = int(threads);
     if (a.has("--max-queue-mb")) ro.max_queue = UINT64_MAX; // the bytes alone bound it
     // through the C API, as an embedding program renders (scene_render.hpp)
     isf_renderer* r = api_renderer(k, fr->graph, params, scene_c(fr->scene, int(width), int(height)), &ro, err);

@@ -192,7 +192,31 @@ TEST_CASE("isfc render: wrong command lines exit with 2", "[cli][render]") {
     check_usage_error(isfc({"render", kSphere, "-o", out, "--snapshots", d}), "'--snapshots' needs '--every N'");
     check_usage_error(isfc({"render", kSphere, "-o", out, "--snapshots", d, "--at", "5,x"}), "'--at' takes positive");
     check_usage_error(isfc({"render", kSphere, "-o", out, "--timings"}), "'render' does not take the option '--timings'");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--threads", "0"}), "'--threads' is 1 to 64");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--threads", "65"}), "'--threads' needs a whole number from 0 to 64");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--threads", "two"}), "'--threads' needs a whole number");
     CHECK(listing(d).empty()); // nothing written
+}
+
+TEST_CASE("isfc render --threads: the same image on any number of threads, said in the statistics", "[cli][render][threads]") {
+    std::string d = fresh_dir("threads");
+    for (const char* method : {"progressive", "raycast"}) {
+        std::vector<Pfm> images;
+        for (const char* n : {"1", "3"}) {
+            std::string img = d + "/" + method + n + ".pfm", st = d + "/" + method + n + ".json";
+            Run r = isfc({"render", kSphere, "-o", img, "--stats", st, "--method", method, "--threads", n, "--width", "120",
+                          "--height", "90", "-q"});
+            INFO(method << " " << n << ": " << r.err);
+            REQUIRE(r.status == 0);
+            CHECK(json_value(isf::test::read_text(st), "threads") == n);
+            images.push_back(read_pfm(img));
+        }
+        CHECK(images[0].px == images[1].px);
+    }
+    // without --threads: one a core
+    Run r = isfc({"render", kSphere, "-o", d + "/all.pfm", "--stats", d + "/all.json", "--width", "64", "--height", "48", "-q"});
+    REQUIRE(r.status == 0);
+    CHECK(std::stoi(json_value(isf::test::read_text(d + "/all.json"), "threads")) >= 1);
 }
 
 TEST_CASE("isfc render: bad paths and sizes fail cleanly, write nothing, never overwrite the input", "[cli][render]") {

@@ -181,6 +181,8 @@ typedef struct isf_render_options {
     int no_prune;              /* evaluate the whole surface everywhere (no specialisation per cell or ray interval) */
     uint64_t max_spec_bytes;   /* memory for specialisations at most (0: 64 MiB), and as much again for the
                                   t-ancestry of the cells that marching uses (docs/renderer.md) */
+    int threads;               /* refiners, each on a thread of its own (0: one a core, at most 64); the
+                                  finished image is the same for any number (docs/renderer.md, "Threads") */
 } isf_render_options;
 void isf_render_options_default(isf_render_options *o);
 
@@ -229,6 +231,11 @@ typedef struct isf_stats {
      * raa_evals for the mean; the whole graph's nodes when nothing is pruned). */
     uint64_t specs, spec_bytes, specs_refused, live_nodes;
     uint32_t graph_nodes;     /* nodes of the surface's graph (0 when it has no choice to prune) */
+    /* Threads: the refiners, the times one took cells from another's queue and the cells it took
+     * (docs/renderer.md, "Threads").  With several, peak_queue is the peak of all the queues together,
+     * and specs, spec_bytes and live_nodes depend on who refined what. */
+    int threads;
+    uint64_t steals, cells_stolen;
 } isf_stats;
 
 /* The statistics so far (any thread; a NULL r or out: ISF_ERROR_ARGUMENT). */

@@ -1,0 +1,140 @@
+/*
+ * Cells and their tests: the rAA kernel over a cell (under its specialisation), the t-ancestry that
+ * marching tests under, the extents of eq. 9; and values along a ray (the value and point kernels),
+ * with the root refinement of the ray caster and of leaves.
+ */
+#include "render_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+
+/* Evaluates the rAA kernel over a cell under the specialisation spec (which must hold over it); returns
+ * 1 when 0 may lie in the range; *var = <f>.  With refined, *refined = spec refined by what this test
+ * decided when it returns 1 (it holds over this cell; a cell that is excluded needs none), else spec. */
+PROFILED int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb,
+                       float *var, uint32_t *refined) {
+    isf_renderer *r = w->r;
+    isf_raa xyz[3], f;
+    isf_cell_coords(&r->cam, ua, ub, va, vb, ta, tb, xyz);
+    int decided = 0;
+    if (spec == PLAIN) {
+        r->raa(xyz, r->params, &f);
+        w->c.live_nodes += r->root_live;
+    } else {
+        decided = r->raa_spec(xyz, r->params, isf_specs_get(w->specs, spec), w->decided, &f);
+        w->c.live_nodes += isf_specs_live(w->specs, spec);
+    }
+    w->c.raa_evals++;
+    double rad = isf_raa_radius(&f);
+    *var = (float)rad;
+    int hit = isf_raa_may_contain_zero(&f);
+    if (refined) *refined = spec;
+    if (decided) {
+        if (hit && refined)
+            *refined = isf_specs_refine(w->specs, spec, w->decided); /* (clears w->decided) */
+        else
+            memset(w->decided, ISF_CHOICE_BOTH, isf_specs_nchoices(w->specs));
+    }
+    if (hit) return 1;
+    w->c.cells_discarded++;
+    return 0;
+}
+
+/* Tests c under its spec (its parent's), which it refines; a cell that reaches t_far has its column's. */
+int test_child(worker *w, cell *c) {
+    double ta, tb;
+    cell_t(w->r, c->level, c->index, &ta, &tb);
+    int hit = test_cell(w, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &c->var, &c->spec);
+    if (reaches_far(c)) c->col = c->spec;
+    return hit;
+}
+
+/* The deepest ancestor at or above node n whose block holds the block (level, index). */
+uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index) {
+    while (n != UINT32_MAX) {
+        const tnode *t = &w->tnodes[n];
+        if (t->level <= level && (index >> (level - t->level)) == t->index) return n;
+        n = t->parent;
+    }
+    return 0;
+}
+
+/* A node for the t-split of c (its children's); c's own when the ancestry is full. */
+uint32_t tnode_split(worker *w, const cell *c) {
+    if (!w->tnodes || c->spec == PLAIN) return c->tnode;
+    if (w->ntnodes == w->tnodes_cap) {
+        if (w->tnodes_cap >= w->max_tnodes) return c->tnode;
+        size_t cap = w->tnodes_cap * 2;
+        if (cap > w->max_tnodes) cap = w->max_tnodes;
+        tnode *t = realloc(w->tnodes, cap * sizeof *t);
+        if (!t) return c->tnode;
+        w->tnodes = t;
+        w->tnodes_cap = cap;
+    }
+    tnode *t = &w->tnodes[w->ntnodes];
+    t->index = c->index;
+    t->level = c->level;
+    t->spec = c->spec;
+    t->parent = c->tnode;
+    return (uint32_t)w->ntnodes++;
+}
+
+
+/* ---------------------------------------------------------------------------------------------- */
+/* values along a ray                                                                             */
+
+
+/* The point kernel at x under the specialisation spec (which must hold at x). */
+void point_at(worker *w, uint32_t spec, const double x[3], double out[4]) {
+    isf_renderer *r = w->r;
+    w->c.point_evals++;
+    if (spec == PLAIN)
+        r->point(x, r->params, out);
+    else
+        r->point_spec(x, r->params, isf_specs_get(w->specs, spec), out);
+}
+
+/* f at o + t d, by the value kernel (or the point kernel's value), under spec. */
+PROFILED double value_at(worker *w, uint32_t spec, const double d[3], double t) {
+    isf_renderer *r = w->r;
+    double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
+    if (spec != PLAIN) {
+        w->c.value_evals++;
+        return r->value_spec(x, r->params, isf_specs_get(w->specs, spec));
+    }
+    if (r->value) {
+        w->c.value_evals++;
+        return r->value(x, r->params);
+    }
+    double out[4];
+    point_at(w, spec, x, out);
+    return out[0];
+}
+
+/* A root of f along o + t d in [a, b], where fa = f(a) and fb = f(b) have opposite signs: the Illinois
+ * variant of regula falsi (bisection where the secant leaves the bracket), until the bracket is at
+ * most tol long or after maxit evaluations. */
+PROFILED double refine_root(worker *w, uint32_t spec, const double d[3], double a, double b, double fa, double fb,
+                            double tol, int maxit) {
+    int side = 0;
+    double c = 0.5 * (a + b);
+    for (int it = 0; it < maxit && b - a > tol; it++) {
+        c = (a * fb - b * fa) / (fb - fa);
+        if (!(c > a && c < b)) c = 0.5 * (a + b);
+        if (!(c > a && c < b)) break; /* the bracket is down to adjacent doubles */
+        double fc = value_at(w, spec, d, c);
+        if (fc == 0 || isnan(fc)) return c;
+        if ((fc < 0) == (fb < 0)) {
+            b = c, fb = fc;
+            if (side == -1) fa *= 0.5;
+            side = -1;
+        } else {
+            a = c, fa = fc;
+            if (side == 1) fb *= 0.5;
+            side = 1;
+        }
+    }
+    return fabs(fa) < fabs(fb) ? a : b;
+}

@@ -1,0 +1,302 @@
+/*
+ * The renderer's internals, shared by its files (not installed).  Each file has one role:
+ *
+ *   render.c       the renderer object: options, create and destroy, steps, stats, snapshots, depth planes
+ *   workers.c      the refiners of a step: one per thread, work stealing, budgets, the stop of a step
+ *   queue.c        a refiner's priority queue (a binary max-heap on <f>) and stealing half of another's
+ *   records.c      shading records and the pixel buffer, their compaction
+ *   cells.c        cells and their rAA tests, the t-ancestry, values along a ray (value and point kernels)
+ *   shade.c        shading (section 2.4)
+ *   march.c        depth marching (section 2.3, fig. 3)
+ *   progressive.c  the progressive loop: an iteration, splits, accepting and rejecting cells, leaves
+ *   raycast.c      the ray caster: the first root along a ray, one ray per pixel, picking
+ *   reference.c    the reference's supersampled colour
+ *
+ * Cells (40 bytes): the image-plane intervals [ua, ub] x [va, vb] as floats (they are dyadic fractions of
+ * the image size, exact in a float), the variance <f> (the priority), three ids for pruning (below) and
+ * the depth as a node of the binary tree of t-splits: level L, index i (8 and 56 bits of one word),
+ * t in [t_near + i h, t_near + (i + 1) h], h = (t_far - t_near) / 2^L.  Depth marching walks that tree
+ * (fig. 3) without rounding drift.
+ *
+ * Pruning (isf/spec.h, docs/renderer.md "Pruning"): each cell carries two specialisations of the
+ * surface: spec, which holds over the cell, and col, which holds over its column behind it (its image
+ * rectangle from its near depth to t_far).  A cell is tested with its parent's spec and keeps what the
+ * test decides; marching and the rays of leaves leave the cell, so they use col (refined per block as
+ * the march descends).  A cell that reaches t_far has col = spec.
+ *
+ * Threads (workers.c, docs/renderer.md "Threads"): a refiner (struct worker) owns its queue, its table
+ * of specialisations, its t-ancestry, its block of records and its counters; what all share (the
+ * camera, the kernels, the pixels and the records) is read-only during a step but for the pixels and
+ * records of the cells a refiner holds, which no other touches: the cells in the queues cover disjoint
+ * parts of the image.  A cell taken from another refiner's queue is specialised anew from the root.
+ */
+#ifndef ISF_RENDER_INTERNAL_H
+#define ISF_RENDER_INTERNAL_H
+
+#include "isf/render.h"
+#include "isf/spec.h"
+#include "isf_api_internal.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdint.h>
+
+/* The phases of a render that a profile tells apart (BENCHMARKS.md, "Where the time goes"): kernel
+ * calls (test_cell, value_at, the point kernel), queue operations, marching, shading, pixel writes.
+ * Kept out of line so that perf attributes their own time to them; a call costs nanoseconds against
+ * the microseconds of a kernel. */
+#define PROFILED __attribute__((noinline))
+
+#define MAX_LEVEL ISF_MAX_T_LEVEL /* t-tree depth: index * h stays exact in a double */
+#define MARCH_BUDGET 4096         /* tests in one march (march.c) */
+#define CHUNK_BITS 16
+#define CHUNK (1u << CHUNK_BITS)
+#define MAX_RECORDS 0xFFFFFFF0u
+#define MAX_CHUNKS ((MAX_RECORDS >> CHUNK_BITS) + 1)
+#define MAX_THREADS 64
+
+typedef struct cell {
+    float ua, ub, va, vb;
+    float var;
+    uint32_t spec, col;  /* specialisations (PLAIN: the plain kernels) */
+    uint32_t tnode;      /* its t-ancestry (below) */
+    uint64_t index : 56; /* < 2^52 */
+    uint64_t level : 8;  /* <= 52 */
+} cell;
+
+/* The t-ancestry of the cells: a node per t-split, the split cell's t-block (level, index) and its
+ * specialisation, which holds over its image rectangle and every block inside; a cell's node is the
+ * deepest whose block holds the cell's and whose rectangle holds its own.  A march tests a block behind
+ * its cell under the deepest ancestor that holds the block.  Node 0 is the root (the whole depth).  The
+ * nodes live for the render, bounded (then cells keep their parent's node); each refiner has its own. */
+typedef struct tnode {
+    uint64_t index;
+    uint32_t level, spec;
+    uint32_t parent; /* UINT32_MAX for the root */
+} tnode;
+
+#define PLAIN UINT32_MAX /* no specialisation: the plain kernels */
+
+typedef struct record {
+    float rgb[3];
+    float depth;
+    float normal[3];
+    float variance;
+} record;
+
+/* The counters of a step that each refiner keeps for itself; render.c adds them into the stats. */
+typedef struct counters {
+    uint64_t iterations, cells_pushed, cells_discarded, leaves, march_steps, raa_evals, point_evals, value_evals;
+    uint64_t records, queue_dropped, marches_cut, live_nodes, steals, cells_stolen;
+    uint32_t max_level, max_t_level;
+} counters;
+
+typedef struct worker {
+    struct isf_renderer *r;
+    int id;
+    /* the queue (queue.c): heap_n mirrors its size for other refiners; mu guards heap, heap_n and
+     * heap_cap when there are several refiners */
+    cell *heap;
+    size_t heap_n, heap_cap;
+    atomic_size_t queued;
+    atomic_uint top_bits; /* the float bits of heap[0].var, or 0 when empty */
+    pthread_mutex_t mu;
+    /* pruning */
+    isf_specs *specs;  /* NULL: no pruning */
+    uint8_t *decided;  /* the rAA kernel's decisions, ISF_CHOICE_BOTH between tests */
+    tnode *tnodes;
+    size_t ntnodes, tnodes_cap, max_tnodes;
+    /* its block of record indices [rec_next, rec_end) (records.c) */
+    uint32_t rec_next, rec_end;
+    counters c;
+    pthread_t thread;
+    int started; /* its thread runs this step */
+} worker;
+
+struct isf_renderer {
+    isf_camera cam;
+    isf_shading shade;
+    isf_render_options opt;
+    isf_point_fn point;
+    isf_raa_fn raa;
+    isf_value_fn value;
+    isf_raa_spec_fn raa_spec;
+    isf_point_spec_fn point_spec;
+    isf_value_spec_fn value_spec;
+    const isf_prune_info *prune; /* with pruning */
+    uint32_t root_spec; /* 0 with pruning, else PLAIN */
+    uint32_t root_live; /* the nodes the output uses (for live_nodes without pruning) */
+    double *params;
+    double pu_len;     /* |pu|: a pixel's width at depth 1 */
+    double light[3];   /* unit, towards the light */
+    double t_near, t_far;
+    int empty;         /* nothing can be in view */
+
+    uint32_t *pix;     /* record index per pixel */
+    record **chunks;   /* MAX_CHUNKS, allocated as needed; never moved during a step */
+    size_t nrecords;   /* indices handed out (guarded by rec_mu during a step) */
+    size_t compact_at; /* progressive: records kept before the unreferenced ones are dropped */
+    pthread_mutex_t rec_mu;
+
+    size_t max_queue;  /* cells all the queues keep at most */
+    atomic_size_t queued_total, peak_total;
+
+    atomic_uint_fast64_t ray_next; /* ray caster: the next pixel */
+    float *ss_rgb;     /* the reference's supersampled colour (samples > 1), 3 floats a pixel */
+
+    float *curve;
+    size_t curve_n, curve_cap;
+    pthread_mutex_t curve_mu;
+
+    /* the refiners: w[0] runs on the thread that steps, the others on threads of their own */
+    worker *w;
+    int nworkers, nworkers_made;
+    /* a step (workers.c) */
+    pthread_mutex_t pool_mu;
+    pthread_cond_t pool_cv;
+    atomic_int idle;         /* refiners waiting for work (changed under pool_mu) */
+    atomic_int active;       /* refiners running this step */
+    atomic_int stop;         /* STOP_* : why the step ends */
+    atomic_uint_fast64_t step_iterations;
+    uint64_t step_budget;    /* iterations (0: no limit) */
+    double step_deadline;    /* now_seconds() at which to stop (0: none) */
+
+    isf_stats st;
+    pthread_mutex_t mu;
+    atomic_int cancel;
+    /* the C API (api.c): the message of its last failure on this renderer, and what to call when it
+     * is destroyed (the surface's reference) */
+    char message[ISF_RENDERER_MESSAGE_SIZE];
+    void (*on_destroy)(void *);
+    void *on_destroy_arg;
+    int started, locks_made;
+};
+
+enum { STOP_NONE = 0, STOP_DONE, STOP_BUDGET, STOP_CANCEL, STOP_COMPACT };
+
+/* The functions below are the renderer's own, but external to its files: the library is static, so
+ * each gets the isf__ prefix (the macros keep the code readable). */
+#define now_seconds isf__now_seconds
+#define rec_new isf__rec_new
+#define compact_records isf__compact_records
+#define fill_pixels isf__fill_pixels
+#define test_cell isf__test_cell
+#define test_child isf__test_child
+#define tnode_holding isf__tnode_holding
+#define tnode_split isf__tnode_split
+#define point_at isf__point_at
+#define value_at isf__value_at
+#define refine_root isf__refine_root
+#define shade_color isf__shade_color
+#define shade_point isf__shade_point
+#define heap_push isf__heap_push
+#define heap_pop isf__heap_pop
+#define steal_from isf__steal_from
+#define march isf__march
+#define start_progressive isf__start_progressive
+#define iterate isf__iterate
+#define first_root isf__first_root
+#define cast_ray isf__cast_ray
+#define reference_samples isf__reference_samples
+#define worker_init isf__worker_init
+#define worker_free isf__worker_free
+#define run_workers isf__run_workers
+
+/* small helpers (render.c) */
+double now_seconds(void);
+static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static inline double norm3(const double a[3]) { return sqrt(dot3(a, a)); }
+
+/* records.c */
+static inline record *rec_at(const struct isf_renderer *r, uint32_t i) {
+    return &r->chunks[i >> CHUNK_BITS][i & (CHUNK - 1)];
+}
+uint32_t rec_new(worker *w); /* a new record's index, or 0 (the background) when out of memory or indices */
+void compact_records(struct isf_renderer *r);
+/* pixels whose centres (i + 1/2) lie in [a, b) */
+static inline void pixel_span(double a, double b, int n, int *lo, int *hi) {
+    int l = (int)ceil(a - 0.5), h = (int)ceil(b - 0.5);
+    if (l < 0) l = 0;
+    if (h > n) h = n;
+    *lo = l;
+    *hi = h;
+}
+void fill_pixels(struct isf_renderer *r, double ua, double ub, double va, double vb, uint32_t rec);
+
+/* cells.c */
+/* The depths of the t-block (level, index). */
+static inline void cell_t(const struct isf_renderer *r, uint32_t level, uint64_t index, double *ta, double *tb) {
+    double h = ldexp(r->t_far - r->t_near, -(int)level);
+    *ta = r->t_near + (double)index * h;
+    *tb = (index + 1 == (1ull << level)) ? r->t_far : r->t_near + (double)(index + 1) * h;
+}
+int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, float *var,
+              uint32_t *refined);
+int test_child(worker *w, cell *c);
+static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
+uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
+uint32_t tnode_split(worker *w, const cell *c);
+/* The extents of eq. 9 (without the factors of 2), and the pixel footprint at the cell's depth. */
+static inline void cell_extents(const struct isf_renderer *r, const cell *c, double *wu, double *wv, double *wt,
+                                double *foot) {
+    double ta, tb;
+    cell_t(r, c->level, c->index, &ta, &tb);
+    double u0 = 0.5 * ((double)c->ua + c->ub), v0 = 0.5 * ((double)c->va + c->vb);
+    double t0 = 0.5 * (ta + tb), te = 0.5 * (tb - ta);
+    double d0[3];
+    for (int i = 0; i < 3; i++) d0[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
+    *wu = t0 * 0.5 * ((double)c->ub - c->ua) * r->pu_len;
+    *wv = t0 * 0.5 * ((double)c->vb - c->va) * r->pu_len; /* |pv| = |pu| */
+    *wt = te * norm3(d0);
+    *foot = t0 * r->pu_len;
+}
+void point_at(worker *w, uint32_t spec, const double x[3], double out[4]);
+double value_at(worker *w, uint32_t spec, const double d[3], double t);
+double refine_root(worker *w, uint32_t spec, const double d[3], double a, double b, double fa, double fb, double tol,
+                   int maxit);
+static inline void ray_dir(const struct isf_renderer *r, double u, double v, double d[3]) {
+    for (int k = 0; k < 3; k++) d[k] = u * r->cam.pu[k] + v * r->cam.pv[k] + r->cam.pt[k];
+}
+
+/* shade.c */
+void shade_color(const struct isf_renderer *r, const double x[3], const double g[3], float rgb[3], float normal[3]);
+uint32_t shade_point(worker *w, const double x[3], const double g[3], double variance);
+
+/* queue.c: a refiner's own queue; steal_from moves about half of victim's cells into thief's (their
+ * specialisations reset to the root's), returns how many */
+void heap_push(worker *w, const cell *c);
+int heap_pop(worker *w, cell *out);
+size_t steal_from(worker *thief, worker *victim);
+
+/* march.c: 1 with c moved to the first cell behind it that may hold the surface, 2 when the march was
+ * cut at c->index, 0 when nothing lies behind */
+int march(worker *w, cell *c);
+
+/* progressive.c */
+void start_progressive(worker *w); /* the root cell */
+void iterate(worker *w, cell c);   /* one iteration on a cell taken from the queue */
+
+/* raycast.c */
+enum {
+    ROOT_RAY,   /* the ray caster: the first interval of ray_tolerance footprints */
+    ROOT_LEAF,  /* a progressive leaf without a sign change near it: the ray caster's rule at 1/16 of
+                   a footprint (an exact rule costs twice as much where the surface has detail finer
+                   than a pixel, for a coverage that differs at a few silhouette pixels in 10^4) */
+    ROOT_EXACT  /* the reference: a sign change within 2^-16 footprints, or 2^-40 of the depth */
+};
+int first_root(worker *w, uint32_t spec, double u, double v, int mode, const double d[3], double t_start,
+               double *t_hit, float *var_hit);
+void cast_ray(worker *w, uint64_t p);
+
+/* reference.c: the supersampled colour of pixel (i, j) */
+void reference_samples(worker *w, int i, int j);
+
+/* workers.c */
+int worker_init(struct isf_renderer *r, worker *w, int id);
+void worker_free(worker *w);
+/* Runs a step's refiners until the image is complete, the budget is spent, it is cancelled, or the
+ * records need a compaction: returns STOP_*. */
+int run_workers(struct isf_renderer *r);
+
+#endif

@@ -1,0 +1,201 @@
+/*
+ * The progressive loop (sections 2.2 to 2.5): an iteration takes the cell of largest <f> from the
+ * queue, splits it along u, v or t (eq. 9) and processes its children: one that may hold the surface
+ * is rendered (shaded at its centre, eq. 11, or where its pixel's ray meets the surface) and queued
+ * unless it is a leaf; one that cannot is marched behind (march.c).
+ */
+#include "render_internal.h"
+
+#include <math.h>
+
+/* Renders a cell into a record that its pixels then show: shaded at its centre (eq. 11); a leaf (with
+ * refine_leaves) where the ray through the one pixel centre it covers meets the surface. */
+/* Shades the point x (the point kernel's gradient, under spec, which holds at x) and shows it in the
+ * pixels of c. */
+static void shade_cell_at(worker *w, const cell *c, uint32_t spec, const double x[3], double variance) {
+    double out[4];
+    point_at(w, spec, x, out);
+    fill_pixels(w->r, c->ua, c->ub, c->va, c->vb, shade_point(w, x, out + 1, variance));
+}
+
+static void render_cell(worker *w, const cell *c, int leaf) {
+    isf_renderer *r = w->r;
+    int i0, i1, j0, j1;
+    pixel_span(c->ua, c->ub, r->cam.width, &i0, &i1);
+    pixel_span(c->va, c->vb, r->cam.height, &j0, &j1);
+    if (i0 >= i1 || j0 >= j1) return; /* no pixel centre inside: nothing to show */
+    double ta, tb;
+    cell_t(r, c->level, c->index, &ta, &tb);
+    double u0 = 0.5 * ((double)c->ua + c->ub), v0 = 0.5 * ((double)c->va + c->vb), t0 = 0.5 * (ta + tb);
+    uint32_t spec = c->spec; /* holds at the point shaded: the cell's centre, or where its pixel's ray meets f */
+    if (leaf && r->opt.refine_leaves && i1 == i0 + 1 && j1 == j0 + 1) {
+        u0 = i0 + 0.5;
+        v0 = j0 + 0.5;
+        double d[3];
+        for (int i = 0; i < 3; i++) d[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
+        /* Every depth in front of the leaf was excluded, so the first root along this ray lies at
+         * ta or behind; as ranges are conservative, a leaf that passes its test often lies a little in
+         * front of the surface.  Look for the sign change in the leaf, then in 1, 2 and 4 leaf depths
+         * behind it. */
+        double len = tb - ta, a = ta, fa = value_at(w, c->col, d, ta);
+        int found = 0;
+        for (int k = 0; k < 4 && !isnan(fa); k++) {
+            double b = ta + len * (double)(1 << k), fb = value_at(w, c->col, d, b);
+            if (isnan(fb)) break;
+            if ((fa < 0) != (fb < 0)) {
+                t0 = refine_root(w, c->col, d, a, b, fa, fb, 1e-3 * len, 8);
+                found = 1;
+                break;
+            }
+            a = b, fa = fb;
+        }
+        if (!found && r->opt.refine_leaves >= 2) {
+            /* No sign change near the leaf: the pixel's ray may graze the surface, meet it farther
+             * behind, or miss it (a leaf that passes its test is only "may hold the surface").  The
+             * ray caster's test from the leaf on decides: shaded at the first root, or background;
+             * so that the finished image covers what the ray caster's does.  It runs where the leaves
+             * miss the surface: at silhouettes, and where it has detail finer than a pixel. */
+            double t;
+            float var;
+            if (!first_root(w, c->col, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
+                fill_pixels(r, c->ua, c->ub, c->va, c->vb, 0);
+                return;
+            }
+            t0 = t;
+        }
+        if (!(t0 >= ta && t0 <= tb)) spec = c->col; /* behind the leaf: its column's */
+    }
+    double x[3];
+    for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t0 * (u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i]);
+    shade_cell_at(w, c, spec, x, c->var);
+}
+
+/* A child that passed its test, or that marching found: render it, then queue it unless it is a leaf. */
+static void accept(worker *w, cell *c) {
+    isf_renderer *r = w->r;
+    /* its k-d level: the widths are the image's halved an exact number of times */
+    uint32_t depth = c->level + (uint32_t)ilogb((double)r->cam.width / ((double)c->ub - c->ua)) +
+                     (uint32_t)ilogb((double)r->cam.height / ((double)c->vb - c->va));
+    if (depth > w->c.max_level) w->c.max_level = depth;
+    if (c->level > w->c.max_t_level) w->c.max_t_level = c->level;
+    double wu, wv, wt, foot;
+    cell_extents(r, c, &wu, &wv, &wt, &foot);
+    int uv_leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f;
+    int t_leaf = r->opt.leaf_depth <= 0 || 2 * wt <= r->opt.leaf_depth * foot || c->level >= MAX_LEVEL;
+    int leaf = uv_leaf && t_leaf;
+    render_cell(w, c, leaf);
+    if (leaf)
+        w->c.leaves++;
+    else
+        heap_push(w, c);
+}
+
+static void reject(worker *w, cell *c);
+
+/* Halves c in the image plane (along u, or else v) and processes both halves, side by side: each that
+ * passes its test is accepted, each that fails is marched behind. */
+static void split_in_plane(worker *w, const cell *c, int along_u) {
+    cell a = *c, b = *c;
+    if (along_u) {
+        float m = 0.5f * (c->ua + c->ub);
+        a.ub = m;
+        b.ua = m;
+    } else {
+        float m = 0.5f * (c->va + c->vb);
+        a.vb = m;
+        b.va = m;
+    }
+    if (test_child(w, &a)) accept(w, &a);
+    else reject(w, &a);
+    if (test_child(w, &b)) accept(w, &b);
+    else reject(w, &b);
+}
+
+/* A cell whose march was cut (march returned 2) at c->index, everything in front excluded: one that
+ * covers at most a pixel is decided by the ray caster's test along that pixel's ray from there (shaded
+ * at the first root, or background); a larger one is halved in the image plane and each half processed
+ * from there (its ranges are tighter). */
+static void march_cut(worker *w, cell *c) {
+    isf_renderer *r = w->r;
+    int i0, i1, j0, j1;
+    pixel_span(c->ua, c->ub, r->cam.width, &i0, &i1);
+    pixel_span(c->va, c->vb, r->cam.height, &j0, &j1);
+    if (i0 >= i1 || j0 >= j1) return; /* no pixel centre: nothing to decide */
+    if ((c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f) {
+        double ta, tb, t, d[3], u0 = i0 + 0.5, v0 = j0 + 0.5;
+        float var;
+        cell_t(r, c->level, c->index, &ta, &tb);
+        for (int i = 0; i < 3; i++) d[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
+        w->c.leaves++;
+        if (first_root(w, c->col, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
+            double x[3];
+            for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t * d[i];
+            shade_cell_at(w, c, c->col, x, var);
+        } else {
+            fill_pixels(r, c->ua, c->ub, c->va, c->vb, 0);
+        }
+        return;
+    }
+    split_in_plane(w, c, (c->ub - c->ua) >= (c->vb - c->va));
+}
+
+/* A child that failed its test: march behind it; paint the background where nothing is found. */
+static void reject(worker *w, cell *c) {
+    int found = march(w, c);
+    if (found == 1)
+        accept(w, c);
+    else if (found == 2)
+        march_cut(w, c);
+    else
+        fill_pixels(w->r, c->ua, c->ub, c->va, c->vb, 0);
+}
+
+/* One iteration: the cell c, taken from the top of the queue, split (eq. 9), its children processed. */
+void iterate(worker *w, cell c) {
+    isf_renderer *r = w->r;
+    w->c.iterations++;
+    double wu, wv, wt, foot;
+    cell_extents(r, &c, &wu, &wv, &wt, &foot);
+    int split_u = 0, split_v = 0;
+    int uv_leaf = (c.ub - c.ua) <= 1.0f && (c.vb - c.va) <= 1.0f;
+    if (uv_leaf || c.level >= MAX_LEVEL) {
+        /* queued only for its depth (or at the level cap): split in t, or in the image plane when the
+         * tree is at its deepest */
+        if (c.level >= MAX_LEVEL) {
+            if (uv_leaf) {
+                w->c.leaves++;
+                return;
+            }
+            split_u = wu >= wv;
+            split_v = !split_u;
+        }
+    } else if (wt >= wu && wt >= wv) {
+        /* t */
+    } else if (wu >= wv) {
+        split_u = 1;
+    } else {
+        split_v = 1;
+    }
+    if (split_u || split_v) {
+        split_in_plane(w, &c, split_u);
+    } else {
+        cell front = c, back = c;
+        front.tnode = back.tnode = tnode_split(w, &c);
+        front.level = back.level = c.level + 1;
+        front.index = 2 * c.index;
+        back.index = 2 * c.index + 1;
+        /* the front occludes the back: the back is looked at only when the front is empty */
+        if (test_child(w, &front)) accept(w, &front);
+        else if (test_child(w, &back)) accept(w, &back);
+        else reject(w, &back);
+    }
+}
+
+
+/* The first iteration's set-up: the root cell (the whole frustum). */
+void start_progressive(worker *w) {
+    isf_renderer *r = w->r;
+    cell root = {.ua = 0.0f, .ub = (float)r->cam.width, .va = 0.0f, .vb = (float)r->cam.height, .var = 0.0f,
+                 .spec = r->root_spec, .col = r->root_spec, .tnode = 0, .index = 0, .level = 0};
+    if (test_child(w, &root)) accept(w, &root);
+}

@@ -1,0 +1,163 @@
+/*
+ * A refiner's priority queue: a binary max-heap of cells on <f>.  With several refiners each has its
+ * own, under its own lock (taken only when there are several), and a refiner whose queue runs dry, or
+ * whose top lies far below another's, takes about half of that one's cells (steal_from).  All the
+ * queues together keep at most max_queue cells.
+ */
+#include "render_internal.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static unsigned float_bits(float f) {
+    unsigned u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+/* what the other refiners see of w's queue (its size and top); under w->mu */
+static void publish(worker *w) {
+    atomic_store_explicit(&w->queued, w->heap_n, memory_order_relaxed);
+    atomic_store_explicit(&w->top_bits, w->heap_n ? float_bits(w->heap[0].var) : 0u, memory_order_relaxed);
+}
+
+/* the heap property below i, in place */
+static void sift_down(cell *h, size_t n, size_t i) {
+    cell x = h[i];
+    while (1) {
+        size_t l = 2 * i + 1;
+        if (l >= n) break;
+        size_t m = (l + 1 < n && h[l + 1].var > h[l].var) ? l + 1 : l;
+        if (!(h[m].var > x.var)) break;
+        h[i] = h[m];
+        i = m;
+    }
+    h[i] = x;
+}
+
+/* Pushes into w's queue without the lock or the bound (the caller has both). */
+static int push_locked(worker *w, const cell *c) {
+    if (w->heap_n == w->heap_cap) {
+        size_t cap = w->heap_cap ? w->heap_cap * 2 : 1024;
+        if (cap > w->r->max_queue) cap = w->r->max_queue;
+        cell *h = realloc(w->heap, cap * sizeof *h);
+        if (!h || cap <= w->heap_n) return 0;
+        w->heap = h;
+        w->heap_cap = cap;
+    }
+    size_t i = w->heap_n++;
+    while (i > 0) {
+        size_t p = (i - 1) / 2;
+        if (!(w->heap[p].var < c->var)) break;
+        w->heap[i] = w->heap[p];
+        i = p;
+    }
+    w->heap[i] = *c;
+    return 1;
+}
+
+PROFILED void heap_push(worker *w, const cell *c) {
+    isf_renderer *r = w->r;
+    int many = r->nworkers > 1;
+    /* the bound over all the queues */
+    size_t total = many ? atomic_fetch_add_explicit(&r->queued_total, 1, memory_order_relaxed)
+                        : atomic_load_explicit(&r->queued_total, memory_order_relaxed);
+    if (total >= r->max_queue) {
+        if (many) atomic_fetch_sub_explicit(&r->queued_total, 1, memory_order_relaxed);
+        w->c.queue_dropped++; /* full: the cell stays as it was rendered, at its coarser level */
+        return;
+    }
+    if (many) pthread_mutex_lock(&w->mu);
+    int ok = push_locked(w, c);
+    if (many) {
+        publish(w);
+        pthread_mutex_unlock(&w->mu);
+    }
+    if (!ok) {
+        if (many) atomic_fetch_sub_explicit(&r->queued_total, 1, memory_order_relaxed);
+        w->c.queue_dropped++;
+        return;
+    }
+    if (!many) atomic_store_explicit(&r->queued_total, total + 1, memory_order_relaxed);
+    w->c.cells_pushed++;
+    /* the peak of all the queues together */
+    size_t peak = atomic_load_explicit(&r->peak_total, memory_order_relaxed);
+    while (total + 1 > peak &&
+           !atomic_compare_exchange_weak_explicit(&r->peak_total, &peak, total + 1, memory_order_relaxed,
+                                                  memory_order_relaxed)) {
+    }
+}
+
+/* Takes the top cell of w's queue into *out; 0 when it is empty. */
+PROFILED int heap_pop(worker *w, cell *out) {
+    isf_renderer *r = w->r;
+    int many = r->nworkers > 1;
+    if (many) pthread_mutex_lock(&w->mu);
+    int got = w->heap_n > 0;
+    if (got) {
+        *out = w->heap[0];
+        w->heap_n--;
+        if (w->heap_n > 0) {
+            w->heap[0] = w->heap[w->heap_n];
+            sift_down(w->heap, w->heap_n, 0);
+        }
+    }
+    if (many) {
+        publish(w);
+        pthread_mutex_unlock(&w->mu);
+        if (got) atomic_fetch_sub_explicit(&r->queued_total, 1, memory_order_relaxed);
+    } else if (got) {
+        atomic_store_explicit(&r->queued_total, w->heap_n, memory_order_relaxed);
+    }
+    return got;
+}
+
+/* Moves the cells at odd positions of victim's heap (one of every two, from every depth of it: a
+ * share of every priority), or its only cell, into thief's queue.  Their specialisations and
+ * t-ancestry are victim's, so they start again from the root's (the image does not change; pruning
+ * refines them again).  Returns the number moved. */
+size_t steal_from(worker *thief, worker *victim) {
+    pthread_mutex_lock(&victim->mu);
+    size_t n = victim->heap_n, k = 0;
+    cell *taken = NULL;
+    if (n > 0) taken = malloc((n + 1) / 2 * sizeof *taken);
+    if (taken) {
+        if (n == 1) {
+            taken[k++] = victim->heap[0];
+            victim->heap_n = 0;
+        } else {
+            size_t kept = 0;
+            for (size_t i = 0; i < n; i++) {
+                if (i & 1)
+                    taken[k++] = victim->heap[i];
+                else
+                    victim->heap[kept++] = victim->heap[i];
+            }
+            victim->heap_n = kept;
+            for (size_t i = kept / 2; i-- > 0;) sift_down(victim->heap, kept, i);
+        }
+        publish(victim);
+    }
+    pthread_mutex_unlock(&victim->mu);
+    if (!taken) return 0;
+    size_t moved = 0;
+    pthread_mutex_lock(&thief->mu);
+    for (size_t i = 0; i < k; i++) {
+        cell c = taken[i];
+        c.spec = c.col = thief->r->root_spec;
+        c.tnode = 0;
+        if (push_locked(thief, &c))
+            moved++;
+        else
+            thief->c.queue_dropped++;
+    }
+    publish(thief);
+    pthread_mutex_unlock(&thief->mu);
+    if (moved < k) atomic_fetch_sub_explicit(&thief->r->queued_total, k - moved, memory_order_relaxed);
+    free(taken);
+    if (k) {
+        thief->c.steals++;
+        thief->c.cells_stolen += moved;
+    }
+    return moved;
+}

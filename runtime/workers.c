@@ -1,0 +1,252 @@
+/*
+ * The refiners of a step (docs/renderer.md, "Threads").  Refiner 0 runs on the thread that calls
+ * isf_renderer_step, the others on threads started for the step and joined before it returns, so that
+ * between steps (when snapshots, stats and picks run) nothing else runs.
+ *
+ * Progressive: every refiner takes the cell of largest <f> from its own queue and refines it, pushing
+ * the children into its own queue.  The image ends the same whoever refines a cell: a cell's subtree
+ * depends only on the cell, and the cells in the queues cover disjoint parts of the image.  A refiner
+ * whose queue is empty takes about half of the fullest queue (queue.c); one whose top lies far below
+ * another's (STEAL_RATIO) takes half of that one, so that all refine where <f> is largest, as one queue
+ * would (the preview sharpens there first).  A refiner that finds nothing waits; when all wait and
+ * every queue is empty, the image is complete.
+ *
+ * The ray caster and the reference: the refiners take pixels one at a time from a shared counter.
+ *
+ * Budgets: the iterations of a step are counted across refiners (each reserves one before it starts
+ * it, so a step never does more than it was given); the time and the cancel flag are looked at every
+ * 64 iterations.
+ */
+#include "render_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define STEAL_RATIO 16.0f /* a refiner takes from another whose top <f> is this many times its own */
+#define CHECK_EVERY 64     /* iterations between looks at the clock, the cancel flag and the others' tops */
+
+int worker_init(isf_renderer *r, worker *w, int id) {
+    memset(w, 0, sizeof *w);
+    w->r = r;
+    w->id = id;
+    pthread_mutex_init(&w->mu, NULL);
+    atomic_init(&w->queued, 0);
+    atomic_init(&w->top_bits, 0);
+    if (r->prune) {
+        uint64_t bytes = (r->opt.max_spec_bytes ? r->opt.max_spec_bytes : (64ull << 20)) / (uint64_t)r->nworkers;
+        if (bytes < 4096) bytes = 4096;
+        w->specs = isf_specs_create(r->prune, bytes);
+        w->decided = calloc(r->prune->nchoices, 1); /* ISF_CHOICE_BOTH */
+        w->tnodes_cap = 1024;
+        w->tnodes = malloc(w->tnodes_cap * sizeof *w->tnodes);
+        w->max_tnodes = bytes / sizeof(tnode);
+        if (w->max_tnodes < 1) w->max_tnodes = 1;
+        if (!w->specs || !w->decided || !w->tnodes) return -1;
+        w->tnodes[0] = (tnode){0, 0, 0, UINT32_MAX};
+        w->ntnodes = 1;
+    }
+    return 0;
+}
+
+void worker_free(worker *w) {
+    free(w->heap);
+    isf_specs_destroy(w->specs);
+    free(w->decided);
+    free(w->tnodes);
+    pthread_mutex_destroy(&w->mu);
+}
+
+/* Ends the step for why (the first reason given wins) and wakes the refiners that wait. */
+static void set_stop(isf_renderer *r, int why) {
+    int none = STOP_NONE;
+    atomic_compare_exchange_strong(&r->stop, &none, why);
+    if (r->nworkers > 1) {
+        pthread_mutex_lock(&r->pool_mu);
+        pthread_cond_broadcast(&r->pool_cv);
+        pthread_mutex_unlock(&r->pool_mu);
+    }
+}
+
+static int stopped(isf_renderer *r) { return atomic_load_explicit(&r->stop, memory_order_acquire) != STOP_NONE; }
+
+/* Reserves one iteration of the step: its number in the step, or UINT64_MAX (and the step stops) when
+ * the budget is spent. */
+static uint64_t reserve(isf_renderer *r) {
+    uint64_t k = atomic_fetch_add(&r->step_iterations, 1);
+    if (!r->step_budget || k < r->step_budget) return k;
+    atomic_fetch_sub(&r->step_iterations, 1);
+    set_stop(r, STOP_BUDGET);
+    return UINT64_MAX;
+}
+static void unreserve(isf_renderer *r) { atomic_fetch_sub(&r->step_iterations, 1); }
+
+/* The clock and the cancel flag, every CHECK_EVERY iterations of a refiner. */
+static int look_up(isf_renderer *r, uint64_t n) {
+    if ((n % CHECK_EVERY) != 0) return 0;
+    if (atomic_load(&r->cancel)) {
+        set_stop(r, STOP_CANCEL);
+        return 1;
+    }
+    if (r->step_deadline > 0 && now_seconds() >= r->step_deadline) {
+        set_stop(r, STOP_BUDGET);
+        return 1;
+    }
+    return 0;
+}
+
+static float top_of(const worker *w) {
+    unsigned u = atomic_load_explicit(&w->top_bits, memory_order_relaxed);
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+/* The other refiner with the most queued cells (NULL: none has any). */
+static worker *fullest(worker *w) {
+    isf_renderer *r = w->r;
+    worker *best = NULL;
+    size_t most = 0;
+    for (int i = 0; i < r->nworkers; i++) {
+        size_t q = atomic_load(&r->w[i].queued);
+        if (i != w->id && q > most) most = q, best = &r->w[i];
+    }
+    return best;
+}
+
+/* w's queue is empty: takes cells from the fullest queue, or waits until a queue has some.  Returns 1
+ * when w has cells to refine, 0 when the step ends. */
+static int find_work(worker *w) {
+    isf_renderer *r = w->r;
+    while (!stopped(r)) {
+        worker *v = fullest(w);
+        if (v && steal_from(w, v)) return 1;
+        pthread_mutex_lock(&r->pool_mu);
+        atomic_fetch_add(&r->idle, 1);
+        if (atomic_load(&r->idle) == atomic_load(&r->active) && atomic_load(&r->queued_total) == 0) {
+            /* everyone waits and nothing is queued: complete */
+            int none = STOP_NONE;
+            atomic_compare_exchange_strong(&r->stop, &none, STOP_DONE);
+            pthread_cond_broadcast(&r->pool_cv);
+        }
+        while (!stopped(r) && !fullest(w)) pthread_cond_wait(&r->pool_cv, &r->pool_mu);
+        atomic_fetch_sub(&r->idle, 1);
+        pthread_mutex_unlock(&r->pool_mu);
+    }
+    return 0;
+}
+
+/* Every CHECK_EVERY iterations: when another's top <f> is STEAL_RATIO times w's, w takes half of it. */
+static void share_priority(worker *w) {
+    isf_renderer *r = w->r;
+    float mine = top_of(w), best = 0;
+    worker *v = NULL;
+    for (int i = 0; i < r->nworkers; i++) {
+        float t = top_of(&r->w[i]);
+        if (i != w->id && t > best && atomic_load(&r->w[i].queued) >= 2) best = t, v = &r->w[i];
+    }
+    if (v && best > STEAL_RATIO * mine) steal_from(w, v);
+}
+
+/* The top-of-queue variance every variance_every iterations (the iteration's number k counted over all
+ * steps), before iteration k takes c: c's (the single queue's top), or the largest of c's and the
+ * other refiners' tops. */
+static void record_curve(worker *w, uint64_t k, const cell *c) {
+    isf_renderer *r = w->r;
+    uint64_t every = r->opt.variance_every;
+    if (!every || (r->st.iterations + k) % every != 0) return;
+    float top = c->var;
+    if (r->nworkers > 1) {
+        for (int i = 0; i < r->nworkers; i++) {
+            float t = top_of(&r->w[i]);
+            if (t > top) top = t;
+        }
+        pthread_mutex_lock(&r->curve_mu);
+    }
+    if (r->curve_n == r->curve_cap) {
+        size_t cap = r->curve_cap ? 2 * r->curve_cap : 256;
+        float *f = realloc(r->curve, cap * sizeof *f);
+        if (f) r->curve = f, r->curve_cap = cap;
+    }
+    if (r->curve_n < r->curve_cap) r->curve[r->curve_n++] = top;
+    if (r->nworkers > 1) pthread_mutex_unlock(&r->curve_mu);
+}
+
+static void progressive(worker *w) {
+    isf_renderer *r = w->r;
+    int many = r->nworkers > 1;
+    uint64_t n = 0;
+    while (!stopped(r)) {
+        uint64_t k = reserve(r);
+        if (k == UINT64_MAX) break;
+        cell c;
+        if (!heap_pop(w, &c)) {
+            unreserve(r);
+            if (!many) {
+                set_stop(r, STOP_DONE);
+                break;
+            }
+            if (!find_work(w)) break;
+            continue;
+        }
+        record_curve(w, k, &c);
+        if (!many && r->nrecords >= r->compact_at) compact_records(r); /* (several: rec_new stops the step) */
+        iterate(w, c);
+        n++;
+        if (look_up(r, n)) break;
+        if (many) {
+            if (atomic_load(&r->idle) > 0 && atomic_load(&w->queued) > 0) {
+                pthread_mutex_lock(&r->pool_mu);
+                pthread_cond_broadcast(&r->pool_cv);
+                pthread_mutex_unlock(&r->pool_mu);
+            }
+            if (n % CHECK_EVERY == 0) share_priority(w);
+        }
+    }
+}
+
+static void raycast(worker *w) {
+    isf_renderer *r = w->r;
+    uint64_t npix = (uint64_t)r->cam.width * (uint64_t)r->cam.height, n = 0;
+    while (!stopped(r)) {
+        if (reserve(r) == UINT64_MAX) break;
+        uint64_t p = atomic_load(&r->ray_next);
+        while (p < npix && !atomic_compare_exchange_weak(&r->ray_next, &p, p + 1)) {
+        }
+        if (p >= npix) {
+            unreserve(r);
+            set_stop(r, STOP_DONE);
+            break;
+        }
+        cast_ray(w, p);
+        w->c.iterations++;
+        n++;
+        if (look_up(r, n)) break;
+    }
+}
+
+static void work(worker *w) {
+    if (w->r->opt.method == ISF_METHOD_PROGRESSIVE)
+        progressive(w);
+    else
+        raycast(w);
+}
+
+static void *worker_main(void *p) {
+    work(p);
+    return NULL;
+}
+
+int run_workers(isf_renderer *r) {
+    if (r->empty) return STOP_DONE;
+    atomic_store(&r->active, r->nworkers);
+    for (int i = 1; i < r->nworkers; i++) {
+        /* a refiner whose thread cannot start leaves its queue to the others (they take it) */
+        r->w[i].started = pthread_create(&r->w[i].thread, NULL, worker_main, &r->w[i]) == 0;
+        if (!r->w[i].started) atomic_fetch_sub(&r->active, 1);
+    }
+    work(&r->w[0]);
+    for (int i = 1; i < r->nworkers; i++)
+        if (r->w[i].started) pthread_join(r->w[i].thread, NULL);
+    return atomic_load(&r->stop);
+}
