@@ -138,8 +138,9 @@ TEST_CASE("bad command lines: a table", "[cli][hostile]") {
 TEST_CASE("render limits degrade gracefully and say so", "[cli][hostile]") {
     std::string d = fresh_dir("degrade");
     // the queue cap: the render completes, coarser where cells did not fit, with a warning
+    // (one thread: with several, how full the queues get depends on who refines what)
     Run q = limited({"render", kSphere, "-o", "q.png", "--width", "400", "--height", "300", "--max-queue-mb", "1",
-                     "--stats", "q.json"},
+                     "--stats", "q.json", "--threads", "1"},
                     d);
     INFO(q.err);
     CHECK(q.status == 0);
@@ -148,6 +149,14 @@ TEST_CASE("render limits degrade gracefully and say so", "[cli][hostile]") {
     CHECK(has(stats, "\"peak_queue_bytes\": 1048560")); // 26214 cells of 40 bytes
     CHECK_FALSE(has(stats, "\"queue_dropped\": 0,"));
     CHECK(has(q.err, "isfc: warning: the cell queue reached its cap (26214 cells, 1.0 MiB)"));
+    // several threads: the cap holds over all their queues together
+    Run q3 = limited({"render", kSphere, "-o", "q3.png", "--width", "400", "--height", "300", "--max-queue-mb", "1",
+                      "--stats", "q3.json", "--threads", "3"},
+                     d);
+    CHECK(q3.status == 0);
+    std::string s3 = isf::test::read_text(d + "/q3.json");
+    CHECK(has(s3, "\"done\": true"));
+    CHECK(std::stoull(s3.substr(s3.find("\"peak_queue_bytes\": ") + 20)) <= 1048560);
     // without the cap at this size, no warning
     Run full = limited({"render", kSphere, "-o", "f.png", "--width", "400", "--height", "300", "--stats", "f.json"}, d);
     CHECK(full.status == 0);
