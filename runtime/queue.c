@@ -1,8 +1,10 @@
 /*
  * A refiner's priority queue: a binary max-heap of cells on <f>.  With several refiners each has its
  * own, under its own lock (taken only when there are several), and a refiner whose queue runs dry, or
- * whose top lies far below another's, takes about half of that one's cells (steal_from).  All the
- * queues together keep at most max_queue cells.
+ * whose top lies far below another's, takes about half of that one's cells (steal_from).  Each queue
+ * keeps at most max_queue / threads cells, so all of them together keep at most max_queue (with no
+ * count shared between the refiners: a shared atomic written at every push costs more than the
+ * cheapest cells' tests).
  */
 #include "render_internal.h"
 
@@ -35,13 +37,14 @@ static void sift_down(cell *h, size_t n, size_t i) {
     h[i] = x;
 }
 
-/* Pushes into w's queue without the lock or the bound (the caller has both). */
+/* Pushes into w's queue without the lock (the caller has it, or is alone); 0 when it is full. */
 static int push_locked(worker *w, const cell *c) {
+    if (w->heap_n >= w->max_cells) return 0;
     if (w->heap_n == w->heap_cap) {
         size_t cap = w->heap_cap ? w->heap_cap * 2 : 1024;
-        if (cap > w->r->max_queue) cap = w->r->max_queue;
+        if (cap > w->max_cells) cap = w->max_cells;
         cell *h = realloc(w->heap, cap * sizeof *h);
-        if (!h || cap <= w->heap_n) return 0;
+        if (!h) return 0;
         w->heap = h;
         w->heap_cap = cap;
     }
@@ -53,45 +56,27 @@ static int push_locked(worker *w, const cell *c) {
         i = p;
     }
     w->heap[i] = *c;
+    if (w->heap_n > w->peak_queue) w->peak_queue = w->heap_n;
     return 1;
 }
 
 PROFILED void heap_push(worker *w, const cell *c) {
-    isf_renderer *r = w->r;
-    int many = r->nworkers > 1;
-    /* the bound over all the queues */
-    size_t total = many ? atomic_fetch_add_explicit(&r->queued_total, 1, memory_order_relaxed)
-                        : atomic_load_explicit(&r->queued_total, memory_order_relaxed);
-    if (total >= r->max_queue) {
-        if (many) atomic_fetch_sub_explicit(&r->queued_total, 1, memory_order_relaxed);
-        w->c.queue_dropped++; /* full: the cell stays as it was rendered, at its coarser level */
-        return;
-    }
+    int many = w->r->nworkers > 1;
     if (many) pthread_mutex_lock(&w->mu);
     int ok = push_locked(w, c);
     if (many) {
         publish(w);
         pthread_mutex_unlock(&w->mu);
     }
-    if (!ok) {
-        if (many) atomic_fetch_sub_explicit(&r->queued_total, 1, memory_order_relaxed);
-        w->c.queue_dropped++;
-        return;
-    }
-    if (!many) atomic_store_explicit(&r->queued_total, total + 1, memory_order_relaxed);
-    w->c.cells_pushed++;
-    /* the peak of all the queues together */
-    size_t peak = atomic_load_explicit(&r->peak_total, memory_order_relaxed);
-    while (total + 1 > peak &&
-           !atomic_compare_exchange_weak_explicit(&r->peak_total, &peak, total + 1, memory_order_relaxed,
-                                                  memory_order_relaxed)) {
-    }
+    if (ok)
+        w->c.cells_pushed++;
+    else
+        w->c.queue_dropped++; /* full: the cell stays as it was rendered, at its coarser level */
 }
 
 /* Takes the top cell of w's queue into *out; 0 when it is empty. */
 PROFILED int heap_pop(worker *w, cell *out) {
-    isf_renderer *r = w->r;
-    int many = r->nworkers > 1;
+    int many = w->r->nworkers > 1;
     if (many) pthread_mutex_lock(&w->mu);
     int got = w->heap_n > 0;
     if (got) {
@@ -105,9 +90,6 @@ PROFILED int heap_pop(worker *w, cell *out) {
     if (many) {
         publish(w);
         pthread_mutex_unlock(&w->mu);
-        if (got) atomic_fetch_sub_explicit(&r->queued_total, 1, memory_order_relaxed);
-    } else if (got) {
-        atomic_store_explicit(&r->queued_total, w->heap_n, memory_order_relaxed);
     }
     return got;
 }
@@ -117,6 +99,9 @@ PROFILED int heap_pop(worker *w, cell *out) {
  * t-ancestry are victim's, so they start again from the root's (the image does not change; pruning
  * refines them again).  Returns the number moved. */
 size_t steal_from(worker *thief, worker *victim) {
+    /* (thief's own heap_n: only thief changes it) */
+    size_t room = thief->max_cells > thief->heap_n ? thief->max_cells - thief->heap_n : 0;
+    if (room == 0) return 0;
     pthread_mutex_lock(&victim->mu);
     size_t n = victim->heap_n, k = 0;
     cell *taken = NULL;
@@ -128,7 +113,7 @@ size_t steal_from(worker *thief, worker *victim) {
         } else {
             size_t kept = 0;
             for (size_t i = 0; i < n; i++) {
-                if (i & 1)
+                if ((i & 1) && k < room)
                     taken[k++] = victim->heap[i];
                 else
                     victim->heap[kept++] = victim->heap[i];
@@ -153,7 +138,6 @@ size_t steal_from(worker *thief, worker *victim) {
     }
     publish(thief);
     pthread_mutex_unlock(&thief->mu);
-    if (moved < k) atomic_fetch_sub_explicit(&thief->r->queued_total, k - moved, memory_order_relaxed);
     free(taken);
     if (k) {
         thief->c.steals++;

@@ -161,7 +161,8 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         snprintf(err, errlen, "invalid params");
         return NULL;
     }
-    isf_renderer *r = calloc(1, sizeof *r);
+    isf_renderer *r = aligned_alloc(_Alignof(isf_renderer), sizeof *r); /* (its shared fields on lines of their own) */
+    if (r) memset(r, 0, sizeof *r);
     if (!r) {
         snprintf(err, errlen, "out of memory");
         return NULL;
@@ -203,11 +204,10 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     atomic_init(&r->idle, 0);
     atomic_init(&r->active, 0);
     atomic_init(&r->step_iterations, 0);
-    atomic_init(&r->queued_total, 0);
-    atomic_init(&r->peak_total, 0);
+    atomic_init(&r->curve_iterations, 0);
     atomic_init(&r->ray_next, 0);
     r->nworkers = o.threads;
-    r->w = calloc((size_t)r->nworkers, sizeof *r->w);
+    r->w = aligned_alloc(_Alignof(worker), (size_t)r->nworkers * sizeof *r->w);
     r->chunks = calloc(MAX_CHUNKS, sizeof *r->chunks);
     if (!r->w || !r->chunks) {
         snprintf(err, errlen, "out of memory");
@@ -242,6 +242,10 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         uint64_t bytes = o.max_queue_bytes ? o.max_queue_bytes : ISF_DEFAULT_QUEUE_BYTES;
         if (bytes / sizeof(cell) < r->max_queue) r->max_queue = bytes / sizeof(cell);
         if (r->max_queue < 1) r->max_queue = 1;
+    }
+    for (int i = 0; i < r->nworkers; i++) {
+        r->w[i].max_cells = r->max_queue / (size_t)r->nworkers;
+        if (r->w[i].max_cells < 1) r->w[i].max_cells = 1;
     }
     /* record 0: the background */
     rec_new(&r->w[0]);
@@ -310,6 +314,7 @@ char *isf__renderer_message(isf_renderer *r) { return r->message; }
 /* Adds the refiners' counters of a step into the stats. */
 static void merge_counters(isf_renderer *r) {
     isf_stats *st = &r->st;
+    uint64_t peak = 0;
     for (int i = 0; i < r->nworkers; i++) {
         worker *w = &r->w[i];
         counters *c = &w->c;
@@ -330,8 +335,10 @@ static void merge_counters(isf_renderer *r) {
         if (c->max_level > st->max_level) st->max_level = c->max_level;
         if (c->max_t_level > st->max_t_level) st->max_t_level = c->max_t_level;
         memset(c, 0, sizeof *c);
+        peak += w->peak_queue;
     }
-    st->peak_queue = atomic_load(&r->peak_total);
+    /* (several refiners: the sum of their peaks, at most max_queue) */
+    if (peak > st->peak_queue) st->peak_queue = peak;
     st->peak_queue_bytes = st->peak_queue * sizeof(cell);
 }
 
@@ -360,8 +367,9 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
         break;
     }
     uint64_t npix = (uint64_t)r->cam.width * r->cam.height;
-    if (r->opt.method == ISF_METHOD_PROGRESSIVE ? atomic_load(&r->queued_total) == 0 : atomic_load(&r->ray_next) >= npix)
-        done = 1;
+    size_t queued = 0;
+    for (int i = 0; i < r->nworkers; i++) queued += r->w[i].heap_n;
+    if (r->opt.method == ISF_METHOD_PROGRESSIVE ? queued == 0 : atomic_load(&r->ray_next) >= npix) done = 1;
     if (r->empty) done = 1;
     if (atomic_load(&r->cancel)) r->st.cancelled = 1;
     merge_counters(r);

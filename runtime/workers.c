@@ -70,16 +70,39 @@ static void set_stop(isf_renderer *r, int why) {
 
 static int stopped(isf_renderer *r) { return atomic_load_explicit(&r->stop, memory_order_acquire) != STOP_NONE; }
 
-/* Reserves one iteration of the step: its number in the step, or UINT64_MAX (and the step stops) when
- * the budget is spent. */
-static uint64_t reserve(isf_renderer *r) {
-    uint64_t k = atomic_fetch_add(&r->step_iterations, 1);
-    if (!r->step_budget || k < r->step_budget) return k;
-    atomic_fetch_sub(&r->step_iterations, 1);
-    set_stop(r, STOP_BUDGET);
-    return UINT64_MAX;
+/* Whether the step's iterations are all reserved. */
+static int budget_spent(isf_renderer *r) {
+    return r->step_budget && atomic_load(&r->step_iterations) >= r->step_budget;
 }
-static void unreserve(isf_renderer *r) { atomic_fetch_sub(&r->step_iterations, 1); }
+
+/* Reserves one iteration of the step's budget for w; 0 when it is spent (w then stops; the others use
+ * what they hold).  Several refiners reserve in blocks (a shared counter written every iteration costs
+ * more than the cheapest cells' tests): up to 64, fewer as the budget runs out, so that a step does
+ * exactly its budget. */
+static int reserve(worker *w) {
+    isf_renderer *r = w->r;
+    if (!r->step_budget) return 1;
+    if (w->iterations_left) {
+        w->iterations_left--;
+        return 1;
+    }
+    uint64_t want = 1;
+    if (r->nworkers > 1) {
+        uint64_t used = atomic_load(&r->step_iterations);
+        if (used >= r->step_budget) return 0;
+        want = (r->step_budget - used) / (4 * (uint64_t)r->nworkers);
+        want = want < 1 ? 1 : want > 64 ? 64 : want;
+    }
+    uint64_t k = atomic_fetch_add(&r->step_iterations, want);
+    if (k >= r->step_budget) {
+        atomic_fetch_sub(&r->step_iterations, want);
+        return 0;
+    }
+    uint64_t got = r->step_budget - k < want ? r->step_budget - k : want;
+    if (got < want) atomic_fetch_sub(&r->step_iterations, want - got);
+    w->iterations_left = got - 1;
+    return 1;
+}
 
 /* The clock and the cancel flag, every CHECK_EVERY iterations of a refiner. */
 static int look_up(isf_renderer *r, uint64_t n) {
@@ -114,22 +137,29 @@ static worker *fullest(worker *w) {
     return best;
 }
 
+/* Whether w can do no more of the step: it was stopped, or the budget is spent and w holds none. */
+static int over(const worker *w) { return stopped(w->r) || (budget_spent(w->r) && !w->iterations_left); }
+
 /* w's queue is empty: takes cells from the fullest queue, or waits until a queue has some.  Returns 1
- * when w has cells to refine, 0 when the step ends. */
+ * when w has cells to refine, 0 when the step ends for it.  When every refiner still running waits and
+ * nothing is queued (each published its empty queue before it came to wait, under pool_mu), the
+ * image is complete. */
 static int find_work(worker *w) {
     isf_renderer *r = w->r;
-    while (!stopped(r)) {
+    while (!over(w)) {
         worker *v = fullest(w);
         if (v && steal_from(w, v)) return 1;
         pthread_mutex_lock(&r->pool_mu);
         atomic_fetch_add(&r->idle, 1);
-        if (atomic_load(&r->idle) == atomic_load(&r->active) && atomic_load(&r->queued_total) == 0) {
-            /* everyone waits and nothing is queued: complete */
-            int none = STOP_NONE;
-            atomic_compare_exchange_strong(&r->stop, &none, STOP_DONE);
-            pthread_cond_broadcast(&r->pool_cv);
+        while (!over(w) && !fullest(w)) {
+            if (atomic_load(&r->idle) == atomic_load(&r->active)) {
+                int none = STOP_NONE;
+                atomic_compare_exchange_strong(&r->stop, &none, STOP_DONE);
+                pthread_cond_broadcast(&r->pool_cv);
+                break;
+            }
+            pthread_cond_wait(&r->pool_cv, &r->pool_mu);
         }
-        while (!stopped(r) && !fullest(w)) pthread_cond_wait(&r->pool_cv, &r->pool_mu);
         atomic_fetch_sub(&r->idle, 1);
         pthread_mutex_unlock(&r->pool_mu);
     }
@@ -148,13 +178,13 @@ static void share_priority(worker *w) {
     if (v && best > STEAL_RATIO * mine) steal_from(w, v);
 }
 
-/* The top-of-queue variance every variance_every iterations (the iteration's number k counted over all
- * steps), before iteration k takes c: c's (the single queue's top), or the largest of c's and the
+/* The top-of-queue variance every variance_every iterations (k: the iteration's number, counted over
+ * all steps), before iteration k takes c: c's (the single queue's top), or the largest of c's and the
  * other refiners' tops. */
 static void record_curve(worker *w, uint64_t k, const cell *c) {
     isf_renderer *r = w->r;
     uint64_t every = r->opt.variance_every;
-    if (!every || (r->st.iterations + k) % every != 0) return;
+    if (!every || k % every != 0) return;
     float top = c->var;
     if (r->nworkers > 1) {
         for (int i = 0; i < r->nworkers; i++) {
@@ -177,11 +207,10 @@ static void progressive(worker *w) {
     int many = r->nworkers > 1;
     uint64_t n = 0;
     while (!stopped(r)) {
-        uint64_t k = reserve(r);
-        if (k == UINT64_MAX) break;
+        if (!reserve(w)) break;
         cell c;
         if (!heap_pop(w, &c)) {
-            unreserve(r);
+            w->iterations_left++; /* (not used) */
             if (!many) {
                 set_stop(r, STOP_DONE);
                 break;
@@ -189,13 +218,14 @@ static void progressive(worker *w) {
             if (!find_work(w)) break;
             continue;
         }
-        record_curve(w, k, &c);
+        if (r->opt.variance_every)
+            record_curve(w, many ? atomic_fetch_add(&r->curve_iterations, 1) : r->st.iterations + w->c.iterations, &c);
         if (!many && r->nrecords >= r->compact_at) compact_records(r); /* (several: rec_new stops the step) */
         iterate(w, c);
         n++;
         if (look_up(r, n)) break;
         if (many) {
-            if (atomic_load(&r->idle) > 0 && atomic_load(&w->queued) > 0) {
+            if (atomic_load_explicit(&r->idle, memory_order_relaxed) > 0 && w->heap_n > 0) {
                 pthread_mutex_lock(&r->pool_mu);
                 pthread_cond_broadcast(&r->pool_cv);
                 pthread_mutex_unlock(&r->pool_mu);
@@ -209,12 +239,11 @@ static void raycast(worker *w) {
     isf_renderer *r = w->r;
     uint64_t npix = (uint64_t)r->cam.width * (uint64_t)r->cam.height, n = 0;
     while (!stopped(r)) {
-        if (reserve(r) == UINT64_MAX) break;
+        if (!reserve(w)) break;
         uint64_t p = atomic_load(&r->ray_next);
         while (p < npix && !atomic_compare_exchange_weak(&r->ray_next, &p, p + 1)) {
         }
         if (p >= npix) {
-            unreserve(r);
             set_stop(r, STOP_DONE);
             break;
         }
@@ -226,10 +255,18 @@ static void raycast(worker *w) {
 }
 
 static void work(worker *w) {
-    if (w->r->opt.method == ISF_METHOD_PROGRESSIVE)
+    isf_renderer *r = w->r;
+    if (r->opt.method == ISF_METHOD_PROGRESSIVE)
         progressive(w);
     else
         raycast(w);
+    if (r->nworkers > 1) {
+        /* one fewer to wait for: those that wait look again (is everything done?) */
+        pthread_mutex_lock(&r->pool_mu);
+        atomic_fetch_sub(&r->active, 1);
+        pthread_cond_broadcast(&r->pool_cv);
+        pthread_mutex_unlock(&r->pool_mu);
+    }
 }
 
 static void *worker_main(void *p) {
@@ -239,6 +276,7 @@ static void *worker_main(void *p) {
 
 int run_workers(isf_renderer *r) {
     if (r->empty) return STOP_DONE;
+    for (int i = 0; i < r->nworkers; i++) r->w[i].iterations_left = 0;
     atomic_store(&r->active, r->nworkers);
     for (int i = 1; i < r->nworkers; i++) {
         /* a refiner whose thread cannot start leaves its queue to the others (they take it) */

@@ -98,7 +98,8 @@ typedef struct worker {
     /* the queue (queue.c): heap_n mirrors its size for other refiners; mu guards heap, heap_n and
      * heap_cap when there are several refiners */
     cell *heap;
-    size_t heap_n, heap_cap;
+    size_t heap_n, heap_cap, peak_queue;
+    size_t max_cells; /* max_queue / threads */
     atomic_size_t queued;
     atomic_uint top_bits; /* the float bits of heap[0].var, or 0 when empty */
     pthread_mutex_t mu;
@@ -107,12 +108,13 @@ typedef struct worker {
     uint8_t *decided;  /* the rAA kernel's decisions, ISF_CHOICE_BOTH between tests */
     tnode *tnodes;
     size_t ntnodes, tnodes_cap, max_tnodes;
-    /* its block of record indices [rec_next, rec_end) (records.c) */
+    /* its block of record indices [rec_next, rec_end) (records.c), and of the step's iterations */
     uint32_t rec_next, rec_end;
+    uint64_t iterations_left;
     counters c;
     pthread_t thread;
     int started; /* its thread runs this step */
-} worker;
+} __attribute__((aligned(128))) worker; /* (no cache line shared with another refiner's) */
 
 struct isf_renderer {
     isf_camera cam;
@@ -135,14 +137,11 @@ struct isf_renderer {
 
     uint32_t *pix;     /* record index per pixel */
     record **chunks;   /* MAX_CHUNKS, allocated as needed; never moved during a step */
-    size_t nrecords;   /* indices handed out (guarded by rec_mu during a step) */
     size_t compact_at; /* progressive: records kept before the unreferenced ones are dropped */
-    pthread_mutex_t rec_mu;
 
     size_t max_queue;  /* cells all the queues keep at most */
-    atomic_size_t queued_total, peak_total;
 
-    atomic_uint_fast64_t ray_next; /* ray caster: the next pixel */
+
     float *ss_rgb;     /* the reference's supersampled colour (samples > 1), 3 floats a pixel */
 
     float *curve;
@@ -153,14 +152,21 @@ struct isf_renderer {
     worker *w;
     int nworkers, nworkers_made;
     /* a step (workers.c) */
-    pthread_mutex_t pool_mu;
-    pthread_cond_t pool_cv;
-    atomic_int idle;         /* refiners waiting for work (changed under pool_mu) */
-    atomic_int active;       /* refiners running this step */
-    atomic_int stop;         /* STOP_* : why the step ends */
-    atomic_uint_fast64_t step_iterations;
     uint64_t step_budget;    /* iterations (0: no limit) */
     double step_deadline;    /* now_seconds() at which to stop (0: none) */
+    /* what the refiners write during a step, on cache lines of its own (the fields above are read by
+     * all of them all the time) */
+    _Alignas(128) atomic_int stop; /* STOP_* : why the step ends */
+    atomic_int idle;         /* refiners waiting for work (changed under pool_mu) */
+    atomic_int active;       /* refiners running this step */
+    atomic_uint_fast64_t step_iterations; /* reserved by the refiners, in blocks */
+    atomic_uint_fast64_t curve_iterations; /* with variance_every and several refiners */
+    atomic_uint_fast64_t ray_next; /* ray caster: the next pixel */
+    pthread_mutex_t pool_mu;
+    pthread_cond_t pool_cv;
+    size_t nrecords;   /* record indices handed out (under rec_mu during a step with several refiners) */
+    pthread_mutex_t rec_mu;
+    _Alignas(128) char shared_end;
 
     isf_stats st;
     pthread_mutex_t mu;
