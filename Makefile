@@ -58,7 +58,8 @@ test-sanitize: setup $(SAN_BUILD)/build.ninja
 	bash scripts/test-sanitize.sh $(SAN_BUILD) $(SAN_JOBS) $(SAN_CTEST_ARGS)   # every report fatal; leaks checked
 
 # The threaded renderer under ThreadSanitizer (docs/renderer.md, "Threads"): the tests that render with
-# several threads, the refiner and display threads, the C API's threads, pruning.  Every report is fatal.
+# several threads, the refiner and display threads, the C API's threads, pruning.  Every report is fatal
+# (an exit, not an abort: Catch's handler of SIGABRT would allocate inside TSan's report and hang).
 TSAN_BUILD  ?= build-tsan
 TSAN_CTEST_ARGS ?= -R "threads|[Rr]efiner|[Dd]isplay|[Ss]napshot|[Cc]ancel|[Pp]run"
 
@@ -67,7 +68,7 @@ $(TSAN_BUILD)/build.ninja: | setup
 
 test-tsan: setup $(TSAN_BUILD)/build.ninja
 	cmake --build $(TSAN_BUILD) -j $(SAN_JOBS) --target test_golden test_unit isfc
-	cd $(TSAN_BUILD) && TSAN_OPTIONS="halt_on_error=1:abort_on_error=1:second_deadlock_stack=1" \
+	cd $(TSAN_BUILD) && TSAN_OPTIONS="halt_on_error=1:abort_on_error=0:exitcode=66:second_deadlock_stack=1" \
 	  ctest --output-on-failure -j $(SAN_JOBS) --timeout 1800 -L "golden|unit" $(TSAN_CTEST_ARGS)
 
 $(FUZZ_BUILD)/build.ninja: | setup

@@ -111,9 +111,13 @@ void tear_down(Setup& s) {
     s.k = {};
 }
 
-isf_renderer* make_renderer(const Setup& s, const isf_render_options& ro) {
+int g_threads = 0; // --threads (0: one a core, the renderer's default)
+
+isf_renderer* make_renderer(const Setup& s, const isf_render_options& ro0) {
     isf_kernels surf = kernels_c(s.k, s.params);
     char err[256];
+    isf_render_options ro = ro0;
+    ro.threads = g_threads;
     isf_renderer* r = isf_renderer_create(&s.view, &s.shade, &s.bounds, &surf, &ro, err, sizeof err);
     if (!r) std::fprintf(stderr, "cannot create a renderer: %s\n", err);
     return r;
@@ -411,7 +415,7 @@ int bench_scaling(const Options& o, const std::string& root, std::string& csv) {
 }
 
 void usage() {
-    std::fputs("usage: error_bench [--quick] [--scaling] [--runs N] [--out DIR] [--size WxH] [--models DIR] [--root DIR] [SCENE...]\n"
+    std::fputs("usage: error_bench [--quick] [--scaling] [--runs N] [--threads N] [--out DIR] [--size WxH] [--models DIR] [--root DIR] [SCENE...]\n"
                "  SCENE: a .isf or .vm file (default: the fixed set of BENCHMARKS.md)\n",
                stderr);
 }
@@ -433,6 +437,7 @@ int main(int argc, char** argv) {
         if (a == "--quick") o.quick = true;
         else if (a == "--scaling") o.scaling = true;
         else if (a == "--runs") o.runs = std::max(1, std::atoi(val().c_str()));
+        else if (a == "--threads") g_threads = std::max(0, std::min(64, std::atoi(val().c_str())));
         else if (a == "--out") o.out = val();
         else if (a == "--models") o.models = val();
         else if (a == "--root") o.root = val();

@@ -99,8 +99,9 @@ PROFILED int heap_pop(worker *w, cell *out) {
  * t-ancestry are victim's, so they start again from the root's (the image does not change; pruning
  * refines them again).  Returns the number moved. */
 size_t steal_from(worker *thief, worker *victim) {
-    /* (thief's own heap_n: only thief changes it) */
-    size_t room = thief->max_cells > thief->heap_n ? thief->max_cells - thief->heap_n : 0;
+    /* thief's room (its published size: only thief adds to its queue, others may only take from it) */
+    size_t mine = atomic_load(&thief->queued);
+    size_t room = thief->max_cells > mine ? thief->max_cells - mine : 0;
     if (room == 0) return 0;
     pthread_mutex_lock(&victim->mu);
     size_t n = victim->heap_n, k = 0;

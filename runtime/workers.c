@@ -225,7 +225,7 @@ static void progressive(worker *w) {
         n++;
         if (look_up(r, n)) break;
         if (many) {
-            if (atomic_load_explicit(&r->idle, memory_order_relaxed) > 0 && w->heap_n > 0) {
+            if (atomic_load_explicit(&r->idle, memory_order_relaxed) > 0 && atomic_load(&w->queued) > 0) {
                 pthread_mutex_lock(&r->pool_mu);
                 pthread_cond_broadcast(&r->pool_cv);
                 pthread_mutex_unlock(&r->pool_mu);

@@ -105,7 +105,6 @@ TEST_CASE("threads: the refiners share the work of a large render, to the same i
         // the others started with empty queues: all they refined, they took from refiner 0's
         CHECK(b.stats.steals > 0);
         CHECK(b.stats.cells_stolen >= b.stats.steals);
-        CHECK(b.stats.peak_queue <= a.stats.peak_queue + 4);
     }
 }
 

@@ -13,7 +13,9 @@
  * Threads: one thread steps a renderer (isf_renderer_step, or isf_refiner_start); any other thread may
  * call isf_renderer_snapshot, isf_renderer_stats and isf_renderer_cancel at any time: a snapshot always
  * shows the buffers as they were between two steps.  isf_display_start runs such a reader at a fixed
- * rate (the two-thread model of the paper, section 2.5).
+ * rate (the two-thread model of the paper, section 2.5).  Within a step, isf_render_options.threads
+ * refiners work on as many threads (the stepping one and others started for the step, joined before
+ * it returns); the finished image is the same for any number.
  */
 #ifndef ISF_RENDER_H
 #define ISF_RENDER_H
