@@ -95,9 +95,9 @@ PROFILED int heap_pop(worker *w, cell *out) {
 }
 
 /* Moves the cells at odd positions of victim's heap (one of every two, from every depth of it: a
- * share of every priority), or its only cell, into thief's queue.  Their specialisations and
- * t-ancestry are victim's, so they start again from the root's (the image does not change; pruning
- * refines them again).  Returns the number moved. */
+ * share of every priority), or its only cell, into thief's queue.  Their specialisations are
+ * victim's: each is interned again in thief's table (the root's when it is full); their t-ancestry
+ * starts again at the root.  Returns the number moved. */
 size_t steal_from(worker *thief, worker *victim) {
     /* thief's room (its published size: only thief adds to its queue, others may only take from it) */
     size_t mine = atomic_load(&thief->queued);
@@ -127,11 +127,28 @@ size_t steal_from(worker *thief, worker *victim) {
     pthread_mutex_unlock(&victim->mu);
     if (!taken) return 0;
     size_t moved = 0;
+    /* their specialisations, made again in thief's table (victim's entries never move, and these were
+     * made before victim queued the cells); a small cache, as many cells share one */
+    struct {
+        uint32_t from, to;
+    } memo[256];
+    memset(memo, 0xff, sizeof memo);
+    for (size_t i = 0; i < k && thief->specs; i++) {
+        uint32_t *ids[2] = {&taken[i].spec, &taken[i].col};
+        for (int j = 0; j < 2; j++) {
+            uint32_t id = *ids[j], slot = (id * 2654435761u) >> 24;
+            if (id == 0 || id == PLAIN) continue;
+            if (memo[slot].from != id) {
+                memo[slot].from = id;
+                memo[slot].to = isf_specs_intern(thief->specs, isf_specs_get(victim->specs, id)->choice);
+            }
+            *ids[j] = memo[slot].to;
+        }
+    }
     pthread_mutex_lock(&thief->mu);
     for (size_t i = 0; i < k; i++) {
         cell c = taken[i];
-        c.spec = c.col = thief->r->root_spec;
-        c.tnode = 0;
+        c.tnode = 0; /* (the t-ancestry is victim's: marching behind c starts from its col) */
         if (push_locked(thief, &c))
             moved++;
         else

@@ -4,7 +4,9 @@
  * An entry is one block: its header, the choice bytes, the live bitmap.  Choices are canonical (dead ones
  * are BOTH), so regions that compute the same nodes the same way share an entry.  The index is open
  * addressing on a 64-bit FNV-1a hash of the choices, grown at half load.  Memory: nchoices + nodes / 8
- * bytes an entry plus the header and 8 to 16 bytes of index; the bound counts all of it.
+ * bytes an entry plus the header and 8 to 16 bytes of index; the bound counts all of it.  The entries'
+ * pointers live in chunks of 1024 that never move (a table sized for its bound), so that another
+ * thread may read an entry while the owner adds others (isf/spec.h).
  */
 #include "isf/spec.h"
 
@@ -12,6 +14,8 @@
 #include <string.h>
 
 #define DEFAULT_MAX_BYTES ((size_t)64 << 20)
+#define EPC_BITS 10
+#define EPC ((size_t)1 << EPC_BITS) /* entry pointers a chunk */
 
 typedef struct entry {
     isf_spec view;   /* points into this block */
@@ -23,8 +27,9 @@ struct isf_specs {
     isf_prune_info info; /* its arrays owned here */
     uint32_t *args;
     isf_choice *choices;
-    entry **e;
-    size_t n, cap;
+    entry ***top; /* chunks of EPC entry pointers */
+    size_t ntop;
+    size_t n;
     uint32_t *index; /* id + 1, 0 = empty */
     size_t index_cap;
     size_t bytes, max_bytes, refused;
@@ -69,6 +74,8 @@ static uint64_t hash_bytes(const uint8_t *p, size_t n) {
     return h;
 }
 
+static entry *E(const isf_specs *s, size_t id) { return s->top[id >> EPC_BITS][id & (EPC - 1)]; }
+
 static size_t live_bytes(const isf_specs *s) { return ((size_t)s->info.nodes + 7) / 8; }
 static size_t entry_bytes(const isf_specs *s) { return sizeof(entry) + s->info.nchoices + live_bytes(s) + sizeof(entry *); }
 
@@ -76,19 +83,15 @@ static size_t entry_bytes(const isf_specs *s) { return sizeof(entry) + s->info.n
  * when memory is out. */
 static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *live, uint32_t nlive, uint64_t h) {
     if (s->n >= 0xFFFFFFF0u) return UINT32_MAX;
-    if (s->n == s->cap) {
-        size_t cap = s->cap ? 2 * s->cap : 64;
-        entry **e = realloc(s->e, cap * sizeof *e);
-        if (!e) return UINT32_MAX;
-        s->e = e;
-        s->cap = cap;
-    }
+    size_t t = s->n >> EPC_BITS;
+    if (t >= s->ntop) return UINT32_MAX;
+    if (!s->top[t] && !(s->top[t] = calloc(EPC, sizeof(entry *)))) return UINT32_MAX;
     if (2 * (s->n + 1) > s->index_cap) {
         size_t cap = s->index_cap ? 2 * s->index_cap : 128;
         uint32_t *ix = calloc(cap, sizeof *ix);
         if (!ix) return UINT32_MAX;
         for (size_t i = 0; i < s->n; i++) {
-            size_t k = (size_t)s->e[i]->hash & (cap - 1);
+            size_t k = (size_t)E(s, i)->hash & (cap - 1);
             while (ix[k]) k = (k + 1) & (cap - 1);
             ix[k] = (uint32_t)i + 1;
         }
@@ -107,7 +110,7 @@ static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *li
     e->hash = h;
     e->nlive = nlive;
     uint32_t id = (uint32_t)s->n++;
-    s->e[id] = e;
+    s->top[id >> EPC_BITS][id & (EPC - 1)] = e;
     size_t k = (size_t)h & (s->index_cap - 1);
     while (s->index[k]) k = (k + 1) & (s->index_cap - 1);
     s->index[k] = id + 1;
@@ -125,7 +128,10 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     s->choices = malloc(info->nchoices * sizeof *s->choices);
     s->merged = calloc(info->nchoices, 1);
     s->live = malloc(((size_t)info->nodes + 7) / 8);
-    if (!s->args || !s->choices || !s->merged || !s->live) {
+    /* the most entries the bound allows, and a chunk */
+    s->ntop = (s->max_bytes / (sizeof(entry) + info->nchoices + ((size_t)info->nodes + 7) / 8 + sizeof(entry *))) / EPC + 2;
+    s->top = calloc(s->ntop, sizeof *s->top);
+    if (!s->args || !s->choices || !s->merged || !s->live || !s->top) {
         isf_specs_destroy(s);
         return NULL;
     }
@@ -133,7 +139,8 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     memcpy(s->choices, info->choices, info->nchoices * sizeof *s->choices);
     s->info.args = s->args;
     s->info.choices = s->choices;
-    s->bytes = sizeof *s + 3 * sizeof(uint32_t) * info->nodes + (sizeof(isf_choice) + 1) * info->nchoices;
+    s->bytes = sizeof *s + 3 * sizeof(uint32_t) * info->nodes + (sizeof(isf_choice) + 1) * info->nchoices +
+               s->ntop * sizeof *s->top;
     /* the root: every choice undecided */
     uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
     if (add_entry(s, s->merged, s->live, nl, hash_bytes(s->merged, info->nchoices)) != 0) {
@@ -145,8 +152,10 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
 
 void isf_specs_destroy(isf_specs *s) {
     if (!s) return;
-    for (size_t i = 0; i < s->n; i++) free(s->e[i]);
-    free(s->e);
+    for (size_t i = 0; i < s->n; i++) free(E(s, i));
+    if (s->top)
+        for (size_t t = 0; t < s->ntop; t++) free(s->top[t]);
+    free(s->top);
     free(s->index);
     free(s->args);
     free(s->choices);
@@ -155,32 +164,43 @@ void isf_specs_destroy(isf_specs *s) {
     free(s);
 }
 
-const isf_spec *isf_specs_get(const isf_specs *s, uint32_t id) { return &s->e[id]->view; }
-uint32_t isf_specs_live(const isf_specs *s, uint32_t id) { return s->e[id]->nlive; }
+const isf_spec *isf_specs_get(const isf_specs *s, uint32_t id) { return &E(s, id)->view; }
+uint32_t isf_specs_live(const isf_specs *s, uint32_t id) { return E(s, id)->nlive; }
 uint32_t isf_specs_nchoices(const isf_specs *s) { return s->info.nchoices; }
 size_t isf_specs_count(const isf_specs *s) { return s->n; }
 size_t isf_specs_bytes(const isf_specs *s) { return s->bytes; }
 size_t isf_specs_refused(const isf_specs *s) { return s->refused; }
 
-uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
+/* The entry for the choices in s->merged (made canonical here), or fallback when the table is full. */
+static uint32_t intern_merged(isf_specs *s, uint32_t fallback) {
     uint32_t nc = s->info.nchoices;
-    const uint8_t *pc = s->e[parent]->view.choice;
-    for (uint32_t j = 0; j < nc; j++) s->merged[j] = decided[j] != ISF_CHOICE_BOTH ? decided[j] : pc[j];
-    memset(decided, ISF_CHOICE_BOTH, nc);
     uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
     uint64_t h = hash_bytes(s->merged, nc);
     for (size_t k = (size_t)h & (s->index_cap - 1); s->index[k]; k = (k + 1) & (s->index_cap - 1)) {
-        entry *e = s->e[s->index[k] - 1];
+        entry *e = E(s, s->index[k] - 1);
         if (e->hash == h && memcmp(e->view.choice, s->merged, nc) == 0) return s->index[k] - 1;
     }
     if (s->bytes + entry_bytes(s) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof(uint32_t) : 0) > s->max_bytes) {
         s->refused++;
-        return parent;
+        return fallback;
     }
     uint32_t id = add_entry(s, s->merged, s->live, nl, h);
     if (id == UINT32_MAX) {
         s->refused++;
-        return parent;
+        return fallback;
     }
     return id;
+}
+
+uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
+    uint32_t nc = s->info.nchoices;
+    const uint8_t *pc = E(s, parent)->view.choice;
+    for (uint32_t j = 0; j < nc; j++) s->merged[j] = decided[j] != ISF_CHOICE_BOTH ? decided[j] : pc[j];
+    memset(decided, ISF_CHOICE_BOTH, nc);
+    return intern_merged(s, parent);
+}
+
+uint32_t isf_specs_intern(isf_specs *s, const uint8_t *choice) {
+    memcpy(s->merged, choice, s->info.nchoices);
+    return intern_merged(s, 0);
 }

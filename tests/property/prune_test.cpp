@@ -249,4 +249,20 @@ TEST_CASE("specialisations: canonical, shared, and bounded in memory", "[unit][p
     CHECK(isf_specs_refine(small.get(), 0, d.data()) == 0);
     CHECK(isf_specs_refused(small.get()) == 1);
     CHECK(isf_specs_count(small.get()) == 1);
+    // another refiner's table (threads): an entry interned from s has s's choices and live nodes, is
+    // shared when interned again, and a full table gives the root
+    std::unique_ptr<isf_specs, void (*)(isf_specs*)> other(isf_specs_create(&info, 0), isf_specs_destroy);
+    REQUIRE(other);
+    uint32_t b2 = isf_specs_intern(other.get(), isf_specs_get(s.get(), keep_b)->choice);
+    CHECK(b2 == 1);
+    CHECK(isf_specs_live(other.get(), b2) == isf_specs_live(s.get(), keep_b));
+    CHECK(std::memcmp(isf_specs_get(other.get(), b2)->choice, isf_specs_get(s.get(), keep_b)->choice, 2) == 0);
+    CHECK(isf_specs_intern(other.get(), isf_specs_get(s.get(), keep_b)->choice) == b2);
+    CHECK(isf_specs_intern(other.get(), isf_specs_get(s.get(), only_c)->choice) == 2);
+    CHECK(isf_specs_intern(other.get(), isf_specs_get(s.get(), 0)->choice) == 0);
+    // a choice vector that is not canonical (a dead choice decided) is made so
+    uint8_t raw[2] = {ISF_CHOICE_LEFT, ISF_CHOICE_RIGHT};
+    CHECK(isf_specs_intern(other.get(), raw) == 2);
+    CHECK(isf_specs_intern(small.get(), raw) == 0);
+    CHECK(isf_specs_refused(small.get()) == 2);
 }

@@ -6,7 +6,9 @@
  * have their parent's.  Entry 0 is the root: every choice undecided, every node that the output uses
  * live.  The table is bounded in bytes; once full, a region keeps its parent's specialisation (fewer
  * nodes skipped, the same values).  Entries live as long as the table (a render): nothing is freed
- * earlier, which the bound makes safe.  Not thread-safe: one table per refiner.
+ * earlier, which the bound makes safe.  One table per refiner: only its owner may add entries, but
+ * another thread may read (isf_specs_get, isf_specs_live) an entry it learned of through a
+ * synchronisation with the owner after the entry was made (entries never move).
  */
 #ifndef ISF_SPEC_H
 #define ISF_SPEC_H
@@ -42,6 +44,10 @@ uint32_t isf_specs_nchoices(const isf_specs *s);
  * parent's choices are kept there).  Returns its id (a new entry, or the one already there), or parent
  * when the table is full.  decided is cleared to ISF_CHOICE_BOTH on return. */
 uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided);
+
+/* The entry with the choices choice (nchoices bytes, from another table of the same graph: made
+ * canonical in a copy), or 0 (the root) when the table is full. */
+uint32_t isf_specs_intern(isf_specs *s, const uint8_t *choice);
 
 size_t isf_specs_count(const isf_specs *s); /* entries */
 size_t isf_specs_bytes(const isf_specs *s); /* their memory, the table's index included */
