@@ -1,6 +1,6 @@
 // Wall time of the progressive renderer against the ray caster, per file, in one run: median of N
 // renders each (the kernels compiled once, outside the timing), iterations, and the renderer's peak
-// memory.  Usage: render_bench [--runs N] [--width W --height H] FILE.isf...
+// memory.  Usage: render_bench [--runs N] [--width W --height H] [--threads N] FILE.isf...
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
 #include "compiler/scene_render.hpp"
@@ -22,12 +22,13 @@ static double median(std::vector<double> v) {
 }
 
 int main(int argc, char** argv) {
-    int runs = 5, W = 800, H = 600;
+    int runs = 5, W = 800, H = 600, threads = 0; // --threads (0: one a core)
     std::vector<std::string> files;
     for (int i = 1; i < argc; i++) {
         if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--width") && i + 1 < argc) W = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--height") && i + 1 < argc) H = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
         else files.push_back(argv[i]);
     }
     std::string err;
@@ -68,6 +69,7 @@ int main(int argc, char** argv) {
             for (int r = 0; r < runs; r++) {
                 isf_render_options o;
                 isf_render_options_default(&o);
+                o.threads = threads;
                 o.method = m ? ISF_METHOD_RAYCAST : ISF_METHOD_PROGRESSIVE;
                 auto t0 = std::chrono::steady_clock::now();
                 char e[256];
