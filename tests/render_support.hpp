@@ -2,11 +2,14 @@
 #pragma once
 #include "support.hpp"
 
+#include <catch2/catch.hpp>
+
 #include "compiler/scene_render.hpp"
 #include "isf/render.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 namespace isf::test {
@@ -28,6 +31,27 @@ inline void take(isf_renderer* r, Rendered& out) {
     isf_image img{out.rgb.data(), out.depth.data(), out.normal.data(), out.variance.data(), out.coverage.data()};
     isf_renderer_snapshot(r, &img);
     isf_renderer_stats(r, &out.stats);
+}
+
+// Every buffer of two renders, bit for bit (sizes first).
+inline bool same_floats(const std::vector<float>& x, const std::vector<float>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
+}
+inline void require_same_buffers(const Rendered& a, const Rendered& b) {
+    REQUIRE(a.w == b.w);
+    REQUIRE(a.h == b.h);
+    CHECK(same_floats(a.coverage, b.coverage));
+    CHECK(same_floats(a.rgb, b.rgb));
+    CHECK(same_floats(a.depth, b.depth));
+    CHECK(same_floats(a.normal, b.normal));
+    CHECK(same_floats(a.variance, b.variance));
+}
+// The same cells, tested and shaded the same way: the kernel evaluations and the iterations.
+inline void require_same_evaluations(const Rendered& a, const Rendered& b) {
+    CHECK(a.stats.iterations == b.stats.iterations);
+    CHECK(a.stats.raa_evals == b.stats.raa_evals);
+    CHECK(a.stats.point_evals == b.stats.point_evals);
+    CHECK(a.stats.value_evals == b.stats.value_evals);
 }
 
 // A renderer for a compiled scene (the caller destroys it); view, method and options may be overridden.

@@ -55,21 +55,8 @@ std::vector<Rendered> renders(const std::string& src, int w, int h, const std::v
 
 // Every buffer, bit for bit (the renders are deterministic: the same cells in the same order).
 void require_same(const Rendered& a, const Rendered& b) {
-    REQUIRE(a.w == b.w);
-    REQUIRE(a.h == b.h);
-    auto eq = [](const std::vector<float>& x, const std::vector<float>& y) {
-        return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
-    };
-    CHECK(eq(a.coverage, b.coverage));
-    CHECK(eq(a.rgb, b.rgb));
-    CHECK(eq(a.depth, b.depth));
-    CHECK(eq(a.normal, b.normal));
-    CHECK(eq(a.variance, b.variance));
-    // the same cells were tested and shaded
-    CHECK(a.stats.raa_evals == b.stats.raa_evals);
-    CHECK(a.stats.iterations == b.stats.iterations);
-    CHECK(a.stats.point_evals == b.stats.point_evals);
-    CHECK(a.stats.value_evals == b.stats.value_evals);
+    require_same_buffers(a, b);
+    require_same_evaluations(a, b); // the same cells were tested and shaded
 }
 
 double mean_live(const Rendered& r) { return double(r.stats.live_nodes) / double(r.stats.raa_evals); }

@@ -31,14 +31,7 @@ TEST_CASE("record compaction: bounded records, the same image", "[golden][render
         CHECK(plain.stats.records_live == plain.stats.records);
         CHECK(packed.stats.records_live < plain.stats.records_live);
         CHECK(packed.stats.records_live <= 2 * (96 * 72 + 1));
-        auto same = [](const std::vector<float>& a, const std::vector<float>& b) {
-            return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
-        };
-        CHECK(same(plain.rgb, packed.rgb));
-        CHECK(same(plain.depth, packed.depth));
-        CHECK(same(plain.normal, packed.normal));
-        CHECK(same(plain.variance, packed.variance));
-        CHECK(same(plain.coverage, packed.coverage));
+        require_same_buffers(plain, packed);
     }
 }
 

@@ -26,25 +26,13 @@ isf_render_options with_threads(int n, int method = ISF_METHOD_PROGRESSIVE, bool
 
 // Every buffer bit for bit, and the counters that do not depend on who refined what.
 void require_same(const Rendered& a, const Rendered& b) {
-    REQUIRE(a.w == b.w);
-    REQUIRE(a.h == b.h);
-    auto eq = [](const std::vector<float>& x, const std::vector<float>& y) {
-        return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
-    };
-    CHECK(eq(a.coverage, b.coverage));
-    CHECK(eq(a.rgb, b.rgb));
-    CHECK(eq(a.depth, b.depth));
-    CHECK(eq(a.normal, b.normal));
-    CHECK(eq(a.variance, b.variance));
-    // the same cells, tested, marched and shaded the same way
-    CHECK(a.stats.iterations == b.stats.iterations);
+    require_same_buffers(a, b);
+    require_same_evaluations(a, b);
+    // and pushed, discarded, marched and made records the same way
     CHECK(a.stats.cells_pushed == b.stats.cells_pushed);
     CHECK(a.stats.cells_discarded == b.stats.cells_discarded);
     CHECK(a.stats.leaves == b.stats.leaves);
     CHECK(a.stats.march_steps == b.stats.march_steps);
-    CHECK(a.stats.raa_evals == b.stats.raa_evals);
-    CHECK(a.stats.point_evals == b.stats.point_evals);
-    CHECK(a.stats.value_evals == b.stats.value_evals);
     CHECK(a.stats.records == b.stats.records);
     CHECK(a.stats.queue_dropped == 0);
     CHECK(b.stats.queue_dropped == 0);
