@@ -1,13 +1,23 @@
 /*
- * A refiner's priority queue: a binary max-heap of cells on <f>.  With several refiners each has its
- * own, under its own lock (taken only when there are several), and a refiner whose queue runs dry, or
- * whose top lies far below another's, takes about half of that one's cells (steal_from).  Each queue
- * keeps at most max_queue / threads cells, so all of them together keep at most max_queue (with no
- * count shared between the refiners: a shared atomic written at every push costs more than the
- * cheapest cells' tests).
+ * A refiner's priority queue: cells in buckets by the quantised log of <f> (four an octave:
+ * the top 10 bits of the float, exponent and two bits of mantissa, so the order of the buckets is the
+ * order of the variances), each bucket a queue of chunks of 64 cells, first in first out.  Pushing and
+ * taking the top are O(1) (a bitmap of the buckets in use finds the highest).  The cell taken is one of those with the largest <f> to within a factor
+ * 1.25 (a bucket spans 2^e [1 + q/4, 1 + (q + 1)/4)) (the binary heap it replaced took the exact largest at O(log n), its cache misses costing
+ * 14 % of a render: BENCHMARKS.md, "Threads"); the priority order changes only within a bucket, the
+ * finished image not at all.
+ *
+ * With several refiners each has its own queue, under its own lock (taken only when there are
+ * several), and a refiner whose queue runs dry, or whose top lies far below another's, takes about
+ * half of that one's cells (steal_from).  Each queue keeps at most max_queue / threads cells, so all of
+ * them together keep at most max_queue (with no count shared between the refiners: a shared atomic
+ * written at every push costs more than the cheapest cells' tests).  Chunks emptied are kept for
+ * reuse; the queue's memory is its chunks (at most one partly filled per bucket in use beyond its
+ * cells).
  */
 #include "render_internal.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -17,46 +27,80 @@ static unsigned float_bits(float f) {
     return u;
 }
 
+/* The bucket of a variance: 0 for 0 and the subnormals (below 2^-126, so far below any pixel's worth
+ * that their order does not matter), the top bucket for NaN (refined first, as a range that says
+ * nothing). */
+static unsigned bucket_of(float v) {
+    if (isnan(v)) return QUEUE_BUCKETS - 1;
+    if (!(v > 0)) return 0;
+    return float_bits(v) >> 21; /* exponent and two bits of mantissa: 0 .. 1020 (inf) */
+}
+
+/* The highest bucket in use, or -1. */
+static int top_bucket(const worker *w) {
+    for (int i = QUEUE_BUCKETS / 64; i-- > 0;)
+        if (w->used[i]) return i * 64 + 63 - __builtin_clzll(w->used[i]);
+    return -1;
+}
+
+static float top_var(const worker *w) {
+    int b = top_bucket(w);
+    return b < 0 ? 0.0f : w->bucket[b]->c[w->bucket[b]->lo].var;
+}
+
 /* what the other refiners see of w's queue (its size and top); under w->mu */
 static void publish(worker *w) {
     atomic_store_explicit(&w->queued, w->heap_n, memory_order_relaxed);
-    atomic_store_explicit(&w->top_bits, w->heap_n ? float_bits(w->heap[0].var) : 0u, memory_order_relaxed);
+    atomic_store_explicit(&w->top_bits, float_bits(top_var(w)), memory_order_relaxed);
 }
 
-/* the heap property below i, in place */
-static void sift_down(cell *h, size_t n, size_t i) {
-    cell x = h[i];
-    while (1) {
-        size_t l = 2 * i + 1;
-        if (l >= n) break;
-        size_t m = (l + 1 < n && h[l + 1].var > h[l].var) ? l + 1 : l;
-        if (!(h[m].var > x.var)) break;
-        h[i] = h[m];
-        i = m;
-    }
-    h[i] = x;
-}
+float queue_top(const worker *w) { return top_var(w); }
 
 /* Pushes into w's queue without the lock (the caller has it, or is alone); 0 when it is full. */
 static int push_locked(worker *w, const cell *c) {
     if (w->heap_n >= w->max_cells) return 0;
-    if (w->heap_n == w->heap_cap) {
-        size_t cap = w->heap_cap ? w->heap_cap * 2 : 1024;
-        if (cap > w->max_cells) cap = w->max_cells;
-        cell *h = realloc(w->heap, cap * sizeof *h);
-        if (!h) return 0;
-        w->heap = h;
-        w->heap_cap = cap;
+    unsigned b = bucket_of(c->var);
+    qchunk *t = w->tail[b];
+    if (!t || t->n == QCHUNK) {
+        qchunk *f = w->spare;
+        if (f)
+            w->spare = f->next;
+        else if ((f = malloc(sizeof *f)) != NULL)
+            w->nchunks++;
+        else
+            return 0;
+        f->lo = f->n = 0;
+        f->next = NULL;
+        if (t)
+            t->next = f;
+        else {
+            w->bucket[b] = f;
+            w->used[b / 64] |= 1ull << (b % 64);
+        }
+        w->tail[b] = t = f;
     }
-    size_t i = w->heap_n++;
-    while (i > 0) {
-        size_t p = (i - 1) / 2;
-        if (!(w->heap[p].var < c->var)) break;
-        w->heap[i] = w->heap[p];
-        i = p;
-    }
-    w->heap[i] = *c;
+    t->c[t->n++] = *c;
+    w->heap_n++;
     if (w->heap_n > w->peak_queue) w->peak_queue = w->heap_n;
+    return 1;
+}
+
+/* Takes the oldest cell of the top bucket without the lock; 0 when the queue is empty. */
+static int pop_locked(worker *w, cell *out) {
+    int b = top_bucket(w);
+    if (b < 0) return 0;
+    qchunk *h = w->bucket[b];
+    *out = h->c[h->lo++];
+    w->heap_n--;
+    if (h->lo == h->n) { /* empty: the last chunk of the bucket, or a full one behind which others wait */
+        w->bucket[b] = h->next;
+        if (!h->next) {
+            w->tail[b] = NULL;
+            w->used[b / 64] &= ~(1ull << (b % 64));
+        }
+        h->next = w->spare;
+        w->spare = h;
+    }
     return 1;
 }
 
@@ -74,19 +118,11 @@ PROFILED void heap_push(worker *w, const cell *c) {
         w->c.queue_dropped++; /* full: the cell stays as it was rendered, at its coarser level */
 }
 
-/* Takes the top cell of w's queue into *out; 0 when it is empty. */
+/* Takes a cell of the largest <f> (to within its bucket) from w's queue into *out; 0 when empty. */
 PROFILED int heap_pop(worker *w, cell *out) {
     int many = w->r->nworkers > 1;
     if (many) pthread_mutex_lock(&w->mu);
-    int got = w->heap_n > 0;
-    if (got) {
-        *out = w->heap[0];
-        w->heap_n--;
-        if (w->heap_n > 0) {
-            w->heap[0] = w->heap[w->heap_n];
-            sift_down(w->heap, w->heap_n, 0);
-        }
-    }
+    int got = pop_locked(w, out);
     if (many) {
         publish(w);
         pthread_mutex_unlock(&w->mu);
@@ -94,10 +130,16 @@ PROFILED int heap_pop(worker *w, cell *out) {
     return got;
 }
 
-/* Moves the cells at odd positions of victim's heap (one of every two, from every depth of it: a
- * share of every priority), or its only cell, into thief's queue.  Their specialisations are
- * victim's: each is interned again in thief's table (the root's when it is full); their t-ancestry
- * starts again at the root.  Returns the number moved. */
+void queue_free(worker *w) {
+    for (int b = 0; b < QUEUE_BUCKETS; b++)
+        for (qchunk *h = w->bucket[b], *n; h; h = n) n = h->next, free(h);
+    for (qchunk *h = w->spare, *n; h; h = n) n = h->next, free(h);
+}
+
+/* Moves every second cell of victim's queue, in its order (a share of every priority: the top stays
+ * with victim), or its only cell, into thief's.  Their specialisations are victim's: each is interned
+ * again in thief's table (the root's when it is full); their t-ancestry starts again at the root.
+ * Returns the number moved. */
 size_t steal_from(worker *thief, worker *victim) {
     /* thief's room (its published size: only thief adds to its queue, others may only take from it) */
     size_t mine = atomic_load(&thief->queued);
@@ -105,26 +147,21 @@ size_t steal_from(worker *thief, worker *victim) {
     if (room == 0) return 0;
     pthread_mutex_lock(&victim->mu);
     size_t n = victim->heap_n, k = 0;
-    cell *taken = NULL;
-    if (n > 0) taken = malloc((n + 1) / 2 * sizeof *taken);
+    cell *all = n > 0 ? malloc(n * sizeof *all) : NULL;
+    cell *taken = all ? malloc(((n + 1) / 2) * sizeof *taken) : NULL;
     if (taken) {
-        if (n == 1) {
-            taken[k++] = victim->heap[0];
-            victim->heap_n = 0;
-        } else {
-            size_t kept = 0;
-            for (size_t i = 0; i < n; i++) {
-                if ((i & 1) && k < room)
-                    taken[k++] = victim->heap[i];
-                else
-                    victim->heap[kept++] = victim->heap[i];
-            }
-            victim->heap_n = kept;
-            for (size_t i = kept / 2; i-- > 0;) sift_down(victim->heap, kept, i);
+        for (size_t i = 0; i < n; i++) pop_locked(victim, &all[i]);
+        /* the kept ones go back into the buckets they left, whose chunks are spare now: no allocation */
+        for (size_t i = 0; i < n; i++) {
+            if (((i & 1) || n == 1) && k < room)
+                taken[k++] = all[i];
+            else
+                push_locked(victim, &all[i]);
         }
         publish(victim);
     }
     pthread_mutex_unlock(&victim->mu);
+    free(all);
     if (!taken) return 0;
     size_t moved = 0;
     /* their specialisations, made again in thief's table (victim's entries never move, and these were

@@ -379,8 +379,8 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
     r->st.specs = r->st.spec_bytes = r->st.specs_refused = 0;
     for (int i = 0; i < r->nworkers; i++) {
         worker *w = &r->w[i];
-        if (w->heap_n && w->heap[0].var > top) top = w->heap[0].var;
-        heap_bytes += w->heap_cap * sizeof(cell);
+        if (queue_top(w) > top) top = queue_top(w);
+        heap_bytes += w->nchunks * sizeof(qchunk);
         tnode_bytes += w->tnodes_cap * sizeof(tnode);
         if (w->specs) {
             r->st.specs += isf_specs_count(w->specs);

@@ -50,7 +50,7 @@ int worker_init(isf_renderer *r, worker *w, int id) {
 }
 
 void worker_free(worker *w) {
-    free(w->heap);
+    queue_free(w);
     isf_specs_destroy(w->specs);
     free(w->decided);
     free(w->tnodes);

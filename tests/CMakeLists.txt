@@ -44,6 +44,9 @@ if(_stress_srcs)
 endif()
 if(TARGET test_unit)
   target_link_libraries(test_unit PRIVATE isf_session) # the REPL's session model
+  # the queue's probes are C (the renderer's internal header is C11)
+  target_sources(test_unit PRIVATE unit/queue_probe.c)
+  target_include_directories(test_unit PRIVATE ${PROJECT_SOURCE_DIR}/runtime/internal)
   # Ahead-of-time kernels (unit/aot_test.cpp): the freshly built isfc compiles these files into objects
   # that are linked into test_unit, which compares them with the JIT's kernels.  NAME|FILE|CPU each;
   # unit/aot_ops.isf has every kind of operation; big.isf, generated here, has more operations than

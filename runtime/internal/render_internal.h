@@ -3,7 +3,7 @@
  *
  *   render.c       the renderer object: options, create and destroy, steps, stats, snapshots, depth planes
  *   workers.c      the refiners of a step: one per thread, work stealing, budgets, the stop of a step
- *   queue.c        a refiner's priority queue (a binary max-heap on <f>) and stealing half of another's
+ *   queue.c        a refiner's priority queue (buckets on the log of <f>) and stealing half of another's
  *   records.c      shading records and the pixel buffer, their compaction
  *   cells.c        cells and their rAA tests, the t-ancestry, values along a ray (value and point kernels)
  *   shade.c        shading (section 2.4)
@@ -65,6 +65,15 @@ typedef struct cell {
     uint64_t level : 8;  /* <= 52 */
 } cell;
 
+/* The queue's chunks of cells (queue.c). */
+#define QUEUE_BUCKETS 1024
+#define QCHUNK 64
+typedef struct qchunk {
+    struct qchunk *next;
+    uint32_t lo, n; /* its cells c[lo .. n) */
+    cell c[QCHUNK];
+} qchunk;
+
 /* The t-ancestry of the cells: a node per t-split, the split cell's t-block (level, index) and its
  * specialisation, which holds over its image rectangle and every block inside; a cell's node is the
  * deepest whose block holds the cell's and whose rectangle holds its own.  A march tests a block behind
@@ -95,13 +104,16 @@ typedef struct counters {
 typedef struct worker {
     struct isf_renderer *r;
     int id;
-    /* the queue (queue.c): heap_n mirrors its size for other refiners; mu guards heap, heap_n and
-     * heap_cap when there are several refiners */
-    cell *heap;
-    size_t heap_n, heap_cap, peak_queue;
+    /* the queue (queue.c): queued mirrors its size for other refiners; mu guards the buckets, heap_n
+     * and the chunks when there are several refiners */
+    qchunk *bucket[QUEUE_BUCKETS], *tail[QUEUE_BUCKETS]; /* each bucket's first and last chunk */
+    uint64_t used[QUEUE_BUCKETS / 64]; /* the buckets in use */
+    qchunk *spare;
+    size_t nchunks;
+    size_t heap_n, peak_queue;
     size_t max_cells; /* max_queue / threads */
     atomic_size_t queued;
-    atomic_uint top_bits; /* the float bits of heap[0].var, or 0 when empty */
+    atomic_uint top_bits; /* the float bits of the top cell's <f>, or 0 when empty */
     pthread_mutex_t mu;
     /* pruning */
     isf_specs *specs;  /* NULL: no pruning */
@@ -271,8 +283,12 @@ uint32_t shade_point(worker *w, const double x[3], const double g[3], double var
 
 /* queue.c: a refiner's own queue; steal_from moves about half of victim's cells into thief's (their
  * specialisations reset to the root's), returns how many */
+#define queue_top isf__queue_top
+#define queue_free isf__queue_free
 void heap_push(worker *w, const cell *c);
 int heap_pop(worker *w, cell *out);
+float queue_top(const worker *w); /* the top cell's <f>, 0 when empty */
+void queue_free(worker *w);
 size_t steal_from(worker *thief, worker *victim);
 
 /* march.c: 1 with c moved to the first cell behind it that may hold the surface, 2 when the march was

@@ -255,11 +255,14 @@ TEST_CASE("The two-thread model: a refiner thread and a display thread", "[golde
     isf_image out{rgb.data(), nullptr, nullptr, nullptr, cov.data()};
     auto frame = [](void* user, const isf_image* img, const isf_stats* st) {
         Seen& s = *static_cast<Seen*>(user);
-        // coverage only ever shrinks during refinement (a pixel once found empty stays empty)
+        // coverage only ever shrinks during refinement (a pixel once found empty stays empty); a frame
+        // before the first step (the display may start first) shows no cell yet
         long n = 0;
         for (int p = 0; p < 200 * 150; p++) n += img->coverage[p] != 0;
-        if (s.prev >= 0 && n > s.prev) s.monotone = false;
-        s.prev = n;
+        if (st->iterations > 0) {
+            if (s.prev >= 0 && n > s.prev) s.monotone = false;
+            s.prev = n;
+        }
         s.frames++;
         if (st->done) s.final_done = 1;
     };
