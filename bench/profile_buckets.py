@@ -25,9 +25,9 @@ for line in out.splitlines():
     pct, dso, kind, sym = float(m.group(1)), m.group(2), m.group(3), m.group(4).strip()
     if sym.startswith("isf__"): sym = sym[5:]  # the renderer's files' own functions (runtime/internal/render_internal.h)
     if "LLVM" in dso or "libLLVM" in dso: c = "compile (LLVM)"
-    elif dso.startswith("[unknown]") or dso.startswith("[JIT") or sym.startswith("0x0000") or re.match(r"isf_(raa|perlin|sparse|worley|fractal|noise)", sym) or sym in ("fractal","piece","emit","affine_around","region_radius","lerp","up","tri","rad","finish","top_in","minmax","emit_interval") or sym.startswith(("emit.", "isf_raa_", "fractal", "isf_perlin", "isf_sparse", "isf_worley")) or "noise" in sym: c = "kernel evaluation (JIT code, rAA rules, noise)"
-    elif sym.startswith(("heap_", "steal_from", "sift_down", "push_locked")): c = "queue (heap push/pop)"
-    elif sym.startswith("march"): c = "depth marching"
+    elif dso.startswith("[unknown]") or dso.startswith("[JIT") or sym.startswith("0x0000") or re.match(r"isf_(raa|perlin|sparse|worley|fractal|noise)", sym) or sym in ("fractal","piece","emit","affine_around","region_radius","lerp","up","tri","rad","finish","top_in","minmax","emit_interval","store_hull","bounds_from_affine","minmax_spec") or sym.startswith(("emit.", "isf_raa_", "fractal", "isf_perlin", "isf_sparse", "isf_worley")) or "noise" in sym: c = "kernel evaluation (JIT code, rAA rules, noise)"
+    elif sym.startswith(("heap_", "steal_from", "sift_down", "push_locked", "pop_locked", "top_bucket", "publish", "queue_")): c = "queue (heap push/pop)"
+    elif sym.startswith(("march", "tnode_")): c = "depth marching"
     elif sym in ("test", "test_child", "progressive") or sym.startswith(("iterate", "accept", "reject", "test_cell", "split_in_plane", "isf_cell_coords", "extents", "isf_renderer_step", "render_cell", "cell_t")): c = "cell splitting and tests (iterate, accept, test_cell, cell coords)"
     elif sym.startswith(("shade_", "pow", "__pow", "__ieee754_pow")): c = "shading"
     elif sym.startswith("fill"): c = "pixel writes (fill)"

@@ -78,7 +78,7 @@ static int budget_spent(isf_renderer *r) {
 /* Reserves one iteration of the step's budget for w; 0 when it is spent (w then stops; the others use
  * what they hold).  Several refiners reserve in blocks (a shared counter written every iteration costs
  * more than the cheapest cells' tests): up to 64, fewer as the budget runs out, so that a step does
- * exactly its budget. */
+ * exactly its budget; a single refiner takes it all at once. */
 static int reserve(worker *w) {
     isf_renderer *r = w->r;
     if (!r->step_budget) return 1;
@@ -86,11 +86,11 @@ static int reserve(worker *w) {
         w->iterations_left--;
         return 1;
     }
-    uint64_t want = 1;
+    uint64_t used = atomic_load(&r->step_iterations);
+    if (used >= r->step_budget) return 0;
+    uint64_t want = r->step_budget - used; /* a single refiner: all of it */
     if (r->nworkers > 1) {
-        uint64_t used = atomic_load(&r->step_iterations);
-        if (used >= r->step_budget) return 0;
-        want = (r->step_budget - used) / (4 * (uint64_t)r->nworkers);
+        want /= 4 * (uint64_t)r->nworkers;
         want = want < 1 ? 1 : want > 64 ? 64 : want;
     }
     uint64_t k = atomic_fetch_add(&r->step_iterations, want);
