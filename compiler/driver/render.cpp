@@ -324,7 +324,10 @@ int cmd_render(const Args& a) {
     };
     bool done = false;
     while (!done) {
-        uint64_t chunk = 4096;
+        // steps of at most 0.1 s (the progress line, Ctrl-C); no smaller by iterations than snapshots and
+        // --max-iterations need: a step starts and joins the refiners' threads, and one of 4096
+        // iterations cost 5 % of a sphere's time on two threads
+        uint64_t chunk = uint64_t(1) << 24;
         if (max_iterations) chunk = std::min<uint64_t>(chunk, max_iterations - st.iterations);
         if (every) chunk = std::min<uint64_t>(chunk, every - st.iterations % every);
         auto next = snap_at.upper_bound(st.iterations);
