@@ -87,7 +87,7 @@ static void accept(worker *w, cell *c) {
     if (leaf)
         w->c.leaves++;
     else
-        heap_push(w, c);
+        queue_push(w, c);
 }
 
 static void reject(worker *w, cell *c);

@@ -1,11 +1,12 @@
 /*
- * A refiner's priority queue: cells in buckets by the quantised log of <f> (four an octave:
- * the top 10 bits of the float, exponent and two bits of mantissa, so the order of the buckets is the
- * order of the variances), each bucket a queue of chunks of 64 cells, first in first out.  Pushing and
- * taking the top are O(1) (a bitmap of the buckets in use finds the highest).  The cell taken is one of those with the largest <f> to within a factor
- * 1.25 (a bucket spans 2^e [1 + q/4, 1 + (q + 1)/4)) (the binary heap it replaced took the exact largest at O(log n), its cache misses costing
- * 14 % of a render: BENCHMARKS.md, "Threads"); the priority order changes only within a bucket, the
- * finished image not at all.
+ * A refiner's priority queue: cells in buckets by the quantised log of <f> (four an octave: the top 10
+ * bits of the float, exponent and two bits of mantissa, so the order of the buckets is the order of the
+ * variances), each bucket a queue of chunks of 64 cells, first in first out.  Pushing and taking the
+ * top are O(1) (a bitmap of the buckets in use finds the highest).  The cell taken is one of those with
+ * the largest <f> to within a factor 1.25 (a bucket spans 2^e [1 + q/4, 1 + (q + 1)/4)); the binary
+ * heap it replaced took the exact largest at O(log n), its cache misses costing 14 % of a render
+ * (BENCHMARKS.md, "Threads").  The priority order changes only within a bucket, the finished image not
+ * at all.
  *
  * With several refiners each has its own queue, under its own lock (taken only when there are
  * several), and a refiner whose queue runs dry, or whose top lies far below another's, takes about
@@ -43,22 +44,20 @@ static int top_bucket(const worker *w) {
     return -1;
 }
 
-static float top_var(const worker *w) {
+float queue_top(const worker *w) {
     int b = top_bucket(w);
     return b < 0 ? 0.0f : w->bucket[b]->c[w->bucket[b]->lo].var;
 }
 
 /* what the other refiners see of w's queue (its size and top); under w->mu */
 static void publish(worker *w) {
-    atomic_store_explicit(&w->queued, w->heap_n, memory_order_relaxed);
-    atomic_store_explicit(&w->top_bits, float_bits(top_var(w)), memory_order_relaxed);
+    atomic_store_explicit(&w->queued, w->ncells, memory_order_relaxed);
+    atomic_store_explicit(&w->top_bits, float_bits(queue_top(w)), memory_order_relaxed);
 }
-
-float queue_top(const worker *w) { return top_var(w); }
 
 /* Pushes into w's queue without the lock (the caller has it, or is alone); 0 when it is full. */
 static int push_locked(worker *w, const cell *c) {
-    if (w->heap_n >= w->max_cells) return 0;
+    if (w->ncells >= w->max_cells) return 0;
     unsigned b = bucket_of(c->var);
     qchunk *t = w->tail[b];
     if (!t || t->n == QCHUNK) {
@@ -80,8 +79,8 @@ static int push_locked(worker *w, const cell *c) {
         w->tail[b] = t = f;
     }
     t->c[t->n++] = *c;
-    w->heap_n++;
-    if (w->heap_n > w->peak_queue) w->peak_queue = w->heap_n;
+    w->ncells++;
+    if (w->ncells > w->peak_queue) w->peak_queue = w->ncells;
     return 1;
 }
 
@@ -91,7 +90,7 @@ static int pop_locked(worker *w, cell *out) {
     if (b < 0) return 0;
     qchunk *h = w->bucket[b];
     *out = h->c[h->lo++];
-    w->heap_n--;
+    w->ncells--;
     if (h->lo == h->n) { /* empty: the last chunk of the bucket, or a full one behind which others wait */
         w->bucket[b] = h->next;
         if (!h->next) {
@@ -104,7 +103,7 @@ static int pop_locked(worker *w, cell *out) {
     return 1;
 }
 
-PROFILED void heap_push(worker *w, const cell *c) {
+PROFILED void queue_push(worker *w, const cell *c) {
     int many = w->r->nworkers > 1;
     if (many) pthread_mutex_lock(&w->mu);
     int ok = push_locked(w, c);
@@ -119,7 +118,7 @@ PROFILED void heap_push(worker *w, const cell *c) {
 }
 
 /* Takes a cell of the largest <f> (to within its bucket) from w's queue into *out; 0 when empty. */
-PROFILED int heap_pop(worker *w, cell *out) {
+PROFILED int queue_pop(worker *w, cell *out) {
     int many = w->r->nworkers > 1;
     if (many) pthread_mutex_lock(&w->mu);
     int got = pop_locked(w, out);
@@ -146,7 +145,7 @@ size_t steal_from(worker *thief, worker *victim) {
     size_t room = thief->max_cells > mine ? thief->max_cells - mine : 0;
     if (room == 0) return 0;
     pthread_mutex_lock(&victim->mu);
-    size_t n = victim->heap_n, k = 0;
+    size_t n = victim->ncells, k = 0;
     cell *all = n > 0 ? malloc(n * sizeof *all) : NULL;
     cell *taken = all ? malloc(((n + 1) / 2) * sizeof *taken) : NULL;
     if (taken) {

@@ -368,19 +368,19 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
     }
     uint64_t npix = (uint64_t)r->cam.width * r->cam.height;
     size_t queued = 0;
-    for (int i = 0; i < r->nworkers; i++) queued += r->w[i].heap_n;
+    for (int i = 0; i < r->nworkers; i++) queued += r->w[i].ncells;
     if (r->opt.method == ISF_METHOD_PROGRESSIVE ? queued == 0 : atomic_load(&r->ray_next) >= npix) done = 1;
     if (r->empty) done = 1;
     if (atomic_load(&r->cancel)) r->st.cancelled = 1;
     merge_counters(r);
     r->st.done = done;
     float top = 0;
-    uint64_t heap_bytes = 0, spec_bytes = 0, tnode_bytes = 0;
+    uint64_t queue_bytes = 0, spec_bytes = 0, tnode_bytes = 0;
     r->st.specs = r->st.spec_bytes = r->st.specs_refused = 0;
     for (int i = 0; i < r->nworkers; i++) {
         worker *w = &r->w[i];
         if (queue_top(w) > top) top = queue_top(w);
-        heap_bytes += w->nchunks * sizeof(qchunk);
+        queue_bytes += w->nchunks * sizeof(qchunk);
         tnode_bytes += w->tnodes_cap * sizeof(tnode);
         if (w->specs) {
             r->st.specs += isf_specs_count(w->specs);
@@ -393,7 +393,7 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
     r->st.records_live = r->nrecords; /* less the indices the refiners hold and have not used */
     for (int i = 0; i < r->nworkers; i++) r->st.records_live -= r->w[i].rec_end - r->w[i].rec_next;
     uint64_t mem = npix * sizeof(uint32_t) + (uint64_t)((r->nrecords + CHUNK - 1) / CHUNK) * CHUNK * sizeof(record) +
-                   (uint64_t)((r->nrecords + CHUNK - 1) / CHUNK) * sizeof(record *) + heap_bytes + r->curve_cap * sizeof(float) +
+                   (uint64_t)((r->nrecords + CHUNK - 1) / CHUNK) * sizeof(record *) + queue_bytes + r->curve_cap * sizeof(float) +
                    (r->ss_rgb ? 3 * npix * sizeof(float) : 0) + spec_bytes + tnode_bytes;
     if (mem > r->st.memory_bytes) r->st.memory_bytes = mem;
     r->st.seconds += now_seconds() - t0;

@@ -13,9 +13,9 @@
  *
  * The ray caster and the reference: the refiners take pixels one at a time from a shared counter.
  *
- * Budgets: the iterations of a step are counted across refiners (each reserves one before it starts
- * it, so a step never does more than it was given); the time and the cancel flag are looked at every
- * 64 iterations.
+ * Budgets: the iterations of a step are counted across refiners (each reserves them, in blocks, before
+ * it starts them, so a step does exactly what it was given); the time and the cancel flag are looked at
+ * every 64 iterations.
  */
 #include "render_internal.h"
 
@@ -57,15 +57,18 @@ void worker_free(worker *w) {
     pthread_mutex_destroy(&w->mu);
 }
 
+/* Wakes the refiners that wait in find_work, to look again (under pool_mu: none misses it). */
+static void wake_all(isf_renderer *r) {
+    pthread_mutex_lock(&r->pool_mu);
+    pthread_cond_broadcast(&r->pool_cv);
+    pthread_mutex_unlock(&r->pool_mu);
+}
+
 /* Ends the step for why (the first reason given wins) and wakes the refiners that wait. */
 static void set_stop(isf_renderer *r, int why) {
     int none = STOP_NONE;
     atomic_compare_exchange_strong(&r->stop, &none, why);
-    if (r->nworkers > 1) {
-        pthread_mutex_lock(&r->pool_mu);
-        pthread_cond_broadcast(&r->pool_cv);
-        pthread_mutex_unlock(&r->pool_mu);
-    }
+    if (r->nworkers > 1) wake_all(r);
 }
 
 static int stopped(isf_renderer *r) { return atomic_load_explicit(&r->stop, memory_order_acquire) != STOP_NONE; }
@@ -209,8 +212,8 @@ static void progressive(worker *w) {
     while (!stopped(r)) {
         if (!reserve(w)) break;
         cell c;
-        if (!heap_pop(w, &c)) {
-            w->iterations_left++; /* (not used) */
+        if (!queue_pop(w, &c)) {
+            w->iterations_left++; /* (the reserved iteration is not done: keep it) */
             if (!many) {
                 set_stop(r, STOP_DONE);
                 break;
@@ -225,11 +228,7 @@ static void progressive(worker *w) {
         n++;
         if (look_up(r, n)) break;
         if (many) {
-            if (atomic_load_explicit(&r->idle, memory_order_relaxed) > 0 && atomic_load(&w->queued) > 0) {
-                pthread_mutex_lock(&r->pool_mu);
-                pthread_cond_broadcast(&r->pool_cv);
-                pthread_mutex_unlock(&r->pool_mu);
-            }
+            if (atomic_load_explicit(&r->idle, memory_order_relaxed) > 0 && atomic_load(&w->queued) > 0) wake_all(r);
             if (n % CHECK_EVERY == 0) share_priority(w);
         }
     }
@@ -262,10 +261,8 @@ static void work(worker *w) {
         raycast(w);
     if (r->nworkers > 1) {
         /* one fewer to wait for: those that wait look again (is everything done?) */
-        pthread_mutex_lock(&r->pool_mu);
         atomic_fetch_sub(&r->active, 1);
-        pthread_cond_broadcast(&r->pool_cv);
-        pthread_mutex_unlock(&r->pool_mu);
+        wake_all(r);
     }
 }
 

@@ -150,8 +150,9 @@ int cmd_render(const Args& a) {
     if (method != "progressive" && method != "raycast" && method != "reference")
         usage_error("'--method' is progressive, raycast or reference, not '" + method + "'");
     uint64_t samples = a.count("--samples", 1, ISF_MAX_SAMPLES);
-    uint64_t threads = a.count("--threads", 0, 64);
-    if (a.has("--threads") && threads == 0) usage_error("'--threads' is 1 to 64 (without it: one a core)");
+    uint64_t threads = a.count("--threads", 0, ISF_MAX_THREADS);
+    if (a.has("--threads") && threads == 0)
+        usage_error("'--threads' is 1 to " + std::to_string(ISF_MAX_THREADS) + " (without it: one a core)");
     if (a.has("--samples") && (samples == 0 || method != "reference"))
         usage_error(samples == 0 ? "'--samples' needs 1 to " + std::to_string(ISF_MAX_SAMPLES) + " samples per pixel side"
                                  : "'--samples' is for '--method reference'");

@@ -54,7 +54,7 @@
 #define CHUNK (1u << CHUNK_BITS)
 #define MAX_RECORDS 0xFFFFFFF0u
 #define MAX_CHUNKS ((MAX_RECORDS >> CHUNK_BITS) + 1)
-#define MAX_THREADS 64
+#define MAX_THREADS ISF_MAX_THREADS
 
 typedef struct cell {
     float ua, ub, va, vb;
@@ -104,13 +104,13 @@ typedef struct counters {
 typedef struct worker {
     struct isf_renderer *r;
     int id;
-    /* the queue (queue.c): queued mirrors its size for other refiners; mu guards the buckets, heap_n
+    /* the queue (queue.c): queued mirrors its size for other refiners; mu guards the buckets, ncells
      * and the chunks when there are several refiners */
     qchunk *bucket[QUEUE_BUCKETS], *tail[QUEUE_BUCKETS]; /* each bucket's first and last chunk */
     uint64_t used[QUEUE_BUCKETS / 64]; /* the buckets in use */
     qchunk *spare;
     size_t nchunks;
-    size_t heap_n, peak_queue;
+    size_t ncells, peak_queue;
     size_t max_cells; /* max_queue / threads */
     atomic_size_t queued;
     atomic_uint top_bits; /* the float bits of the top cell's <f>, or 0 when empty */
@@ -208,8 +208,8 @@ enum { STOP_NONE = 0, STOP_DONE, STOP_BUDGET, STOP_CANCEL, STOP_COMPACT };
 #define refine_root isf__refine_root
 #define shade_color isf__shade_color
 #define shade_point isf__shade_point
-#define heap_push isf__heap_push
-#define heap_pop isf__heap_pop
+#define queue_push isf__queue_push
+#define queue_pop isf__queue_pop
 #define steal_from isf__steal_from
 #define march isf__march
 #define start_progressive isf__start_progressive
@@ -285,8 +285,8 @@ uint32_t shade_point(worker *w, const double x[3], const double g[3], double var
  * specialisations reset to the root's), returns how many */
 #define queue_top isf__queue_top
 #define queue_free isf__queue_free
-void heap_push(worker *w, const cell *c);
-int heap_pop(worker *w, cell *out);
+void queue_push(worker *w, const cell *c);
+int queue_pop(worker *w, cell *out);
 float queue_top(const worker *w); /* the top cell's <f>, 0 when empty */
 void queue_free(worker *w);
 size_t steal_from(worker *thief, worker *victim);

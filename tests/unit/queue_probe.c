@@ -78,12 +78,12 @@ int isf_test_queue_order(uint64_t seed, int n, char *why, size_t len) {
         cell c = {0};
         c.var = vars[i] = variance(&s);
         c.index = (uint64_t)i;
-        heap_push(w, &c);
+        queue_push(w, &c);
     }
-    if (w->heap_n != (size_t)n) bad = fail(why, len, "%zu cells queued of %d", w->heap_n, n);
+    if (w->ncells != (size_t)n) bad = fail(why, len, "%zu cells queued of %d", w->ncells, n);
     for (int k = 0; k < n && !bad; k++) {
         cell c;
-        if (!heap_pop(w, &c)) {
+        if (!queue_pop(w, &c)) {
             bad = fail(why, len, "empty after %d of %d", k, n);
             break;
         }
@@ -102,7 +102,7 @@ int isf_test_queue_order(uint64_t seed, int n, char *why, size_t len) {
             bad = fail(why, len, "took <f> %g while %g was queued", got, most);
     }
     cell c;
-    if (!bad && heap_pop(w, &c)) bad = fail(why, len, "a cell left after all were taken");
+    if (!bad && queue_pop(w, &c)) bad = fail(why, len, "a cell left after all were taken");
     free(vars);
     free(seen);
     unbare(r);
@@ -123,19 +123,19 @@ int isf_test_queue_steal(uint64_t seed, int n, char *why, size_t len) {
         if (isnan(c.var)) c.var = 1.0f;
         if (c.var > top) top = c.var;
         c.index = (uint64_t)i;
-        heap_push(&r->w[0], &c);
+        queue_push(&r->w[0], &c);
     }
     size_t moved = steal_from(&r->w[1], &r->w[0]);
     int bad = 0;
     size_t want = n == 1 ? 1 : (size_t)n / 2;
     if (moved != want) bad = fail(why, len, "%zu cells moved of %d (want %zu)", moved, n, want);
-    if (!bad && r->w[0].heap_n + r->w[1].heap_n != (size_t)n)
-        bad = fail(why, len, "%zu + %zu cells left of %d", r->w[0].heap_n, r->w[1].heap_n, n);
+    if (!bad && r->w[0].ncells + r->w[1].ncells != (size_t)n)
+        bad = fail(why, len, "%zu + %zu cells left of %d", r->w[0].ncells, r->w[1].ncells, n);
     if (!bad && n > 1 && !(queue_top(&r->w[0]) * 1.25f >= top))
         bad = fail(why, len, "refiner 0's top %g, the largest %g", queue_top(&r->w[0]), top);
     for (int q = 0; q < 2 && !bad; q++) {
         cell c;
-        while (heap_pop(&r->w[q], &c)) {
+        while (queue_pop(&r->w[q], &c)) {
             if (c.index >= (uint64_t)n || seen[c.index]) {
                 bad = fail(why, len, "cell %llu twice or unknown", (unsigned long long)c.index);
                 break;

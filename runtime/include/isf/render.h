@@ -79,6 +79,7 @@ void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, dou
  * footprints and refined to near machine precision, never stopping early at an interval whose ends
  * have the same sign; optionally supersampled. */
 #define ISF_MAX_SAMPLES 16
+#define ISF_MAX_THREADS 64 /* isf_render_options.threads at most */
 #define ISF_DEFAULT_QUEUE_BYTES (1ull << 30) /* 1 GiB: 26.8 million cells */
 
 typedef struct isf_kernels {
