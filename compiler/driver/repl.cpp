@@ -25,7 +25,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <cwchar>
+#include <fcntl.h>
 #include <iostream>
+#include <poll.h>
 #include <sstream>
 #include <sys/ioctl.h>
 #include <termios.h>
@@ -41,9 +44,16 @@ double ms_since(Clock::time_point t) { return std::chrono::duration<double, std:
 
 std::atomic<int> g_interrupted{0};
 std::atomic<isf_renderer*> g_foreground{nullptr}; // a :render in progress, cancelled by Ctrl-C
+// The prompt's wake-up: the handler writes a byte that the prompt's read waits for beside stdin.  An
+// EINTR alone would race: a Ctrl-C that lands after libedit's last check and before its read() (a
+// preempted main thread, the refiners busy on every core) would wait for the next key.
+int g_wake[2] = {-1, -1};
 extern "C" void on_interrupt(int) {
+    int e = errno;
     g_interrupted.store(1);
     if (isf_renderer* r = g_foreground.load()) isf_renderer_cancel(r);
+    if (g_wake[1] >= 0) (void)!write(g_wake[1], "i", 1);
+    errno = e;
 }
 
 const char* kHelp = R"(Type definitions, as in an .isf file; each replaces the one of the same name:
@@ -517,6 +527,48 @@ struct Input {
         el_set(el, EL_PROMPT, &Input::prompt);
         el_set(el, EL_HIST, history, hist);
         el_set(el, EL_SIGNAL, 1);
+        if (g_wake[0] < 0 && pipe(g_wake) == 0)
+            for (int fd : g_wake) fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK), fcntl(fd, F_SETFD, FD_CLOEXEC);
+        if (g_wake[0] >= 0) el_set(el, EL_GETCFN, &Input::read_char);
+    }
+    // Empties the wake-up pipe: a Ctrl-C between two prompts (a compile, a command) drops nothing.
+    static void drain_wake() {
+        char b[64];
+        while (g_wake[0] >= 0 && read(g_wake[0], b, sizeof b) > 0) {
+        }
+    }
+    // libedit's character reader: a character from stdin (1), its end (0), or -1 with EINTR once a
+    // Ctrl-C has written to the wake-up pipe, whenever it came.  Multibyte characters are decoded as
+    // libedit's own reader does (mbrtowc in the current locale; a byte that starts no character is
+    // taken as it is).
+    static int read_char(EditLine*, wchar_t* out) {
+        std::mbstate_t st{};
+        while (true) {
+            pollfd p[2] = {{0, POLLIN, 0}, {g_wake[0], POLLIN, 0}};
+            int n = poll(p, 2, -1);
+            if (n < 0 && errno != EINTR) return -1;
+            if (n < 0) continue; // another signal (SIGWINCH: libedit's handler has resized)
+            if (p[1].revents & POLLIN) {
+                drain_wake();
+                errno = EINTR;
+                return -1;
+            }
+            if (!(p[0].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+            char c;
+            ssize_t r = read(0, &c, 1);
+            if (r == 0) return 0;
+            if (r < 0) {
+                if (errno == EINTR || errno == EAGAIN) continue;
+                return -1;
+            }
+            wchar_t w;
+            size_t k = std::mbrtowc(&w, &c, 1, &st);
+            if (k == size_t(-2)) continue; // the rest of a multibyte character follows
+            if (k == size_t(-1)) w = wchar_t(static_cast<unsigned char>(c)), st = std::mbstate_t{};
+            else if (k == 0) w = 0;
+            *out = w;
+            return 1;
+        }
     }
     // While a terminal preview draws at the top of the screen, the terminal must not echo keys itself:
     // between two prompts (a command running, a compile) it would echo them wherever the cursor is at
@@ -549,6 +601,7 @@ struct Input {
             prompt_text = continuing ? "...> " : "isf> ";
             int n = 0;
             g_interrupted.store(0);
+            drain_wake();
             const char* s = el_gets(el, &n);
             if (!s) {
                 if (g_interrupted.load() || (n < 0 && errno == EINTR)) {
