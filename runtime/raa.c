@@ -24,161 +24,8 @@
  * A value with a non-finite affine coefficient is affine top; with an unbounded hull too it is top, the
  * whole line; every rule maps top to top.
  */
-#include "isf/raa.h"
+#include "raa_rules.h"
 
-#include <float.h>
-#include <math.h>
-
-#define U 0x1p-53
-#define LIBM_REL (4 * U) /* glibc's exp, log, sin, cos, pow: within 1 ulp; we allow 2 */
-#define TWO_PI 6.283185307179586
-#define PI 3.141592653589793
-
-/* ---------------------------------------------------------------------------------------------- */
-/* helpers                                                                                        */
-
-static inline double up(double x) { return x * (1.0 + 0x1p-46) + DBL_MIN; }
-/* min and max of two doubles that are not NaN (fmin and fmax are calls into libm) */
-static inline double dmin(double a, double b) { return a < b ? a : b; }
-static inline double dmax(double a, double b) { return a > b ? a : b; }
-static inline double rad(const isf_raa *x) { return fabs(x->u) + fabs(x->v) + fabs(x->t) + x->k; }
-/* the affine part is unusable (affine top); the hull may still bound the value */
-static inline int top_in(const isf_raa *x) { return !(fabs(x->c) + rad(x) < INFINITY); }
-static inline void set_affine_top(isf_raa *z) {
-    z->c = NAN;
-    z->u = z->v = z->t = 0.0;
-    z->k = INFINITY;
-}
-static inline void set_top(isf_raa *z) {
-    set_affine_top(z);
-    z->lo = -INFINITY;
-    z->hi = INFINITY;
-}
-/* The hull (-inf, +inf) beside a finite affine part means "no more than the affine range": the value's
- * range is then computed from the affine part when a rule needs it.  Values made without information
- * beyond their affine range carry it (exact values, coordinates, linear combinations of such values),
- * so that the linear rules stay as cheap as without a hull.  Any other hull of a value with a finite
- * affine part is stored intersected with the affine range: reading the range is then two loads. */
-static inline int neutral(const isf_raa *x) { return x->lo == -INFINITY && x->hi == INFINITY; }
-static inline void set_neutral(isf_raa *z) {
-    z->lo = -INFINITY;
-    z->hi = INFINITY;
-}
-static inline void set_exact(isf_raa *z, double c) {
-    z->c = c;
-    z->u = z->v = z->t = z->k = 0.0;
-    set_neutral(z); /* (its affine range is [c, c]) */
-}
-/* A double >= s (resp. <= s) as real numbers, for s the rounded value of a real sum. */
-static inline double next_up(double s) { return s + (fabs(s) * 0x1p-50 + 0x1p-1060); }
-static inline double next_down(double s) { return s - (fabs(s) * 0x1p-50 + 0x1p-1060); }
-/* The same for a hull end s = fl(p op q) of doubles p, q (one rounding: 2 ulps cover the point kernel's
- * double, below or above by monotone rounding, and the exact real result); an infinite end stays. */
-static inline double hup(double s) { return fabs(s) < INFINITY ? s + (fabs(s) * 0x1p-51 + 0x1p-1070) : s; }
-static inline double hdn(double s) { return fabs(s) < INFINITY ? s - (fabs(s) * 0x1p-51 + 0x1p-1070) : s; }
-
-/* Rigorous interval [a, b] of the affine part of a value that is not affine top. */
-static inline void affine_bounds(const isf_raa *x, double *a, double *b) {
-    double r = rad(x);
-    r = r == 0.0 ? 0.0 : up(r);
-    *a = x->c - r;
-    *b = x->c + r;
-    if (r != 0.0) {
-        *a = next_down(*a);
-        *b = next_up(*b);
-    }
-}
-
-/* The range [a, b] of a value: its stored range when that is finite, else the affine range (when the
- * affine part is finite) intersected with the hull.  Either end may be infinite for affine top. */
-static void bounds_from_affine(const isf_raa *x, double *a, double *b);
-static inline void bounds(const isf_raa *x, double *a, double *b) {
-    double lo = x->lo, hi = x->hi;
-    if (lo > -INFINITY && hi < INFINITY && lo <= hi) {
-        *a = lo;
-        *b = hi;
-        return;
-    }
-    bounds_from_affine(x, a, b);
-}
-static void bounds_from_affine(const isf_raa *x, double *a, double *b) {
-    double lo = x->lo, hi = x->hi;
-    if (!(lo <= hi)) lo = -INFINITY, hi = INFINITY; /* (NaN ends: nothing known from the hull) */
-    if (!top_in(x)) {
-        double p, q;
-        affine_bounds(x, &p, &q);
-        if (p > lo) lo = p;
-        if (q < hi) hi = q;
-        if (lo > hi) affine_bounds(x, &lo, &hi); /* (cannot be for sound operands) */
-    }
-    *a = lo;
-    *b = hi;
-}
-
-/* Whether a hull [lo, hi] says more than the affine range [a, b] it lies in: one of its ends is inside
- * by more than 2^-30 of the affine width (beyond rounding), or it tells a sign the affine range does
- * not.  Otherwise the value is left neutral: its range is the affine range (no wider, to rounding), and
- * the linear rules after it keep their fast path. */
-static inline int informative(double lo, double hi, double a, double b) {
-    if ((a < 0.0 && lo >= 0.0) || (b > 0.0 && hi <= 0.0)) return 1; /* a sign the affine form cannot tell */
-    double w = 0x1p-30 * (b - a);
-    return lo - a > w || b - hi > w;
-}
-
-/* Sets the hull of z (whose affine part is set) to [lo, hi]; NaN ends make z top.  An affine top with a
- * finite hull becomes the hull as an affine form (its private symbol), so later rules keep the affine
- * arithmetic going; a hull that is the whole line with an affine top is top.  With a finite affine
- * part, intersect: the hull is intersected with z's rigorous affine range (set_hull, for binary rules,
- * whose affine result may be the tighter one); without, it is stored as it is (set_image, for the
- * interval image of a unary rule over its operand's range: it lies within the result's affine range
- * already, since the affine result encloses f over that range). */
-static void emit_interval(isf_raa *z, double lo, double hi);
-static inline void store_hull(isf_raa *z, double lo, double hi, int intersect) {
-    if (lo != lo || hi != hi) {
-        set_top(z);
-        return;
-    }
-    if (lo > hi) lo = -INFINITY, hi = INFINITY; /* (no image: nothing known from it) */
-    if (top_in(z)) {
-        if (lo > -INFINITY && hi < INFINITY) {
-            emit_interval(z, lo, hi);
-            return;
-        }
-        set_affine_top(z);
-    } else if (intersect) {
-        double a, b;
-        affine_bounds(z, &a, &b);
-        if (!informative(lo, hi, a, b)) {
-            set_neutral(z);
-            return;
-        }
-        if (a > lo) lo = a;
-        if (b < hi) hi = b;
-        if (lo > hi) lo = a, hi = b; /* (cannot be for sound operands) */
-    } else {
-        double r = rad(z); /* (for the decision only: no margins needed) */
-        if (!informative(lo, hi, z->c - r, z->c + r)) {
-            set_neutral(z);
-            return;
-        }
-    }
-    z->lo = lo;
-    z->hi = hi;
-}
-static inline void set_hull(isf_raa *z, double lo, double hi) { store_hull(z, lo, hi, 1); }
-static inline void set_image(isf_raa *z, double lo, double hi) { store_hull(z, lo, hi, 0); }
-
-/* z->c, u, v, t are set; kk >= 0 is the private part plus explicit error terms; rel (in units of U)
- * is added over the magnitude of every coefficient.  The hull is left neutral: a rule with more to say
- * sets it after. */
-static inline void finish(isf_raa *z, double kk, double rel) {
-    double mag = fabs(z->c) + fabs(z->u) + fabs(z->v) + fabs(z->t) + kk;
-    z->k = up(kk + rel * U * mag);
-    set_neutral(z);
-    if (!(fabs(z->c) + rad(z) < INFINITY)) set_affine_top(z);
-}
-
-static inline void widen(double *lo, double *hi, double rel);
 
 /* ---------------------------------------------------------------------------------------------- */
 /* construction and queries                                                                       */
@@ -226,49 +73,24 @@ int isf_raa_may_contain_zero(const isf_raa *x) {
 /* ---------------------------------------------------------------------------------------------- */
 /* linear operations                                                                              */
 
-/* Hull images of the linear operations, from the operands' ranges; an end that is NaN (inf - inf)
- * makes the result top in set_hull. */
-static inline void hull_add(const isf_raa *x, const isf_raa *y, double *lo, double *hi) {
-    double a, b, c, d;
-    bounds(x, &a, &b);
-    bounds(y, &c, &d);
-    double l = a + c, h = b + d;
-    if (l != l || h != h) l = h = NAN;
-    *lo = hdn(l);
-    *hi = hup(h);
-}
-static inline void hull_sub(const isf_raa *x, const isf_raa *y, double *lo, double *hi) {
-    double a, b, c, d;
-    bounds(x, &a, &b);
-    bounds(y, &c, &d);
-    double l = a - d, h = b - c;
-    if (l != l || h != h) l = h = NAN;
-    *lo = hdn(l);
-    *hi = hup(h);
-}
-/* [a, b] * c for an exact c; 0 * inf is NaN (the point kernel's too). */
-static inline void hull_scale(double a, double b, double c, double *lo, double *hi) {
-    double p = a * c, q = b * c;
-    if (p != p || q != q) {
-        *lo = *hi = NAN;
-        return;
-    }
-    *lo = hdn(dmin(p, q));
-    *hi = hup(dmax(p, q));
-}
 
 void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     isf_raa r;
+    if (plain_pair(x, y)) { /* (the frequent case alone: no hull to compute) */
+        add_affine(&r, x, y);
+        *z = r;
+        return;
+    }
+    if (add_lane(&r, x, y)) {
+        *z = r;
+        return;
+    }
     int plain = neutral(x) && neutral(y); /* (then the sum's affine range is all a hull could say) */
     if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
         set_affine_top(&r);
         plain = 0;
     } else {
-        r.c = x->c + y->c;
-        r.u = x->u + y->u;
-        r.v = x->v + y->v;
-        r.t = x->t + y->t;
-        finish(&r, x->k + y->k, 2); /* U per coefficient; U for the point kernel's rounding */
+        add_affine(&r, x, y);
     }
     if (!plain) {
         double lo, hi;
@@ -280,16 +102,21 @@ void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
 
 void isf_raa_sub(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     isf_raa r;
+    if (plain_pair(x, y)) { /* (the frequent case alone: no hull to compute) */
+        sub_affine(&r, x, y);
+        *z = r;
+        return;
+    }
+    if (sub_lane(&r, x, y)) {
+        *z = r;
+        return;
+    }
     int plain = neutral(x) && neutral(y);
     if (top_in(x) || top_in(y)) { /* fix: two tops whose huge coefficients cancel gave a finite value */
         set_affine_top(&r);
         plain = 0;
     } else {
-        r.c = x->c - y->c;
-        r.u = x->u - y->u;
-        r.v = x->v - y->v;
-        r.t = x->t - y->t;
-        finish(&r, x->k + y->k, 2);
+        sub_affine(&r, x, y);
     }
     if (!plain) {
         double lo, hi;
@@ -300,8 +127,8 @@ void isf_raa_sub(isf_raa *z, const isf_raa *x, const isf_raa *y) {
 }
 
 void isf_raa_neg(isf_raa *z, const isf_raa *x) {
-    isf_raa r = {-x->c, -x->u, -x->v, -x->t, x->k, -x->hi, -x->lo}; /* exact */
-    if (top_in(&r)) {
+    isf_raa r;
+    if (!neg_lane(&r, x)) {
         set_affine_top(&r);
         set_image(&r, r.lo, r.hi);
     }
@@ -314,14 +141,14 @@ void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
         return;
     }
     isf_raa r;
+    if (scale_lane(&r, x, c)) {
+        *z = r;
+        return;
+    }
     if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
         set_affine_top(&r);
     } else {
-        r.c = x->c * c;
-        r.u = x->u * c;
-        r.v = x->v * c;
-        r.t = x->t * c;
-        finish(&r, fabs(c) * x->k, 2);
+        (void)scale_lane(&r, x, c);
         if (neutral(x)) {
             *z = r;
             return;
@@ -363,20 +190,13 @@ void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
 /* ---------------------------------------------------------------------------------------------- */
 /* products                                                                                       */
 
-static inline int exact_value(const isf_raa *x) { return x->u == 0.0 && x->v == 0.0 && x->t == 0.0 && x->k == 0.0; }
-
-/* [a, b] * [c, d]: the extreme corner products, rounded outward; a NaN corner (0 * inf) is NaN. */
-static inline void hull_mul(double a, double b, double c, double d, double *lo, double *hi) {
-    double p1 = a * c, p2 = a * d, p3 = b * c, p4 = b * d;
-    if (p1 != p1 || p2 != p2 || p3 != p3 || p4 != p4) {
-        *lo = *hi = NAN;
-        return;
-    }
-    *lo = hdn(dmin(dmin(p1, p2), dmin(p3, p4)));
-    *hi = hup(dmax(dmax(p1, p2), dmax(p3, p4)));
-}
 
 void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    isf_raa r;
+    if (mul_lane(&r, x, y)) {
+        *z = r;
+        return;
+    }
     /* an exact operand (a param, or a value that is constant over the cell): the scale rule, cheaper
      * and as tight */
     if (exact_value(y)) {
@@ -387,8 +207,7 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         isf_raa_scale(z, y, x->c);
         return;
     }
-    double lx, hx, ly, hy, lo, hi;
-    isf_raa r;
+    double lx, hx, ly, hy, lo, hi, rr;
     if (top_in(x) || top_in(y)) {
         bounds(x, &lx, &hx);
         bounds(y, &ly, &hy);
@@ -398,30 +217,10 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         *z = r;
         return;
     }
-    double pu = x->u * y->u, pv = x->v * y->v, pt = x->t * y->t;
-    double diag = fabs(pu) + fabs(pv) + fabs(pt);
-    double cc = x->c * y->c;
-    /* The diagonal terms x_i*y_i*e_i^2 lie in x_i*y_i*[0, 1]: their midpoint goes to the centre. */
-    r.c = cc + 0.5 * (pu + pv + pt);
-    double a1 = x->c * y->u, a2 = y->c * x->u;
-    double b1 = x->c * y->v, b2 = y->c * x->v;
-    double c1 = x->c * y->t, c2 = y->c * x->t;
-    r.u = a1 + a2;
-    r.v = b1 + b2;
-    r.t = c1 + c2;
-    double rx = rad(x), ry = rad(y);
-    double rr = rx * ry;
-    /* Off-diagonal products of the deviations, plus half of each diagonal one. */
-    double rest = rr - 0.5 * diag;
-    if (rest < 0.0) rest = 0.0;
-    double kk = fabs(x->c) * y->k + fabs(y->c) * x->k + rest;
-    double err = 2 * U * (fabs(cc) + diag) + U * (fabs(a1) + fabs(a2) + fabs(b1) + fabs(b2) + fabs(c1) + fabs(c2)) +
-                 8 * U * rr;
-    finish(&r, kk + err, 2);
-    /* The interval product: it can be narrower only when an operand carries a hull, or when the
-     * product of the radii is comparable to the linear part (otherwise both are about
-     * |x.c| ry + |y.c| rx): the test spares the common case its cost. */
-    if (!neutral(x) || !neutral(y) || rr >= 0.5 * (fabs(x->c) * ry + fabs(y->c) * rx)) {
+    mul_affine(&r, x, y, &rr);
+    /* the interval product where it may be narrower (mul_wants_hull): the test spares the common case
+     * its cost */
+    if (mul_wants_hull(x, y, rr)) {
         bounds(x, &lx, &hx);
         bounds(y, &ly, &hy);
         hull_mul(lx, hx, ly, hy, &lo, &hi);
@@ -430,45 +229,15 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     *z = r;
 }
 
-/* The affine square of a value that is not affine top (the result's hull left neutral). */
-static void square_affine(isf_raa *z, const isf_raa *x) {
-    /* x = c + d with |d| <= R: x^2 = c^2 + 2c*d + d^2 and d^2 lies in [0, R^2]. */
-    isf_raa r;
-    double R = rad(x);
-    R = R == 0.0 ? 0.0 : up(R);
-    double h = 0.5 * (R * R);
-    double cc = x->c * x->c;
-    r.c = cc + h;
-    double two_c = 2.0 * x->c;
-    r.u = two_c * x->u;
-    r.v = two_c * x->v;
-    r.t = two_c * x->t;
-    double kk = fabs(two_c) * x->k + h;
-    finish(&r, kk + U * cc + 2 * U * h, 2);
-    *z = r;
-}
-
 void isf_raa_square(isf_raa *z, const isf_raa *x) {
-    double a, b, lo, hi;
-    if (neutral(x) && !top_in(x)) {
-        /* the affine range, from the radius the affine square needs too */
-        double R = rad(x);
-        R = R == 0.0 ? 0.0 : up(R);
-        a = x->c - R;
-        b = x->c + R;
-        if (R != 0.0) {
-            a = next_down(a);
-            b = next_up(b);
-        }
-    } else {
-        bounds(x, &a, &b);
-    }
-    if (a >= 0.0) lo = a * a, hi = b * b;
-    else if (b <= 0.0) lo = b * b, hi = a * a;
-    else lo = 0.0, hi = dmax(a * a, b * b);
-    lo = dmax(hdn(lo), 0.0);
-    hi = hup(hi);
     isf_raa r;
+    if (square_lane(&r, x)) {
+        *z = r;
+        return;
+    }
+    double a, b, lo, hi;
+    bounds(x, &a, &b);
+    square_image(a, b, &lo, &hi);
     if (top_in(x)) {
         set_affine_top(&r);
         set_image(&r, lo, hi);
@@ -482,60 +251,6 @@ void isf_raa_square(isf_raa *z, const isf_raa *x) {
 
 /* ---------------------------------------------------------------------------------------------- */
 /* the affine approximation of a non-linear function, piece by piece                              */
-
-enum { LINEAR = 0, CONVEX = 1, CONCAVE = -1 };
-
-/* Bounds of e(x) = f(x) - alpha*(x - c0) collected piece by piece.  Measuring the linear part from c0
- * (the operand's centre) keeps every error term proportional to the cell's radius, not to the size of
- * its coordinates: a planet-sized x with centimetre cells stays tight. */
-typedef struct {
-    double lo, hi;
-} ebounds;
-
-static inline void eb_init(ebounds *e) {
-    e->lo = INFINITY;
-    e->hi = -INFINITY;
-}
-
-/*
- * Extends *e to cover e(x) = f(x) - alpha*(x - c0) for x in [p, q], on which f is convex, concave or
- * linear.  fp = f(p), fq = f(q); for curved pieces a tangent at m in [p, q]: fm = f(m), dm = f'(m).
- * rel: the relative error of every f value used here and of the point kernel's own f; fbound >= |f|
- * on [p, q] (for the point kernel's margin).
- */
-static void piece(ebounds *e, double c0, double p, double q, double alpha, int shape, double fp, double fq, double m,
-                  double fm, double dm, double rel, double fbound) {
-    double sp = p - c0, sq = q - c0; /* each off by at most U times itself */
-    double ap = alpha * sp, aq = alpha * sq;
-    double ep = fp - ap, eq = fq - aq;
-    double errp = (rel + 4 * U) * (fabs(fp) + fabs(ap)) + 2 * U * fabs(ap);
-    double errq = (rel + 4 * U) * (fabs(fq) + fabs(aq)) + 2 * U * fabs(aq);
-    double lo = fmin(ep - errp, eq - errq);
-    double hi = fmax(ep + errp, eq + errq);
-    if (shape != LINEAR) {
-        /* The line through (m, fm) with slope dm, minus alpha*(x - c0), at its extreme over [p, q]:
-         * fm + dm*(x - m) - alpha*(x - c0) = (fm - dm*(m - c0)) + (dm - alpha)*(x - c0). */
-        double sm = m - c0;
-        double dsm = dm * sm;
-        double t0 = fm - dsm;
-        double s = dm - alpha;
-        double tp = s * sp, tq = s * sq;
-        double smax = fmax(fabs(sp), fabs(sq));
-        double err = (rel + 4 * U) * (fabs(fm) + fabs(dsm)) + 2 * U * fabs(dsm) + rel * fabs(dm) * (q - p) +
-                     4 * U * (fabs(dm) + fabs(alpha)) * smax + 4 * U * (fabs(tp) + fabs(tq));
-        if (shape == CONVEX)
-            lo = t0 + fmin(tp, tq) - err; /* convex f lies above its tangents */
-        else
-            hi = t0 + fmax(tp, tq) + err; /* concave f lies below its tangents */
-    }
-    double margin = rel * fbound;
-    lo -= margin;
-    hi += margin;
-    if (!(lo >= -INFINITY)) lo = -INFINITY; /* NaN: make the result top below */
-    if (!(hi <= INFINITY)) hi = INFINITY;
-    if (lo < e->lo) e->lo = lo;
-    if (hi > e->hi) e->hi = hi;
-}
 
 /* Interval [lo, hi] as a value with only the private symbol (hi >= lo, rigorous), its hull [lo, hi]; an
  * infinite end gives an affine top with that hull. */
@@ -559,44 +274,24 @@ static void emit_interval(isf_raa *z, double lo, double hi) {
     *z = r;
 }
 
-/* [lo, hi] widened by rel relative (the libm error of the values and the point kernel's rounding), and
- * by 16 subnormal ulps absolute (below DBL_MIN the error of a libm value is absolute: an ulp of 2^-1074;
- * an absolute DBL_MIN here would double a result near underflow). */
-static inline void widen(double *lo, double *hi, double rel) {
-    if (fabs(*lo) < INFINITY) *lo -= 2 * rel * fabs(*lo) + 0x1p-1070;
-    if (fabs(*hi) < INFINITY) *hi += 2 * rel * fabs(*hi) + 0x1p-1070;
-}
 
-/*
- * z = alpha*(x - x.c) + zeta +- delta, where [e->lo, e->hi] bounds f(x) - alpha*(x - x.c) over x's
- * range (the pieces were measured from c0 = x.c), and the hull [ilo, ihi], a rigorous interval image of
- * f over the same range.
- */
-static void emit(isf_raa *z, const isf_raa *x, double alpha, const ebounds *e, double ilo, double ihi) {
-    double zeta = 0.5 * e->lo + 0.5 * e->hi;
-    double delta = 0.5 * e->hi - 0.5 * e->lo;
-    delta += 2 * U * (fabs(zeta) + fabs(delta)); /* covers the rounding of zeta and delta */
-    isf_raa r;
-    r.c = zeta;
-    r.u = alpha * x->u;
-    r.v = alpha * x->v;
-    r.t = alpha * x->t;
-    finish(&r, fabs(alpha) * x->k + delta, 2);
-    if (!(e->lo > -INFINITY && e->hi < INFINITY) || !isfinite(alpha)) set_affine_top(&r);
-    set_image(&r, ilo, ihi);
-    *z = r;
+/* store_hull where hull_lane cannot (raa_rules.h): a NaN end, or z's affine part top. */
+void isf__raa_store_hull_rare(isf_raa *z, double lo, double hi) {
+    if (lo != lo || hi != hi) {
+        set_top(z);
+        return;
+    }
+    if (lo > hi) lo = -INFINITY, hi = INFINITY; /* (no image: nothing known from it) */
+    if (top_in(z)) {
+        if (lo > -INFINITY && hi < INFINITY) {
+            emit_interval(z, lo, hi);
+            return;
+        }
+        set_affine_top(z);
+    }
+    z->lo = lo;
+    z->hi = hi;
 }
-
-/* z = the hull [lo, hi] alone, for an operand whose affine part is top. */
-static inline void hull_only(isf_raa *z, double lo, double hi) {
-    isf_raa r;
-    set_affine_top(&r);
-    set_image(&r, lo, hi);
-    *z = r;
-}
-
-static inline int tiny_width(double a, double b) { return (b - a) <= 0x1p-20 * (fabs(a) + fabs(b)); }
-static inline double clampd(double x, double lo, double hi) { return x < lo ? lo : (x > hi ? hi : x); }
 
 /* ---------------------------------------------------------------------------------------------- */
 /* reciprocal and division                                                                        */
@@ -666,6 +361,7 @@ void isf_raa_div(isf_raa *z, const isf_raa *x, const isf_raa *y) {
 /* sqrt, exp, log                                                                                 */
 
 void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
+    if (sqrt_lane(z, x)) return;
     double a, b;
     bounds(x, &a, &b);
     if (b <= 0.0) {
@@ -681,14 +377,17 @@ void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
         return;
     }
     ebounds e;
-    eb_init(&e);
     double alpha;
-    if (a >= 0.0) {
-        alpha = 1.0 / (sa + sb); /* the secant (sqrt b - sqrt a)/(b - a), without cancellation */
+    if (a > 0.0) {
+        sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b);
+    } else if (a == 0.0) {
+        alpha = 1.0 / sb; /* the secant from 0 */
         double m = clampd(0.25 / (alpha * alpha), a, b);
         double sm = sqrt(m);
-        piece(&e, x->c, a, b, alpha, CONCAVE, sa, sb, m, sm, 0.5 / sm, 2 * U, sb);
+        eb_init(&e);
+        piece(&e, x->c, a, b, alpha, CONCAVE, 0.0, sb, m, sm, 0.5 / sm, 2 * U, sb);
     } else {
+        eb_init(&e);
         /* Straddles 0: constant 0 on [a, 0], concave on [0, b]; the secant over [a, b]. */
         alpha = sb / (b - a);
         piece(&e, x->c, a, 0.0, alpha, LINEAR, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);

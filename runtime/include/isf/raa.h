@@ -36,7 +36,8 @@
  *
  * These functions are compiled natively, once: the reference interpreter, the runtime and every JIT rAA
  * kernel call them (a kernel is a sequence of calls of these rules; compiler/codegen.cpp says why they
- * are not inlined): there is one implementation of each rule.
+ * are not inlined): there is one implementation of each rule.  The batch forms below run the same
+ * definitions (runtime/internal/raa_rules.h) over many cells at once.
  */
 #ifndef ISF_RAA_H
 #define ISF_RAA_H
@@ -128,6 +129,70 @@ int isf_raa_select_spec(isf_raa *z, const isf_raa *cond, const isf_raa *a, const
                         uint8_t *decided);
 /* An affine form enclosing both a and b (for any values of the shared symbols). */
 void isf_raa_join(isf_raa *z, const isf_raa *a, const isf_raa *b);
+
+/* ---- batches: lanes across cells (runtime/raa_lanes.c) ----
+ * A batch holds up to ISF_LANES values in structure-of-arrays form: lane i is the value {c[i], u[i],
+ * v[i], t[i], k[i], lo[i], hi[i]}.  isf_raa_X_n(n, z, ...) sets lanes 0 to n-1 of z to what isf_raa_X
+ * gives for the same lanes of its operands, the same doubles, and leaves lanes n and above alone (n
+ * from 0 to ISF_LANES).  z must not be one of the operands.  Constants (c of scale, divc, const; the
+ * exponent of powi; a noise's seed and kind) are one for the whole batch.  The frequent rules (add,
+ * sub, neg, scale, mul, square, sqrt) run their common case as vector code across the lanes and the
+ * full rule on the lanes it does not cover; the others run the rule lane by lane. */
+#define ISF_LANES 16
+typedef struct isf_raa_lanes {
+    double c[ISF_LANES], u[ISF_LANES], v[ISF_LANES], t[ISF_LANES], k[ISF_LANES], lo[ISF_LANES], hi[ISF_LANES];
+} isf_raa_lanes;
+void isf_raa_lane_get(const isf_raa_lanes *b, int i, isf_raa *x);
+void isf_raa_lane_set(isf_raa_lanes *b, int i, const isf_raa *x);
+/* The vector code the batch forms run: ISF_LANES_BASELINE (the architecture's baseline: SSE2 on
+ * x86-64) or ISF_LANES_AVX2 (chosen at start where the CPU has it).  isf_raa_lanes_use(isa) picks one
+ * (tests run both) and returns the one in effect: the baseline where the CPU lacks the other. */
+#define ISF_LANES_BASELINE 0
+#define ISF_LANES_AVX2 1
+int isf_raa_lanes_isa(void);
+int isf_raa_lanes_use(int isa);
+
+void isf_raa_const_n(int n, isf_raa_lanes *z, double c);
+void isf_raa_var_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_add_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_sub_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_mul_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_div_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_pow_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_min_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_max_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_lt_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_le_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_gt_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_ge_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_eq_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_ne_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_and_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_or_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
+void isf_raa_neg_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_square_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_sqrt_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_recip_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_exp_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_log_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_sin_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_cos_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_abs_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_floor_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_fract_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_not_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
+void isf_raa_scale_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, double c);
+void isf_raa_divc_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, double c);
+void isf_raa_powi_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, int e);
+void isf_raa_select_n(int n, isf_raa_lanes *z, const isf_raa_lanes *cond, const isf_raa_lanes *a, const isf_raa_lanes *b);
+/* Specialised kernels: state and decided hold one byte a lane (the lane's choice of this node); the
+ * return value counts the lanes that decided here. */
+int isf_raa_min_spec_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const uint8_t *state,
+                       uint8_t *decided);
+int isf_raa_max_spec_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const uint8_t *state,
+                       uint8_t *decided);
+int isf_raa_select_spec_n(int n, isf_raa_lanes *z, const isf_raa_lanes *cond, const isf_raa_lanes *a,
+                          const isf_raa_lanes *b, const uint8_t *state, uint8_t *decided);
 
 #ifdef __cplusplus
 }

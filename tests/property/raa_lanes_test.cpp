@@ -1,0 +1,258 @@
+// The batch forms of the rAA rules (isf/raa.h, "batches"; runtime/raa_lanes.c) against the rules one value
+// at a time: every lane of a batch must hold the doubles the rule gives for that lane alone (NaN compares
+// as NaN, whatever its bits; every other double bit for bit, so -0 and +0 differ), and lanes past the
+// batch's size must be left alone.  Batches of every size from 1 to ISF_LANES (ragged tails), each lane of
+// a different kind (ordinary, exact, informative hull, half-line, affine top with a finite hull, top,
+// overflowing, straddling zero, tiny, huge), for the baseline code and, where the CPU has it, AVX2.
+#include <catch2/catch.hpp>
+
+#include "isf/raa.h"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+bool same_double(double a, double b) {
+    if (std::isnan(a) && std::isnan(b)) return true;
+    return std::memcmp(&a, &b, sizeof a) == 0;
+}
+bool same_raa(const isf_raa& a, const isf_raa& b) {
+    return same_double(a.c, b.c) && same_double(a.u, b.u) && same_double(a.v, b.v) && same_double(a.t, b.t) &&
+           same_double(a.k, b.k) && same_double(a.lo, b.lo) && same_double(a.hi, b.hi);
+}
+std::string text(const isf_raa& x) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf, "{c %a, u %a, v %a, t %a, k %a, hull [%a, %a]}", x.c, x.u, x.v, x.t, x.k, x.lo, x.hi);
+    return buf;
+}
+
+// A value of one of many kinds; hulls are made by the rules themselves, so they are the ones kernels see.
+struct Gen {
+    std::mt19937_64 rng;
+    explicit Gen(uint64_t seed) : rng(seed) {}
+    double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
+    int pick(int n) { return int(rng() % uint64_t(n)); }
+    isf_raa affine(double scale, double width) {
+        isf_raa x;
+        isf_raa_make(&x, uni(-scale, scale), uni(-width, width), uni(-width, width), uni(-width, width), uni(0, width / 4));
+        return x;
+    }
+    isf_raa value() {
+        isf_raa x, y;
+        switch (pick(14)) {
+        case 0: return affine(2, 0.1);
+        case 1: return affine(1e3, 1e-6);
+        case 2: isf_raa_const(&x, uni(-5, 5)); return x;
+        case 3: isf_raa_const(&x, 0.0); return x;
+        case 4: x = affine(1, 0.5); isf_raa_square(&y, &x); return y; // a hull that knows the sign
+        case 5: x = affine(3, 0.2); isf_raa_sqrt(&y, &x); return y;
+        case 6: x = affine(400, 50); isf_raa_exp(&y, &x); return y; // overflow: a half-line
+        case 7: x = affine(1, 0.5); isf_raa_exp(&y, &x); return y;
+        case 8: isf_raa_top(&x); return x;
+        case 9: isf_raa_make(&x, 1e307, 1e307, -1e307, 0, 0); return x; // near overflow
+        case 10: return affine(0.1, 0.3);                               // straddles zero
+        case 11: isf_raa_make(&x, uni(-1e-300, 1e-300), 1e-310, 0, 0, 0); return x;
+        case 12: x = affine(1, 1); y = affine(1, 1); isf_raa_max(&x, &x, &y); return x; // max's hull
+        default: x = affine(2, 2); isf_raa_abs(&y, &x); return y;
+        }
+    }
+};
+
+void fill(isf_raa_lanes& b, const std::vector<isf_raa>& v) {
+    for (size_t i = 0; i < v.size(); i++) isf_raa_lane_set(&b, int(i), &v[i]);
+}
+// lanes past n: a pattern that no rule writes
+void canary(isf_raa_lanes& b, int n) {
+    isf_raa c = {-1234.5, 3.25, -7.0, 11.0, 0.125, -99.0, 99.0};
+    for (int i = n; i < ISF_LANES; i++) isf_raa_lane_set(&b, i, &c);
+}
+bool canary_intact(const isf_raa_lanes& b, int n) {
+    isf_raa c = {-1234.5, 3.25, -7.0, 11.0, 0.125, -99.0, 99.0}, x;
+    for (int i = n; i < ISF_LANES; i++) {
+        isf_raa_lane_get(&b, i, &x);
+        if (!same_raa(x, c)) return false;
+    }
+    return true;
+}
+
+using Scalar = std::function<int(isf_raa*, const isf_raa*, const isf_raa*, const isf_raa*, const uint8_t*, uint8_t*)>;
+using Batch = std::function<int(int, isf_raa_lanes*, const isf_raa_lanes*, const isf_raa_lanes*, const isf_raa_lanes*,
+                                const uint8_t*, uint8_t*)>;
+struct Op {
+    std::string name;
+    int arity;
+    Scalar scalar;
+    Batch batch;
+};
+
+#define U1(NAME)                                                                                                   \
+    Op {                                                                                                           \
+        #NAME, 1, [](isf_raa* z, const isf_raa* x, const isf_raa*, const isf_raa*, const uint8_t*, uint8_t*) {      \
+            isf_raa_##NAME(z, x);                                                                                  \
+            return 0;                                                                                              \
+        },                                                                                                         \
+            [](int n, isf_raa_lanes* z, const isf_raa_lanes* x, const isf_raa_lanes*, const isf_raa_lanes*,         \
+               const uint8_t*, uint8_t*) {                                                                         \
+                isf_raa_##NAME##_n(n, z, x);                                                                       \
+                return 0;                                                                                          \
+            }                                                                                                      \
+    }
+#define B2(NAME)                                                                                                   \
+    Op {                                                                                                           \
+        #NAME, 2, [](isf_raa* z, const isf_raa* x, const isf_raa* y, const isf_raa*, const uint8_t*, uint8_t*) {    \
+            isf_raa_##NAME(z, x, y);                                                                               \
+            return 0;                                                                                              \
+        },                                                                                                         \
+            [](int n, isf_raa_lanes* z, const isf_raa_lanes* x, const isf_raa_lanes* y, const isf_raa_lanes*,       \
+               const uint8_t*, uint8_t*) {                                                                         \
+                isf_raa_##NAME##_n(n, z, x, y);                                                                    \
+                return 0;                                                                                          \
+            }                                                                                                      \
+    }
+#define C1(NAME, C)                                                                                                \
+    Op {                                                                                                           \
+        #NAME "(" #C ")", 1,                                                                                       \
+            [](isf_raa* z, const isf_raa* x, const isf_raa*, const isf_raa*, const uint8_t*, uint8_t*) {           \
+                isf_raa_##NAME(z, x, C);                                                                           \
+                return 0;                                                                                          \
+            },                                                                                                     \
+            [](int n, isf_raa_lanes* z, const isf_raa_lanes* x, const isf_raa_lanes*, const isf_raa_lanes*,         \
+               const uint8_t*, uint8_t*) {                                                                         \
+                isf_raa_##NAME##_n(n, z, x, C);                                                                    \
+                return 0;                                                                                          \
+            }                                                                                                      \
+    }
+#define S2(NAME)                                                                                                   \
+    Op {                                                                                                           \
+        #NAME "_spec", 2,                                                                                          \
+            [](isf_raa* z, const isf_raa* x, const isf_raa* y, const isf_raa*, const uint8_t* st, uint8_t* dec) {  \
+                return isf_raa_##NAME##_spec(z, x, y, st, dec);                                                    \
+            },                                                                                                     \
+            [](int n, isf_raa_lanes* z, const isf_raa_lanes* x, const isf_raa_lanes* y, const isf_raa_lanes*,       \
+               const uint8_t* st, uint8_t* dec) { return isf_raa_##NAME##_spec_n(n, z, x, y, st, dec); }           \
+    }
+
+std::vector<Op> ops() {
+    return {
+        B2(add), B2(sub), B2(mul), B2(div), B2(pow), B2(min), B2(max), B2(lt), B2(le), B2(gt), B2(ge), B2(eq), B2(ne),
+        B2(and), B2(or), U1(neg), U1(square), U1(sqrt), U1(recip), U1(exp), U1(log), U1(sin), U1(cos), U1(abs),
+        U1(floor), U1(fract), U1(not), U1(var), C1(scale, 0.5), C1(scale, -3.0), C1(scale, 0.0), C1(scale, 1e300),
+        C1(scale, INFINITY), C1(scale, NAN), C1(divc, 7.0), C1(divc, -0.25), C1(divc, 0.0), C1(powi, 3), C1(powi, -2),
+        C1(powi, 0), S2(min), S2(max),
+        Op{"select", 3,
+           [](isf_raa* z, const isf_raa* c, const isf_raa* a, const isf_raa* b, const uint8_t*, uint8_t*) {
+               isf_raa_select(z, c, a, b);
+               return 0;
+           },
+           [](int n, isf_raa_lanes* z, const isf_raa_lanes* c, const isf_raa_lanes* a, const isf_raa_lanes* b,
+              const uint8_t*, uint8_t*) {
+               isf_raa_select_n(n, z, c, a, b);
+               return 0;
+           }},
+        Op{"select_spec", 3,
+           [](isf_raa* z, const isf_raa* c, const isf_raa* a, const isf_raa* b, const uint8_t* st, uint8_t* dec) {
+               return isf_raa_select_spec(z, c, a, b, st, dec);
+           },
+           [](int n, isf_raa_lanes* z, const isf_raa_lanes* c, const isf_raa_lanes* a, const isf_raa_lanes* b,
+              const uint8_t* st, uint8_t* dec) { return isf_raa_select_spec_n(n, z, c, a, b, st, dec); }},
+    };
+}
+
+// A condition for select: a comparison's tri-state, or any value.
+isf_raa condition(Gen& g) {
+    isf_raa x = g.value(), y = g.value(), r;
+    if (g.pick(4) == 0) return x;
+    isf_raa_lt(&r, &x, &y);
+    return r;
+}
+
+void check_isa(int isa) {
+    Gen g(0x1a2e5 + uint64_t(isa));
+    for (const Op& op : ops()) {
+        for (int round = 0; round < 40; round++) {
+            for (int n = 0; n <= ISF_LANES; n++) {
+                std::vector<isf_raa> in[3];
+                std::vector<uint8_t> state(ISF_LANES), dec_s(ISF_LANES), dec_b(ISF_LANES);
+                for (int i = 0; i < n; i++) {
+                    bool cond = op.name.rfind("select", 0) == 0;
+                    in[0].push_back(cond ? condition(g) : g.value());
+                    in[1].push_back(g.value());
+                    in[2].push_back(g.value());
+                    // one lane in four a copy of its neighbour: equal operands (x - x, min(x, x))
+                    if (i > 0 && g.pick(4) == 0) in[1][size_t(i)] = in[0][size_t(i)];
+                    state[size_t(i)] = uint8_t(g.pick(3));
+                    dec_s[size_t(i)] = dec_b[size_t(i)] = uint8_t(7);
+                }
+                isf_raa_lanes b[3], z;
+                for (int j = 0; j < 3; j++) {
+                    canary(b[j], 0);
+                    fill(b[j], in[j]);
+                }
+                canary(z, 0);
+                int count_b = op.batch(n, &z, &b[0], &b[1], &b[2], state.data(), dec_b.data());
+                int count_s = 0;
+                INFO(op.name << ", batch of " << n << ", round " << round << ", isa " << isa);
+                for (int i = 0; i < n; i++) {
+                    isf_raa want, got;
+                    count_s += op.scalar(&want, &in[0][size_t(i)], &in[1][size_t(i)], &in[2][size_t(i)], &state[size_t(i)],
+                                         &dec_s[size_t(i)]);
+                    isf_raa_lane_get(&z, i, &got);
+                    if (!same_raa(want, got)) {
+                        INFO("lane " << i << ": operands " << text(in[0][size_t(i)]) << ", " << text(in[1][size_t(i)]) << ", "
+                                     << text(in[2][size_t(i)]));
+                        INFO("alone " << text(want) << ", in the batch " << text(got));
+                        FAIL("a lane differs");
+                    }
+                }
+                REQUIRE(count_b == count_s);
+                REQUIRE(dec_b == dec_s);
+                REQUIRE(canary_intact(z, n));
+            }
+        }
+    }
+}
+
+} // namespace
+
+TEST_CASE("rAA batches: every lane is the rule alone, baseline code", "[property][raa][lanes]") {
+    REQUIRE(isf_raa_lanes_use(ISF_LANES_BASELINE) == ISF_LANES_BASELINE);
+    check_isa(ISF_LANES_BASELINE);
+    isf_raa_lanes_use(ISF_LANES_AVX2); // (back to the CPU's best)
+}
+
+TEST_CASE("rAA batches: every lane is the rule alone, AVX2 code", "[property][raa][lanes]") {
+    if (isf_raa_lanes_use(ISF_LANES_AVX2) != ISF_LANES_AVX2) {
+        WARN("this CPU has no AVX2: only the baseline code is tested here");
+        return;
+    }
+    check_isa(ISF_LANES_AVX2);
+}
+
+TEST_CASE("rAA batches: a lane's common case and the full rule meet", "[property][raa][lanes]") {
+    // batches where every lane is ordinary (the vector path) and where one lane in the middle is top (the
+    // rest of the batch stays on the vector path; the top lane takes the full rule)
+    Gen g(77);
+    for (int round = 0; round < 200; round++) {
+        std::vector<isf_raa> x, y;
+        for (int i = 0; i < ISF_LANES; i++) x.push_back(g.affine(2, 0.1)), y.push_back(g.affine(2, 0.1));
+        int odd = g.pick(ISF_LANES);
+        if (round % 2) isf_raa_top(&x[size_t(odd)]);
+        isf_raa_lanes bx, by, z;
+        fill(bx, x);
+        fill(by, y);
+        isf_raa_add_n(ISF_LANES, &z, &bx, &by);
+        for (int i = 0; i < ISF_LANES; i++) {
+            isf_raa want, got;
+            isf_raa_add(&want, &x[size_t(i)], &y[size_t(i)]);
+            isf_raa_lane_get(&z, i, &got);
+            REQUIRE(same_raa(want, got));
+            if (round % 2 && i == odd) REQUIRE(isf_raa_is_top(&got));
+        }
+    }
+}
