@@ -142,6 +142,7 @@ DescriptorTypes descriptor_types(llvm::LLVMContext& ctx) {
                                              ptr, ptr,            // param_names, param_defaults
                                              t.scene,             // scene
                                              ptr, ptr, ptr, ptr,  // point_spec, raa_spec, value_spec, prune
+                                             ptr, ptr,            // raa_batch, raa_batch_spec
                                          },
                                          "struct.isf_aot_surface");
     t.prune = llvm::StructType::create(ctx, {i32, i32, i32, ptr, ptr}, "struct.isf_prune_info");
@@ -167,6 +168,7 @@ std::string check_layout(const llvm::DataLayout& dl, const DescriptorTypes& t) {
         offsetof(isf_aot_surface, param_defaults), offsetof(isf_aot_surface, scene),
         offsetof(isf_aot_surface, point_spec),  offsetof(isf_aot_surface, raa_spec),
         offsetof(isf_aot_surface, value_spec),  offsetof(isf_aot_surface, prune),
+        offsetof(isf_aot_surface, raa_batch),   offsetof(isf_aot_surface, raa_batch_spec),
     };
     const size_t prune_offsets[] = {
         offsetof(isf_prune_info, nodes),    offsetof(isf_prune_info, output), offsetof(isf_prune_info, nchoices),
@@ -242,11 +244,12 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
                   dbl(sc.bounds_radius), vec3(sc.bounds_min), vec3(sc.bounds_max)});
     // the specialised kernels and the graph's choices, when it has some
     llvm::Constant* null = llvm::ConstantPointerNull::get(ptr);
-    llvm::Constant *point_spec = null, *raa_spec = null, *value_spec = null, *prune_info = null;
+    llvm::Constant *point_spec = null, *raa_spec = null, *value_spec = null, *prune_info = null, *raa_batch_spec = null;
     if (!prune.empty() && !names.raa_spec.empty()) {
         point_spec = m.getFunction(names.point_spec);
         raa_spec = m.getFunction(names.raa_spec);
         value_spec = m.getFunction(names.value_spec);
+        raa_batch_spec = m.getFunction(names.raa_batch_spec);
         std::vector<llvm::Constant*> args, choices;
         for (uint32_t a : prune.args) args.push_back(u32(a));
         for (const isf_choice& c : prune.choices)
@@ -263,7 +266,8 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
     llvm::Constant* desc = llvm::ConstantStruct::get(
         t.surface, {u32(ISF_AOT_ABI), u32(n), string_constant(m, opt.name), string_constant(m, opt.source),
                     m.getFunction(names.point), m.getFunction(names.raa), m.getFunction(names.value), names_array,
-                    defaults_array, scene, point_spec, raa_spec, value_spec, prune_info});
+                    defaults_array, scene, point_spec, raa_spec, value_spec, prune_info, m.getFunction(names.raa_batch),
+                    raa_batch_spec});
     auto* gv = new llvm::GlobalVariable(m, t.surface, true, llvm::GlobalValue::ExternalLinkage, desc, "isf_aot_" + opt.name);
     gv->setAlignment(llvm::Align(8));
 }
@@ -288,10 +292,11 @@ bool compile_aot(const Graph& g, const Scene& scene, const AotOptions& opt, std:
     if (!tm_fast) return false;
 
     const std::string prefix = "isf_aot_" + opt.name;
-    KernelNames names{prefix + "_point", prefix + "_raa", prefix + "_value", {}, {}, {}};
+    KernelNames names{prefix + "_point", prefix + "_raa", prefix + "_value", {}, {}, {}, prefix + "_raa_batch", {}};
     PruneTable prune = prune_table(g);
     if (!prune.empty())
-        names.point_spec = prefix + "_point_spec", names.raa_spec = prefix + "_raa_spec", names.value_spec = prefix + "_value_spec";
+        names.point_spec = prefix + "_point_spec", names.raa_spec = prefix + "_raa_spec", names.value_spec = prefix + "_value_spec",
+        names.raa_batch_spec = prefix + "_raa_batch_spec";
     llvm::LLVMContext ctx;
     auto m = build_kernels(ctx, g, names, err, &prune);
     if (!m) return false;

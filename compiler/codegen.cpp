@@ -558,6 +558,174 @@ class RaaGen {
     }
 };
 
+
+// The batched rAA kernel (isf_raa_batch_fn): each node is a call of its rule's batch form on ISF_LANES
+// lanes (isf_raa_X_n, runtime/raa_lanes.c) in a stack slot of lanes; a slot is reused once the last
+// node reading it is done (a node never gets the slot of its own operand: the batch forms require it).
+class RaaBatchGen {
+  public:
+    RaaBatchGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
+
+    // The batched kernel (isf_raa_batch_fn), or with a table its specialised form
+    // (isf_raa_batch_spec_fn: one specialisation for every lane).
+    void build(const std::string& name, const PruneTable* pt = nullptr) {
+        llvm::Type* ptr = b_.getPtrTy();
+        llvm::Type* i8 = b_.getInt8Ty();
+        llvm::Type* i32 = b_.getInt32Ty();
+        llvm::Type* dbl = b_.getDoubleTy();
+        lanes_ty_ = llvm::ArrayType::get(dbl, kRaaDoubles * ISF_LANES);
+        auto* fty = pt ? llvm::FunctionType::get(i32, {i32, ptr, ptr, ptr, ptr, ptr}, false)
+                       : llvm::FunctionType::get(b_.getVoidTy(), {i32, ptr, ptr, ptr}, false);
+        llvm::Function* fn = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
+        fn->addFnAttr(llvm::Attribute::NoUnwind);
+        for (unsigned k = 1; k < fn->arg_size(); k++) fn->getArg(k)->addAttr(llvm::Attribute::NoAlias);
+        n_ = fn->getArg(0);
+        llvm::Value* xyz = fn->getArg(1);
+        llvm::Value* params = fn->getArg(2);
+        llvm::Value* out = fn->getArg(pt ? 5 : 3);
+        b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn));
+        llvm::Value *choice = nullptr, *live = nullptr, *decided = nullptr, *count = nullptr, *state = nullptr;
+        if (pt) {
+            choice = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(3), 0), "choice");
+            live = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(3), 1), "live");
+            decided = fn->getArg(4);
+            count = b_.CreateAlloca(i32, nullptr, "count");
+            b_.CreateStore(b_.getInt32(0), count);
+            state = b_.CreateAlloca(llvm::ArrayType::get(i8, ISF_LANES), nullptr, "state"); // a choice's byte, every lane
+        }
+        constexpr uint32_t kNoGuard = 0xFFFFFFFFu;
+        uint32_t open = kNoGuard;
+        llvm::BasicBlock* done = nullptr;
+        size_t n = g_.size();
+        std::vector<uint32_t> last(n, 0);
+        for (uint32_t i = 0; i < n; i++)
+            for (int k = 0; k < op_arity(g_.nodes[i].op); k++) last[arg(g_.nodes[i], k)] = i;
+        last[g_.outputs[0]] = uint32_t(n); // (read at the end)
+        std::vector<llvm::Value*> slot(n, nullptr), free;
+        for (uint32_t i = 0; i < n; i++) {
+            const Node& nd = g_.nodes[i];
+            if (free.empty()) { // (in the entry block: slots are the function's, whatever branch is open)
+                llvm::IRBuilder<> eb(&fn->getEntryBlock(), fn->getEntryBlock().begin());
+                free.push_back(eb.CreateAlloca(lanes_ty_, nullptr, "s"));
+            }
+            slot[i] = free.back();
+            free.pop_back();
+            int ar = op_arity(nd.op);
+            llvm::Value* a = ar > 0 ? slot[nd.a] : nullptr;
+            llvm::Value* bb = ar > 1 ? slot[nd.b] : nullptr;
+            llvm::Value* cc = ar > 2 ? slot[nd.c] : nullptr;
+            // (a guarded node's slot holds what it held where the node is dead: only dead nodes read it)
+            uint32_t gd = pt && pt->prunable[i] ? pt->guard[i] : kNoGuard;
+            if (gd != open) { // one test of spec->live for a run of nodes with the same guard
+                if (done) {
+                    b_.CreateBr(done);
+                    b_.SetInsertPoint(done);
+                    done = nullptr;
+                }
+                open = gd;
+                if (gd != kNoGuard) {
+                    llvm::BasicBlock* body = llvm::BasicBlock::Create(ctx_, "live", fn);
+                    done = llvm::BasicBlock::Create(ctx_, "next", fn);
+                    llvm::Value* l = b_.CreateLoad(i8, b_.CreateConstGEP1_32(i8, live, gd / 8));
+                    l = b_.CreateAnd(l, b_.getInt8(uint8_t(1u << (gd % 8))));
+                    b_.CreateCondBr(b_.CreateICmpNE(l, b_.getInt8(0)), body, done);
+                    b_.SetInsertPoint(body);
+                }
+            }
+            if (pt && pt->choice_of[i] >= 0) {
+                // every lane's byte of the choice: the specialisation's; the lanes' decisions go to
+                // decided[j * ISF_LANES + lane]
+                int j = pt->choice_of[i];
+                llvm::Value* st = b_.CreateLoad(i8, b_.CreateConstGEP1_32(i8, choice, j));
+                b_.CreateMemSet(state, st, ISF_LANES, llvm::MaybeAlign(1));
+                llvm::Value* dec = b_.CreateConstGEP1_32(i8, decided, j * ISF_LANES);
+                const char* sym = nd.op == Op::Min ? "isf_raa_min_spec_n" : nd.op == Op::Max ? "isf_raa_max_spec_n" : "isf_raa_select_spec_n";
+                llvm::Value* r = nd.op == Op::Select ? call_i32(sym, {n_, slot[i], a, bb, cc, state, dec})
+                                                     : call_i32(sym, {n_, slot[i], a, bb, state, dec});
+                b_.CreateStore(b_.CreateAdd(b_.CreateLoad(i32, count), r), count);
+            } else {
+                node(nd, slot[i], a, bb, cc, xyz, params);
+            }
+            for (int k = 0; k < ar; k++) {
+                uint32_t a = arg(nd, k);
+                bool dup = false;
+                for (int j = 0; j < k; j++) dup |= arg(nd, j) == a;
+                if (!dup && last[a] == i) free.push_back(slot[a]);
+            }
+            if (last[i] == 0 && i != g_.outputs[0]) free.push_back(slot[i]); // (read by nothing)
+        }
+        if (done) {
+            b_.CreateBr(done);
+            b_.SetInsertPoint(done);
+        }
+        b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot[g_.outputs[0]], llvm::MaybeAlign(8),
+                        8 * kRaaDoubles * ISF_LANES);
+        if (pt) b_.CreateRet(b_.CreateLoad(i32, count));
+        else b_.CreateRetVoid();
+    }
+
+  private:
+    llvm::Module& m_;
+    llvm::LLVMContext& ctx_;
+    llvm::IRBuilder<> b_;
+    const Graph& g_;
+    llvm::Type* lanes_ty_ = nullptr;
+    llvm::Value* n_ = nullptr;
+
+    static uint32_t arg(const Node& nd, int k) { return k == 0 ? nd.a : k == 1 ? nd.b : nd.c; }
+    llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
+
+    void node(const Node& nd, llvm::Value* z, llvm::Value* a, llvm::Value* bb, llvm::Value* cc, llvm::Value* xyz,
+              llvm::Value* params) {
+        llvm::Type* dbl = b_.getDoubleTy();
+        switch (raa_form(g_, nd)) {
+        case RaaForm::ScaleB: call("isf_raa_scale_n", {n_, z, a, c(g_.nodes[nd.b].value)}); return;
+        case RaaForm::ScaleA: call("isf_raa_scale_n", {n_, z, bb, c(g_.nodes[nd.a].value)}); return;
+        case RaaForm::DivC: call("isf_raa_divc_n", {n_, z, a, c(g_.nodes[nd.b].value)}); return;
+        case RaaForm::Generic: break;
+        }
+        switch (nd.op) {
+        case Op::Const: call("isf_raa_const_n", {n_, z, c(nd.value)}); break;
+        case Op::BConst: call("isf_raa_exact_n", {n_, z, c(nd.value)}); break;
+        case Op::Param:
+            call("isf_raa_const_n", {n_, z, b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, params, nd.iarg))});
+            break;
+        case Op::VarX:
+        case Op::VarY:
+        case Op::VarZ:
+            call("isf_raa_var_n", {n_, z, b_.CreateConstGEP1_32(lanes_ty_, xyz, int(nd.op) - int(Op::VarX))});
+            break;
+        case Op::PowI: call("isf_raa_powi_n", {n_, z, a, b_.getInt32(nd.iarg)}); break;
+        case Op::Perlin: call("isf_raa_perlin_n", {n_, z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
+        case Op::Sparse: call("isf_raa_sparse_n", {n_, z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
+        case Op::Worley: call("isf_raa_worley_n", {n_, z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.iarg)}); break;
+        case Op::Fractal:
+            call("isf_raa_fractal_n", {n_, z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value),
+                                       c(nd.value2), b_.getInt32(nd.iarg)});
+            break;
+        default: {
+            std::string sym = std::string(op_raa_symbol(nd.op)) + "_n";
+            int ar = op_arity(nd.op);
+            if (ar == 1) call(sym, {n_, z, a});
+            else if (ar == 2) call(sym, {n_, z, a, bb});
+            else call(sym, {n_, z, a, bb, cc});
+        }
+        }
+    }
+    llvm::Value* call(const std::string& sym, std::initializer_list<llvm::Value*> args, llvm::Type* ret = nullptr) {
+        llvm::Function* f = m_.getFunction(sym);
+        if (!f) {
+            std::vector<llvm::Type*> tys;
+            for (llvm::Value* v : args) tys.push_back(v->getType());
+            f = llvm::Function::Create(llvm::FunctionType::get(ret ? ret : b_.getVoidTy(), tys, false),
+                                       llvm::Function::ExternalLinkage, sym, m_);
+        }
+        return b_.CreateCall(f, args);
+    }
+    llvm::Value* call_i32(const std::string& sym, std::initializer_list<llvm::Value*> args) {
+        return call(sym, args, b_.getInt32Ty());
+    }
+};
 } // namespace
 
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
@@ -566,10 +734,12 @@ std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph&
     if (!names.point.empty()) PointGen(*m, g).build(names.point);
     if (!names.value.empty()) PointGen(*m, g).build_value(names.value);
     if (!names.raa.empty()) RaaGen(*m, g).build(names.raa);
+    if (!names.raa_batch.empty()) RaaBatchGen(*m, g).build(names.raa_batch);
     if (prune && !prune->empty()) {
         if (!names.point_spec.empty()) PointGen(*m, g).build(names.point_spec, prune);
         if (!names.value_spec.empty()) PointGen(*m, g).build_value(names.value_spec, prune);
         if (!names.raa_spec.empty()) RaaGen(*m, g).build(names.raa_spec, prune);
+        if (!names.raa_batch_spec.empty()) RaaBatchGen(*m, g).build(names.raa_batch_spec, prune);
     }
     // libm calls stay calls, with the semantics the interpreter sees
     for (llvm::Function& f : *m)

@@ -18,6 +18,9 @@ struct KernelNames {
     std::string value = "isf_kernel_value";
     // The specialised kernels (isf/kernel.h), made when these are set and the graph has choices.
     std::string point_spec, raa_spec, value_spec;
+    // The batched rAA kernel (isf_raa_batch_fn), made when set; its specialised form
+    // (isf_raa_batch_spec_fn) when set and the graph has choices.
+    std::string raa_batch, raa_batch_spec;
 };
 struct PruneTable;
 

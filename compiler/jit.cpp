@@ -86,6 +86,13 @@ std::unique_ptr<Jit> Jit::create(std::string& err, Cpu cpu) {
     RULE(fract) RULE(lt) RULE(le) RULE(gt) RULE(ge) RULE(eq) RULE(ne) RULE(and) RULE(or) RULE(not) RULE(select)
     RULE(perlin) RULE(sparse) RULE(worley) RULE(fractal) RULE(min_choice) RULE(max_choice) RULE(select_choice) RULE(min_spec) RULE(max_spec) RULE(select_spec)
 #undef RULE
+#define BATCH(name) def("isf_raa_" #name "_n", &isf_raa_##name##_n);
+    BATCH(const) BATCH(exact) BATCH(var) BATCH(scale) BATCH(divc) BATCH(powi) BATCH(neg) BATCH(add) BATCH(sub) BATCH(mul)
+    BATCH(div) BATCH(square) BATCH(pow) BATCH(sqrt) BATCH(exp) BATCH(log) BATCH(sin) BATCH(cos) BATCH(abs) BATCH(min)
+    BATCH(max) BATCH(floor) BATCH(fract) BATCH(lt) BATCH(le) BATCH(gt) BATCH(ge) BATCH(eq) BATCH(ne) BATCH(and) BATCH(or)
+    BATCH(not) BATCH(select) BATCH(perlin) BATCH(sparse) BATCH(worley) BATCH(fractal) BATCH(min_spec) BATCH(max_spec)
+    BATCH(select_spec)
+#undef BATCH
     def("isf_perlin", &isf_perlin);
     def("isf_sparse", &isf_sparse);
     def("isf_worley", &isf_worley);
@@ -108,7 +115,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     auto t0 = std::chrono::steady_clock::now();
     uint64_t id = impl_->next++;
     KernelNames names{"isf_kernel_point_" + std::to_string(id), "isf_kernel_raa_" + std::to_string(id),
-                      "isf_kernel_value_" + std::to_string(id), {}, {}, {}};
+                      "isf_kernel_value_" + std::to_string(id), {}, {}, {}, "isf_kernel_raa_batch_" + std::to_string(id), {}};
     std::shared_ptr<const PruneTable> prune;
     if (opt.prune) {
         auto t = std::make_shared<PruneTable>(prune_table(g));
@@ -117,6 +124,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
             names.point_spec = "isf_kernel_point_spec_" + std::to_string(id);
             names.raa_spec = "isf_kernel_raa_spec_" + std::to_string(id);
             names.value_spec = "isf_kernel_value_spec_" + std::to_string(id);
+            names.raa_batch_spec = "isf_kernel_raa_batch_spec_" + std::to_string(id);
         }
     }
     // Three modules: the plain kernels; the specialised point and value kernels; the specialised rAA
@@ -124,11 +132,11 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     // compiled at O1 without backend optimisation (codegen.hpp, kFastCodegenSpecNodes).
     auto ctx = std::make_unique<llvm::LLVMContext>();
     KernelNames plain = names, spec_pv, spec_raa;
-    plain.point_spec.clear(), plain.raa_spec.clear(), plain.value_spec.clear();
-    spec_pv.point.clear(), spec_pv.raa.clear(), spec_pv.value.clear();
+    plain.point_spec.clear(), plain.raa_spec.clear(), plain.value_spec.clear(), plain.raa_batch_spec.clear();
+    spec_pv.point.clear(), spec_pv.raa.clear(), spec_pv.value.clear(), spec_pv.raa_batch.clear();
     spec_raa = spec_pv;
     spec_pv.point_spec = names.point_spec, spec_pv.value_spec = names.value_spec;
-    spec_raa.raa_spec = names.raa_spec;
+    spec_raa.raa_spec = names.raa_spec, spec_raa.raa_batch_spec = names.raa_batch_spec;
     auto m = build_kernels(*ctx, g, plain, err);
     if (!m) return false;
     std::unique_ptr<llvm::Module> mpv, mraa;
@@ -183,8 +191,14 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         err = "JIT lookup: " + llvm::toString(v.takeError());
         return false;
     }
+    auto rb = impl_->jit->lookup(names.raa_batch);
+    if (!rb) {
+        err = "JIT lookup: " + llvm::toString(rb.takeError());
+        return false;
+    }
     out = Kernels{};
     out.point = p->toPtr<isf_point_fn>();
+    out.raa_batch = rb->toPtr<isf_raa_batch_fn>();
     out.raa = r->toPtr<isf_raa_fn>();
     out.value = v->toPtr<isf_value_fn>();
     out.handle = id;
@@ -192,16 +206,19 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         auto ps = impl_->jit->lookup(names.point_spec);
         auto rs = impl_->jit->lookup(names.raa_spec);
         auto vs = impl_->jit->lookup(names.value_spec);
-        if (!ps || !rs || !vs) {
+        auto rbs = impl_->jit->lookup(names.raa_batch_spec);
+        if (!ps || !rs || !vs || !rbs) {
             err = "JIT lookup of the specialised kernels failed";
             if (!ps) llvm::consumeError(ps.takeError());
             if (!rs) llvm::consumeError(rs.takeError());
             if (!vs) llvm::consumeError(vs.takeError());
+            if (!rbs) llvm::consumeError(rbs.takeError());
             return false;
         }
         out.point_spec = ps->toPtr<isf_point_spec_fn>();
         out.raa_spec = rs->toPtr<isf_raa_spec_fn>();
         out.value_spec = vs->toPtr<isf_value_spec_fn>();
+        out.raa_batch_spec = rbs->toPtr<isf_raa_batch_spec_fn>();
         out.prune = prune;
         out.prune_info = prune->info();
     }

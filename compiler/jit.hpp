@@ -22,12 +22,14 @@ struct Kernels {
     isf_point_fn point = nullptr;
     isf_raa_fn raa = nullptr;
     isf_value_fn value = nullptr; // the point kernel's value alone
+    isf_raa_batch_fn raa_batch = nullptr; // the rAA kernel over a batch of cells
     uint64_t handle = 0;          // for Jit::release
     // The specialised kernels and the graph's choices (isf/kernel.h, prune.hpp); null when the graph
     // has no choice (min, max, select) or JitOptions::prune is off.
     isf_point_spec_fn point_spec = nullptr;
     isf_raa_spec_fn raa_spec = nullptr;
     isf_value_spec_fn value_spec = nullptr;
+    isf_raa_batch_spec_fn raa_batch_spec = nullptr; // the batched rAA kernel under a specialisation
     std::shared_ptr<const PruneTable> prune;
     isf_prune_info prune_info{}; // a view of *prune (copies share the table, so it stays valid)
     const isf_prune_info* prune_view() const { return prune ? &prune_info : nullptr; }

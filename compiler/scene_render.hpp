@@ -35,7 +35,7 @@ inline isf_shading shading_of(const Scene& sc) {
 // the renderer's creation.
 inline isf_kernels kernels_c(const Kernels& k, const std::vector<double>& params) {
     return isf_kernels{k.point,      k.raa,      params.data(), int(params.size()), k.value,
-                       k.point_spec, k.raa_spec, k.value_spec,  k.prune_view()};
+                       k.point_spec, k.raa_spec, k.value_spec,  k.prune_view(), k.raa_batch, k.raa_batch_spec};
 }
 
 inline isf_bounds bounds_of(const Scene& sc) {
@@ -84,6 +84,7 @@ inline isf_renderer* api_renderer(const Kernels& k, const Graph& g, const std::v
     d.point = reinterpret_cast<const void*>(k.point);
     d.raa = reinterpret_cast<const void*>(k.raa);
     d.value = reinterpret_cast<const void*>(k.value);
+    d.raa_batch = reinterpret_cast<const void*>(k.raa_batch);
     d.param_names = names.data();
     d.param_defaults = v.data();
     d.scene = scene;
@@ -92,6 +93,7 @@ inline isf_renderer* api_renderer(const Kernels& k, const Graph& g, const std::v
         d.raa_spec = reinterpret_cast<const void*>(k.raa_spec);
         d.value_spec = reinterpret_cast<const void*>(k.value_spec);
         d.prune = k.prune_view();
+        d.raa_batch_spec = reinterpret_cast<const void*>(k.raa_batch_spec);
     }
     isf_surface* s = nullptr;
     isf_status st = isf_surface_from_aot(&d, &s);

@@ -40,15 +40,20 @@ function(isf_shared_library target)
   isf_keep_rpath(${target})
 endfunction()
 
+# The batch rules' object when clang compiled it (runtime/CMakeLists.txt): not in $<TARGET_OBJECTS>.
+if(ISF_LANES_OBJECT)
+  set_source_files_properties(${ISF_LANES_OBJECT} PROPERTIES EXTERNAL_OBJECT TRUE GENERATED TRUE)
+endif()
+
 # libisf_runtime.so: the C runtime alone.  (m: an object of `isfc compile` calls libm, so consumers
 # of isf::runtime link it too.)
-add_library(isf_runtime_shared SHARED $<TARGET_OBJECTS:isf_runtime>)
+add_library(isf_runtime_shared SHARED $<TARGET_OBJECTS:isf_runtime> ${ISF_LANES_OBJECT})
 target_link_libraries(isf_runtime_shared PUBLIC m PRIVATE Threads::Threads)
 set_target_properties(isf_runtime_shared PROPERTIES OUTPUT_NAME isf_runtime EXPORT_NAME runtime LINKER_LANGUAGE C)
 isf_shared_library(isf_runtime_shared)
 
 # libisf.so: the runtime, the compiler (compiler/api.cpp: isf_surface_compile) and the language.
-add_library(isf_shared SHARED $<TARGET_OBJECTS:isf_runtime> $<TARGET_OBJECTS:isf_compiler>)
+add_library(isf_shared SHARED $<TARGET_OBJECTS:isf_runtime> ${ISF_LANES_OBJECT} $<TARGET_OBJECTS:isf_compiler>)
 target_link_libraries(isf_shared PUBLIC m PRIVATE isf_lang LLVM Threads::Threads)
 set_target_properties(isf_shared PROPERTIES OUTPUT_NAME isf EXPORT_NAME isf LINKER_LANGUAGE CXX)
 isf_shared_library(isf_shared)

@@ -29,6 +29,8 @@ struct isf_surface {
     isf_raa_spec_fn raa_spec;
     isf_value_spec_fn value_spec;
     const isf_prune_info *prune;
+    isf_raa_batch_fn raa_batch; /* NULL: none */
+    isf_raa_batch_spec_fn raa_batch_spec;
     int nparams;
     char **names;
     double *values; /* nparams + 1 (a trailing 0: never an empty array) */
@@ -229,9 +231,19 @@ isf_status isf_surface_from_aot(const isf_aot_surface *d, isf_surface **out) {
         memcpy(&vs, &d->value_spec, sizeof vs);
         isf__surface_set_prune(*out, ps, rs, vs, d->prune);
     }
+    if (d->raa_batch) {
+        isf_raa_batch_fn rb;
+        isf_raa_batch_spec_fn rbs = NULL;
+        memcpy(&rb, &d->raa_batch, sizeof rb);
+        if (d->raa_batch_spec) memcpy(&rbs, &d->raa_batch_spec, sizeof rbs);
+        isf__surface_set_batch(*out, rb, rbs);
+    }
     return ISF_OK;
 }
 
+void isf__surface_set_batch(isf_surface *s, isf_raa_batch_fn raa_batch, isf_raa_batch_spec_fn raa_batch_spec) {
+    s->raa_batch = raa_batch, s->raa_batch_spec = raa_batch_spec;
+}
 void isf__surface_set_prune(isf_surface *s, isf_point_spec_fn point_spec, isf_raa_spec_fn raa_spec,
                             isf_value_spec_fn value_spec, const isf_prune_info *prune) {
     s->point_spec = point_spec, s->raa_spec = raa_spec, s->value_spec = value_spec, s->prune = prune;
@@ -359,7 +371,8 @@ isf_status isf_renderer_new(isf_surface *s, const isf_render_options *options, i
     if (options) o = *options;
     else isf_render_options_default(&o);
     /* the params with a trailing 0, as isfc passes them */
-    isf_kernels k = {s->point, s->raa, s->values, s->nparams + 1, s->value, s->point_spec, s->raa_spec, s->value_spec, s->prune};
+    isf_kernels k = {s->point,      s->raa,      s->values,     s->nparams + 1, s->value,
+                     s->point_spec, s->raa_spec, s->value_spec, s->prune,        s->raa_batch, s->raa_batch_spec};
     char err[256];
     isf_renderer *r = isf_renderer_create(&view, &sh, &b, &k, &o, err, sizeof err);
     if (!r) return isf__surface_fail(s, ISF_ERROR_ARGUMENT, "cannot render: %s", err);

@@ -51,6 +51,65 @@ int test_child(worker *w, cell *c) {
     return hit;
 }
 
+/* test_child of n <= ISF_LANES cells, with the batched kernels: one call for the cells of each
+ * specialisation (children of a cell share its specialisation).  hit[i] as test_child returns, the same
+ * counters, <f> and refined specialisations (the batched kernels' lanes are the one-cell kernels'
+ * doubles and decisions).  Specialised cells need raa_batch_spec. */
+PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
+    isf_renderer *r = w->r;
+    isf_raa_lanes xyz[3], out;
+    int done[ISF_LANES] = {0};
+    for (int first = 0; first < n; first++) {
+        if (done[first]) continue;
+        uint32_t spec = c[first]->spec;
+        int lane_of[ISF_LANES], m = 0;
+        for (int i = first; i < n; i++) {
+            if (done[i] || c[i]->spec != spec) continue;
+            double ta, tb;
+            isf_raa p[3];
+            cell_t(r, c[i]->level, c[i]->index, &ta, &tb);
+            isf_cell_coords(&r->cam, c[i]->ua, c[i]->ub, c[i]->va, c[i]->vb, ta, tb, p);
+            for (int k = 0; k < 3; k++) isf_raa_lane_set(&xyz[k], m, &p[k]);
+            lane_of[m++] = i;
+            done[i] = 1;
+        }
+        int decided = 0;
+        size_t nch = spec == PLAIN ? 0 : isf_specs_nchoices(w->specs);
+        /* (lanes m and above are not read: the kernels' contract) */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+        if (spec == PLAIN) {
+            r->raa_batch(m, xyz, r->params, &out);
+        } else {
+            memset(w->dec_lanes, ISF_CHOICE_BOTH, nch * ISF_LANES);
+            decided = r->raa_batch_spec(m, xyz, r->params, isf_specs_get(w->specs, spec), w->dec_lanes, &out);
+        }
+#pragma GCC diagnostic pop
+        uint64_t live = spec == PLAIN ? r->root_live : isf_specs_live(w->specs, spec);
+        for (int l = 0; l < m; l++) {
+            cell *ci = c[lane_of[l]];
+            isf_raa f;
+            isf_raa_lane_get(&out, l, &f);
+            w->c.raa_evals++;
+            w->c.live_nodes += live;
+            ci->var = (float)isf_raa_radius(&f);
+            int h = hit[lane_of[l]] = isf_raa_may_contain_zero(&f);
+            if (!h) w->c.cells_discarded++;
+            if (decided && h) {
+                /* this lane's decisions, as test_cell refines with them */
+                int any = 0;
+                for (size_t j = 0; j < nch; j++) {
+                    uint8_t d = w->dec_lanes[j * ISF_LANES + (size_t)l];
+                    w->decided[j] = d;
+                    any |= d != ISF_CHOICE_BOTH;
+                }
+                if (any) ci->spec = isf_specs_refine(w->specs, spec, w->decided); /* (clears w->decided) */
+            }
+            if (reaches_far(ci)) ci->col = ci->spec;
+        }
+    }
+}
+
 /* The deepest ancestor at or above node n whose block holds the block (level, index). */
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index) {
     while (n != UINT32_MAX) {

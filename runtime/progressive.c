@@ -94,17 +94,21 @@ static void reject(worker *w, cell *c);
 
 /* Halves c in the image plane (along u, or else v) and processes both halves, side by side: each that
  * passes its test is accepted, each that fails is marched behind. */
-static void split_in_plane(worker *w, const cell *c, int along_u) {
-    cell a = *c, b = *c;
+static void halve(const cell *c, int along_u, cell *a, cell *b) {
+    *a = *b = *c;
     if (along_u) {
         float m = 0.5f * (c->ua + c->ub);
-        a.ub = m;
-        b.ua = m;
+        a->ub = m;
+        b->ua = m;
     } else {
         float m = 0.5f * (c->va + c->vb);
-        a.vb = m;
-        b.va = m;
+        a->vb = m;
+        b->va = m;
     }
+}
+static void split_in_plane(worker *w, const cell *c, int along_u) {
+    cell a, b;
+    halve(c, along_u, &a, &b);
     if (test_child(w, &a)) accept(w, &a);
     else reject(w, &a);
     if (test_child(w, &b)) accept(w, &b);
@@ -150,47 +154,107 @@ static void reject(worker *w, cell *c) {
         fill_pixels(w->r, c->ua, c->ub, c->va, c->vb, 0);
 }
 
-/* One iteration: the cell c, taken from the top of the queue, split (eq. 9), its children processed. */
-void iterate(worker *w, cell c) {
+/* How an iteration splits c (eq. 9): 'u' or 'v' in the image plane, 't' in depth; 0 for a cell at the
+ * level cap that covers at most a pixel (a leaf: counted, nothing to do). */
+static int split_of(worker *w, const cell *c) {
     isf_renderer *r = w->r;
-    w->c.iterations++;
     double wu, wv, wt, foot;
-    cell_extents(r, &c, &wu, &wv, &wt, &foot);
-    int split_u = 0, split_v = 0;
-    int uv_leaf = (c.ub - c.ua) <= 1.0f && (c.vb - c.va) <= 1.0f;
-    if (uv_leaf || c.level >= MAX_LEVEL) {
+    cell_extents(r, c, &wu, &wv, &wt, &foot);
+    int uv_leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f;
+    if (uv_leaf || c->level >= MAX_LEVEL) {
         /* queued only for its depth (or at the level cap): split in t, or in the image plane when the
          * tree is at its deepest */
-        if (c.level >= MAX_LEVEL) {
+        if (c->level >= MAX_LEVEL) {
             if (uv_leaf) {
                 w->c.leaves++;
-                return;
+                return 0;
             }
-            split_u = wu >= wv;
-            split_v = !split_u;
+            return wu >= wv ? 'u' : 'v';
         }
-    } else if (wt >= wu && wt >= wv) {
-        /* t */
-    } else if (wu >= wv) {
-        split_u = 1;
-    } else {
-        split_v = 1;
+        return 't';
     }
-    if (split_u || split_v) {
-        split_in_plane(w, &c, split_u);
+    if (wt >= wu && wt >= wv) return 't';
+    return wu >= wv ? 'u' : 'v';
+}
+
+/* The two children of a t-split of c: the front occludes the back. */
+static void split_in_t(worker *w, const cell *c, cell *front, cell *back) {
+    *front = *back = *c;
+    front->tnode = back->tnode = tnode_split(w, c);
+    front->level = back->level = c->level + 1;
+    front->index = 2 * c->index;
+    back->index = 2 * c->index + 1;
+}
+
+/* One iteration: the cell c, taken from the top of the queue, split (eq. 9), its children processed. */
+void iterate(worker *w, cell c) {
+    w->c.iterations++;
+    int along = split_of(w, &c);
+    if (!along) return;
+    if (along != 't') {
+        split_in_plane(w, &c, along == 'u');
     } else {
-        cell front = c, back = c;
-        front.tnode = back.tnode = tnode_split(w, &c);
-        front.level = back.level = c.level + 1;
-        front.index = 2 * c.index;
-        back.index = 2 * c.index + 1;
-        /* the front occludes the back: the back is looked at only when the front is empty */
+        cell front, back;
+        split_in_t(w, &c, &front, &back);
+        /* the back is looked at only when the front is empty */
         if (test_child(w, &front)) accept(w, &front);
         else if (test_child(w, &back)) accept(w, &back);
         else reject(w, &back);
     }
 }
 
+/* n cells taken from the queue together (a batched kernel): each is iterated as iterate does, but the
+ * tests of the children of the unspecialised ones are batched: both halves of an image-plane split and
+ * the front of a t-split in one call, then the backs whose front is empty in another.  The same tests
+ * with the same results and counters as one cell at a time (a cell's test depends on the cell alone);
+ * only the order of the work changes, within the batch (and the order in which specialisations are
+ * interned).  Without a batched specialised kernel, a specialised cell is iterated alone. */
+void iterate_batch(worker *w, cell *c, int n) {
+    cell kids[2 * BATCH_CELLS];
+    int along[BATCH_CELLS], hit[2 * BATCH_CELLS];
+    cell *test[2 * BATCH_CELLS];
+    int ntest = 0;
+    for (int i = 0; i < n; i++) {
+        if (c[i].spec != PLAIN && !w->r->raa_batch_spec) {
+            iterate(w, c[i]);
+            along[i] = 0;
+            continue;
+        }
+        w->c.iterations++;
+        along[i] = split_of(w, &c[i]);
+        cell *a = &kids[2 * i], *b = &kids[2 * i + 1];
+        if (along[i] == 'u' || along[i] == 'v') {
+            halve(&c[i], along[i] == 'u', a, b);
+            test[ntest++] = a;
+            test[ntest++] = b;
+        } else if (along[i] == 't') {
+            split_in_t(w, &c[i], a, b);
+            test[ntest++] = a;
+        }
+    }
+    int got[2 * BATCH_CELLS];
+    if (ntest) test_children(w, test, ntest, got);
+    for (int j = 0; j < ntest; j++) hit[test[j] - kids] = got[j];
+    /* the backs of the empty fronts */
+    ntest = 0;
+    for (int i = 0; i < n; i++)
+        if (along[i] == 't' && !hit[2 * i]) test[ntest++] = &kids[2 * i + 1];
+    if (ntest) test_children(w, test, ntest, got);
+    for (int j = 0; j < ntest; j++) hit[test[j] - kids] = got[j];
+    for (int i = 0; i < n; i++) {
+        cell *a = &kids[2 * i], *b = &kids[2 * i + 1];
+        if (along[i] == 'u' || along[i] == 'v') {
+            if (hit[2 * i]) accept(w, a);
+            else reject(w, a);
+            if (hit[2 * i + 1]) accept(w, b);
+            else reject(w, b);
+        } else if (along[i] == 't') {
+            if (hit[2 * i]) accept(w, a);
+            else if (hit[2 * i + 1]) accept(w, b);
+            else reject(w, b);
+        }
+    }
+}
 
 /* The first iteration's set-up: the root cell (the whole frustum). */
 void start_progressive(worker *w) {

@@ -14,6 +14,8 @@
  */
 #include "raa_rules.h"
 
+#include "isf/noise.h"
+
 #include <stdatomic.h>
 
 static inline isf_raa get(const isf_raa_lanes *b, int i) {
@@ -192,6 +194,10 @@ void isf_raa_const_n(int n, LANES(z), double c) {
     isf_raa_const(&r, c);
     for (int i = 0; i < n; i++) put(z, i, &r);
 }
+void isf_raa_exact_n(int n, LANES(z), double c) {
+    isf_raa r = {c, 0.0, 0.0, 0.0, 0.0, c, c};
+    for (int i = 0; i < n; i++) put(z, i, &r);
+}
 void isf_raa_divc_n(int n, LANES(z), CLANES(x), double c) {
     for (int i = 0; i < n; i++) {
         isf_raa a = get(x, i), r;
@@ -213,24 +219,18 @@ void isf_raa_select_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b)) {
         put(z, i, &r);
     }
 }
-int isf_raa_min_spec_n(int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *state, uint8_t *decided) {
-    int count = 0;
-    for (int i = 0; i < n; i++) {
-        isf_raa a = get(x, i), b = get(y, i), r;
-        count += isf_raa_min_spec(&r, &a, &b, &state[i], &decided[i]);
-        put(z, i, &r);
+#define SPEC2(name)                                                                                               \
+    int isf_raa_##name##_spec_n(int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *state, uint8_t *decided) {    \
+        int count = 0;                                                                                             \
+        for (int i = 0; i < n; i++) {                                                                              \
+            isf_raa a = get(x, i), b = get(y, i), r;                                                               \
+            count += isf_raa_##name##_spec(&r, &a, &b, &state[i], &decided[i]);                                     \
+            put(z, i, &r);                                                                                         \
+        }                                                                                                          \
+        return count;                                                                                              \
     }
-    return count;
-}
-int isf_raa_max_spec_n(int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *state, uint8_t *decided) {
-    int count = 0;
-    for (int i = 0; i < n; i++) {
-        isf_raa a = get(x, i), b = get(y, i), r;
-        count += isf_raa_max_spec(&r, &a, &b, &state[i], &decided[i]);
-        put(z, i, &r);
-    }
-    return count;
-}
+SPEC2(min)
+SPEC2(max)
 int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), const uint8_t *state,
                           uint8_t *decided) {
     int count = 0;
@@ -240,4 +240,36 @@ int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), c
         put(z, i, &r);
     }
     return count;
+}
+
+/* ---- the noises (runtime/noise.c), lane by lane ---- */
+
+void isf_raa_perlin_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int seed) {
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), b = get(y, i), c = get(w, i), r;
+        isf_raa_perlin(&r, &a, &b, &c, seed);
+        put(z, i, &r);
+    }
+}
+void isf_raa_sparse_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int seed) {
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), b = get(y, i), c = get(w, i), r;
+        isf_raa_sparse(&r, &a, &b, &c, seed);
+        put(z, i, &r);
+    }
+}
+void isf_raa_worley_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int which, int seed) {
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), b = get(y, i), c = get(w, i), r;
+        isf_raa_worley(&r, &a, &b, &c, which, seed);
+        put(z, i, &r);
+    }
+}
+void isf_raa_fractal_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity,
+                       double gain, int seed) {
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), b = get(y, i), c = get(w, i), r;
+        isf_raa_fractal(&r, &a, &b, &c, kind, octaves, lacunarity, gain, seed);
+        put(z, i, &r);
+    }
 }

@@ -175,6 +175,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     r->opt = o;
     r->point = surface->point;
     r->raa = surface->raa;
+    r->raa_batch = o.no_batch ? NULL : surface->raa_batch;
     r->value = surface->value;
     r->root_spec = PLAIN;
     const isf_prune_info *pi = surface->prune;
@@ -192,6 +193,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         r->point_spec = surface->point_spec;
         r->value_spec = surface->value_spec;
         r->root_spec = 0;
+        r->raa_batch_spec = r->raa_batch ? surface->raa_batch_spec : NULL;
     }
     pthread_mutex_init(&r->mu, NULL);
     r->locks_made = 1;

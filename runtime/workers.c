@@ -38,6 +38,7 @@ int worker_init(isf_renderer *r, worker *w, int id) {
         if (bytes < 4096) bytes = 4096;
         w->specs = isf_specs_create(r->prune, bytes);
         w->decided = calloc(r->prune->nchoices, 1); /* ISF_CHOICE_BOTH */
+        if (r->raa_batch_spec && !(w->dec_lanes = calloc((size_t)r->prune->nchoices * ISF_LANES, 1))) return -1;
         w->tnodes_cap = 1024;
         w->tnodes = malloc(w->tnodes_cap * sizeof *w->tnodes);
         w->max_tnodes = bytes / sizeof(tnode);
@@ -53,6 +54,7 @@ void worker_free(worker *w) {
     queue_free(w);
     isf_specs_destroy(w->specs);
     free(w->decided);
+    free(w->dec_lanes);
     free(w->tnodes);
     pthread_mutex_destroy(&w->mu);
 }
@@ -209,10 +211,11 @@ static void progressive(worker *w) {
     isf_renderer *r = w->r;
     int many = r->nworkers > 1;
     uint64_t n = 0;
+    int batch = r->raa_batch ? BATCH_CELLS : 1;
     while (!stopped(r)) {
         if (!reserve(w)) break;
-        cell c;
-        if (!queue_pop(w, &c)) {
+        cell c[BATCH_CELLS];
+        if (!queue_pop(w, &c[0])) {
             w->iterations_left++; /* (the reserved iteration is not done: keep it) */
             if (!many) {
                 set_stop(r, STOP_DONE);
@@ -221,16 +224,31 @@ static void progressive(worker *w) {
             if (!find_work(w)) break;
             continue;
         }
-        if (r->opt.variance_every)
-            record_curve(w, many ? atomic_fetch_add(&r->curve_iterations, 1) : r->st.iterations + w->c.iterations, &c);
-        if (!many && r->nrecords >= r->compact_at) compact_records(r); /* (several: rec_new stops the step) */
-        iterate(w, c);
-        n++;
-        if (look_up(r, n)) break;
-        if (many) {
-            if (atomic_load_explicit(&r->idle, memory_order_relaxed) > 0 && atomic_load(&w->queued) > 0) wake_all(r);
-            if (n % CHECK_EVERY == 0) share_priority(w);
+        /* with a batched kernel, the cells at the top of the queue together, an iteration each */
+        int nc = 1;
+        while (nc < batch && reserve(w)) {
+            if (!queue_pop(w, &c[nc])) {
+                w->iterations_left++;
+                break;
+            }
+            nc++;
         }
+        if (!many && r->nrecords >= r->compact_at) compact_records(r); /* (several: rec_new stops the step) */
+        for (int i = 0; i < nc && r->opt.variance_every; i++)
+            record_curve(w, many ? atomic_fetch_add(&r->curve_iterations, 1) : r->st.iterations + w->c.iterations + (uint64_t)i,
+                         &c[i]);
+        if (batch > 1) iterate_batch(w, c, nc);
+        else iterate(w, c[0]);
+        int out = 0;
+        for (int i = 0; i < nc; i++) {
+            n++;
+            out |= look_up(r, n);
+            if (many) {
+                if (atomic_load_explicit(&r->idle, memory_order_relaxed) > 0 && atomic_load(&w->queued) > 0) wake_all(r);
+                if (n % CHECK_EVERY == 0) share_priority(w);
+            }
+        }
+        if (out) break;
     }
 }
 

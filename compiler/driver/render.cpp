@@ -141,7 +141,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
 int cmd_render(const Args& a) {
     a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
             "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet",
-            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune", "--threads"});
+            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune", "--no-batch", "--threads"});
     if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
     if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
     const std::string input = a.positional[0];
@@ -285,6 +285,7 @@ int cmd_render(const Args& a) {
     ro.variance_every = variance_every;
     ro.max_queue_bytes = queue_mb << 20;
     ro.no_prune = a.has("--no-prune");
+    ro.no_batch = a.has("--no-batch");
     ro.threads = int(threads);
     if (a.has("--max-queue-mb")) ro.max_queue = UINT64_MAX; // the bytes alone bound it
     // through the C API, as an embedding program renders (scene_render.hpp)

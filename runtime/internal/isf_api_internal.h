@@ -19,6 +19,8 @@ isf_surface *isf_surface_make(const char *name, isf_point_fn point, isf_raa_fn r
                               const char *const *names, const double *defaults, const isf_scene *scene,
                               void (*release)(void *owner), void *owner);
 /* Its specialised kernels and the graph's choices (pruning): the owner keeps prune's arrays. */
+/* The batched rAA kernel of a JIT surface. */
+void isf__surface_set_batch(isf_surface *s, isf_raa_batch_fn raa_batch, isf_raa_batch_spec_fn raa_batch_spec);
 void isf__surface_set_prune(isf_surface *s, isf_point_spec_fn point_spec, isf_raa_spec_fn raa_spec,
                             isf_value_spec_fn value_spec, const isf_prune_info *prune);
 /* A surface that failed: its message (formatted diagnostics) and its errors one by one. */

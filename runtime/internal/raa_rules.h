@@ -334,17 +334,22 @@ ALWAYS_INLINE void add_affine(isf_raa *r, const isf_raa *x, const isf_raa *y) {
 ALWAYS_INLINE int plain_pair(const isf_raa *x, const isf_raa *y) {
     return neutral(x) & neutral(y) & (!top_in(x)) & (!top_in(y));
 }
-ALWAYS_INLINE int add_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
-    add_affine(r, x, y);
-    /* neutral operands: the affine range is all a hull could say; else the interval image too */
-    double lo, hi;
-    hull_add(x, y, &lo, &hi);
+/* The hull [lo, hi] of a sum or difference r of x and y (whose affine part is set), where an operand is
+ * not neutral; whether the lane form holds. */
+ALWAYS_INLINE int sum_hull(isf_raa *r, const isf_raa *x, const isf_raa *y, double lo, double hi) {
     isf_raa h = *r;
     int hull_ok = hull_lane(&h, lo, hi, 1);
     int plain = neutral(x) & neutral(y);
     r->lo = plain ? r->lo : h.lo;
     r->hi = plain ? r->hi : h.hi;
     return (!top_in(x)) & (!top_in(y)) & (plain | hull_ok);
+}
+ALWAYS_INLINE int add_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
+    add_affine(r, x, y);
+    /* neutral operands: the affine range is all a hull could say; else the interval image too */
+    double lo, hi;
+    hull_add(x, y, &lo, &hi);
+    return sum_hull(r, x, y, lo, hi);
 }
 
 /* the affine part of x - y, its hull neutral */
@@ -360,12 +365,7 @@ ALWAYS_INLINE int sub_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
     /* neutral operands: the affine range is all a hull could say; else the interval image too */
     double lo, hi;
     hull_sub(x, y, &lo, &hi);
-    isf_raa h = *r;
-    int hull_ok = hull_lane(&h, lo, hi, 1);
-    int plain = neutral(x) & neutral(y);
-    r->lo = plain ? r->lo : h.lo;
-    r->hi = plain ? r->hi : h.hi;
-    return (!top_in(x)) & (!top_in(y)) & (plain | hull_ok);
+    return sum_hull(r, x, y, lo, hi);
 }
 
 ALWAYS_INLINE int neg_lane(isf_raa *r, const isf_raa *x) {

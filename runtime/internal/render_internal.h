@@ -118,6 +118,7 @@ typedef struct worker {
     /* pruning */
     isf_specs *specs;  /* NULL: no pruning */
     uint8_t *decided;  /* the rAA kernel's decisions, ISF_CHOICE_BOTH between tests */
+    uint8_t *dec_lanes; /* the batched kernel's: choice j of lane i at [j * ISF_LANES + i] */
     tnode *tnodes;
     size_t ntnodes, tnodes_cap, max_tnodes;
     /* its block of record indices [rec_next, rec_end) (records.c), and of the step's iterations */
@@ -134,6 +135,8 @@ struct isf_renderer {
     isf_render_options opt;
     isf_point_fn point;
     isf_raa_fn raa;
+    isf_raa_batch_fn raa_batch; /* NULL: no batches */
+    isf_raa_batch_spec_fn raa_batch_spec; /* NULL: specialised cells are tested one a call */
     isf_value_fn value;
     isf_raa_spec_fn raa_spec;
     isf_point_spec_fn point_spec;
@@ -200,6 +203,8 @@ enum { STOP_NONE = 0, STOP_DONE, STOP_BUDGET, STOP_CANCEL, STOP_COMPACT };
 #define compact_records isf__compact_records
 #define fill_pixels isf__fill_pixels
 #define test_cell isf__test_cell
+#define test_children isf__test_children
+#define iterate_batch isf__iterate_batch
 #define test_child isf__test_child
 #define tnode_holding isf__tnode_holding
 #define tnode_split isf__tnode_split
@@ -252,6 +257,7 @@ static inline void cell_t(const struct isf_renderer *r, uint32_t level, uint64_t
 int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, float *var,
               uint32_t *refined);
 int test_child(worker *w, cell *c);
+void test_children(worker *w, cell *const *c, int n, int *hit); /* test_child of n <= ISF_LANES cells, batched */
 static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
 uint32_t tnode_split(worker *w, const cell *c);
@@ -298,6 +304,8 @@ int march(worker *w, cell *c);
 /* progressive.c */
 void start_progressive(worker *w); /* the root cell */
 void iterate(worker *w, cell c);   /* one iteration on a cell taken from the queue */
+#define BATCH_CELLS (ISF_LANES / 2) /* cells taken from the queue together, with a batched kernel */
+void iterate_batch(worker *w, cell *c, int n); /* iterate on each of n <= BATCH_CELLS cells, their tests batched */
 
 /* raycast.c */
 enum {

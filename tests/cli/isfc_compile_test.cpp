@@ -70,8 +70,9 @@ void check_object(const std::string& obj, const std::string& name) {
     std::map<std::string, char> want = {{"isf_aot_" + name, 'D'},
                                         {"isf_aot_" + name + "_point", 'T'},
                                         {"isf_aot_" + name + "_raa", 'T'},
-                                        {"isf_aot_" + name + "_value", 'T'}};
-    REQUIRE(s.defined.size() == 4);
+                                        {"isf_aot_" + name + "_value", 'T'},
+                                        {"isf_aot_" + name + "_raa_batch", 'T'}};
+    REQUIRE(s.defined.size() == 5);
     for (auto& [sym, type] : want) {
         INFO(sym);
         REQUIRE(s.defined.count(sym));

@@ -11,6 +11,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
+
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -174,6 +176,37 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                     sub[i].c = centre[i];
                     sub[i].u *= 0.25, sub[i].v *= 0.25, sub[i].t *= 0.25, sub[i].k *= 0.25;
                     isf_raa_make(&sub[i], sub[i].c, sub[i].u, sub[i].v, sub[i].t, sub[i].k);
+                }
+                // the batched specialised kernel under s: every lane the one-cell kernel's value and decisions
+                {
+                    REQUIRE(k.raa_batch_spec);
+                    int nl = 1 + ci % ISF_LANES;
+                    isf_raa_lanes in[3], out;
+                    std::vector<std::array<isf_raa, 3>> lanes;
+                    for (int l = 0; l < nl; l++) {
+                        std::array<isf_raa, 3> c;
+                        for (int i = 0; i < 3; i++) {
+                            c[size_t(i)] = l % 2 ? sub[i] : cell[i];
+                            c[size_t(i)].c += 0.01 * l * (c[size_t(i)].u + c[size_t(i)].v + c[size_t(i)].t);
+                            isf_raa_var(&c[size_t(i)], &c[size_t(i)]);
+                            isf_raa_lane_set(&in[i], l, &c[size_t(i)]);
+                        }
+                        lanes.push_back(c);
+                    }
+                    std::vector<uint8_t> dl(size_t(info.nchoices) * ISF_LANES, ISF_CHOICE_BOTH), d1(info.nchoices);
+                    int nb = k.raa_batch_spec(nl, in, params.data(), s, dl.data(), &out);
+                    int n1 = 0;
+                    for (int l = 0; l < nl; l++) {
+                        isf_raa want, got;
+                        std::fill(d1.begin(), d1.end(), uint8_t(ISF_CHOICE_BOTH));
+                        n1 += k.raa_spec(lanes[size_t(l)].data(), params.data(), s, d1.data(), &want);
+                        isf_raa_lane_get(&out, l, &got);
+                        REQUIRE(same_raa(want, got));
+                        REQUIRE(same_double(want.lo, got.lo));
+                        REQUIRE(same_double(want.hi, got.hi));
+                        for (uint32_t j = 0; j < info.nchoices; j++) REQUIRE(dl[size_t(j) * ISF_LANES + size_t(l)] == d1[j]);
+                    }
+                    REQUIRE(nb == n1);
                 }
                 isf_raa ps, pf;
                 int n2 = k.raa_spec(sub, params.data(), s, decided.data(), &ps);

@@ -161,11 +161,13 @@ TEST_CASE("aot: the descriptors hold the file's params and scene", "[unit][aot]"
         CHECK(offsetof(isf_scene, bounds_center) == 216);
         CHECK(sizeof(isf_scene) == 296);
         CHECK(offsetof(isf_aot_surface, point_spec) == 64 + 296);
-        CHECK(sizeof(isf_aot_surface) == 64 + 296 + 32);
+        CHECK(offsetof(isf_aot_surface, raa_batch) == 64 + 296 + 32);
+        CHECK(sizeof(isf_aot_surface) == 64 + 296 + 48);
     }
 }
 
 TEST_CASE("aot: the kernels are the descriptor's and have their own symbols", "[unit][aot]") {
+    CHECK(isf_aot_params.raa_batch != nullptr); // (the batched rAA kernel; ABI 4)
     CHECK(isf_aot_params.point == reinterpret_cast<const void*>(&isf_aot_params_point));
     CHECK(isf_aot_params.raa == reinterpret_cast<const void*>(&isf_aot_params_raa));
     CHECK(isf_aot_params.value == reinterpret_cast<const void*>(&isf_aot_params_value));

@@ -264,7 +264,7 @@ TEST_CASE("api: a render through the API is the renderer's own, with the params 
     isf_bounds b{};
     isf_render_options o;
     isf_render_options_default(&o);
-    isf_kernels kk{k.point, k.raa, params.data(), 3, k.value, k.point_spec, k.raa_spec, k.value_spec, nullptr};
+    isf_kernels kk{k.point, k.raa, params.data(), 3, k.value, k.point_spec, k.raa_spec, k.value_spec, nullptr, nullptr, nullptr};
     char err[256];
     isf_renderer* r = isf_renderer_create(&v, &sh, &b, &kk, &o, err, sizeof err);
     REQUIRE(r);

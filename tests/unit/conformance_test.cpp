@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cfloat>
 #include <functional>
 #include <cmath>
@@ -72,7 +73,39 @@ struct Checker {
             }
         }
     }
+    // The batched kernel too: a batch of 1 to ISF_LANES cells (this one last, the ones before it in the
+    // lanes before), every lane the doubles of the one-cell kernel (its hull too).
+    std::vector<std::array<isf_raa, 3>> recent;
+    int batches = 0;
+    void batch(const isf_raa xyz[3]) {
+        recent.push_back({xyz[0], xyz[1], xyz[2]});
+        if (recent.size() > size_t(ISF_LANES)) recent.erase(recent.begin());
+        int n = 1 + batches++ % ISF_LANES;
+        if (n > int(recent.size())) n = int(recent.size());
+        isf_raa_lanes in[3], out;
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < 3; j++) isf_raa_lane_set(&in[j], i, &recent[recent.size() - size_t(n) + size_t(i)][size_t(j)]);
+        k.raa_batch(n, in, params.data(), &out);
+        for (int i = 0; i < n; i++) {
+            const auto& cell = recent[recent.size() - size_t(n) + size_t(i)];
+            isf_raa want, got;
+            k.raa(cell.data(), params.data(), &want);
+            isf_raa_lane_get(&out, i, &got);
+            bool ok = same(got.c, want.c) && same(got.u, want.u) && same(got.v, want.v) && same(got.t, want.t) &&
+                      same(got.k, want.k) && same(got.lo, want.lo) && same(got.hi, want.hi);
+            if (!ok) {
+                FAIL_CHECK("batched rAA kernel differs in lane " << i << " of " << n << " on the cell x " << show(cell[0])
+                                                                 << "\n y " << show(cell[1]) << "\n z " << show(cell[2])
+                                                                 << ":\n  batch " << show(got) << " [" << got.lo << ", "
+                                                                 << got.hi << "]\n  one   " << show(want) << " ["
+                                                                 << want.lo << ", " << want.hi << "]\ngraph:\n"
+                                                                 << print_graph(g));
+                return;
+            }
+        }
+    }
     void raa(const isf_raa xyz[3]) {
+        batch(xyz);
         isf_raa got;
         k.raa(xyz, params.data(), &got);
         isf_raa want = interp.raa(xyz, params.data());

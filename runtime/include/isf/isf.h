@@ -104,8 +104,9 @@ isf_status isf_surface_compile_file(const char *path, isf_surface **out);
  * the constant `const isf_aot_surface isf_aot_NAME`, beside the kernels: declare it
  * `extern const isf_aot_surface isf_aot_NAME;` and link the object.  Not to be filled in by hand. */
 /* 2: the rAA value (isf/raa.h) carries its hull, lo and hi (56 bytes; 40 in 1).
- * 3: the specialised kernels and the graph's choices (pruning, isf/kernel.h) follow the scene. */
-#define ISF_AOT_ABI 3
+ * 3: the specialised kernels and the graph's choices (pruning, isf/kernel.h) follow the scene.
+ * 4: the batched rAA kernels (isf_raa_batch_fn, isf_raa_batch_spec_fn) follow them. */
+#define ISF_AOT_ABI 4
 typedef struct isf_aot_surface {
     uint32_t abi;          /* ISF_AOT_ABI */
     uint32_t nparams;
@@ -121,6 +122,8 @@ typedef struct isf_aot_surface {
     const void *raa_spec;
     const void *value_spec;
     const struct isf_prune_info *prune; /* the graph's choices (NULL with the kernels; isf/kernel.h) */
+    const void *raa_batch;  /* the batched rAA kernel, or NULL (the renderer then tests a cell a call) */
+    const void *raa_batch_spec; /* its specialised form, or NULL (with the other specialised kernels) */
 } isf_aot_surface;
 
 /* A surface from ahead-of-time kernels (libisf_runtime).  ISF_ERROR_UNSUPPORTED when the descriptor's
@@ -183,6 +186,8 @@ typedef struct isf_render_options {
                                   t-ancestry of the cells that marching uses (docs/renderer.md) */
     int threads;               /* refiners, each on a thread of its own (0: one a core, at most 64); the
                                   finished image is the same for any number (docs/renderer.md, "Threads") */
+    int no_batch;              /* test one cell a kernel call even with a batched kernel (to compare: the
+                                  finished image and the counters are the same) */
 } isf_render_options;
 void isf_render_options_default(isf_render_options *o);
 

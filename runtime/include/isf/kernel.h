@@ -25,6 +25,11 @@ typedef double (*isf_value_fn)(const double p[3], const double *params);
  * the symbols e_u, e_v, e_t; each with its own private symbol). */
 typedef void (*isf_raa_fn)(const isf_raa xyz[3], const double *params, isf_raa *out);
 
+/* Batched rAA kernel: lanes 0 to n-1 of *out (1 <= n <= ISF_LANES) enclose f over the n regions whose
+ * coordinates are the same lanes of xyz[0..2]; lane i holds the doubles isf_raa_fn gives for lane i's
+ * coordinates alone.  The other lanes of *out are undefined. */
+typedef void (*isf_raa_batch_fn)(int n, const isf_raa_lanes xyz[3], const double *params, isf_raa_lanes *out);
+
 /* ---- specialised kernels (pruning: runtime/spec.c, docs/renderer.md "Pruning") ----
  *
  * The choices of a surface are its min, max and select nodes.  Over a region where one operand of a
@@ -45,6 +50,11 @@ typedef struct isf_spec {
  * written. */
 typedef int (*isf_raa_spec_fn)(const isf_raa xyz[3], const double *params, const isf_spec *spec, uint8_t *decided,
                                isf_raa *out);
+/* The batched rAA kernel under one specialisation for all n lanes: lane i of *out is isf_raa_spec_fn's for
+ * lane i's coordinates, and what lane i decides of choice j goes to decided[j * ISF_LANES + i] (no other
+ * byte is written); returns how many decisions were made, over all lanes. */
+typedef int (*isf_raa_batch_spec_fn)(int n, const isf_raa_lanes xyz[3], const double *params, const isf_spec *spec,
+                                     uint8_t *decided, isf_raa_lanes *out);
 /* Point and value kernels under a specialisation that holds at p. */
 typedef void (*isf_point_spec_fn)(const double p[3], const double *params, const isf_spec *spec, double out[4]);
 typedef double (*isf_value_spec_fn)(const double p[3], const double *params, const isf_spec *spec);

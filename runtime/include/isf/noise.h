@@ -76,6 +76,14 @@ void isf_raa_worley(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
 void isf_raa_fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
                      double lacunarity, double gain, int seed);
 
+/* Batch forms (isf/raa.h, "batches"): the rules above lane by lane. */
+void isf_raa_perlin_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const isf_raa_lanes *w, int seed);
+void isf_raa_sparse_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const isf_raa_lanes *w, int seed);
+void isf_raa_worley_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const isf_raa_lanes *w, int which,
+                      int seed);
+void isf_raa_fractal_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const isf_raa_lanes *w, int kind,
+                       int octaves, double lacunarity, double gain, int seed);
+
 /* The forms separately, for tests and benchmarks (each is sound on its own; the rules above choose). */
 enum { ISF_NOISE_AUTO = 0, ISF_NOISE_MEAN_VALUE = 1, ISF_NOISE_LATTICE = 2, ISF_NOISE_LIPSCHITZ = 3 };
 void isf_raa_perlin_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form);

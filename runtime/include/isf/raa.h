@@ -153,6 +153,8 @@ int isf_raa_lanes_isa(void);
 int isf_raa_lanes_use(int isa);
 
 void isf_raa_const_n(int n, isf_raa_lanes *z, double c);
+/* c exactly with the hull [c, c] (a folded condition in a kernel; no scalar rule: the kernels store it) */
+void isf_raa_exact_n(int n, isf_raa_lanes *z, double c);
 void isf_raa_var_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x);
 void isf_raa_add_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);
 void isf_raa_sub_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y);

@@ -94,6 +94,10 @@ typedef struct isf_kernels {
     isf_raa_spec_fn raa_spec;
     isf_value_spec_fn value_spec;
     const isf_prune_info *prune;
+    /* Optional (NULL: one cell a call): the rAA kernel over batches of cells (isf/kernel.h); the
+     * progressive renderer then tests the children of several cells in one call.  The same images. */
+    isf_raa_batch_fn raa_batch;
+    isf_raa_batch_spec_fn raa_batch_spec; /* optional, with raa_batch and the specialised kernels */
 } isf_kernels;
 
 /* isf_stats: isf/isf.h */

@@ -1,0 +1,70 @@
+// Batches (docs/renderer.md "Batches"): the progressive renderer tests the children of several cells in
+// one call of the batched rAA kernels; the finished image, every buffer bit for bit, and every counter
+// are those of one cell a call (isf_render_options.no_batch), pruned or not, on 1 and 3 threads.
+#include "render_support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+using namespace isf;
+using namespace isf::test;
+
+namespace {
+
+isf_render_options options(bool batch, bool prune, int threads) {
+    isf_render_options o;
+    isf_render_options_default(&o);
+    o.no_batch = !batch;
+    o.no_prune = !prune;
+    o.threads = threads;
+    return o;
+}
+
+void require_same_work(const Rendered& a, const Rendered& b) {
+    require_same_buffers(a, b);
+    require_same_evaluations(a, b);
+    CHECK(a.stats.cells_pushed == b.stats.cells_pushed);
+    CHECK(a.stats.cells_discarded == b.stats.cells_discarded);
+    CHECK(a.stats.leaves == b.stats.leaves);
+    CHECK(a.stats.march_steps == b.stats.march_steps);
+    CHECK(a.stats.records == b.stats.records);
+    // (live_nodes is not compared: the specialisation a march starts from depends on the order of the
+    // work, with batches as across threads, e.g. csg at 96 x 72 one cell a call: 1070366 on one
+    // thread, 1062049 on two)
+    CHECK(a.stats.queue_dropped == 0);
+}
+
+} // namespace
+
+TEST_CASE("batches: every example renders the same image and work with and without batches", "[golden][batch]") {
+    int n = 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("examples"))) {
+        if (e.path().extension() != ".isf") continue;
+        std::string src = read_text(e.path().string());
+        for (bool prune : {true, false}) {
+            INFO(e.path().string() << (prune ? ", pruned" : ", not pruned"));
+            isf_render_options one = options(false, prune, 1), batched = options(true, prune, 1),
+                               batched3 = options(true, prune, 3);
+            Rendered a = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &one);
+            Rendered b = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &batched);
+            Rendered c = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &batched3);
+            require_same_work(a, b);
+            require_same_work(a, c);
+        }
+        n++;
+    }
+    CHECK(n >= 10);
+}
+
+TEST_CASE("batches: a larger pruned render with choices, batched and not", "[golden][batch]") {
+    // a union of spheres and a box: most cells are specialised, and their children share it
+    std::string src = "fn ball(q, c, r) = length(q - c) - r;\n"
+                      "surface = min(min(ball(p, [0.5, 0, 0], 0.4), ball(p, [-0.5, 0.1, 0], 0.35)),\n"
+                      "              max(max(abs(p.x), abs(p.y + 0.6)), abs(p.z)) - 0.3);\n";
+    isf_render_options one = options(false, true, 1), batched = options(true, true, 1);
+    Rendered a = render(src, 320, 240, ISF_METHOD_PROGRESSIVE, &one);
+    Rendered b = render(src, 320, 240, ISF_METHOD_PROGRESSIVE, &batched);
+    require_same_work(a, b);
+    CHECK(a.stats.raa_evals > 10000);
+}
