@@ -24,7 +24,11 @@ for line in out.splitlines():
     if not m: continue
     pct, dso, kind, sym = float(m.group(1)), m.group(2), m.group(3), m.group(4).strip()
     if sym.startswith("isf__"): sym = sym[5:]  # the renderer's files' own functions (runtime/internal/render_internal.h)
+    batch_rule = re.match(r"^(\w+)_(avx2|base)$", sym) or re.match(r"^isf_raa_\w+_n$", sym)
     if "LLVM" in dso or "libLLVM" in dso: c = "compile (LLVM)"
+    elif batch_rule: c = "kernel evaluation (JIT code, rAA rules, noise)"
+    elif sym in ("march_next", "march_take", "march_begin", "march_batch"): c = "depth marching"
+    elif sym in ("test_children", "iterate_batch", "split_of", "split_in_t", "halve"): c = "cell splitting and tests (iterate, accept, test_cell, cell coords)"
     elif dso.startswith("[unknown]") or dso.startswith("[JIT") or sym.startswith("0x0000") or re.match(r"isf_(raa|perlin|sparse|worley|fractal|noise)", sym) or sym in ("fractal","piece","emit","affine_around","region_radius","lerp","up","tri","rad","finish","top_in","minmax","emit_interval","store_hull","bounds_from_affine","minmax_spec") or sym.startswith(("emit.", "isf_raa_", "fractal", "isf_perlin", "isf_sparse", "isf_worley")) or "noise" in sym: c = "kernel evaluation (JIT code, rAA rules, noise)"
     elif sym.startswith(("heap_", "steal_from", "sift_down", "push_locked", "pop_locked", "top_bucket", "publish", "queue_")): c = "queue (heap push/pop)"
     elif sym.startswith(("march", "tnode_")): c = "depth marching"

@@ -34,12 +34,15 @@ int main(int argc, char** argv) {
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> c(0.2, 1.5), w(0.001, 0.05);
     const int n = kBatches * ISF_LANES;
-    std::vector<isf_raa> x(n), y(n), z(n), t1(n), t2(n), t3(n);
-    std::vector<isf_raa_lanes> bx(kBatches), by(kBatches), bz(kBatches), b1(kBatches), b2(kBatches), b3(kBatches);
+    std::vector<isf_raa> x(n), y(n), z(n), w0(n), t1(n), t2(n), t3(n);
+    std::vector<isf_raa_lanes> bx(kBatches), by(kBatches), bz(kBatches), bw(kBatches), b1(kBatches), b2(kBatches),
+        b3(kBatches);
     for (int i = 0; i < n; i++) {
         isf_raa_make(&x[i], c(rng), w(rng), 0, w(rng), 0.001);
         isf_raa_make(&y[i], -c(rng), 0, w(rng), w(rng), 0.001);
         isf_raa_make(&z[i], c(rng), w(rng), w(rng), 0, 0);
+        isf_raa_make(&w0[i], 0.5 * w(rng) - 0.01, w(rng) + 0.02, 0, 0, 0.001);
+        isf_raa_lane_set(&bw[i / ISF_LANES], i % ISF_LANES, &w0[i]);
         isf_raa_lane_set(&bx[i / ISF_LANES], i % ISF_LANES, &x[i]);
         isf_raa_lane_set(&by[i / ISF_LANES], i % ISF_LANES, &y[i]);
         isf_raa_lane_set(&bz[i / ISF_LANES], i % ISF_LANES, &z[i]);
@@ -63,8 +66,14 @@ int main(int argc, char** argv) {
          [&] { for (int b = 0; b < kBatches; b++) isf_raa_square_n(ISF_LANES, &b1[b], &bx[b]); }},
         {"sqrt", [&] { for (int i = 0; i < n; i++) isf_raa_sqrt(&t1[i], &x[i]); },
          [&] { for (int b = 0; b < kBatches; b++) isf_raa_sqrt_n(ISF_LANES, &b1[b], &bx[b]); }},
-        {"min (lane by lane)", [&] { for (int i = 0; i < n; i++) isf_raa_min(&t1[i], &x[i], &z[i]); },
+        {"min (ranges overlap)", [&] { for (int i = 0; i < n; i++) isf_raa_min(&t1[i], &x[i], &z[i]); },
          [&] { for (int b = 0; b < kBatches; b++) isf_raa_min_n(ISF_LANES, &b1[b], &bx[b], &bz[b]); }},
+        {"max (decided: y < x)", [&] { for (int i = 0; i < n; i++) isf_raa_max(&t1[i], &x[i], &y[i]); },
+         [&] { for (int b = 0; b < kBatches; b++) isf_raa_max_n(ISF_LANES, &b1[b], &bx[b], &by[b]); }},
+        {"abs (straddles 0)", [&] { for (int i = 0; i < n; i++) isf_raa_abs(&t1[i], &w0[i]); },
+         [&] { for (int b = 0; b < kBatches; b++) isf_raa_abs_n(ISF_LANES, &b1[b], &bw[b]); }},
+        {"exp (lane by lane)", [&] { for (int i = 0; i < n; i++) isf_raa_exp(&t1[i], &x[i]); },
+         [&] { for (int b = 0; b < kBatches; b++) isf_raa_exp_n(ISF_LANES, &b1[b], &bx[b]); }},
         {"sphere chain (7 rules)",
          [&] {
              for (int i = 0; i < n; i++) {

@@ -1,79 +1,148 @@
 /*
  * Depth marching (section 2.3, fig. 3): behind a cell that cannot hold the surface, the first cell of
- * its column that may, found by walking the binary tree of t-splits.
+ * its column that may, found by walking the binary tree of t-splits.  A march is a state that asks
+ * for one test at a time (march_next) and takes its result (march_take): march() runs one with
+ * test_cell, march_batch() runs several side by side, their tests batched (test_children).
  */
 #include "render_internal.h"
 
 #include <string.h>
 
-/* c, at level L and index i, cannot hold the surface.  Finds the first cell behind it, at the same
- * level and with the same image-plane extent, that may: depth first along the t-tree, testing the
- * largest block that starts where the search stands and skipping the whole block when it is empty.
- * At most MARCH_BUDGET tests: where the ranges of the blocks stay loose (a cell wide in the image
- * plane and thin in depth, whose affine form loses the product of the two extents, with the surface
- * barely outside it: a plane seen edge-on), a march could walk the whole depth in cells of the first
- * cell's thinness, 10^8 tests and more (docs/robustness.md, "Deep subdivision").  Then it stops at
- * index j, the first cell not yet excluded, and returns 2 with c->index = j. Returns 1 with c updated, or 0 when nothing lies behind. */
-PROFILED int march(worker *w, cell *c) {
-    isf_renderer *r = w->r;
-    uint32_t k = c->level;
-    uint64_t end = 1ull << k;
-    uint64_t j = c->index + 1;
-    uint64_t steps = 0;
+/* One march behind c, at level L and index i, which cannot hold the surface: depth first along the
+ * t-tree, testing the largest block that starts where the search stands and skipping the whole block
+ * when it is empty.  At most MARCH_BUDGET tests: where the ranges of the blocks stay loose (a cell wide
+ * in the image plane and thin in depth, whose affine form loses the product of the two extents, with
+ * the surface barely outside it: a plane seen edge-on), a march could walk the whole depth in cells of
+ * the first cell's thinness, 10^8 tests and more (docs/robustness.md, "Deep subdivision"). */
+typedef struct {
+    cell *c;
+    uint32_t k, l; /* c's level; the level of the block under test */
+    uint64_t end, j, jj, steps;
     /* the blocks that passed, per level, with their refined specialisations: a block inside one of them
      * is tested under it (else under c's column's) */
     uint64_t pass_index[MAX_LEVEL + 1];
     uint32_t pass_spec[MAX_LEVEL + 1];
     uint8_t pass_valid[MAX_LEVEL + 1];
-    memset(pass_valid, 0, sizeof pass_valid);
-    uint32_t col = c->col; /* holds behind c; the found cell's */
-    while (j < end) {
-        if (steps >= MARCH_BUDGET) {
-            c->index = j;
+    uint32_t col; /* holds behind c; the found cell's */
+    int result;   /* -1 while marching; then 0, 1 or 2 (march's return value) */
+} march_state;
+
+static void march_begin(march_state *m, cell *c) {
+    m->c = c;
+    m->k = c->level;
+    m->end = 1ull << m->k;
+    m->j = c->index + 1;
+    m->steps = 0;
+    memset(m->pass_valid, 0, sizeof m->pass_valid);
+    m->col = c->col;
+    m->result = -1;
+    m->l = UINT32_MAX; /* (no block under test: the next starts at j) */
+}
+
+/* The next test of m: the block (l, jj) under *spec, as a cell in *t; 0 when m is finished (result). */
+static int march_next(worker *w, march_state *m, cell *t) {
+    cell *c = m->c;
+    if (m->result >= 0) return 0;
+    if (m->l == UINT32_MAX) {
+        if (m->j >= m->end) {
+            m->result = 0;
+            return 0;
+        }
+        if (m->steps >= MARCH_BUDGET) {
+            c->index = m->j;
             w->c.marches_cut++;
-            return 2;
+            m->result = 2;
+            return 0;
         }
-        uint32_t l = k;
-        uint64_t jj = j;
-        while (l > 0 && (jj & 1) == 0) {
-            jj >>= 1;
-            l--;
-        }
-        while (1) {
-            double ta, tb;
-            cell_t(r, l, jj, &ta, &tb);
-            float var;
-            /* behind c: its column's, or its deepest t-ancestor's that holds the block; refined inside
-             * each block that passes */
-            uint32_t spec = c->col;
-            uint32_t anc = w->tnodes ? tnode_holding(w, c->tnode, l, jj) : 0;
-            int anc_level = anc ? (int)w->tnodes[anc].level : -1;
-            if (anc) spec = w->tnodes[anc].spec;
-            for (uint32_t m = l; m-- > 0 && (int)m > anc_level;)
-                if (pass_valid[m] && pass_index[m] == jj >> (l - m)) {
-                    spec = pass_spec[m];
-                    break;
-                }
-            w->c.march_steps++;
-            steps++;
-            if (test_cell(w, spec, c->ua, c->ub, c->va, c->vb, ta, tb, &var, &spec)) {
-                pass_valid[l] = 1, pass_index[l] = jj, pass_spec[l] = spec;
-                if (jj + 1 == (1ull << l)) col = spec; /* a block that reaches t_far: its column's */
-                if (l == k) {
-                    if (w->tnodes) c->tnode = tnode_holding(w, c->tnode, k, jj);
-                    c->index = jj;
-                    c->var = var;
-                    c->spec = spec;
-                    c->col = col;
-                    return 1;
-                }
-                l++;
-                jj <<= 1;
-            } else {
-                j = (jj + 1) << (k - l);
-                break;
-            }
+        m->l = m->k;
+        m->jj = m->j;
+        while (m->l > 0 && (m->jj & 1) == 0) {
+            m->jj >>= 1;
+            m->l--;
         }
     }
-    return 0;
+    uint32_t l = m->l;
+    uint64_t jj = m->jj;
+    /* behind c: its column's, or its deepest t-ancestor's that holds the block; refined inside each
+     * block that passes */
+    uint32_t spec = c->col;
+    uint32_t anc = w->tnodes ? tnode_holding(w, c->tnode, l, jj) : 0;
+    int anc_level = anc ? (int)w->tnodes[anc].level : -1;
+    if (anc) spec = w->tnodes[anc].spec;
+    for (uint32_t n = l; n-- > 0 && (int)n > anc_level;)
+        if (m->pass_valid[n] && m->pass_index[n] == jj >> (l - n)) {
+            spec = m->pass_spec[n];
+            break;
+        }
+    w->c.march_steps++;
+    m->steps++;
+    *t = *c;
+    t->level = l;
+    t->index = jj;
+    t->spec = spec;
+    return 1;
+}
+
+/* The result of the test march_next asked for: hit, with t's <f> and refined specialisation. */
+static void march_take(worker *w, march_state *m, int hit, const cell *t) {
+    cell *c = m->c;
+    uint32_t l = m->l;
+    uint64_t jj = m->jj;
+    if (hit) {
+        m->pass_valid[l] = 1, m->pass_index[l] = jj, m->pass_spec[l] = t->spec;
+        if (jj + 1 == (1ull << l)) m->col = t->spec; /* a block that reaches t_far: its column's */
+        if (l == m->k) {
+            if (w->tnodes) c->tnode = tnode_holding(w, c->tnode, m->k, jj);
+            c->index = jj;
+            c->var = t->var;
+            c->spec = t->spec;
+            c->col = m->col;
+            m->result = 1;
+            return;
+        }
+        m->l = l + 1;
+        m->jj = jj << 1;
+    } else {
+        m->j = (jj + 1) << (m->k - l);
+        m->l = UINT32_MAX;
+    }
+}
+
+/* Returns 1 with c moved to the first cell behind it that may hold the surface, 2 when the march was
+ * cut at c->index (everything in front excluded), 0 when nothing lies behind. */
+PROFILED int march(worker *w, cell *c) {
+    march_state m;
+    march_begin(&m, c);
+    cell t;
+    while (march_next(w, &m, &t)) {
+        double ta, tb;
+        cell_t(w->r, t.level, t.index, &ta, &tb);
+        int hit = test_cell(w, t.spec, c->ua, c->ub, c->va, c->vb, ta, tb, &t.var, &t.spec);
+        march_take(w, &m, hit, &t);
+    }
+    return m.result;
+}
+
+/* march on each of n <= ISF_LANES cells, side by side: every round tests the next block of each
+ * unfinished march in one batch (test_children; batched kernels needed).  result[i] as march returns
+ * for c[i]: the same tests and results as one march after the other (a march depends on its cell and
+ * the t-ancestry, which marching does not change). */
+PROFILED void march_batch(worker *w, cell *const *c, int n, int *result) {
+    march_state m[ISF_LANES];
+    cell t[ISF_LANES];
+    cell *tp[ISF_LANES];
+    int who[ISF_LANES], hit[ISF_LANES];
+    for (int i = 0; i < n; i++) march_begin(&m[i], c[i]);
+    while (1) {
+        int nt = 0;
+        for (int i = 0; i < n; i++)
+            if (march_next(w, &m[i], &t[nt])) {
+                tp[nt] = &t[nt];
+                who[nt++] = i;
+            }
+        if (!nt) break;
+        test_children(w, tp, nt, hit);
+        for (int q = 0; q < nt; q++) march_take(w, &m[who[q]], hit[q], &t[q]);
+    }
+    for (int i = 0; i < n; i++) result[i] = m[i].result;
 }

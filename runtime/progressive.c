@@ -90,7 +90,9 @@ static void accept(worker *w, cell *c) {
         queue_push(w, c);
 }
 
-static void reject(worker *w, cell *c);
+static void after_march(worker *w, cell *c, int found);
+/* A child that failed its test: march behind it; paint the background where nothing is found. */
+static void reject(worker *w, cell *c) { after_march(w, c, march(w, c)); }
 
 /* Halves c in the image plane (along u, or else v) and processes both halves, side by side: each that
  * passes its test is accepted, each that fails is marched behind. */
@@ -143,9 +145,8 @@ static void march_cut(worker *w, cell *c) {
     split_in_plane(w, c, (c->ub - c->ua) >= (c->vb - c->va));
 }
 
-/* A child that failed its test: march behind it; paint the background where nothing is found. */
-static void reject(worker *w, cell *c) {
-    int found = march(w, c);
+/* What follows a march behind c that returned found. */
+static void after_march(worker *w, cell *c, int found) {
     if (found == 1)
         accept(w, c);
     else if (found == 2)
@@ -241,17 +242,31 @@ void iterate_batch(worker *w, cell *c, int n) {
         if (along[i] == 't' && !hit[2 * i]) test[ntest++] = &kids[2 * i + 1];
     if (ntest) test_children(w, test, ntest, got);
     for (int j = 0; j < ntest; j++) hit[test[j] - kids] = got[j];
+    /* the marches behind the children that failed, side by side */
+    int found[2 * BATCH_CELLS], nm = 0;
+    cell *marching[2 * BATCH_CELLS];
+    for (int i = 0; i < n; i++) {
+        if (along[i] == 'u' || along[i] == 'v') {
+            if (!hit[2 * i]) marching[nm++] = &kids[2 * i];
+            if (!hit[2 * i + 1]) marching[nm++] = &kids[2 * i + 1];
+        } else if (along[i] == 't' && !hit[2 * i] && !hit[2 * i + 1]) {
+            marching[nm++] = &kids[2 * i + 1];
+        }
+    }
+    int marched[2 * BATCH_CELLS];
+    if (nm) march_batch(w, marching, nm, marched);
+    for (int q = 0; q < nm; q++) found[marching[q] - kids] = marched[q];
     for (int i = 0; i < n; i++) {
         cell *a = &kids[2 * i], *b = &kids[2 * i + 1];
         if (along[i] == 'u' || along[i] == 'v') {
             if (hit[2 * i]) accept(w, a);
-            else reject(w, a);
+            else after_march(w, a, found[2 * i]);
             if (hit[2 * i + 1]) accept(w, b);
-            else reject(w, b);
+            else after_march(w, b, found[2 * i + 1]);
         } else if (along[i] == 't') {
             if (hit[2 * i]) accept(w, a);
             else if (hit[2 * i + 1]) accept(w, b);
-            else reject(w, b);
+            else after_march(w, b, found[2 * i + 1]);
         }
     }
 }

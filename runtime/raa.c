@@ -726,6 +726,11 @@ void isf_raa_cos(isf_raa *z, const isf_raa *x) { sinusoid(z, x, 1); }
 /* abs, min, max, floor, fract                                                                    */
 
 void isf_raa_abs(isf_raa *z, const isf_raa *x) {
+    isf_raa r;
+    if (abs_lane(&r, x)) {
+        *z = r;
+        return;
+    }
     double a, b;
     bounds(x, &a, &b);
     if (a >= 0.0) {
@@ -733,14 +738,14 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
     } else if (b <= 0.0) {
         isf_raa_neg(z, x);
     } else if (top_in(x)) {
-        hull_only(z, 0.0, fmax(-a, b));
+        hull_only(z, 0.0, nmax(-a, b));
     } else {
         double alpha = (a + b) / (b - a);
         ebounds e;
         eb_init(&e);
         piece(&e, x->c, a, 0.0, alpha, LINEAR, -a, 0.0, 0, 0, 0, 0.0, 0.0);
         piece(&e, x->c, 0.0, b, alpha, LINEAR, 0.0, b, 0, 0, 0, 0.0, 0.0);
-        emit(z, x, alpha, &e, 0.0, fmax(-a, b));
+        emit(z, x, alpha, &e, 0.0, nmax(-a, b));
     }
 }
 
@@ -750,6 +755,12 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
  * sign or gradient may differ), else ISF_CHOICE_BOTH.  The ranges enclose the point kernel's doubles, so
  * the decisions hold for them too. */
 static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
+    isf_raa lr;
+    int lc;
+    if (minmax_lane(&lr, x, y, is_max, &lc)) {
+        *z = lr;
+        return lc;
+    }
     double lx, hx, ly, hy;
     int plain = neutral(x) && neutral(y) && !top_in(x) && !top_in(y);
     if (!plain) {

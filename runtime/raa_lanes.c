@@ -99,13 +99,14 @@ int isf_raa_lanes_use(int want) {
     }                                                                                                              \
     DISPATCH(void, name, (int n, LANES(z), CLANES(x)), (n, z, x))
 
-#define BINARY_LANES(name)                                                                                        \
-    ALWAYS void name##_loop(int n, LANES(z), CLANES(x), CLANES(y)) {                                               \
+/* the vector loop LOOP of a binary rule: its lane form LANE, then the full RULE on the lanes left */
+#define BINARY_LOOP(loop, lane, rule)                                                                             \
+    ALWAYS void loop(int n, LANES(z), CLANES(x), CLANES(y)) {                                                      \
         unsigned char left[ISF_LANES];                                                                             \
         int any = 0;                                                                                               \
         for (int i = 0; i < n; i++) {                                                                              \
             isf_raa a = get(x, i), b = get(y, i), r;                                                               \
-            int ok = name##_lane(&r, &a, &b);                                                                      \
+            int ok = lane(&r, &a, &b);                                                                             \
             put(z, i, &r);                                                                                         \
             left[i] = (unsigned char)!ok;                                                                          \
             any |= !ok;                                                                                            \
@@ -114,16 +115,42 @@ int isf_raa_lanes_use(int want) {
             for (int i = 0; i < n; i++)                                                                            \
                 if (left[i]) {                                                                                     \
                     isf_raa a = get(x, i), b = get(y, i), r;                                                       \
-                    isf_raa_##name(&r, &a, &b);                                                                    \
+                    rule(&r, &a, &b);                                                                              \
                     put(z, i, &r);                                                                                 \
                 }                                                                                                  \
-    }                                                                                                              \
+    }
+#define BINARY_LANES(name)                                                                                        \
+    BINARY_LOOP(name##_loop, name##_lane, isf_raa_##name)                                                          \
     DISPATCH(void, name, (int n, LANES(z), CLANES(x), CLANES(y)), (n, z, x, y))
 
-BINARY_LANES(add)
-BINARY_LANES(sub)
+/* add and sub: a batch whose lanes are all plain (neutral, finite) takes the affine sums alone, as the
+ * rule does for such a pair; else the lane form, the interval image included. */
+#define SUM_LANES(name)                                                                                           \
+    ALWAYS void name##_loop(int n, LANES(z), CLANES(x), CLANES(y)) {                                               \
+        int plain = 1;                                                                                             \
+        for (int i = 0; i < n; i++) {                                                                              \
+            isf_raa a = get(x, i), b = get(y, i);                                                                  \
+            plain &= plain_pair(&a, &b);                                                                           \
+        }                                                                                                          \
+        if (plain) {                                                                                               \
+            for (int i = 0; i < n; i++) {                                                                          \
+                isf_raa a = get(x, i), b = get(y, i), r;                                                           \
+                name##_affine(&r, &a, &b);                                                                         \
+                put(z, i, &r);                                                                                     \
+            }                                                                                                      \
+            return;                                                                                                \
+        }                                                                                                          \
+        name##_lanes_loop(n, z, x, y);                                                                             \
+    }
+BINARY_LOOP(add_lanes_loop, add_lane, isf_raa_add)
+BINARY_LOOP(sub_lanes_loop, sub_lane, isf_raa_sub)
+SUM_LANES(add)
+SUM_LANES(sub)
+DISPATCH(void, add, (int n, LANES(z), CLANES(x), CLANES(y)), (n, z, x, y))
+DISPATCH(void, sub, (int n, LANES(z), CLANES(x), CLANES(y)), (n, z, x, y))
 BINARY_LANES(mul)
 UNARY_LANES(neg)
+UNARY_LANES(abs)
 UNARY_LANES(square)
 UNARY_LANES(sqrt)
 
@@ -168,8 +195,6 @@ DISPATCH(void, scale, (int n, LANES(z), CLANES(x), double c), (n, z, x, c))
 
 BINARY_EACH(div)
 BINARY_EACH(pow)
-BINARY_EACH(min)
-BINARY_EACH(max)
 BINARY_EACH(lt)
 BINARY_EACH(le)
 BINARY_EACH(gt)
@@ -183,7 +208,6 @@ UNARY_EACH(exp)
 UNARY_EACH(log)
 UNARY_EACH(sin)
 UNARY_EACH(cos)
-UNARY_EACH(abs)
 UNARY_EACH(floor)
 UNARY_EACH(fract)
 UNARY_EACH(not)
@@ -219,18 +243,79 @@ void isf_raa_select_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b)) {
         put(z, i, &r);
     }
 }
-#define SPEC2(name)                                                                                               \
-    int isf_raa_##name##_spec_n(int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *state, uint8_t *decided) {    \
-        int count = 0;                                                                                             \
-        for (int i = 0; i < n; i++) {                                                                              \
-            isf_raa a = get(x, i), b = get(y, i), r;                                                               \
-            count += isf_raa_##name##_spec(&r, &a, &b, &state[i], &decided[i]);                                     \
-            put(z, i, &r);                                                                                         \
-        }                                                                                                          \
-        return count;                                                                                              \
+/* min and max: the lane form of minmax, with its choice; the specialised forms keep a decided lane's
+ * operand and write decided[i] only where the lane decides (isf_raa_min_spec). */
+ALWAYS void minmax_loop(int n, LANES(z), CLANES(x), CLANES(y), int is_max) {
+    unsigned char left[ISF_LANES];
+    int any = 0;
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), b = get(y, i), r;
+        int c, ok = minmax_lane(&r, &a, &b, is_max, &c);
+        put(z, i, &r);
+        left[i] = (unsigned char)!ok;
+        any |= !ok;
     }
-SPEC2(min)
-SPEC2(max)
+    if (any)
+        for (int i = 0; i < n; i++)
+            if (left[i]) {
+                isf_raa a = get(x, i), b = get(y, i), r;
+                if (is_max) isf_raa_max(&r, &a, &b);
+                else isf_raa_min(&r, &a, &b);
+                put(z, i, &r);
+            }
+}
+ALWAYS int minmax_spec_loop(int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *restrict state,
+                            uint8_t *restrict decided, int is_max) {
+    unsigned char left[ISF_LANES];
+    int any = 0, count = 0, all_kept = 1;
+    for (int i = 0; i < n; i++) all_kept &= state[i] != ISF_CHOICE_BOTH;
+    if (all_kept) { /* (a batch under one specialisation that decided this choice: its operand, a copy) */
+        for (int i = 0; i < n; i++) {
+            isf_raa a = get(x, i), b = get(y, i), r;
+            select_raa(&r, state[i] == ISF_CHOICE_LEFT, &a, &b);
+            put(z, i, &r);
+        }
+        return 0;
+    }
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), b = get(y, i), r, m;
+        int c, ok = minmax_lane(&m, &a, &b, is_max, &c);
+        int st = state[i], kept = st != ISF_CHOICE_BOTH;
+        isf_raa kv;
+        select_raa(&kv, st == ISF_CHOICE_LEFT, &a, &b);
+        select_raa(&r, kept, &kv, &m);
+        put(z, i, &r);
+        int dec = (!kept) & ok & (c != ISF_CHOICE_BOTH);
+        uint8_t old = decided[i];
+        decided[i] = (uint8_t)(dec ? c : old);
+        count += dec;
+        left[i] = (unsigned char)((!kept) & (!ok));
+        any |= (!kept) & (!ok);
+    }
+    if (any)
+        for (int i = 0; i < n; i++)
+            if (left[i]) {
+                isf_raa a = get(x, i), b = get(y, i), r;
+                count += is_max ? isf_raa_max_spec(&r, &a, &b, &state[i], &decided[i])
+                                : isf_raa_min_spec(&r, &a, &b, &state[i], &decided[i]);
+                put(z, i, &r);
+            }
+    return count;
+}
+ALWAYS void min_loop(int n, LANES(z), CLANES(x), CLANES(y)) { minmax_loop(n, z, x, y, 0); }
+ALWAYS void max_loop(int n, LANES(z), CLANES(x), CLANES(y)) { minmax_loop(n, z, x, y, 1); }
+ALWAYS int min_spec_loop(int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *restrict state, uint8_t *restrict decided) {
+    return minmax_spec_loop(n, z, x, y, state, decided, 0);
+}
+ALWAYS int max_spec_loop(int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *restrict state, uint8_t *restrict decided) {
+    return minmax_spec_loop(n, z, x, y, state, decided, 1);
+}
+DISPATCH(void, min, (int n, LANES(z), CLANES(x), CLANES(y)), (n, z, x, y))
+DISPATCH(void, max, (int n, LANES(z), CLANES(x), CLANES(y)), (n, z, x, y))
+DISPATCH(int, min_spec, (int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *restrict state, uint8_t *restrict decided),
+         (n, z, x, y, state, decided))
+DISPATCH(int, max_spec, (int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *restrict state, uint8_t *restrict decided),
+         (n, z, x, y, state, decided))
 int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), const uint8_t *state,
                           uint8_t *decided) {
     int count = 0;

@@ -59,6 +59,16 @@ ALWAYS_INLINE void set_exact(isf_raa *z, double c) {
     z->u = z->v = z->t = z->k = 0.0;
     set_neutral(z); /* (its affine range is [c, c]) */
 }
+/* *r = c ? *a : *b, field by field (a select of each double, no branch) */
+ALWAYS_INLINE void select_raa(isf_raa *r, int c, const isf_raa *a, const isf_raa *b) {
+    r->c = c ? a->c : b->c;
+    r->u = c ? a->u : b->u;
+    r->v = c ? a->v : b->v;
+    r->t = c ? a->t : b->t;
+    r->k = c ? a->k : b->k;
+    r->lo = c ? a->lo : b->lo;
+    r->hi = c ? a->hi : b->hi;
+}
 /* A double >= s (resp. <= s) as real numbers, for s the rounded value of a real sum. */
 ALWAYS_INLINE double next_up(double s) { return s + (fabs(s) * 0x1p-50 + 0x1p-1060); }
 ALWAYS_INLINE double next_down(double s) { return s - (fabs(s) * 0x1p-50 + 0x1p-1060); }
@@ -492,6 +502,48 @@ ALWAYS_INLINE int sqrt_lane(isf_raa *r, const isf_raa *x) {
     ebounds e;
     sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b);
     return (a > 0.0) & (b < INFINITY) & (!top_in(x)) & emit_lane(r, x, alpha, &e, ilo, ihi);
+}
+
+/* |x|: x itself where its range is >= 0, -x where <= 0, else the secant over the range, linear pieces. */
+ALWAYS_INLINE int abs_lane(isf_raa *r, const isf_raa *x) {
+    double a, b;
+    bounds(x, &a, &b);
+    isf_raa n, s;
+    int neg_ok = neg_lane(&n, x);
+    double alpha = (a + b) / (b - a);
+    ebounds e;
+    eb_init(&e);
+    piece(&e, x->c, a, 0.0, alpha, LINEAR, -a, 0.0, 0, 0, 0, 0.0, 0.0);
+    piece(&e, x->c, 0.0, b, alpha, LINEAR, 0.0, b, 0, 0, 0, 0.0, 0.0);
+    int s_ok = emit_lane(&s, x, alpha, &e, 0.0, nmax(-a, b));
+    int pos = a >= 0.0, negv = b <= 0.0;
+    select_raa(r, pos, x, negv ? &n : &s);
+    return pos | (negv & neg_ok) | ((!pos) & (!negv) & (!top_in(x)) & s_ok);
+}
+
+/* min (is_max = 0) or max of two neutral finite operands (raa.c, minmax, says what *choice means). */
+ALWAYS_INLINE int minmax_lane(isf_raa *r, const isf_raa *x, const isf_raa *y, int is_max, int *choice) {
+    isf_raa d, s, ad, t, h;
+    sub_affine(&d, x, y); /* (isf_raa_sub of plain operands) */
+    double a, b;
+    bounds(&d, &a, &b);
+    int le = b <= 0.0, ge = a >= 0.0; /* x <= y everywhere; x >= y everywhere */
+    /* min = (x + y)/2 - |x - y|/2, max = (x + y)/2 + |x - y|/2 */
+    add_affine(&s, x, y);
+    int ok = abs_lane(&ad, &d);
+    ok &= is_max ? add_lane(&t, &s, &ad) : sub_lane(&t, &s, &ad);
+    ok &= scale_lane(&h, &t, 0.5);
+    /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
+    double lx, hx, ly, hy;
+    bounds(x, &lx, &hx);
+    bounds(y, &ly, &hy);
+    ok &= hull_lane(&h, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy), 1);
+    const isf_raa *lo_side = is_max ? y : x, *hi_side = is_max ? x : y;
+    select_raa(r, le, lo_side, ge ? hi_side : &h);
+    int c_le = is_max ? (b < 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
+    int c_ge = is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
+    *choice = le ? c_le : ge ? c_ge : ISF_CHOICE_BOTH;
+    return plain_pair(x, y) & (!top_in(&d)) & (le | ge | ok);
 }
 
 #endif

@@ -217,6 +217,7 @@ enum { STOP_NONE = 0, STOP_DONE, STOP_BUDGET, STOP_CANCEL, STOP_COMPACT };
 #define queue_pop isf__queue_pop
 #define steal_from isf__steal_from
 #define march isf__march
+#define march_batch isf__march_batch
 #define start_progressive isf__start_progressive
 #define iterate isf__iterate
 #define first_root isf__first_root
@@ -300,6 +301,7 @@ size_t steal_from(worker *thief, worker *victim);
 /* march.c: 1 with c moved to the first cell behind it that may hold the surface, 2 when the march was
  * cut at c->index, 0 when nothing lies behind */
 int march(worker *w, cell *c);
+void march_batch(worker *w, cell *const *c, int n, int *result); /* march on each, their tests batched */
 
 /* progressive.c */
 void start_progressive(worker *w); /* the root cell */
