@@ -55,6 +55,9 @@ int test_child(worker *w, cell *c) {
  * specialisation (children of a cell share its specialisation).  hit[i] as test_child returns, the same
  * counters, <f> and refined specialisations (the batched kernels' lanes are the one-cell kernels'
  * doubles and decisions).  Specialised cells need raa_batch_spec. */
+#ifndef SCALAR_GROUP
+#define SCALAR_GROUP 2
+#endif
 PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
     isf_renderer *r = w->r;
     isf_raa_lanes xyz[3], out;
@@ -65,13 +68,21 @@ PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
         int lane_of[ISF_LANES], m = 0;
         for (int i = first; i < n; i++) {
             if (done[i] || c[i]->spec != spec) continue;
-            double ta, tb;
-            isf_raa p[3];
-            cell_t(r, c[i]->level, c[i]->index, &ta, &tb);
-            isf_cell_coords(&r->cam, c[i]->ua, c[i]->ub, c[i]->va, c[i]->vb, ta, tb, p);
-            for (int k = 0; k < 3; k++) isf_raa_lane_set(&xyz[k], m, &p[k]);
             lane_of[m++] = i;
             done[i] = 1;
+        }
+        if (spec != PLAIN && m <= SCALAR_GROUP) {
+            /* a specialisation only this many cells have: one a call is cheaper (the same results) */
+            for (int l = 0; l < m; l++) hit[lane_of[l]] = test_child(w, c[lane_of[l]]);
+            continue;
+        }
+        for (int l = 0; l < m; l++) {
+            const cell *ci = c[lane_of[l]];
+            double ta, tb;
+            isf_raa p[3];
+            cell_t(r, ci->level, ci->index, &ta, &tb);
+            isf_cell_coords(&r->cam, ci->ua, ci->ub, ci->va, ci->vb, ta, tb, p);
+            for (int k = 0; k < 3; k++) isf_raa_lane_set(&xyz[k], l, &p[k]);
         }
         int decided = 0;
         size_t nch = spec == PLAIN ? 0 : isf_specs_nchoices(w->specs);

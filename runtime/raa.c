@@ -141,6 +141,15 @@ void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
         return;
     }
     isf_raa r;
+    if (neutral(x) && !top_in(x)) { /* (the frequent case alone: no hull to compute) */
+        r.c = x->c * c;
+        r.u = x->u * c;
+        r.v = x->v * c;
+        r.t = x->t * c;
+        finish(&r, fabs(c) * x->k, 2);
+        *z = r;
+        return;
+    }
     if (scale_lane(&r, x, c)) {
         *z = r;
         return;
@@ -193,6 +202,14 @@ void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
 
 void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
     isf_raa r;
+    if (!exact_value(x) && !exact_value(y) && !top_in(x) && !top_in(y)) {
+        double rr;
+        mul_affine(&r, x, y, &rr);
+        if (!mul_wants_hull(x, y, rr)) { /* (the frequent case alone: no interval product) */
+            *z = r;
+            return;
+        }
+    }
     if (mul_lane(&r, x, y)) {
         *z = r;
         return;
@@ -726,11 +743,7 @@ void isf_raa_cos(isf_raa *z, const isf_raa *x) { sinusoid(z, x, 1); }
 /* abs, min, max, floor, fract                                                                    */
 
 void isf_raa_abs(isf_raa *z, const isf_raa *x) {
-    isf_raa r;
-    if (abs_lane(&r, x)) {
-        *z = r;
-        return;
-    }
+    /* (abs_lane, for batches, computes the same without the branches) */
     double a, b;
     bounds(x, &a, &b);
     if (a >= 0.0) {
@@ -755,12 +768,8 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
  * sign or gradient may differ), else ISF_CHOICE_BOTH.  The ranges enclose the point kernel's doubles, so
  * the decisions hold for them too. */
 static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
-    isf_raa lr;
-    int lc;
-    if (minmax_lane(&lr, x, y, is_max, &lc)) {
-        *z = lr;
-        return lc;
-    }
+    /* (minmax_lane, for batches, computes the same without the branches: the decided cases, and the
+     * straddling one of plain operands from the lane forms these rules start with) */
     double lx, hx, ly, hy;
     int plain = neutral(x) && neutral(y) && !top_in(x) && !top_in(y);
     if (!plain) {

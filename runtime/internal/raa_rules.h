@@ -89,7 +89,9 @@ ALWAYS_INLINE void affine_bounds(const isf_raa *x, double *a, double *b) {
 
 /* The range [a, b] of a value: its stored range when that is finite, else the affine range (when the
  * affine part is finite) intersected with the hull.  Either end may be infinite for affine top. */
-ALWAYS_INLINE void bounds(const isf_raa *x, double *a, double *b) {
+/* bounds without a branch (the lane forms); bounds below takes the stored range's shortcut first, the
+ * same values */
+ALWAYS_INLINE void bounds_lane(const isf_raa *x, double *a, double *b) {
     double lo = x->lo, hi = x->hi;
     int stored = lo > -INFINITY && hi < INFINITY && lo <= hi;
     int known = lo <= hi; /* (NaN ends: nothing known from the hull) */
@@ -104,6 +106,15 @@ ALWAYS_INLINE void bounds(const isf_raa *x, double *a, double *b) {
     h = crossed ? q : h;
     *a = stored ? lo : l;
     *b = stored ? hi : h;
+}
+ALWAYS_INLINE void bounds(const isf_raa *x, double *a, double *b) {
+    double lo = x->lo, hi = x->hi;
+    if (lo > -INFINITY && hi < INFINITY && lo <= hi) {
+        *a = lo;
+        *b = hi;
+        return;
+    }
+    bounds_lane(x, a, b);
 }
 
 /* Whether a hull [lo, hi] says more than the affine range [a, b] it lies in: one of its ends is inside
@@ -177,8 +188,8 @@ ALWAYS_INLINE void finish(isf_raa *z, double kk, double rel) {
  * makes the result top in set_hull. */
 ALWAYS_INLINE void hull_add(const isf_raa *x, const isf_raa *y, double *lo, double *hi) {
     double a, b, c, d;
-    bounds(x, &a, &b);
-    bounds(y, &c, &d);
+    bounds_lane(x, &a, &b);
+    bounds_lane(y, &c, &d);
     double l = a + c, h = b + d;
     int nan = l != l || h != h;
     l = nan ? NAN : l;
@@ -188,8 +199,8 @@ ALWAYS_INLINE void hull_add(const isf_raa *x, const isf_raa *y, double *lo, doub
 }
 ALWAYS_INLINE void hull_sub(const isf_raa *x, const isf_raa *y, double *lo, double *hi) {
     double a, b, c, d;
-    bounds(x, &a, &b);
-    bounds(y, &c, &d);
+    bounds_lane(x, &a, &b);
+    bounds_lane(y, &c, &d);
     double l = a - d, h = b - c;
     int nan = l != l || h != h;
     l = nan ? NAN : l;
@@ -397,7 +408,7 @@ ALWAYS_INLINE int scale_lane(isf_raa *r, const isf_raa *x, double c) {
     r->t = x->t * c;
     finish(r, fabs(c) * x->k, 2);
     double a, b, lo, hi;
-    bounds(x, &a, &b);
+    bounds_lane(x, &a, &b);
     hull_scale(a, b, c, &lo, &hi);
     isf_raa h = *r;
     int hull_ok = hull_lane(&h, lo, hi, 0);
@@ -440,8 +451,8 @@ ALWAYS_INLINE int mul_wants_hull(const isf_raa *x, const isf_raa *y, double rr) 
 ALWAYS_INLINE int mul_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
     double rr, lx, hx, ly, hy, lo, hi;
     mul_affine(r, x, y, &rr);
-    bounds(x, &lx, &hx);
-    bounds(y, &ly, &hy);
+    bounds_lane(x, &lx, &hx);
+    bounds_lane(y, &ly, &hy);
     hull_mul(lx, hx, ly, hy, &lo, &hi);
     isf_raa h = *r;
     int hull_ok = hull_lane(&h, lo, hi, 1);
@@ -477,7 +488,7 @@ ALWAYS_INLINE void square_image(double a, double b, double *lo, double *hi) {
 }
 ALWAYS_INLINE int square_lane(isf_raa *r, const isf_raa *x) {
     double a, b, lo, hi;
-    bounds(x, &a, &b);
+    bounds_lane(x, &a, &b);
     square_image(a, b, &lo, &hi);
     square_affine(r, x);
     return (!top_in(x)) & hull_lane(r, lo, hi, 0);
@@ -498,7 +509,7 @@ ALWAYS_INLINE void sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ihi,
 }
 ALWAYS_INLINE int sqrt_lane(isf_raa *r, const isf_raa *x) {
     double a, b, alpha, ilo, ihi;
-    bounds(x, &a, &b);
+    bounds_lane(x, &a, &b);
     ebounds e;
     sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b);
     return (a > 0.0) & (b < INFINITY) & (!top_in(x)) & emit_lane(r, x, alpha, &e, ilo, ihi);
@@ -507,7 +518,7 @@ ALWAYS_INLINE int sqrt_lane(isf_raa *r, const isf_raa *x) {
 /* |x|: x itself where its range is >= 0, -x where <= 0, else the secant over the range, linear pieces. */
 ALWAYS_INLINE int abs_lane(isf_raa *r, const isf_raa *x) {
     double a, b;
-    bounds(x, &a, &b);
+    bounds_lane(x, &a, &b);
     isf_raa n, s;
     int neg_ok = neg_lane(&n, x);
     double alpha = (a + b) / (b - a);
@@ -526,7 +537,7 @@ ALWAYS_INLINE int minmax_lane(isf_raa *r, const isf_raa *x, const isf_raa *y, in
     isf_raa d, s, ad, t, h;
     sub_affine(&d, x, y); /* (isf_raa_sub of plain operands) */
     double a, b;
-    bounds(&d, &a, &b);
+    bounds_lane(&d, &a, &b);
     int le = b <= 0.0, ge = a >= 0.0; /* x <= y everywhere; x >= y everywhere */
     /* min = (x + y)/2 - |x - y|/2, max = (x + y)/2 + |x - y|/2 */
     add_affine(&s, x, y);
@@ -535,8 +546,8 @@ ALWAYS_INLINE int minmax_lane(isf_raa *r, const isf_raa *x, const isf_raa *y, in
     ok &= scale_lane(&h, &t, 0.5);
     /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
     double lx, hx, ly, hy;
-    bounds(x, &lx, &hx);
-    bounds(y, &ly, &hy);
+    bounds_lane(x, &lx, &hx);
+    bounds_lane(y, &ly, &hy);
     ok &= hull_lane(&h, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy), 1);
     const isf_raa *lo_side = is_max ? y : x, *hi_side = is_max ? x : y;
     select_raa(r, le, lo_side, ge ? hi_side : &h);
