@@ -249,7 +249,7 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
         point_spec = m.getFunction(names.point_spec);
         raa_spec = m.getFunction(names.raa_spec);
         value_spec = m.getFunction(names.value_spec);
-        raa_batch_spec = m.getFunction(names.raa_batch_spec);
+        if (!names.raa_batch_spec.empty()) raa_batch_spec = m.getFunction(names.raa_batch_spec);
         std::vector<llvm::Constant*> args, choices;
         for (uint32_t a : prune.args) args.push_back(u32(a));
         for (const isf_choice& c : prune.choices)
@@ -266,7 +266,8 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
     llvm::Constant* desc = llvm::ConstantStruct::get(
         t.surface, {u32(ISF_AOT_ABI), u32(n), string_constant(m, opt.name), string_constant(m, opt.source),
                     m.getFunction(names.point), m.getFunction(names.raa), m.getFunction(names.value), names_array,
-                    defaults_array, scene, point_spec, raa_spec, value_spec, prune_info, m.getFunction(names.raa_batch),
+                    defaults_array, scene, point_spec, raa_spec, value_spec, prune_info,
+                    names.raa_batch.empty() ? null : static_cast<llvm::Constant*>(m.getFunction(names.raa_batch)),
                     raa_batch_spec});
     auto* gv = new llvm::GlobalVariable(m, t.surface, true, llvm::GlobalValue::ExternalLinkage, desc, "isf_aot_" + opt.name);
     gv->setAlignment(llvm::Align(8));
@@ -293,10 +294,11 @@ bool compile_aot(const Graph& g, const Scene& scene, const AotOptions& opt, std:
 
     const std::string prefix = "isf_aot_" + opt.name;
     KernelNames names{prefix + "_point", prefix + "_raa", prefix + "_value", {}, {}, {}, prefix + "_raa_batch", {}};
+    if (raa_batch_slots(g) > kMaxBatchSlots) names.raa_batch.clear();
     PruneTable prune = prune_table(g);
     if (!prune.empty())
         names.point_spec = prefix + "_point_spec", names.raa_spec = prefix + "_raa_spec", names.value_spec = prefix + "_value_spec",
-        names.raa_batch_spec = prefix + "_raa_batch_spec";
+        names.raa_batch_spec = names.raa_batch.empty() ? "" : prefix + "_raa_batch_spec";
     llvm::LLVMContext ctx;
     auto m = build_kernels(ctx, g, names, err, &prune);
     if (!m) return false;

@@ -563,6 +563,35 @@ class RaaGen {
 // lanes (isf_raa_X_n, runtime/raa_lanes.c) in a stack slot of lanes; a slot is reused once the last
 // node reading it is done (a node never gets the slot of its own operand: the batch forms require it).
 class RaaBatchGen {
+    static uint32_t arg(const Node& nd, int k) { return k == 0 ? nd.a : k == 1 ? nd.b : nd.c; }
+
+  public:
+    // The slot of each node (*plan) and how many slots there are.
+    static size_t batch_slots(const Graph& g, std::vector<uint32_t>* plan) {
+        size_t n = g.size();
+        std::vector<uint32_t> last(n, 0), slot(n, 0), free;
+        for (uint32_t i = 0; i < n; i++)
+            for (int k = 0; k < op_arity(g.nodes[i].op); k++) last[arg(g.nodes[i], k)] = i;
+        if (!g.outputs.empty()) last[g.outputs[0]] = uint32_t(n); // (read at the end)
+        uint32_t count = 0;
+        for (uint32_t i = 0; i < n; i++) {
+            const Node& nd = g.nodes[i];
+            if (free.empty()) free.push_back(count++);
+            slot[i] = free.back();
+            free.pop_back();
+            int ar = op_arity(nd.op);
+            for (int k = 0; k < ar; k++) {
+                uint32_t a = arg(nd, k);
+                bool dup = false;
+                for (int j = 0; j < k; j++) dup |= arg(nd, j) == a;
+                if (!dup && last[a] == i) free.push_back(slot[a]);
+            }
+            if (last[i] == 0 && (g.outputs.empty() || i != g.outputs[0])) free.push_back(slot[i]); // (read by nothing)
+        }
+        if (plan) *plan = std::move(slot);
+        return count;
+    }
+
   public:
     RaaBatchGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
 
@@ -597,19 +626,16 @@ class RaaBatchGen {
         uint32_t open = kNoGuard;
         llvm::BasicBlock* done = nullptr;
         size_t n = g_.size();
-        std::vector<uint32_t> last(n, 0);
-        for (uint32_t i = 0; i < n; i++)
-            for (int k = 0; k < op_arity(g_.nodes[i].op); k++) last[arg(g_.nodes[i], k)] = i;
-        last[g_.outputs[0]] = uint32_t(n); // (read at the end)
-        std::vector<llvm::Value*> slot(n, nullptr), free;
+        std::vector<uint32_t> plan;
+        size_t nslots = batch_slots(g_, &plan);
+        std::vector<llvm::Value*> slots(nslots, nullptr), slot(n, nullptr);
+        {
+            llvm::IRBuilder<> eb(&fn->getEntryBlock(), fn->getEntryBlock().begin()); // (the function's slots)
+            for (size_t k = 0; k < nslots; k++) slots[k] = eb.CreateAlloca(lanes_ty_, nullptr, "s");
+        }
         for (uint32_t i = 0; i < n; i++) {
             const Node& nd = g_.nodes[i];
-            if (free.empty()) { // (in the entry block: slots are the function's, whatever branch is open)
-                llvm::IRBuilder<> eb(&fn->getEntryBlock(), fn->getEntryBlock().begin());
-                free.push_back(eb.CreateAlloca(lanes_ty_, nullptr, "s"));
-            }
-            slot[i] = free.back();
-            free.pop_back();
+            slot[i] = slots[plan[i]];
             int ar = op_arity(nd.op);
             llvm::Value* a = ar > 0 ? slot[nd.a] : nullptr;
             llvm::Value* bb = ar > 1 ? slot[nd.b] : nullptr;
@@ -646,13 +672,6 @@ class RaaBatchGen {
             } else {
                 node(nd, slot[i], a, bb, cc, xyz, params);
             }
-            for (int k = 0; k < ar; k++) {
-                uint32_t a = arg(nd, k);
-                bool dup = false;
-                for (int j = 0; j < k; j++) dup |= arg(nd, j) == a;
-                if (!dup && last[a] == i) free.push_back(slot[a]);
-            }
-            if (last[i] == 0 && i != g_.outputs[0]) free.push_back(slot[i]); // (read by nothing)
         }
         if (done) {
             b_.CreateBr(done);
@@ -671,8 +690,6 @@ class RaaBatchGen {
     const Graph& g_;
     llvm::Type* lanes_ty_ = nullptr;
     llvm::Value* n_ = nullptr;
-
-    static uint32_t arg(const Node& nd, int k) { return k == 0 ? nd.a : k == 1 ? nd.b : nd.c; }
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
 
     void node(const Node& nd, llvm::Value* z, llvm::Value* a, llvm::Value* bb, llvm::Value* cc, llvm::Value* xyz,
@@ -727,6 +744,8 @@ class RaaBatchGen {
     }
 };
 } // namespace
+
+size_t raa_batch_slots(const Graph& g) { return RaaBatchGen::batch_slots(g, nullptr); }
 
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
                                             std::string& err, const PruneTable* prune) {

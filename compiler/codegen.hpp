@@ -2,6 +2,7 @@
 // One of the files (with jit.cpp and aot.cpp) that include LLVM headers.
 #pragma once
 #include "graph.hpp"
+#include "jit.hpp" // (kMaxBatchSlots, raa_batch_slots)
 
 #include <llvm/IR/LLVMContext.h>
 #include <llvm/IR/Module.h>

@@ -116,6 +116,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     uint64_t id = impl_->next++;
     KernelNames names{"isf_kernel_point_" + std::to_string(id), "isf_kernel_raa_" + std::to_string(id),
                       "isf_kernel_value_" + std::to_string(id), {}, {}, {}, "isf_kernel_raa_batch_" + std::to_string(id), {}};
+    if (raa_batch_slots(g) > kMaxBatchSlots) names.raa_batch.clear();
     std::shared_ptr<const PruneTable> prune;
     if (opt.prune) {
         auto t = std::make_shared<PruneTable>(prune_table(g));
@@ -124,7 +125,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
             names.point_spec = "isf_kernel_point_spec_" + std::to_string(id);
             names.raa_spec = "isf_kernel_raa_spec_" + std::to_string(id);
             names.value_spec = "isf_kernel_value_spec_" + std::to_string(id);
-            names.raa_batch_spec = "isf_kernel_raa_batch_spec_" + std::to_string(id);
+            if (!names.raa_batch.empty()) names.raa_batch_spec = "isf_kernel_raa_batch_spec_" + std::to_string(id);
         }
     }
     // Three modules: the plain kernels; the specialised point and value kernels; the specialised rAA
@@ -191,14 +192,16 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         err = "JIT lookup: " + llvm::toString(v.takeError());
         return false;
     }
-    auto rb = impl_->jit->lookup(names.raa_batch);
-    if (!rb) {
-        err = "JIT lookup: " + llvm::toString(rb.takeError());
-        return false;
-    }
     out = Kernels{};
+    if (!names.raa_batch.empty()) {
+        auto rb = impl_->jit->lookup(names.raa_batch);
+        if (!rb) {
+            err = "JIT lookup: " + llvm::toString(rb.takeError());
+            return false;
+        }
+        out.raa_batch = rb->toPtr<isf_raa_batch_fn>();
+    }
     out.point = p->toPtr<isf_point_fn>();
-    out.raa_batch = rb->toPtr<isf_raa_batch_fn>();
     out.raa = r->toPtr<isf_raa_fn>();
     out.value = v->toPtr<isf_value_fn>();
     out.handle = id;
@@ -206,7 +209,8 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         auto ps = impl_->jit->lookup(names.point_spec);
         auto rs = impl_->jit->lookup(names.raa_spec);
         auto vs = impl_->jit->lookup(names.value_spec);
-        auto rbs = impl_->jit->lookup(names.raa_batch_spec);
+        llvm::Expected<llvm::orc::ExecutorAddr> rbs = llvm::orc::ExecutorAddr();
+        if (!names.raa_batch_spec.empty()) rbs = impl_->jit->lookup(names.raa_batch_spec);
         if (!ps || !rs || !vs || !rbs) {
             err = "JIT lookup of the specialised kernels failed";
             if (!ps) llvm::consumeError(ps.takeError());
@@ -218,7 +222,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         out.point_spec = ps->toPtr<isf_point_spec_fn>();
         out.raa_spec = rs->toPtr<isf_raa_spec_fn>();
         out.value_spec = vs->toPtr<isf_value_spec_fn>();
-        out.raa_batch_spec = rbs->toPtr<isf_raa_batch_spec_fn>();
+        if (!names.raa_batch_spec.empty()) out.raa_batch_spec = rbs->toPtr<isf_raa_batch_spec_fn>();
         out.prune = prune;
         out.prune_info = prune->info();
     }

@@ -35,6 +35,13 @@ struct Kernels {
     const isf_prune_info* prune_view() const { return prune ? &prune_info : nullptr; }
 };
 
+// The batched rAA kernels keep a slot of ISF_LANES values (896 bytes) on the stack for every value
+// alive at once (slots are reused as values die): a graph that needs more slots than this is compiled
+// without them, and the renderer tests a cell a call (a hostile surface must not overflow a thread's
+// stack).  The JIT and the ahead-of-time compiler both follow it.
+constexpr size_t kMaxBatchSlots = 512;
+size_t raa_batch_slots(const Graph& g);
+
 struct JitOptions {
     int opt_level = 2; // 0..3 for the IR optimiser
     bool prune = true; // also the specialised kernels, where the graph has choices

@@ -3,6 +3,8 @@
 // are those of one cell a call (isf_render_options.no_batch), pruned or not, on 1 and 3 threads.
 #include "render_support.hpp"
 
+#include "compiler/jit.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -67,4 +69,33 @@ TEST_CASE("batches: a larger pruned render with choices, batched and not", "[gol
     Rendered b = render(src, 320, 240, ISF_METHOD_PROGRESSIVE, &batched);
     require_same_work(a, b);
     CHECK(a.stats.raa_evals > 10000);
+}
+
+TEST_CASE("batches: a surface with too many values alive at once gets no batched kernel", "[golden][batch]") {
+    // 700 values, each read twice, far apart: all of them alive at once
+    std::string lets, fwd, back;
+    for (int i = 0; i < 700; i++) {
+        lets += "let a" + std::to_string(i) + " = p.x * " + std::to_string(1.0 + i * 1e-4) + " + p.y;\n";
+        fwd += (i ? " + a" : "a") + std::to_string(i);
+        back = (i ? "a" + std::to_string(i) + " * " : "a0 * ") + back;
+    }
+    std::string src = lets + "surface = length(p) - 1 + 1e-9 * (" + fwd + ") * 1e-9 * (" + back + "1);\n";
+    auto fr = compile_ok(src);
+    INFO("slots needed: " << raa_batch_slots(fr->graph));
+    CHECK(raa_batch_slots(fr->graph) > kMaxBatchSlots);
+    Kernels k = kernels(fr->graph);
+    CHECK(k.raa_batch == nullptr);
+    CHECK(k.raa_batch_spec == nullptr);
+    jit().release(k.handle);
+    // it renders, one cell a call
+    isf_render_options o = options(true, true, 1);
+    Rendered r = render(src, 32, 24, ISF_METHOD_PROGRESSIVE, &o);
+    CHECK(r.stats.raa_evals > 0);
+    // an ordinary surface needs few slots
+    auto small = compile_ok("surface = min(length(p) - 1, length(p - [1, 0, 0]) - 0.5);\n");
+    CHECK(raa_batch_slots(small->graph) <= 16);
+    Kernels ks = kernels(small->graph);
+    CHECK(ks.raa_batch != nullptr);
+    CHECK(ks.raa_batch_spec != nullptr);
+    jit().release(ks.handle);
 }
