@@ -530,6 +530,19 @@ struct Input {
         if (g_wake[0] < 0 && pipe(g_wake) == 0)
             for (int fd : g_wake) fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK), fcntl(fd, F_SETFD, FD_CLOEXEC);
         if (g_wake[0] >= 0) el_set(el, EL_GETCFN, &Input::read_char);
+        // Ctrl-C at the prompt is a key, not a signal: the terminal's ISIG is off while libedit edits,
+        // and ^C ends the line as interrupted.  A SIGINT has races no handler closes (libedit re-raises
+        // it while the main thread still blocks it, so another thread takes it, or it lands between two
+        // reads); a key cannot be lost.  Between prompts (a command, a compile) ISIG is on and Ctrl-C
+        // is SIGINT, which cancels a :render.
+        el_set(el, EL_ADDFN, "isf-interrupt", "drop the line being typed", &Input::on_ctrl_c);
+        el_set(el, EL_BIND, "^C", "isf-interrupt", static_cast<const char*>(nullptr));
+        el_set(el, EL_SETTY, "-d", "-isig", static_cast<const char*>(nullptr));
+    }
+    static inline bool ctrl_c = false;
+    static unsigned char on_ctrl_c(EditLine*, int) {
+        ctrl_c = true;
+        return CC_NEWLINE;
     }
     // Empties the wake-up pipe: a Ctrl-C between two prompts (a compile, a command) drops nothing.
     static void drain_wake() {
@@ -602,7 +615,12 @@ struct Input {
             int n = 0;
             g_interrupted.store(0);
             drain_wake();
+            ctrl_c = false;
             const char* s = el_gets(el, &n);
+            if (ctrl_c) {
+                interrupted = true;
+                return true;
+            }
             if (!s) {
                 if (g_interrupted.load() || (n < 0 && errno == EINTR)) {
                     interrupted = true;
