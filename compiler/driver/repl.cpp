@@ -535,15 +535,14 @@ struct Input {
         // it while the main thread still blocks it, so another thread takes it, or it lands between two
         // reads); a key cannot be lost.  Between prompts (a command, a compile) ISIG is on and Ctrl-C
         // is SIGINT, which cancels a :render.
-        el_set(el, EL_ADDFN, "isf-interrupt", "drop the line being typed", &Input::on_ctrl_c);
-        el_set(el, EL_BIND, "^C", "isf-interrupt", static_cast<const char*>(nullptr));
-        el_set(el, EL_SETTY, "-d", "-isig", static_cast<const char*>(nullptr));
+        // (read_char notes the ^C; ed-newline ends the line.  Not EL_ADDFN: libedit never frees the
+        // names it copies, and LeakSanitizer says so.)
+        if (g_wake[0] >= 0) { // (with our reader only: it is what tells the ^C from an Enter)
+            el_set(el, EL_BIND, "^C", "ed-newline", static_cast<const char*>(nullptr));
+            el_set(el, EL_SETTY, "-d", "-isig", static_cast<const char*>(nullptr));
+        }
     }
     static inline bool ctrl_c = false;
-    static unsigned char on_ctrl_c(EditLine*, int) {
-        ctrl_c = true;
-        return CC_NEWLINE;
-    }
     // Empties the wake-up pipe: a Ctrl-C between two prompts (a compile, a command) drops nothing.
     static void drain_wake() {
         char b[64];
@@ -579,6 +578,7 @@ struct Input {
             if (k == size_t(-2)) continue; // the rest of a multibyte character follows
             if (k == size_t(-1)) w = wchar_t(static_cast<unsigned char>(c)), st = std::mbstate_t{};
             else if (k == 0) w = 0;
+            if (w == 3) ctrl_c = true; // ^C: the line ends (bound to ed-newline) and is dropped
             *out = w;
             return 1;
         }
