@@ -596,7 +596,7 @@ class RaaBatchGen {
     RaaBatchGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
 
     // The batched kernel (isf_raa_batch_fn), or with a table its specialised form
-    // (isf_raa_batch_spec_fn: one specialisation for every lane).
+    // (isf_raa_batch_spec_fn: a specialisation per lane; the nodes live in any lane are computed).
     void build(const std::string& name, const PruneTable* pt = nullptr) {
         llvm::Type* ptr = b_.getPtrTy();
         llvm::Type* i8 = b_.getInt8Ty();
@@ -615,8 +615,8 @@ class RaaBatchGen {
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn));
         llvm::Value *choice = nullptr, *live = nullptr, *decided = nullptr, *count = nullptr, *state = nullptr;
         if (pt) {
-            choice = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(3), 0), "choice");
-            live = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(3), 1), "live");
+            choice = fn->getArg(3); // isf_spec_lanes: ISF_LANES choice pointers, then live
+            live = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(3), ISF_LANES), "live");
             decided = fn->getArg(4);
             count = b_.CreateAlloca(i32, nullptr, "count");
             b_.CreateStore(b_.getInt32(0), count);
@@ -659,11 +659,14 @@ class RaaBatchGen {
                 }
             }
             if (pt && pt->choice_of[i] >= 0) {
-                // every lane's byte of the choice: the specialisation's; the lanes' decisions go to
-                // decided[j * ISF_LANES + lane]
+                // every lane's byte of the choice, from its own specialisation; the lanes' decisions
+                // go to decided[j * ISF_LANES + lane]
                 int j = pt->choice_of[i];
-                llvm::Value* st = b_.CreateLoad(i8, b_.CreateConstGEP1_32(i8, choice, j));
-                b_.CreateMemSet(state, st, ISF_LANES, llvm::MaybeAlign(1));
+                for (int l = 0; l < ISF_LANES; l++) {
+                    llvm::Value* cl = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, choice, l));
+                    b_.CreateStore(b_.CreateLoad(i8, b_.CreateConstGEP1_32(i8, cl, j)),
+                                   b_.CreateConstGEP1_32(i8, state, l));
+                }
                 llvm::Value* dec = b_.CreateConstGEP1_32(i8, decided, j * ISF_LANES);
                 const char* sym = nd.op == Op::Min ? "isf_raa_min_spec_n" : nd.op == Op::Max ? "isf_raa_max_spec_n" : "isf_raa_select_spec_n";
                 llvm::Value* r = nd.op == Op::Select ? call_i32(sym, {n_, slot[i], a, bb, cc, state, dec})

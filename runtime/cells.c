@@ -10,6 +10,25 @@
 #include <string.h>
 
 
+/* What a test under spec found, f: sets *var = <f>, counts, and with refined sets *refined to spec
+ * refined by the decisions in w->decided (when decided) where f may hold 0, else spec; clears
+ * w->decided.  Returns 1 when 0 may lie in f's range. */
+static int take_result(worker *w, uint32_t spec, const isf_raa *f, int decided, float *var, uint32_t *refined) {
+    w->c.raa_evals++;
+    *var = (float)isf_raa_radius(f);
+    int hit = isf_raa_may_contain_zero(f);
+    if (refined) *refined = spec;
+    if (decided) {
+        if (hit && refined)
+            *refined = isf_specs_refine(w->specs, spec, w->decided); /* (clears w->decided) */
+        else
+            memset(w->decided, ISF_CHOICE_BOTH, isf_specs_nchoices(w->specs));
+    }
+    if (hit) return 1;
+    w->c.cells_discarded++;
+    return 0;
+}
+
 /* Evaluates the rAA kernel over a cell under the specialisation spec (which must hold over it); returns
  * 1 when 0 may lie in the range; *var = <f>.  With refined, *refined = spec refined by what this test
  * decided when it returns 1 (it holds over this cell; a cell that is excluded needs none), else spec. */
@@ -26,20 +45,7 @@ PROFILED int test_cell(worker *w, uint32_t spec, double ua, double ub, double va
         decided = r->raa_spec(xyz, r->params, isf_specs_get(w->specs, spec), w->decided, &f);
         w->c.live_nodes += isf_specs_live(w->specs, spec);
     }
-    w->c.raa_evals++;
-    double rad = isf_raa_radius(&f);
-    *var = (float)rad;
-    int hit = isf_raa_may_contain_zero(&f);
-    if (refined) *refined = spec;
-    if (decided) {
-        if (hit && refined)
-            *refined = isf_specs_refine(w->specs, spec, w->decided); /* (clears w->decided) */
-        else
-            memset(w->decided, ISF_CHOICE_BOTH, isf_specs_nchoices(w->specs));
-    }
-    if (hit) return 1;
-    w->c.cells_discarded++;
-    return 0;
+    return take_result(w, spec, &f, decided, var, refined);
 }
 
 /* Tests c under its spec (its parent's), which it refines; a cell that reaches t_far has its column's. */
@@ -51,73 +57,85 @@ int test_child(worker *w, cell *c) {
     return hit;
 }
 
-/* test_child of n <= ISF_LANES cells, with the batched kernels: one call for the cells of each
- * specialisation (children of a cell share its specialisation).  hit[i] as test_child returns, the same
- * counters, <f> and refined specialisations (the batched kernels' lanes are the one-cell kernels'
- * doubles and decisions).  Specialised cells need raa_batch_spec. */
-#ifndef SCALAR_GROUP
-#define SCALAR_GROUP 2
-#endif
-PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
+/* test_child of the m <= ISF_LANES cells c[idx[0..m-1]], of one specialisation, in one call of a
+ * batched kernel: raa_batch for unspecialised cells, else raa_batch_spec (each lane under its cell's
+ * specialisation; a lane keeps its decisions of the choices live in its own). */
+static void test_lanes(worker *w, cell *const *c, const int *idx, int m, int *hit) {
     isf_renderer *r = w->r;
     isf_raa_lanes xyz[3], out;
-    int done[ISF_LANES] = {0};
+    for (int l = 0; l < m; l++) {
+        const cell *ci = c[idx[l]];
+        double ta, tb;
+        isf_raa p[3];
+        cell_t(r, ci->level, ci->index, &ta, &tb);
+        isf_cell_coords(&r->cam, ci->ua, ci->ub, ci->va, ci->vb, ta, tb, p);
+        for (int k = 0; k < 3; k++) isf_raa_lane_set(&xyz[k], l, &p[k]);
+    }
+    int specialised = c[idx[0]]->spec != PLAIN, decided = 0;
+    const isf_spec *own[ISF_LANES];
+    /* (lanes m and above are not read: the kernels' contract) */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+    if (!specialised) {
+        r->raa_batch(m, xyz, r->params, &out);
+    } else {
+        isf_spec_lanes sl; /* (test_children: the lanes share a specialisation) */
+        for (int l = 0; l < m; l++) {
+            own[l] = isf_specs_get(w->specs, c[idx[l]]->spec);
+            sl.choice[l] = own[l]->choice;
+        }
+        for (int l = m; l < ISF_LANES; l++) sl.choice[l] = sl.choice[0];
+        sl.live = own[0]->live;
+        decided = r->raa_batch_spec(m, xyz, r->params, &sl, w->dec_lanes, &out);
+    }
+#pragma GCC diagnostic pop
+    size_t nch = specialised ? isf_specs_nchoices(w->specs) : 0;
+    for (int l = 0; l < m; l++) {
+        cell *ci = c[idx[l]];
+        isf_raa f;
+        isf_raa_lane_get(&out, l, &f);
+        w->c.live_nodes += specialised ? isf_specs_live(w->specs, ci->spec) : r->root_live;
+        int any = 0;
+        if (decided && isf_raa_may_contain_zero(&f)) {
+            /* this lane's decisions of the choices live in its specialisation, as test_cell's */
+            const uint8_t *lv = own[l]->live;
+            for (size_t j = 0; j < nch; j++) {
+                uint8_t d = w->dec_lanes[j * ISF_LANES + (size_t)l];
+                uint32_t node = r->prune->choices[j].node;
+                if (!(lv[node >> 3] & (1u << (node & 7)))) d = ISF_CHOICE_BOTH;
+                w->decided[j] = d;
+                any |= d != ISF_CHOICE_BOTH;
+            }
+        }
+        hit[idx[l]] = take_result(w, ci->spec, &f, any, &ci->var, &ci->spec);
+        if (reaches_far(ci)) ci->col = ci->spec;
+    }
+    if (decided) memset(w->dec_lanes, ISF_CHOICE_BOTH, nch * ISF_LANES); /* (ISF_CHOICE_BOTH between calls) */
+}
+
+/* test_child of n cells, with the batched kernels (specialised cells need raa_batch_spec): the cells
+ * of each specialisation (children of a cell share its specialisation), and the unspecialised ones,
+ * ISF_LANES a call.  hit[i] as test_child returns, the same counters, <f> and refined specialisations.
+ * A specialisation of at most SCALAR_GROUP cells has them tested one a call (cheaper, the same
+ * results).  Cells of different specialisations are not batched together, though the kernel allows it:
+ * the lanes then compute the union of their live nodes, and on the peer models that cost more than it
+ * saved (BENCHMARKS.md, "A specialisation per lane"). */
+PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
+    int done[2 * BATCH_CELLS] = {0};
     for (int first = 0; first < n; first++) {
         if (done[first]) continue;
         uint32_t spec = c[first]->spec;
-        int lane_of[ISF_LANES], m = 0;
+        int idx[2 * BATCH_CELLS], m = 0;
         for (int i = first; i < n; i++) {
             if (done[i] || c[i]->spec != spec) continue;
-            lane_of[m++] = i;
+            idx[m++] = i;
             done[i] = 1;
         }
         if (spec != PLAIN && m <= SCALAR_GROUP) {
-            /* a specialisation only this many cells have: one a call is cheaper (the same results) */
-            for (int l = 0; l < m; l++) hit[lane_of[l]] = test_child(w, c[lane_of[l]]);
+            for (int l = 0; l < m; l++) hit[idx[l]] = test_child(w, c[idx[l]]);
             continue;
         }
-        for (int l = 0; l < m; l++) {
-            const cell *ci = c[lane_of[l]];
-            double ta, tb;
-            isf_raa p[3];
-            cell_t(r, ci->level, ci->index, &ta, &tb);
-            isf_cell_coords(&r->cam, ci->ua, ci->ub, ci->va, ci->vb, ta, tb, p);
-            for (int k = 0; k < 3; k++) isf_raa_lane_set(&xyz[k], l, &p[k]);
-        }
-        int decided = 0;
-        size_t nch = spec == PLAIN ? 0 : isf_specs_nchoices(w->specs);
-        /* (lanes m and above are not read: the kernels' contract) */
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-        if (spec == PLAIN) {
-            r->raa_batch(m, xyz, r->params, &out);
-        } else {
-            memset(w->dec_lanes, ISF_CHOICE_BOTH, nch * ISF_LANES);
-            decided = r->raa_batch_spec(m, xyz, r->params, isf_specs_get(w->specs, spec), w->dec_lanes, &out);
-        }
-#pragma GCC diagnostic pop
-        uint64_t live = spec == PLAIN ? r->root_live : isf_specs_live(w->specs, spec);
-        for (int l = 0; l < m; l++) {
-            cell *ci = c[lane_of[l]];
-            isf_raa f;
-            isf_raa_lane_get(&out, l, &f);
-            w->c.raa_evals++;
-            w->c.live_nodes += live;
-            ci->var = (float)isf_raa_radius(&f);
-            int h = hit[lane_of[l]] = isf_raa_may_contain_zero(&f);
-            if (!h) w->c.cells_discarded++;
-            if (decided && h) {
-                /* this lane's decisions, as test_cell refines with them */
-                int any = 0;
-                for (size_t j = 0; j < nch; j++) {
-                    uint8_t d = w->dec_lanes[j * ISF_LANES + (size_t)l];
-                    w->decided[j] = d;
-                    any |= d != ISF_CHOICE_BOTH;
-                }
-                if (any) ci->spec = isf_specs_refine(w->specs, spec, w->decided); /* (clears w->decided) */
-            }
-            if (reaches_far(ci)) ci->col = ci->spec;
-        }
+        for (int l = 0; l < m; l += ISF_LANES) test_lanes(w, c, idx + l, m - l < ISF_LANES ? m - l : ISF_LANES, hit);
     }
 }
 

@@ -123,15 +123,15 @@ PROFILED int march(worker *w, cell *c) {
     return m.result;
 }
 
-/* march on each of n <= ISF_LANES cells, side by side: every round tests the next block of each
+/* march on each of n <= 2 BATCH_CELLS cells, side by side: every round tests the next block of each
  * unfinished march in one batch (test_children; batched kernels needed).  result[i] as march returns
  * for c[i]: the same tests and results as one march after the other (a march depends on its cell and
  * the t-ancestry, which marching does not change). */
 PROFILED void march_batch(worker *w, cell *const *c, int n, int *result) {
-    march_state m[ISF_LANES];
-    cell t[ISF_LANES];
-    cell *tp[ISF_LANES];
-    int who[ISF_LANES], hit[ISF_LANES];
+    march_state m[2 * BATCH_CELLS];
+    cell t[2 * BATCH_CELLS];
+    cell *tp[2 * BATCH_CELLS];
+    int who[2 * BATCH_CELLS], hit[2 * BATCH_CELLS];
     for (int i = 0; i < n; i++) march_begin(&m[i], c[i]);
     while (1) {
         int nt = 0;

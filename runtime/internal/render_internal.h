@@ -118,7 +118,7 @@ typedef struct worker {
     /* pruning */
     isf_specs *specs;  /* NULL: no pruning */
     uint8_t *decided;  /* the rAA kernel's decisions, ISF_CHOICE_BOTH between tests */
-    uint8_t *dec_lanes; /* the batched kernel's: choice j of lane i at [j * ISF_LANES + i] */
+    uint8_t *dec_lanes; /* the batched kernel's: choice j of lane i at [j * ISF_LANES + i]; BOTH between calls */
     tnode *tnodes;
     size_t ntnodes, tnodes_cap, max_tnodes;
     /* its block of record indices [rec_next, rec_end) (records.c), and of the step's iterations */
@@ -258,7 +258,7 @@ static inline void cell_t(const struct isf_renderer *r, uint32_t level, uint64_t
 int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, float *var,
               uint32_t *refined);
 int test_child(worker *w, cell *c);
-void test_children(worker *w, cell *const *c, int n, int *hit); /* test_child of n <= ISF_LANES cells, batched */
+void test_children(worker *w, cell *const *c, int n, int *hit); /* test_child of n <= 2 BATCH_CELLS cells, batched */
 static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
 uint32_t tnode_split(worker *w, const cell *c);
@@ -306,7 +306,10 @@ void march_batch(worker *w, cell *const *c, int n, int *result); /* march on eac
 /* progressive.c */
 void start_progressive(worker *w); /* the root cell */
 void iterate(worker *w, cell c);   /* one iteration on a cell taken from the queue */
-#define BATCH_CELLS (ISF_LANES / 2) /* cells taken from the queue together, with a batched kernel */
+#define BATCH_CELLS ISF_LANES /* cells taken from the queue together, with a batched kernel */
+#ifndef SCALAR_GROUP
+#define SCALAR_GROUP 2 /* a batch of at most this many specialised cells is tested one a call */
+#endif
 void iterate_batch(worker *w, cell *c, int n); /* iterate on each of n <= BATCH_CELLS cells, their tests batched */
 
 /* raycast.c */

@@ -177,12 +177,17 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                     sub[i].u *= 0.25, sub[i].v *= 0.25, sub[i].t *= 0.25, sub[i].k *= 0.25;
                     isf_raa_make(&sub[i], sub[i].c, sub[i].u, sub[i].v, sub[i].t, sub[i].k);
                 }
-                // the batched specialised kernel under s: every lane the one-cell kernel's value and decisions
+                // the batched specialised kernel, each lane under its own specialisation (s or the root,
+                // mixed): every lane the one-cell kernel's value and, for the choices live in its own
+                // specialisation, its decisions; the others, refined away, give the same specialisation
                 {
                     REQUIRE(k.raa_batch_spec);
                     int nl = 1 + ci % ISF_LANES;
                     isf_raa_lanes in[3], out;
                     std::vector<std::array<isf_raa, 3>> lanes;
+                    std::vector<uint32_t> lane_spec;
+                    isf_spec_lanes sl;
+                    std::vector<uint8_t> uni((info.nodes + 7) / 8, 0);
                     for (int l = 0; l < nl; l++) {
                         std::array<isf_raa, 3> c;
                         for (int i = 0; i < 3; i++) {
@@ -192,21 +197,41 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                             isf_raa_lane_set(&in[i], l, &c[size_t(i)]);
                         }
                         lanes.push_back(c);
+                        uint32_t sid = (ci / ISF_LANES + l) % 3 == 0 ? 0 : id;
+                        lane_spec.push_back(sid);
+                        const isf_spec* ls = isf_specs_get(specs.get(), sid);
+                        sl.choice[l] = ls->choice;
+                        for (size_t q = 0; q < uni.size(); q++) uni[q] |= ls->live[q];
                     }
-                    std::vector<uint8_t> dl(size_t(info.nchoices) * ISF_LANES, ISF_CHOICE_BOTH), d1(info.nchoices);
-                    int nb = k.raa_batch_spec(nl, in, params.data(), s, dl.data(), &out);
+                    for (int l = nl; l < ISF_LANES; l++) sl.choice[l] = sl.choice[0];
+                    sl.live = uni.data();
+                    std::vector<uint8_t> dl(size_t(info.nchoices) * ISF_LANES, ISF_CHOICE_BOTH), d1(info.nchoices),
+                        du(info.nchoices);
+                    int nb = k.raa_batch_spec(nl, in, params.data(), &sl, dl.data(), &out);
                     int n1 = 0;
                     for (int l = 0; l < nl; l++) {
                         isf_raa want, got;
+                        uint32_t sid = lane_spec[size_t(l)];
+                        const isf_spec* ls = isf_specs_get(specs.get(), sid);
                         std::fill(d1.begin(), d1.end(), uint8_t(ISF_CHOICE_BOTH));
-                        n1 += k.raa_spec(lanes[size_t(l)].data(), params.data(), s, d1.data(), &want);
+                        n1 += k.raa_spec(lanes[size_t(l)].data(), params.data(), ls, d1.data(), &want);
                         isf_raa_lane_get(&out, l, &got);
                         REQUIRE(same_raa(want, got));
                         REQUIRE(same_double(want.lo, got.lo));
                         REQUIRE(same_double(want.hi, got.hi));
-                        for (uint32_t j = 0; j < info.nchoices; j++) REQUIRE(dl[size_t(j) * ISF_LANES + size_t(l)] == d1[j]);
+                        int any = 0;
+                        for (uint32_t j = 0; j < info.nchoices; j++) {
+                            uint8_t d = dl[size_t(j) * ISF_LANES + size_t(l)];
+                            du[j] = d;
+                            any |= d != ISF_CHOICE_BOTH;
+                            uint32_t node = info.choices[j].node;
+                            if (ls->live[node / 8] & (1u << (node % 8))) REQUIRE(d == d1[j]);
+                            else REQUIRE((d == ISF_CHOICE_BOTH || sid != 0)); // (the root computes every live node)
+                        }
+                        if (any) REQUIRE(isf_specs_refine(specs.get(), sid, du.data()) ==
+                                         isf_specs_refine(specs.get(), sid, d1.data()));
                     }
-                    REQUIRE(nb == n1);
+                    REQUIRE(nb >= n1);
                 }
                 isf_raa ps, pf;
                 int n2 = k.raa_spec(sub, params.data(), s, decided.data(), &ps);

@@ -105,8 +105,9 @@ isf_status isf_surface_compile_file(const char *path, isf_surface **out);
  * `extern const isf_aot_surface isf_aot_NAME;` and link the object.  Not to be filled in by hand. */
 /* 2: the rAA value (isf/raa.h) carries its hull, lo and hi (56 bytes; 40 in 1).
  * 3: the specialised kernels and the graph's choices (pruning, isf/kernel.h) follow the scene.
- * 4: the batched rAA kernels (isf_raa_batch_fn, isf_raa_batch_spec_fn) follow them. */
-#define ISF_AOT_ABI 4
+ * 4: the batched rAA kernels (isf_raa_batch_fn, isf_raa_batch_spec_fn) follow them.
+ * 5: isf_raa_batch_spec_fn takes a specialisation per lane (isf_spec_lanes). */
+#define ISF_AOT_ABI 5
 typedef struct isf_aot_surface {
     uint32_t abi;          /* ISF_AOT_ABI */
     uint32_t nparams;

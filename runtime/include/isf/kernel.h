@@ -50,11 +50,22 @@ typedef struct isf_spec {
  * written. */
 typedef int (*isf_raa_spec_fn)(const isf_raa xyz[3], const double *params, const isf_spec *spec, uint8_t *decided,
                                isf_raa *out);
-/* The batched rAA kernel under one specialisation for all n lanes: lane i of *out is isf_raa_spec_fn's for
- * lane i's coordinates, and what lane i decides of choice j goes to decided[j * ISF_LANES + i] (no other
- * byte is written); returns how many decisions were made, over all lanes. */
-typedef int (*isf_raa_batch_spec_fn)(int n, const isf_raa_lanes xyz[3], const double *params, const isf_spec *spec,
-                                     uint8_t *decided, isf_raa_lanes *out);
+/* The specialisations of a batch of cells, one per lane (isf_raa_batch_spec_fn). */
+typedef struct isf_spec_lanes {
+    const uint8_t *choice[ISF_LANES]; /* lane i's choices (its isf_spec's choice); all ISF_LANES readable:
+                                         lanes past the batch's n may repeat lane 0's */
+    const uint8_t *live; /* the nodes live in some lane's specialisation: the union of their live bitmaps
+                            (a superset does too) */
+} isf_spec_lanes;
+/* The batched rAA kernel, each lane under its own specialisation: lane i of *out is isf_raa_spec_fn's for
+ * lane i's coordinates under lane i's specialisation {choice[i], its live nodes}, bit for bit, and what
+ * it decides of choice j goes to decided[j * ISF_LANES + i].  A node live in spec->live is computed for
+ * every lane, so a lane may also decide choices that are dead in its own specialisation (from values it
+ * does not use): the caller discards those (isf_specs_refine would drop them too, as dead choices are
+ * canonical).  No other byte of decided is written; returns how many decisions were made, over all
+ * lanes. */
+typedef int (*isf_raa_batch_spec_fn)(int n, const isf_raa_lanes xyz[3], const double *params,
+                                     const isf_spec_lanes *spec, uint8_t *decided, isf_raa_lanes *out);
 /* Point and value kernels under a specialisation that holds at p. */
 typedef void (*isf_point_spec_fn)(const double p[3], const double *params, const isf_spec *spec, double out[4]);
 typedef double (*isf_value_spec_fn)(const double p[3], const double *params, const isf_spec *spec);
