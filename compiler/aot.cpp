@@ -145,7 +145,7 @@ DescriptorTypes descriptor_types(llvm::LLVMContext& ctx) {
                                              ptr, ptr,            // raa_batch, raa_batch_spec
                                          },
                                          "struct.isf_aot_surface");
-    t.prune = llvm::StructType::create(ctx, {i32, i32, i32, ptr, ptr}, "struct.isf_prune_info");
+    t.prune = llvm::StructType::create(ctx, {i32, i32, i32, ptr, ptr, i32, ptr}, "struct.isf_prune_info");
     t.choice = llvm::StructType::create(ctx, {i32, i32, i32}, "struct.isf_choice");
     return t;
 }
@@ -173,6 +173,7 @@ std::string check_layout(const llvm::DataLayout& dl, const DescriptorTypes& t) {
     const size_t prune_offsets[] = {
         offsetof(isf_prune_info, nodes),    offsetof(isf_prune_info, output), offsetof(isf_prune_info, nchoices),
         offsetof(isf_prune_info, args),     offsetof(isf_prune_info, choices),
+        offsetof(isf_prune_info, nsegments), offsetof(isf_prune_info, segment_guard),
     };
     const size_t choice_offsets[] = {offsetof(isf_choice, node), offsetof(isf_choice, left), offsetof(isf_choice, right)};
     auto check = [&](llvm::StructType* ty, const size_t* offsets, size_t n, size_t size, const char* what) -> std::string {
@@ -256,8 +257,12 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
             choices.push_back(llvm::ConstantStruct::get(t.choice, {u32(c.node), u32(c.left), u32(c.right)}));
         llvm::Constant* args_array = private_array(i32, args, ".prune_args");
         llvm::Constant* choices_array = private_array(t.choice, choices, ".prune_choices");
+        std::vector<llvm::Constant*> segs;
+        for (uint32_t g : prune.seg_guard) segs.push_back(u32(g));
+        llvm::Constant* segs_array = private_array(i32, segs, ".prune_segments");
         llvm::Constant* info = llvm::ConstantStruct::get(
-            t.prune, {u32(prune.choice_of.size()), u32(prune.output), u32(prune.choices.size()), args_array, choices_array});
+            t.prune, {u32(prune.choice_of.size()), u32(prune.output), u32(prune.choices.size()), args_array, choices_array,
+                      u32(uint32_t(prune.seg_guard.size())), segs_array});
         auto* gv = new llvm::GlobalVariable(m, t.prune, true, llvm::GlobalValue::PrivateLinkage, info,
                                             "isf_aot_" + opt.name + ".prune");
         gv->setAlignment(llvm::Align(8));

@@ -408,6 +408,36 @@ class PointGen {
 constexpr int kRaaDoubles = 7;
 static_assert(sizeof(isf_raa) == 8 * kRaaDoubles, "isf_raa is 7 doubles");
 
+// Stack slots for the nodes' values, reused by liveness: node i's slot is (*plan)[i]; a slot is free
+// again once the last node that reads it is done.  Returns how many slots.  The plan also holds for a
+// subset of the nodes computed in order (a specialisation's): a node that is computed reads only
+// values that are, and no later than the whole graph's last reader.
+static size_t slot_plan(const Graph& g, std::vector<uint32_t>* plan) {
+    size_t n = g.size();
+    std::vector<uint32_t> last(n, 0), slot(n, 0), free;
+    for (uint32_t i = 0; i < n; i++)
+        for (int k = 0; k < op_arity(g.nodes[i].op); k++) last[arg(g.nodes[i], k)] = i;
+    if (!g.outputs.empty()) last[g.outputs[0]] = uint32_t(n); // (read at the end)
+    uint32_t count = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        const Node& nd = g.nodes[i];
+        if (free.empty()) free.push_back(count++);
+        slot[i] = free.back();
+        free.pop_back();
+        int ar = op_arity(nd.op);
+        for (int k = 0; k < ar; k++) {
+            uint32_t a = arg(nd, k);
+            bool dup = false;
+            for (int j = 0; j < k; j++) dup |= arg(nd, j) == a;
+            if (!dup && last[a] == i) free.push_back(slot[a]);
+        }
+        if (last[i] == 0 && (g.outputs.empty() || i != g.outputs[0])) free.push_back(slot[i]); // (read by nothing)
+    }
+    if (plan) *plan = std::move(slot);
+    return count;
+}
+
+
 class RaaGen {
   public:
     RaaGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
@@ -416,77 +446,106 @@ class RaaGen {
     void build(const std::string& name, const PruneTable* pt = nullptr) {
         llvm::Type* ptr = b_.getPtrTy();
         llvm::Type* dbl = b_.getDoubleTy();
-        llvm::Type* i8 = b_.getInt8Ty();
-        llvm::Type* i32 = b_.getInt32Ty();
         raa_ty_ = llvm::ArrayType::get(dbl, kRaaDoubles);
-        auto* fty = pt ? llvm::FunctionType::get(i32, {ptr, ptr, ptr, ptr, ptr}, false)
+        auto* fty = pt ? llvm::FunctionType::get(b_.getInt32Ty(), {ptr, ptr, ptr, ptr, ptr}, false)
                        : llvm::FunctionType::get(b_.getVoidTy(), {ptr, ptr, ptr}, false);
         llvm::Function* fn = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
         fn->addFnAttr(llvm::Attribute::NoUnwind);
         for (auto& a : fn->args()) a.addAttr(llvm::Attribute::NoAlias);
-        llvm::Value* xyz = fn->getArg(0);
-        llvm::Value* params = fn->getArg(1);
+        xyz_ = fn->getArg(0);
+        params_ = fn->getArg(1);
         llvm::Value* out = fn->getArg(pt ? 4 : 2);
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn));
         size_t n = g_.size();
-        std::vector<llvm::Value*> slot(n, nullptr);
-        for (uint32_t i = 0; i < n; i++) slot[i] = b_.CreateAlloca(raa_ty_, nullptr, "v" + std::to_string(i));
-        llvm::Value *choice = nullptr, *live = nullptr, *decided = nullptr, *count = nullptr;
-        constexpr uint32_t kNoGuard = 0xFFFFFFFFu;
-        uint32_t open = kNoGuard;
-        llvm::BasicBlock* done = nullptr;
-        if (pt) {
-            choice = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(2), 0), "choice");
-            live = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(2), 1), "live");
-            decided = fn->getArg(3);
-            count = b_.CreateAlloca(i32, nullptr, "count");
-            b_.CreateStore(b_.getInt32(0), count);
+        // (the slots reused by liveness: the colonnade's 823 values would span 46 KiB of stack, more than
+        // the L1 cache, where its largest live set needs a few KiB)
+        std::vector<uint32_t> plan;
+        std::vector<llvm::Value*> slots(slot_plan(g_, &plan));
+        for (auto& v : slots) v = b_.CreateAlloca(raa_ty_, nullptr, "s");
+        slot_.assign(n, nullptr);
+        for (uint32_t i = 0; i < n; i++) slot_[i] = slots[plan[i]];
+        if (!pt) {
+            for (uint32_t i = 0; i < n; i++) emit(i, nullptr);
+            b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot_[g_.outputs[0]], llvm::MaybeAlign(8), 8 * kRaaDoubles);
+            b_.CreateRetVoid();
+            return;
         }
-        for (uint32_t i = 0; i < n; i++) {
-            const Node& nd = g_.nodes[i];
-            llvm::Value* z = slot[i];
-            int ar = op_arity(nd.op);
-            llvm::Value* a = ar > 0 ? slot[nd.a] : nullptr;
-            llvm::Value* bb = ar > 1 ? slot[nd.b] : nullptr;
-            llvm::Value* cc = ar > 2 ? slot[nd.c] : nullptr;
-            uint32_t g = pt && pt->prunable[i] ? pt->guard[i] : kNoGuard;
-            if (g != open) { // one test of spec->live for a run of nodes with the same guard
-                if (done) {
-                    b_.CreateBr(done);
-                    b_.SetInsertPoint(done);
-                    done = nullptr;
-                }
-                open = g;
-                if (g != kNoGuard) {
-                    llvm::BasicBlock* body = llvm::BasicBlock::Create(ctx_, "live", fn);
-                    done = llvm::BasicBlock::Create(ctx_, "next", fn);
-                    llvm::Value* l = b_.CreateLoad(i8, b_.CreateConstGEP1_32(i8, live, g / 8));
-                    l = b_.CreateAnd(l, b_.getInt8(uint8_t(1u << (g % 8))));
-                    b_.CreateCondBr(b_.CreateICmpNE(l, b_.getInt8(0)), body, done);
-                    b_.SetInsertPoint(body);
-                }
-            }
-            if (pt && pt->choice_of[i] >= 0) {
-                // decided: the kept operand; undecided: the rule, which may decide it here (raa.c)
-                int j = pt->choice_of[i];
-                llvm::Value* st = b_.CreateConstGEP1_32(i8, choice, j);
-                llvm::Value* dec = b_.CreateConstGEP1_32(i8, decided, j);
-                const char* sym = nd.op == Op::Min ? "isf_raa_min_spec" : nd.op == Op::Max ? "isf_raa_max_spec" : "isf_raa_select_spec";
-                llvm::Value* r = nd.op == Op::Select ? call_i32(sym, {z, a, bb, cc, st, dec}) : call_i32(sym, {z, a, bb, st, dec});
-                b_.CreateStore(b_.CreateAdd(b_.CreateLoad(i32, count), r), count);
-            } else {
-                node(nd, z, a, bb, cc, xyz, params);
-            }
-        }
-        if (done) {
-            b_.CreateBr(done);
-            b_.SetInsertPoint(done);
-        }
-        b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot[g_.outputs[0]], llvm::MaybeAlign(8), 8 * kRaaDoubles);
-        if (pt) b_.CreateRet(b_.CreateLoad(i32, count));
-        else b_.CreateRetVoid();
+        build_spec(fn, *pt, out);
     }
 
+  private:
+    // The specialised kernel: a loop over the specialisation's segments (spec->segs), a jump to each
+    // (a switch on its number) that computes the segment's nodes; the segments it does not list are
+    // not looked at.  The same code for a node as the plain kernel's, so the same doubles.
+    void build_spec(llvm::Function* fn, const PruneTable& pt, llvm::Value* out) {
+        llvm::Type* ptr = b_.getPtrTy();
+        llvm::Type* i8 = b_.getInt8Ty();
+        llvm::Type* i32 = b_.getInt32Ty();
+        llvm::StructType* spec_ty = llvm::StructType::get(ctx_, {ptr, ptr, ptr, i32}); // isf_spec
+        llvm::Value* spec = fn->getArg(2);
+        choice_ = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_ty, spec, 0), "choice");
+        llvm::Value* segs = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_ty, spec, 2), "segs");
+        llvm::Value* nsegs = b_.CreateLoad(i32, b_.CreateStructGEP(spec_ty, spec, 3), "nsegs");
+        decided_ = fn->getArg(3);
+        count_ = b_.CreateAlloca(i32, nullptr, "count");
+        b_.CreateStore(b_.getInt32(0), count_);
+        llvm::Value* at = b_.CreateAlloca(i32, nullptr, "at");
+        b_.CreateStore(b_.getInt32(0), at);
+        (void)i8;
+        auto* head = llvm::BasicBlock::Create(ctx_, "seg.head", fn);
+        auto* go = llvm::BasicBlock::Create(ctx_, "seg.go", fn);
+        auto* latch = llvm::BasicBlock::Create(ctx_, "seg.latch", fn);
+        auto* exit = llvm::BasicBlock::Create(ctx_, "seg.done", fn);
+        b_.CreateBr(head);
+        b_.SetInsertPoint(head);
+        llvm::Value* k = b_.CreateLoad(i32, at);
+        b_.CreateCondBr(b_.CreateICmpULT(k, nsegs), go, exit);
+        b_.SetInsertPoint(go);
+        llvm::Value* seg = b_.CreateLoad(i32, b_.CreateInBoundsGEP(i32, segs, k));
+        size_t nseg = pt.seg_start.size();
+        llvm::SwitchInst* sw = b_.CreateSwitch(seg, latch, unsigned(nseg));
+        for (size_t q = 0; q < nseg; q++) {
+            auto* body = llvm::BasicBlock::Create(ctx_, "seg" + std::to_string(q), fn);
+            sw->addCase(b_.getInt32(uint32_t(q)), body);
+            b_.SetInsertPoint(body);
+            uint32_t end = q + 1 < nseg ? pt.seg_start[q + 1] : uint32_t(g_.size());
+            for (uint32_t i = pt.seg_start[q]; i < end; i++) emit(i, &pt);
+            b_.CreateBr(latch);
+        }
+        b_.SetInsertPoint(latch);
+        b_.CreateStore(b_.CreateAdd(b_.CreateLoad(i32, at), b_.getInt32(1)), at);
+        b_.CreateBr(head);
+        b_.SetInsertPoint(exit);
+        b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot_[g_.outputs[0]], llvm::MaybeAlign(8), 8 * kRaaDoubles);
+        b_.CreateRet(b_.CreateLoad(i32, count_));
+    }
+
+    // Node i into its slot; with a table, a choice node under the specialisation's choice.
+    void emit(uint32_t i, const PruneTable* pt) {
+        const Node& nd = g_.nodes[i];
+        llvm::Value* z = slot_[i];
+        int ar = op_arity(nd.op);
+        llvm::Value* a = ar > 0 ? slot_[nd.a] : nullptr;
+        llvm::Value* bb = ar > 1 ? slot_[nd.b] : nullptr;
+        llvm::Value* cc = ar > 2 ? slot_[nd.c] : nullptr;
+        if (pt && pt->choice_of[i] >= 0) {
+            // decided: the kept operand; undecided: the rule, which may decide it here (raa.c)
+            llvm::Type* i8 = b_.getInt8Ty();
+            llvm::Type* i32 = b_.getInt32Ty();
+            int j = pt->choice_of[i];
+            llvm::Value* st = b_.CreateConstGEP1_32(i8, choice_, j);
+            llvm::Value* dec = b_.CreateConstGEP1_32(i8, decided_, j);
+            const char* sym = nd.op == Op::Min ? "isf_raa_min_spec" : nd.op == Op::Max ? "isf_raa_max_spec" : "isf_raa_select_spec";
+            llvm::Value* r = nd.op == Op::Select ? call_i32(sym, {z, a, bb, cc, st, dec}) : call_i32(sym, {z, a, bb, st, dec});
+            b_.CreateStore(b_.CreateAdd(b_.CreateLoad(i32, count_), r), count_);
+        } else {
+            node(nd, z, a, bb, cc, xyz_, params_);
+        }
+    }
+    std::vector<llvm::Value*> slot_;
+    llvm::Value *xyz_ = nullptr, *params_ = nullptr, *choice_ = nullptr, *decided_ = nullptr, *count_ = nullptr;
+
+  public:
     void node(const Node& nd, llvm::Value* z, llvm::Value* a, llvm::Value* bb, llvm::Value* cc, llvm::Value* xyz,
               llvm::Value* params) {
         llvm::Type* dbl = b_.getDoubleTy();
@@ -567,31 +626,6 @@ class RaaBatchGen {
 
   public:
     // The slot of each node (*plan) and how many slots there are.
-    static size_t batch_slots(const Graph& g, std::vector<uint32_t>* plan) {
-        size_t n = g.size();
-        std::vector<uint32_t> last(n, 0), slot(n, 0), free;
-        for (uint32_t i = 0; i < n; i++)
-            for (int k = 0; k < op_arity(g.nodes[i].op); k++) last[arg(g.nodes[i], k)] = i;
-        if (!g.outputs.empty()) last[g.outputs[0]] = uint32_t(n); // (read at the end)
-        uint32_t count = 0;
-        for (uint32_t i = 0; i < n; i++) {
-            const Node& nd = g.nodes[i];
-            if (free.empty()) free.push_back(count++);
-            slot[i] = free.back();
-            free.pop_back();
-            int ar = op_arity(nd.op);
-            for (int k = 0; k < ar; k++) {
-                uint32_t a = arg(nd, k);
-                bool dup = false;
-                for (int j = 0; j < k; j++) dup |= arg(nd, j) == a;
-                if (!dup && last[a] == i) free.push_back(slot[a]);
-            }
-            if (last[i] == 0 && (g.outputs.empty() || i != g.outputs[0])) free.push_back(slot[i]); // (read by nothing)
-        }
-        if (plan) *plan = std::move(slot);
-        return count;
-    }
-
   public:
     RaaBatchGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
 
@@ -627,7 +661,7 @@ class RaaBatchGen {
         llvm::BasicBlock* done = nullptr;
         size_t n = g_.size();
         std::vector<uint32_t> plan;
-        size_t nslots = batch_slots(g_, &plan);
+        size_t nslots = slot_plan(g_, &plan);
         std::vector<llvm::Value*> slots(nslots, nullptr), slot(n, nullptr);
         {
             llvm::IRBuilder<> eb(&fn->getEntryBlock(), fn->getEntryBlock().begin()); // (the function's slots)
@@ -748,7 +782,7 @@ class RaaBatchGen {
 };
 } // namespace
 
-size_t raa_batch_slots(const Graph& g) { return RaaBatchGen::batch_slots(g, nullptr); }
+size_t raa_batch_slots(const Graph& g) { return slot_plan(g, nullptr); }
 
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
                                             std::string& err, const PruneTable* prune) {

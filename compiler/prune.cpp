@@ -44,6 +44,14 @@ PruneTable prune_table(const Graph& g) {
         t.guard[i] = i;
         if (users[i] == 1 && i != t.output && t.choice_of[user[i]] < 0 && t.prunable[user[i]]) t.guard[i] = t.guard[user[i]];
     }
+    // segments: maximal runs of consecutive nodes with the same guard (ISF_NO_ARG: not prunable)
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t g = t.prunable[i] ? t.guard[i] : ISF_NO_ARG;
+        if (i == 0 || g != t.seg_guard.back()) {
+            t.seg_start.push_back(i);
+            t.seg_guard.push_back(g);
+        }
+    }
     return t;
 }
 

@@ -23,12 +23,17 @@ struct PruneTable {
     // not a choice, that user's guard: the one is computed exactly when the other is).  The kernels
     // test one bit for a run of consecutive nodes with the same guard.
     std::vector<uint32_t> guard;
+    // The segments: maximal runs of consecutive nodes with the same guard (ISF_NO_ARG for nodes that
+    // are not prunable), the first node of each and its guard.  A specialisation's segments are those
+    // whose guard is live, in order (isf_spec.segs): the one-cell rAA kernel computes just those.
+    std::vector<uint32_t> seg_start, seg_guard;
     uint32_t output = 0;
 
     bool empty() const { return choices.empty(); }
     // A view for the runtime (valid while the table lives).
     isf_prune_info info() const {
-        return isf_prune_info{uint32_t(choice_of.size()), output, uint32_t(choices.size()), args.data(), choices.data()};
+        return isf_prune_info{uint32_t(choice_of.size()), output,      uint32_t(choices.size()), args.data(),
+                              choices.data(),           uint32_t(seg_guard.size()), seg_guard.data()};
     }
 };
 

@@ -179,7 +179,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     r->value = surface->value;
     r->root_spec = PLAIN;
     const isf_prune_info *pi = surface->prune;
-    int can_prune = pi && pi->nchoices > 0 && pi->nodes > 0 && surface->raa_spec && surface->point_spec && surface->value_spec;
+    int can_prune = pi && pi->nchoices > 0 && pi->nodes > 0 && pi->nsegments > 0 && surface->raa_spec && surface->point_spec && surface->value_spec;
     if (can_prune) {
         uint8_t *c = calloc(pi->nchoices, 1), *live = malloc(((size_t)pi->nodes + 7) / 8);
         if (c && live) r->root_live = isf_prune_live(pi, c, live, 0);

@@ -4,7 +4,7 @@
  * An entry is one block: its header, the choice bytes, the live bitmap.  Choices are canonical (dead ones
  * are BOTH), so regions that compute the same nodes the same way share an entry.  The index is open
  * addressing on a 64-bit FNV-1a hash of the choices, grown at half load.  Memory: nchoices + nodes / 8
- * bytes an entry plus the header and 8 to 16 bytes of index; the bound counts all of it.  The entries'
+ * bytes an entry, 4 per segment it computes, plus the header and 8 to 16 bytes of index; the bound counts all of it.  The entries'
  * pointers live in chunks of 1024 that never move (a table sized for its bound), so that another
  * thread may read an entry while the owner adds others (isf/spec.h).
  */
@@ -27,6 +27,7 @@ struct isf_specs {
     isf_prune_info info; /* its arrays owned here */
     uint32_t *args;
     isf_choice *choices;
+    uint32_t *seg_guard;
     entry ***top; /* chunks of EPC entry pointers */
     size_t ntop;
     size_t n;
@@ -35,6 +36,7 @@ struct isf_specs {
     size_t bytes, max_bytes, refused;
     uint8_t *merged; /* nchoices bytes */
     uint8_t *live;   /* its live nodes */
+    uint32_t *segs;  /* and its segments */
 };
 
 uint32_t isf_prune_live(const isf_prune_info *info, uint8_t *choice, uint8_t *live, int canon) {
@@ -68,6 +70,15 @@ uint32_t isf_prune_live(const isf_prune_info *info, uint8_t *choice, uint8_t *li
     return nl;
 }
 
+uint32_t isf_prune_segs(const isf_prune_info *info, const uint8_t *live, uint32_t *segs) {
+    uint32_t n = 0;
+    for (uint32_t k = 0; k < info->nsegments; k++) {
+        uint32_t g = info->segment_guard[k];
+        if (g == ISF_NO_ARG || (live[g >> 3] & (1u << (g & 7)))) segs[n++] = k;
+    }
+    return n;
+}
+
 static uint64_t hash_bytes(const uint8_t *p, size_t n) {
     uint64_t h = 1469598103934665603ull;
     for (size_t i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ull;
@@ -77,11 +88,18 @@ static uint64_t hash_bytes(const uint8_t *p, size_t n) {
 static entry *E(const isf_specs *s, size_t id) { return s->top[id >> EPC_BITS][id & (EPC - 1)]; }
 
 static size_t live_bytes(const isf_specs *s) { return ((size_t)s->info.nodes + 7) / 8; }
-static size_t entry_bytes(const isf_specs *s) { return sizeof(entry) + s->info.nchoices + live_bytes(s) + sizeof(entry *); }
+/* An entry's block: its header, the choices, the live bitmap, then its segments (4-byte aligned). */
+static size_t block_bytes(const isf_specs *s, uint32_t nsegs) {
+    size_t b = sizeof(entry) + s->info.nchoices + live_bytes(s);
+    return (b + 3) / 4 * 4 + 4 * (size_t)nsegs;
+}
+/* What an entry costs against the bound: its block and its pointer. */
+static size_t entry_bytes(const isf_specs *s, uint32_t nsegs) { return block_bytes(s, nsegs) + sizeof(entry *); }
 
 /* Adds an entry for choice (canonical) with its live nodes (nlive of them); returns its id, or UINT32_MAX
  * when memory is out. */
-static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *live, uint32_t nlive, uint64_t h) {
+static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *live, uint32_t nlive, const uint32_t *segs,
+                          uint32_t nsegs, uint64_t h) {
     if (s->n >= 0xFFFFFFF0u) return UINT32_MAX;
     size_t t = s->n >> EPC_BITS;
     if (t >= s->ntop) return UINT32_MAX;
@@ -100,13 +118,18 @@ static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *li
         s->index = ix;
         s->index_cap = cap;
     }
-    entry *e = malloc(sizeof(entry) + s->info.nchoices + live_bytes(s));
+    size_t size = block_bytes(s, nsegs);
+    entry *e = malloc(size);
     if (!e) return UINT32_MAX;
     uint8_t *c = (uint8_t *)(e + 1), *l = c + s->info.nchoices;
+    uint32_t *sg = (uint32_t *)((uint8_t *)e + (size - 4 * (size_t)nsegs));
     memcpy(c, choice, s->info.nchoices);
     memcpy(l, live, live_bytes(s));
+    if (nsegs) memcpy(sg, segs, 4 * (size_t)nsegs);
     e->view.choice = c;
     e->view.live = l;
+    e->view.segs = sg;
+    e->view.nsegs = nsegs;
     e->hash = h;
     e->nlive = nlive;
     uint32_t id = (uint32_t)s->n++;
@@ -114,7 +137,7 @@ static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *li
     size_t k = (size_t)h & (s->index_cap - 1);
     while (s->index[k]) k = (k + 1) & (s->index_cap - 1);
     s->index[k] = id + 1;
-    s->bytes += entry_bytes(s);
+    s->bytes += entry_bytes(s, nsegs);
     return id;
 }
 
@@ -128,22 +151,27 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     s->choices = malloc(info->nchoices * sizeof *s->choices);
     s->merged = calloc(info->nchoices, 1);
     s->live = malloc(((size_t)info->nodes + 7) / 8);
-    /* the most entries the bound allows, and a chunk */
-    s->ntop = (s->max_bytes / (sizeof(entry) + info->nchoices + ((size_t)info->nodes + 7) / 8 + sizeof(entry *))) / EPC + 2;
+    s->seg_guard = malloc(((size_t)info->nsegments + 1) * sizeof *s->seg_guard);
+    s->segs = malloc(((size_t)info->nsegments + 1) * sizeof *s->segs);
+    /* the most entries the bound allows (each at least its block without segments), and a chunk */
+    s->ntop = (s->max_bytes / entry_bytes(s, 0)) / EPC + 2;
     s->top = calloc(s->ntop, sizeof *s->top);
-    if (!s->args || !s->choices || !s->merged || !s->live || !s->top) {
+    if (!s->args || !s->choices || !s->merged || !s->live || !s->seg_guard || !s->segs || !s->top) {
         isf_specs_destroy(s);
         return NULL;
     }
     memcpy(s->args, info->args, 3 * (size_t)info->nodes * sizeof *s->args);
     memcpy(s->choices, info->choices, info->nchoices * sizeof *s->choices);
+    if (info->nsegments) memcpy(s->seg_guard, info->segment_guard, info->nsegments * sizeof *s->seg_guard);
     s->info.args = s->args;
     s->info.choices = s->choices;
+    s->info.segment_guard = s->seg_guard;
     s->bytes = sizeof *s + 3 * sizeof(uint32_t) * info->nodes + (sizeof(isf_choice) + 1) * info->nchoices +
-               s->ntop * sizeof *s->top;
+               s->ntop * sizeof *s->top + 8 * ((size_t)info->nsegments + 1);
     /* the root: every choice undecided */
     uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
-    if (add_entry(s, s->merged, s->live, nl, hash_bytes(s->merged, info->nchoices)) != 0) {
+    uint32_t ns = isf_prune_segs(&s->info, s->live, s->segs);
+    if (add_entry(s, s->merged, s->live, nl, s->segs, ns, hash_bytes(s->merged, info->nchoices)) != 0) {
         isf_specs_destroy(s);
         return NULL;
     }
@@ -161,6 +189,8 @@ void isf_specs_destroy(isf_specs *s) {
     free(s->choices);
     free(s->merged);
     free(s->live);
+    free(s->seg_guard);
+    free(s->segs);
     free(s);
 }
 
@@ -180,11 +210,12 @@ static uint32_t intern_merged(isf_specs *s, uint32_t fallback) {
         entry *e = E(s, s->index[k] - 1);
         if (e->hash == h && memcmp(e->view.choice, s->merged, nc) == 0) return s->index[k] - 1;
     }
-    if (s->bytes + entry_bytes(s) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof(uint32_t) : 0) > s->max_bytes) {
+    uint32_t ns = isf_prune_segs(&s->info, s->live, s->segs);
+    if (s->bytes + entry_bytes(s, ns) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof(uint32_t) : 0) > s->max_bytes) {
         s->refused++;
         return fallback;
     }
-    uint32_t id = add_entry(s, s->merged, s->live, nl, h);
+    uint32_t id = add_entry(s, s->merged, s->live, nl, s->segs, ns, h);
     if (id == UINT32_MAX) {
         s->refused++;
         return fallback;

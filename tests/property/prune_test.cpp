@@ -149,6 +149,27 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                 pruned_nodes += isf_specs_live(specs.get(), id);
                 all_nodes += isf_specs_live(specs.get(), 0);
                 const isf_spec* s = isf_specs_get(specs.get(), id);
+                {
+                    // its segments: in order, and a segment is listed exactly where its nodes are live
+                    // (the one-cell rAA kernel computes the listed ones only)
+                    const PruneTable& t = *k.prune;
+                    REQUIRE(info.nsegments == t.seg_start.size());
+                    REQUIRE(s->nsegs <= info.nsegments);
+                    std::vector<uint8_t> listed(info.nsegments, 0);
+                    for (uint32_t q = 0; q < s->nsegs; q++) {
+                        if (q) REQUIRE(s->segs[q] > s->segs[q - 1]);
+                        REQUIRE(s->segs[q] < info.nsegments);
+                        listed[s->segs[q]] = 1;
+                    }
+                    for (uint32_t q = 0; q < info.nsegments; q++) {
+                        uint32_t end = q + 1 < info.nsegments ? t.seg_start[q + 1] : info.nodes;
+                        for (uint32_t i = t.seg_start[q]; i < end; i++) {
+                            bool live = s->live[i / 8] & (1u << (i % 8));
+                            if (info.segment_guard[q] == ISF_NO_ARG) REQUIRE(listed[q]);
+                            else REQUIRE(live == bool(listed[q]));
+                        }
+                    }
+                }
                 auto check_points = [&](const isf_raa c[3], const isf_spec* sp) {
                     for (const auto& e : cell_samples(rng, 8)) {
                         double p[3], a[4], b[4];

@@ -275,6 +275,8 @@ TEST_CASE("aot: the specialised kernels and the choices are the JIT's", "[unit][
         CHECK(pi.output == t.output);
         REQUIRE(pi.nchoices == t.choices.size());
         CHECK(std::memcmp(pi.args, t.args.data(), t.args.size() * sizeof(uint32_t)) == 0);
+        REQUIRE(pi.nsegments == t.seg_guard.size());
+        CHECK(std::memcmp(pi.segment_guard, t.seg_guard.data(), t.seg_guard.size() * sizeof(uint32_t)) == 0);
         for (uint32_t j = 0; j < pi.nchoices; j++) {
             CHECK(pi.choices[j].node == t.choices[j].node);
             CHECK(pi.choices[j].left == t.choices[j].left);

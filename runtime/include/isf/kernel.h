@@ -43,6 +43,9 @@ typedef struct isf_spec {
     const uint8_t *choice; /* one byte per choice: ISF_CHOICE_BOTH, _LEFT or _RIGHT (isf/raa.h) */
     const uint8_t *live;   /* one bit per graph node, node i at bit i % 8 of live[i / 8]: set where it is
                               computed (isf_prune_live) */
+    const uint32_t *segs;  /* the segments it computes (isf_prune_info.segment_guard), in increasing
+                              order: those whose guard is live, and every unguarded one (isf_prune_segs) */
+    uint32_t nsegs;
 } isf_spec;
 
 /* rAA under a specialisation.  Every undecided choice that it computes and finds decided over the region
@@ -82,6 +85,12 @@ typedef struct isf_prune_info {
     uint32_t nchoices;
     const uint32_t *args;      /* 3 per node: its arguments, ISF_NO_ARG where it has fewer */
     const isf_choice *choices; /* in node order */
+    /* The segments: maximal runs of consecutive nodes that are computed together under every
+     * specialisation.  Per segment, in node order, the node whose live bit decides it, or ISF_NO_ARG
+     * for a run computed under every specialisation.  The one-cell rAA kernel under a specialisation
+     * computes the segments its segs lists, one jump each, and skips the others without a test. */
+    uint32_t nsegments;
+    const uint32_t *segment_guard;
 } isf_prune_info;
 
 #ifdef __cplusplus

@@ -28,6 +28,10 @@ extern "C" {
  * stays dead in every region inside), so that specialisations that differ only there are one. */
 uint32_t isf_prune_live(const isf_prune_info *info, uint8_t *choice, uint8_t *live, int canon);
 
+/* The segments (isf_prune_info.segment_guard) that the live nodes live compute, in order, into segs (room
+ * for info->nsegments); returns how many: every unguarded segment and those whose guard is live. */
+uint32_t isf_prune_segs(const isf_prune_info *info, const uint8_t *live, uint32_t *segs);
+
 typedef struct isf_specs isf_specs;
 
 /* A table for the graph of info (copied), holding at most max_bytes of specialisations (0: a default of
