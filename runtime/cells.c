@@ -57,21 +57,19 @@ int test_child(worker *w, cell *c) {
     return hit;
 }
 
-/* test_child of the m <= ISF_LANES cells c[idx[0..m-1]], of one specialisation, in one call of a
- * batched kernel: raa_batch for unspecialised cells, else raa_batch_spec (each lane under its cell's
+/* test_cell of the m <= ISF_LANES boxes b[idx[0..m-1]], of one specialisation, in one call of a
+ * batched kernel: raa_batch for unspecialised boxes, else raa_batch_spec (each lane under its box's
  * specialisation; a lane keeps its decisions of the choices live in its own). */
-static void test_lanes(worker *w, cell *const *c, const int *idx, int m, int *hit) {
+static void test_lanes(worker *w, box_test *b, const int *idx, int m) {
     isf_renderer *r = w->r;
     isf_raa_lanes xyz[3], out;
     for (int l = 0; l < m; l++) {
-        const cell *ci = c[idx[l]];
-        double ta, tb;
+        const box_test *bi = &b[idx[l]];
         isf_raa p[3];
-        cell_t(r, ci->level, ci->index, &ta, &tb);
-        isf_cell_coords(&r->cam, ci->ua, ci->ub, ci->va, ci->vb, ta, tb, p);
+        isf_cell_coords(&r->cam, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb, p);
         for (int k = 0; k < 3; k++) isf_raa_lane_set(&xyz[k], l, &p[k]);
     }
-    int specialised = c[idx[0]]->spec != PLAIN, decided = 0;
+    int specialised = b[idx[0]].spec != PLAIN, decided = 0;
     const isf_spec *own[ISF_LANES];
     /* (lanes m and above are not read: the kernels' contract) */
 #pragma GCC diagnostic push
@@ -79,9 +77,9 @@ static void test_lanes(worker *w, cell *const *c, const int *idx, int m, int *hi
     if (!specialised) {
         r->raa_batch(m, xyz, r->params, &out);
     } else {
-        isf_spec_lanes sl; /* (test_children: the lanes share a specialisation) */
+        isf_spec_lanes sl; /* (test_boxes: the lanes share a specialisation) */
         for (int l = 0; l < m; l++) {
-            own[l] = isf_specs_get(w->specs, c[idx[l]]->spec);
+            own[l] = isf_specs_get(w->specs, b[idx[l]].spec);
             sl.choice[l] = own[l]->choice;
         }
         for (int l = m; l < ISF_LANES; l++) sl.choice[l] = sl.choice[0];
@@ -91,10 +89,10 @@ static void test_lanes(worker *w, cell *const *c, const int *idx, int m, int *hi
 #pragma GCC diagnostic pop
     size_t nch = specialised ? isf_specs_nchoices(w->specs) : 0;
     for (int l = 0; l < m; l++) {
-        cell *ci = c[idx[l]];
+        box_test *bi = &b[idx[l]];
         isf_raa f;
         isf_raa_lane_get(&out, l, &f);
-        w->c.live_nodes += specialised ? isf_specs_live(w->specs, ci->spec) : r->root_live;
+        w->c.live_nodes += specialised ? isf_specs_live(w->specs, bi->spec) : r->root_live;
         int any = 0;
         if (decided && isf_raa_may_contain_zero(&f)) {
             /* this lane's decisions of the choices live in its specialisation, as test_cell's */
@@ -107,35 +105,55 @@ static void test_lanes(worker *w, cell *const *c, const int *idx, int m, int *hi
                 any |= d != ISF_CHOICE_BOTH;
             }
         }
-        hit[idx[l]] = take_result(w, ci->spec, &f, any, &ci->var, &ci->spec);
-        if (reaches_far(ci)) ci->col = ci->spec;
+        bi->hit = take_result(w, bi->spec, &f, any, &bi->var, &bi->spec);
     }
     if (decided) memset(w->dec_lanes, ISF_CHOICE_BOTH, nch * ISF_LANES); /* (ISF_CHOICE_BOTH between calls) */
 }
 
-/* test_child of n cells, with the batched kernels (specialised cells need raa_batch_spec): the cells
- * of each specialisation (children of a cell share its specialisation), and the unspecialised ones,
- * ISF_LANES a call.  hit[i] as test_child returns, the same counters, <f> and refined specialisations.
- * A specialisation of at most SCALAR_GROUP cells has them tested one a call (cheaper, the same
- * results).  Cells of different specialisations are not batched together, though the kernel allows it:
- * the lanes then compute the union of their live nodes, and on the peer models that cost more than it
- * saved (BENCHMARKS.md, "A specialisation per lane"). */
-PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
+/* test_cell of n <= 2 BATCH_CELLS boxes, with the batched kernels (specialised boxes need
+ * raa_batch_spec): the boxes of each specialisation, and the unspecialised ones, ISF_LANES a call.
+ * Each box's hit, var and refined spec as test_cell gives them, with the same counters.  A
+ * specialisation of at most SCALAR_GROUP boxes has them tested one a call (cheaper, the same results).
+ * Boxes of different specialisations are not batched together, though the kernel allows it: the lanes
+ * then compute the union of their live nodes, and on the peer models that cost more than it saved
+ * (BENCHMARKS.md, "A specialisation per lane"). */
+PROFILED void test_boxes(worker *w, box_test *b, int n) {
     int done[2 * BATCH_CELLS] = {0};
     for (int first = 0; first < n; first++) {
         if (done[first]) continue;
-        uint32_t spec = c[first]->spec;
+        uint32_t spec = b[first].spec;
         int idx[2 * BATCH_CELLS], m = 0;
         for (int i = first; i < n; i++) {
-            if (done[i] || c[i]->spec != spec) continue;
+            if (done[i] || b[i].spec != spec) continue;
             idx[m++] = i;
             done[i] = 1;
         }
         if (spec != PLAIN && m <= SCALAR_GROUP) {
-            for (int l = 0; l < m; l++) hit[idx[l]] = test_child(w, c[idx[l]]);
+            for (int l = 0; l < m; l++) {
+                box_test *bi = &b[idx[l]];
+                bi->hit = test_cell(w, bi->spec, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb, &bi->var, &bi->spec);
+            }
             continue;
         }
-        for (int l = 0; l < m; l += ISF_LANES) test_lanes(w, c, idx + l, m - l < ISF_LANES ? m - l : ISF_LANES, hit);
+        for (int l = 0; l < m; l += ISF_LANES) test_lanes(w, b, idx + l, m - l < ISF_LANES ? m - l : ISF_LANES);
+    }
+}
+
+/* test_child of n <= 2 BATCH_CELLS cells, their tests batched (test_boxes); hit[i] as test_child
+ * returns, with the same <f>, refined specialisations and counters. */
+PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
+    box_test b[2 * BATCH_CELLS];
+    for (int i = 0; i < n; i++) {
+        cell_t(w->r, c[i]->level, c[i]->index, &b[i].ta, &b[i].tb);
+        b[i].ua = c[i]->ua, b[i].ub = c[i]->ub, b[i].va = c[i]->va, b[i].vb = c[i]->vb;
+        b[i].spec = c[i]->spec;
+    }
+    test_boxes(w, b, n);
+    for (int i = 0; i < n; i++) {
+        hit[i] = b[i].hit;
+        c[i]->var = b[i].var;
+        c[i]->spec = b[i].spec;
+        if (reaches_far(c[i])) c[i]->col = c[i]->spec;
     }
 }
 

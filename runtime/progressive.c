@@ -37,13 +37,17 @@ static void render_cell(worker *w, const cell *c, int leaf) {
          * ta or behind; as ranges are conservative, a leaf that passes its test often lies a little in
          * front of the surface.  Look for the sign change in the leaf, then in 1, 2 and 4 leaf depths
          * behind it. */
-        double len = tb - ta, a = ta, fa = value_at(w, c->col, d, ta);
+        /* (inside the leaf, [ta, tb], its own specialisation holds, and prunes more than its column's;
+         * the values are the same doubles either way) */
+        double len = tb - ta, a = ta, fa = value_at(w, c->spec, d, ta);
         int found = 0;
         for (int k = 0; k < 4 && !isnan(fa); k++) {
-            double b = ta + len * (double)(1 << k), fb = value_at(w, c->col, d, b);
+            double b = ta + len * (double)(1 << k);
+            uint32_t spec_ab = b <= tb ? c->spec : c->col; /* holds on [a, b] */
+            double fb = value_at(w, spec_ab, d, b);
             if (isnan(fb)) break;
             if ((fa < 0) != (fb < 0)) {
-                t0 = refine_root(w, c->col, d, a, b, fa, fb, 1e-3 * len, 8);
+                t0 = refine_root(w, spec_ab, d, a, b, fa, fb, 1e-3 * len, 8);
                 found = 1;
                 break;
             }

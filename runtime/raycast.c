@@ -14,73 +14,143 @@
  * most 2^-16 footprints long, and halves the others on, down to 2^-40 of the depth (then a tangent:
  * the ranges cannot tell the surface from the ray): an early exit can miss neither a thin feature nor
  * a root in front of another.  A sign change is then refined with the value kernel to near machine
- * precision.  Returns 1 on a hit, with t and
- * the variance of the interval. */
-int first_root(worker *w, uint32_t spec, double u, double v, int mode, const double d[3], double t_start,
-                      double *t_hit, float *var_hit) {
-    struct {
-        double a, b;
-        uint32_t spec; /* holds over the interval (refined by its parent interval's test) */
-    } stack[2 * MAX_LEVEL + 8];
-    isf_renderer *r = w->r;
-    int sp = 0;
-    stack[sp].a = t_start;
-    stack[sp].b = r->t_far;
-    stack[sp].spec = spec;
-    sp++;
-    double tol_px = mode == ROOT_RAY ? r->opt.ray_tolerance : mode == ROOT_LEAF ? 1.0 / 16 : 0x1p-16;
-    int exact = mode == ROOT_EXACT;
-    while (sp > 0) {
-        sp--;
-        double ta = stack[sp].a, tb = stack[sp].b;
-        float var;
-        uint32_t held; /* the interval's, refined by its test */
-        if (!test_cell(w, stack[sp].spec, u, u, v, v, ta, tb, &var, &held)) continue;
-        double tol = tol_px * tb * r->pu_len;
-        double mid = 0.5 * (ta + tb);
-        int last = !(mid > ta && mid < tb) || sp + 2 > (int)(sizeof stack / sizeof stack[0]) ||
-                   (exact && tb - ta <= 0x1p-40 * tb);
-        if (tb - ta <= tol || last) {
-            double fa = value_at(w, held, d, ta), fb = value_at(w, held, d, tb);
-            int change = (fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb);
-            if (change || !exact || last) {
-                *t_hit = change ? refine_root(w, held, d, ta, tb, fa, fb, 0x1p-50 * tb, 200) : mid;
-                *var_hit = var;
-                return 1;
-            }
-        }
-        stack[sp].a = mid;
-        stack[sp].b = tb;
-        stack[sp].spec = held;
-        sp++;
-        stack[sp].a = ta;
-        stack[sp].b = mid;
-        stack[sp].spec = held;
-        sp++;
-    }
-    return 0;
+ * precision.
+ *
+ * A search is a state that asks for one interval test at a time (root_next) and takes its result
+ * (root_take): first_root runs one with test_cell, first_roots runs several side by side, their tests
+ * batched (test_boxes), for the ray caster's and the reference's rays. */
+void root_begin(root_search *s, const isf_renderer *r, uint32_t spec, double u, double v, int mode, const double d[3],
+                double t_start) {
+    s->sp = 0;
+    s->stack[0].a = t_start;
+    s->stack[0].b = r->t_far;
+    s->stack[0].spec = spec;
+    s->sp = 1;
+    s->u = u, s->v = v;
+    for (int i = 0; i < 3; i++) s->d[i] = d[i];
+    s->tol_px = mode == ROOT_RAY ? r->opt.ray_tolerance : mode == ROOT_LEAF ? 1.0 / 16 : 0x1p-16;
+    s->exact = mode == ROOT_EXACT;
+    s->result = -1;
 }
 
-/* One ray through the centre of pixel p; the reference with samples > 1 also averages the colour of
- * k x k rays over the pixel (reference.c). */
-void cast_ray(worker *w, uint64_t p) {
+/* The next interval of s to test, into *b; 0 when s is finished (s->result). */
+static int root_next(root_search *s, box_test *b) {
+    if (s->result >= 0) return 0;
+    if (s->sp == 0) {
+        s->result = 0;
+        return 0;
+    }
+    s->sp--;
+    b->ua = b->ub = s->u;
+    b->va = b->vb = s->v;
+    b->ta = s->stack[s->sp].a;
+    b->tb = s->stack[s->sp].b;
+    b->spec = s->stack[s->sp].spec;
+    return 1;
+}
+
+/* The result of the test root_next asked for (b, tested: hit, var, and spec refined). */
+static void root_take(worker *w, root_search *s, const box_test *b) {
+    if (!b->hit) return;
     isf_renderer *r = w->r;
-    int i = (int)(p % r->cam.width), j = (int)(p / r->cam.width);
-    int exact = r->opt.method == ISF_METHOD_REFERENCE;
-    double u = i + 0.5, v = j + 0.5;
-    double d[3], t;
-    float var;
-    ray_dir(r, u, v, d);
+    double ta = b->ta, tb = b->tb;
+    uint32_t held = b->spec; /* the interval's, refined by its test */
+    double tol = s->tol_px * tb * r->pu_len;
+    double mid = 0.5 * (ta + tb);
+    int last = !(mid > ta && mid < tb) || s->sp + 2 > (int)(sizeof s->stack / sizeof s->stack[0]) ||
+               (s->exact && tb - ta <= 0x1p-40 * tb);
+    if (tb - ta <= tol || last) {
+        double fa = value_at(w, held, s->d, ta), fb = value_at(w, held, s->d, tb);
+        int change = (fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb);
+        if (change || !s->exact || last) {
+            s->t = change ? refine_root(w, held, s->d, ta, tb, fa, fb, 0x1p-50 * tb, 200) : mid;
+            s->var = b->var;
+            s->result = 1;
+            return;
+        }
+    }
+    s->stack[s->sp].a = mid;
+    s->stack[s->sp].b = tb;
+    s->stack[s->sp].spec = held;
+    s->sp++;
+    s->stack[s->sp].a = ta;
+    s->stack[s->sp].b = mid;
+    s->stack[s->sp].spec = held;
+    s->sp++;
+}
+
+/* Runs the search s (begun) to its end, a test at a time. */
+void first_roots_one(worker *w, root_search *s) {
+    box_test b;
+    while (root_next(s, &b)) {
+        b.hit = test_cell(w, b.spec, b.ua, b.ub, b.va, b.vb, b.ta, b.tb, &b.var, &b.spec);
+        root_take(w, s, &b);
+    }
+}
+
+/* Returns 1 on a hit, with t and the variance of the interval. */
+int first_root(worker *w, uint32_t spec, double u, double v, int mode, const double d[3], double t_start,
+               double *t_hit, float *var_hit) {
+    root_search s;
+    root_begin(&s, w->r, spec, u, v, mode, d, t_start);
+    first_roots_one(w, &s);
+    if (s.result == 1) *t_hit = s.t, *var_hit = s.var;
+    return s.result == 1;
+}
+
+/* n <= RAY_BATCH searches side by side (begun): every round tests the next interval of each unfinished
+ * one in one batch (test_boxes; batched kernels needed).  Each ends as first_root would: the same tests
+ * and results, since a search depends on its ray alone. */
+void first_roots(worker *w, root_search *s, int n) {
+    box_test b[RAY_BATCH];
+    int who[RAY_BATCH];
+    while (1) {
+        int nb = 0;
+        for (int i = 0; i < n; i++)
+            if (root_next(&s[i], &b[nb])) who[nb++] = i;
+        if (!nb) break;
+        test_boxes(w, b, nb);
+        for (int q = 0; q < nb; q++) root_take(w, &s[who[q]], &b[q]);
+    }
+}
+
+/* Pixel p's record from its centre ray's search s (finished). */
+static void ray_record(worker *w, uint64_t p, const root_search *s) {
+    isf_renderer *r = w->r;
     uint32_t rec = 0;
-    if (first_root(w, r->root_spec, u, v, exact ? ROOT_EXACT : ROOT_RAY, d, r->t_near, &t, &var)) {
-        double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
+    if (s->result == 1) {
+        double t = s->t;
+        double x[3] = {r->cam.o[0] + t * s->d[0], r->cam.o[1] + t * s->d[1], r->cam.o[2] + t * s->d[2]};
         double out[4];
         point_at(w, PLAIN, x, out);
-        rec = shade_point(w, x, out + 1, var);
-        if (rec) rec_at(r, rec)->depth = (float)(t * norm3(d));
+        rec = shade_point(w, x, out + 1, s->var);
+        if (rec) rec_at(r, rec)->depth = (float)(t * norm3(s->d));
     }
     r->pix[p] = rec;
-    if (r->ss_rgb) reference_samples(w, i, j);
+}
+
+/* The rays through the centres of pixels p to p + n - 1 (n <= RAY_BATCH), their searches side by side
+ * with a batched kernel, else one after the other; the reference with samples > 1 also averages the
+ * colour of k x k rays over each pixel (reference.c). */
+void cast_rays(worker *w, uint64_t p, int n) {
+    isf_renderer *r = w->r;
+    int exact = r->opt.method == ISF_METHOD_REFERENCE;
+    root_search s[RAY_BATCH];
+    for (int q = 0; q < n; q++) {
+        uint64_t pq = p + (uint64_t)q;
+        double u = (double)(pq % r->cam.width) + 0.5, v = (double)(pq / r->cam.width) + 0.5, d[3];
+        ray_dir(r, u, v, d);
+        root_begin(&s[q], r, r->root_spec, u, v, exact ? ROOT_EXACT : ROOT_RAY, d, r->t_near);
+    }
+    if (r->raa_batch && (r->root_spec == PLAIN || r->raa_batch_spec))
+        first_roots(w, s, n);
+    else
+        for (int q = 0; q < n; q++) first_roots_one(w, &s[q]);
+    for (int q = 0; q < n; q++) {
+        uint64_t pq = p + (uint64_t)q;
+        ray_record(w, pq, &s[q]);
+        if (r->ss_rgb) reference_samples(w, (int)(pq % r->cam.width), (int)(pq / r->cam.width));
+    }
 }
 
 int isf_renderer_pick(isf_renderer *r, double u, double v, double *distance, double point[3]) {

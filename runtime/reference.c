@@ -6,21 +6,29 @@
  */
 #include "render_internal.h"
 
-/* The supersampled colour of pixel (i, j), into ss_rgb. */
+/* The supersampled colour of pixel (i, j), into ss_rgb: k x k rays spread evenly over the pixel, their
+ * searches side by side (RAY_BATCH at a time) with a batched kernel. */
 void reference_samples(worker *w, int i, int j) {
     isf_renderer *r = w->r;
     uint64_t p = (uint64_t)j * (uint64_t)r->cam.width + (uint64_t)i;
-    /* the reference's supersampled colour: k x k rays spread evenly over the pixel */
-    int k = r->opt.samples;
+    int k = r->opt.samples, batched = r->raa_batch && (r->root_spec == PLAIN || r->raa_batch_spec);
     double sum[3] = {0, 0, 0};
-    for (int a = 0; a < k; a++)
-        for (int b = 0; b < k; b++) {
-            double us = i + (b + 0.5) / k, vs = j + (a + 0.5) / k;
-            double ds[3], ts;
-            float vars, rgb[3];
+    root_search s[RAY_BATCH];
+    for (int first = 0; first < k * k; first += RAY_BATCH) {
+        int n = k * k - first < RAY_BATCH ? k * k - first : RAY_BATCH;
+        for (int q = 0; q < n; q++) {
+            int a = (first + q) / k, b = (first + q) % k;
+            double us = i + (b + 0.5) / k, vs = j + (a + 0.5) / k, ds[3];
             ray_dir(r, us, vs, ds);
-            if (first_root(w, r->root_spec, us, vs, ROOT_EXACT, ds, r->t_near, &ts, &vars)) {
-                double x[3] = {r->cam.o[0] + ts * ds[0], r->cam.o[1] + ts * ds[1], r->cam.o[2] + ts * ds[2]};
+            root_begin(&s[q], r, r->root_spec, us, vs, ROOT_EXACT, ds, r->t_near);
+            if (!batched) first_roots_one(w, &s[q]);
+        }
+        if (batched) first_roots(w, s, n);
+        for (int q = 0; q < n; q++) {
+            float rgb[3];
+            if (s[q].result == 1) {
+                double x[3] = {r->cam.o[0] + s[q].t * s[q].d[0], r->cam.o[1] + s[q].t * s[q].d[1],
+                               r->cam.o[2] + s[q].t * s[q].d[2]};
                 double out[4];
                 point_at(w, PLAIN, x, out);
                 shade_color(r, x, out + 1, rgb, NULL);
@@ -29,5 +37,6 @@ void reference_samples(worker *w, int i, int j) {
             }
             for (int c = 0; c < 3; c++) sum[c] += rgb[c];
         }
+    }
     for (int c = 0; c < 3; c++) r->ss_rgb[3 * p + c] = (float)(sum[c] / (k * k));
 }

@@ -255,19 +255,29 @@ static void progressive(worker *w) {
 static void raycast(worker *w) {
     isf_renderer *r = w->r;
     uint64_t npix = (uint64_t)r->cam.width * (uint64_t)r->cam.height, n = 0;
+    /* with a batched kernel, up to RAY_BATCH consecutive pixels together, an iteration each */
+    int batch = r->raa_batch ? RAY_BATCH : 1;
     while (!stopped(r)) {
         if (!reserve(w)) break;
+        int k = 1;
+        while (k < batch && reserve(w)) k++;
         uint64_t p = atomic_load(&r->ray_next);
-        while (p < npix && !atomic_compare_exchange_weak(&r->ray_next, &p, p + 1)) {
+        while (p < npix && !atomic_compare_exchange_weak(&r->ray_next, &p, p + (uint64_t)k)) {
         }
         if (p >= npix) {
+            w->iterations_left += (uint64_t)k; /* (reserved, not done: kept) */
             set_stop(r, STOP_DONE);
             break;
         }
-        cast_ray(w, p);
-        w->c.iterations++;
-        n++;
-        if (look_up(r, n)) break;
+        if (p + (uint64_t)k > npix) {
+            w->iterations_left += p + (uint64_t)k - npix;
+            k = (int)(npix - p);
+        }
+        cast_rays(w, p, k);
+        w->c.iterations += (uint64_t)k;
+        int out = 0;
+        for (int q = 0; q < k; q++) out |= look_up(r, ++n);
+        if (out) break;
     }
 }
 

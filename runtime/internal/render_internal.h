@@ -221,7 +221,11 @@ enum { STOP_NONE = 0, STOP_DONE, STOP_BUDGET, STOP_CANCEL, STOP_COMPACT };
 #define start_progressive isf__start_progressive
 #define iterate isf__iterate
 #define first_root isf__first_root
-#define cast_ray isf__cast_ray
+#define cast_rays isf__cast_rays
+#define first_roots isf__first_roots
+#define first_roots_one isf__first_roots_one
+#define root_begin isf__root_begin
+#define test_boxes isf__test_boxes
 #define reference_samples isf__reference_samples
 #define worker_init isf__worker_init
 #define worker_free isf__worker_free
@@ -259,6 +263,14 @@ int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double 
               uint32_t *refined);
 int test_child(worker *w, cell *c);
 void test_children(worker *w, cell *const *c, int n, int *hit); /* test_child of n <= 2 BATCH_CELLS cells, batched */
+/* A box of the frustum to test (test_cell's arguments and results), for test_boxes. */
+typedef struct box_test {
+    double ua, ub, va, vb, ta, tb;
+    uint32_t spec; /* holds over the box; on return, refined by the test where it hit */
+    float var;     /* on return: <f> */
+    int hit;       /* on return: whether 0 may lie in the range */
+} box_test;
+void test_boxes(worker *w, box_test *b, int n); /* test_cell of n <= 2 BATCH_CELLS boxes, batched */
 static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
 uint32_t tnode_split(worker *w, const cell *c);
@@ -322,7 +334,22 @@ enum {
 };
 int first_root(worker *w, uint32_t spec, double u, double v, int mode, const double d[3], double t_start,
                double *t_hit, float *var_hit);
-void cast_ray(worker *w, uint64_t p);
+#define RAY_BATCH ISF_LANES /* rays searched side by side (the ray caster, the reference's samples) */
+/* A search for the first root along a ray (first_root), resumable: root_begin, then first_roots. */
+typedef struct root_search {
+    struct {
+        double a, b;
+        uint32_t spec; /* holds over the interval (refined by its parent interval's test) */
+    } stack[2 * MAX_LEVEL + 8];
+    int sp, exact, result; /* result: -1 while searching, then 1 (a root at t) or 0 */
+    double u, v, d[3], tol_px, t;
+    float var; /* with a root: the variance of its interval */
+} root_search;
+void root_begin(root_search *s, const struct isf_renderer *r, uint32_t spec, double u, double v, int mode,
+                const double d[3], double t_start);
+void first_roots(worker *w, root_search *s, int n); /* n <= RAY_BATCH searches side by side, batched */
+void first_roots_one(worker *w, root_search *s);    /* one search to its end, a test at a time */
+void cast_rays(worker *w, uint64_t p, int n);    /* pixels p .. p + n - 1 (n <= RAY_BATCH) */
 
 /* reference.c: the supersampled colour of pixel (i, j) */
 void reference_samples(worker *w, int i, int j);

@@ -1,6 +1,7 @@
 // Batches (docs/renderer.md "Batches"): the progressive renderer tests the children of several cells in
-// one call of the batched rAA kernels; the finished image, every buffer bit for bit, and every counter
-// are those of one cell a call (isf_render_options.no_batch), pruned or not, on 1 and 3 threads.
+// one call of the batched rAA kernels, the ray caster and the reference the intervals of several rays;
+// the finished image, every buffer bit for bit, and every counter are those of one cell (interval) a
+// call (isf_render_options.no_batch), pruned or not, on 1 and 3 threads.
 #include "render_support.hpp"
 
 #include "compiler/jit.hpp"
@@ -54,6 +55,33 @@ TEST_CASE("batches: every example renders the same image and work with and witho
             require_same_work(a, b);
             require_same_work(a, c);
         }
+        n++;
+    }
+    CHECK(n >= 10);
+}
+
+TEST_CASE("batches: the ray caster and the reference (with samples) render the same with and without batches",
+          "[golden][batch]") {
+    // their rays' searches side by side (first_roots): the same tests, so the same buffers and counts
+    int n = 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("examples"))) {
+        if (e.path().extension() != ".isf") continue;
+        std::string src = read_text(e.path().string());
+        for (int method : {ISF_METHOD_RAYCAST, ISF_METHOD_REFERENCE})
+            for (bool prune : {true, false}) {
+                INFO(e.path().string() << (method == ISF_METHOD_RAYCAST ? ", ray caster" : ", reference")
+                                       << (prune ? ", pruned" : ", not pruned"));
+                isf_render_options one = options(false, prune, 1), batched = options(true, prune, 1),
+                                   batched3 = options(true, prune, 3);
+                if (method == ISF_METHOD_REFERENCE) one.samples = batched.samples = batched3.samples = 5; // (25 rays: a full batch and a ragged one)
+                Rendered a = render(src, 40, 30, method, &one);
+                Rendered b = render(src, 40, 30, method, &batched);
+                Rendered c = render(src, 40, 30, method, &batched3);
+                require_same_buffers(a, b);
+                require_same_evaluations(a, b);
+                require_same_buffers(a, c);
+                require_same_evaluations(a, c);
+            }
         n++;
     }
     CHECK(n >= 10);
