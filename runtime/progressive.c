@@ -18,6 +18,32 @@ static void shade_cell_at(worker *w, const cell *c, uint32_t spec, const double 
     fill_pixels(w->r, c->ua, c->ub, c->va, c->vb, shade_point(w, x, out + 1, variance));
 }
 
+/* A leaf's pixel from its search from the leaf on (finished): shaded at the first root, under the
+ * leaf's specialisation where the root lies in it, else the column's; or the background. */
+static void leaf_found(worker *w, const leaf_search *ls) {
+    isf_renderer *r = w->r;
+    const cell *c = &ls->c;
+    if (ls->s.result != 1) {
+        fill_pixels(r, c->ua, c->ub, c->va, c->vb, 0);
+        return;
+    }
+    double ta, tb, t0 = ls->s.t, x[3];
+    cell_t(r, c->level, c->index, &ta, &tb);
+    for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t0 * ls->s.d[i];
+    shade_cell_at(w, c, t0 >= ta && t0 <= tb ? c->spec : c->col, x, c->var);
+}
+
+/* The searches of the leaves waiting in w->pend, side by side, and their pixels. */
+static void finish_leaves(worker *w) {
+    int n = w->npend;
+    if (!n) return;
+    root_search *s[LEAF_PENDING] = {0};
+    for (int q = 0; q < n; q++) s[q] = &w->pend[q].s;
+    first_roots(w, s, n);
+    w->npend = 0;
+    for (int q = 0; q < n; q++) leaf_found(w, &w->pend[q]);
+}
+
 static void render_cell(worker *w, const cell *c, int leaf) {
     isf_renderer *r = w->r;
     int i0, i1, j0, j1;
@@ -58,14 +84,20 @@ static void render_cell(worker *w, const cell *c, int leaf) {
              * behind, or miss it (a leaf that passes its test is only "may hold the surface").  The
              * ray caster's test from the leaf on decides: shaded at the first root, or background;
              * so that the finished image covers what the ray caster's does.  It runs where the leaves
-             * miss the surface: at silhouettes, and where it has detail finer than a pixel. */
-            double t;
-            float var;
-            if (!first_root(w, c->col, u0, v0, ROOT_LEAF, d, ta, &t, &var)) {
-                fill_pixels(r, c->ua, c->ub, c->va, c->vb, 0);
-                return;
+             * miss the surface: at silhouettes, and where it has detail finer than a pixel.  In a
+             * batch (w->defer) the searches wait for its end and run side by side (finish_leaves). */
+            leaf_search one, *ls = &one;
+            if (w->defer) {
+                if (w->npend == LEAF_PENDING) finish_leaves(w);
+                ls = &w->pend[w->npend++];
             }
-            t0 = t;
+            ls->c = *c;
+            root_begin(&ls->s, r, c->col, u0, v0, ROOT_LEAF, d, ta);
+            if (ls == &one) {
+                first_roots_one(w, &one.s);
+                leaf_found(w, &one);
+            }
+            return;
         }
         if (!(t0 >= ta && t0 <= tb)) spec = c->col; /* behind the leaf: its column's */
     }
@@ -260,6 +292,8 @@ void iterate_batch(worker *w, cell *c, int n) {
     int marched[2 * BATCH_CELLS];
     if (nm) march_batch(w, marching, nm, marched);
     for (int q = 0; q < nm; q++) found[marching[q] - kids] = marched[q];
+    /* the leaves' searches from the leaf on wait for the end of the batch, side by side */
+    w->defer = w->r->root_spec == PLAIN || w->r->raa_batch_spec;
     for (int i = 0; i < n; i++) {
         cell *a = &kids[2 * i], *b = &kids[2 * i + 1];
         if (along[i] == 'u' || along[i] == 'v') {
@@ -273,6 +307,8 @@ void iterate_batch(worker *w, cell *c, int n) {
             else after_march(w, b, found[2 * i + 1]);
         }
     }
+    finish_leaves(w);
+    w->defer = 0;
 }
 
 /* The first iteration's set-up: the root cell (the whole frustum). */

@@ -101,16 +101,16 @@ int first_root(worker *w, uint32_t spec, double u, double v, int mode, const dou
 /* n <= RAY_BATCH searches side by side (begun): every round tests the next interval of each unfinished
  * one in one batch (test_boxes; batched kernels needed).  Each ends as first_root would: the same tests
  * and results, since a search depends on its ray alone. */
-void first_roots(worker *w, root_search *s, int n) {
+void first_roots(worker *w, root_search *const *s, int n) {
     box_test b[RAY_BATCH];
     int who[RAY_BATCH];
     while (1) {
         int nb = 0;
         for (int i = 0; i < n; i++)
-            if (root_next(&s[i], &b[nb])) who[nb++] = i;
+            if (root_next(s[i], &b[nb])) who[nb++] = i;
         if (!nb) break;
         test_boxes(w, b, nb);
-        for (int q = 0; q < nb; q++) root_take(w, &s[who[q]], &b[q]);
+        for (int q = 0; q < nb; q++) root_take(w, s[who[q]], &b[q]);
     }
 }
 
@@ -135,15 +135,16 @@ static void ray_record(worker *w, uint64_t p, const root_search *s) {
 void cast_rays(worker *w, uint64_t p, int n) {
     isf_renderer *r = w->r;
     int exact = r->opt.method == ISF_METHOD_REFERENCE;
-    root_search s[RAY_BATCH];
+    root_search s[RAY_BATCH], *sp[RAY_BATCH] = {0};
     for (int q = 0; q < n; q++) {
         uint64_t pq = p + (uint64_t)q;
+        sp[q] = &s[q];
         double u = (double)(pq % r->cam.width) + 0.5, v = (double)(pq / r->cam.width) + 0.5, d[3];
         ray_dir(r, u, v, d);
         root_begin(&s[q], r, r->root_spec, u, v, exact ? ROOT_EXACT : ROOT_RAY, d, r->t_near);
     }
     if (r->raa_batch && (r->root_spec == PLAIN || r->raa_batch_spec))
-        first_roots(w, s, n);
+        first_roots(w, sp, n);
     else
         for (int q = 0; q < n; q++) first_roots_one(w, &s[q]);
     for (int q = 0; q < n; q++) {

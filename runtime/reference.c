@@ -13,7 +13,8 @@ void reference_samples(worker *w, int i, int j) {
     uint64_t p = (uint64_t)j * (uint64_t)r->cam.width + (uint64_t)i;
     int k = r->opt.samples, batched = r->raa_batch && (r->root_spec == PLAIN || r->raa_batch_spec);
     double sum[3] = {0, 0, 0};
-    root_search s[RAY_BATCH];
+    root_search s[RAY_BATCH], *sp[RAY_BATCH];
+    for (int q = 0; q < RAY_BATCH; q++) sp[q] = &s[q];
     for (int first = 0; first < k * k; first += RAY_BATCH) {
         int n = k * k - first < RAY_BATCH ? k * k - first : RAY_BATCH;
         for (int q = 0; q < n; q++) {
@@ -23,7 +24,7 @@ void reference_samples(worker *w, int i, int j) {
             root_begin(&s[q], r, r->root_spec, us, vs, ROOT_EXACT, ds, r->t_near);
             if (!batched) first_roots_one(w, &s[q]);
         }
-        if (batched) first_roots(w, s, n);
+        if (batched) first_roots(w, sp, n);
         for (int q = 0; q < n; q++) {
             float rgb[3];
             if (s[q].result == 1) {

@@ -33,6 +33,7 @@ int worker_init(isf_renderer *r, worker *w, int id) {
     pthread_mutex_init(&w->mu, NULL);
     atomic_init(&w->queued, 0);
     atomic_init(&w->top_bits, 0);
+    if (r->raa_batch && !(w->pend = malloc(LEAF_PENDING * sizeof *w->pend))) return -1;
     if (r->prune) {
         uint64_t bytes = (r->opt.max_spec_bytes ? r->opt.max_spec_bytes : (64ull << 20)) / (uint64_t)r->nworkers;
         if (bytes < 4096) bytes = 4096;
@@ -55,6 +56,7 @@ void worker_free(worker *w) {
     isf_specs_destroy(w->specs);
     free(w->decided);
     free(w->dec_lanes);
+    free(w->pend);
     free(w->tnodes);
     pthread_mutex_destroy(&w->mu);
 }

@@ -124,6 +124,9 @@ typedef struct worker {
     /* its block of record indices [rec_next, rec_end) (records.c), and of the step's iterations */
     uint32_t rec_next, rec_end;
     uint64_t iterations_left;
+    /* leaves whose ray search waits for the end of their batch, to run side by side (progressive.c) */
+    struct leaf_search *pend;
+    int npend, defer;
     counters c;
     pthread_t thread;
     int started; /* its thread runs this step */
@@ -347,9 +350,15 @@ typedef struct root_search {
 } root_search;
 void root_begin(root_search *s, const struct isf_renderer *r, uint32_t spec, double u, double v, int mode,
                 const double d[3], double t_start);
-void first_roots(worker *w, root_search *s, int n); /* n <= RAY_BATCH searches side by side, batched */
+void first_roots(worker *w, root_search *const *s, int n); /* n <= RAY_BATCH searches side by side, batched */
 void first_roots_one(worker *w, root_search *s);    /* one search to its end, a test at a time */
 void cast_rays(worker *w, uint64_t p, int n);    /* pixels p .. p + n - 1 (n <= RAY_BATCH) */
+/* A leaf whose pixel's ray is searched from the leaf on (progressive.c), waiting for its batch. */
+typedef struct leaf_search {
+    cell c;
+    root_search s;
+} leaf_search;
+#define LEAF_PENDING RAY_BATCH
 
 /* reference.c: the supersampled colour of pixel (i, j) */
 void reference_samples(worker *w, int i, int j);
