@@ -6,6 +6,7 @@
 # batched (the median of the render's "seconds", --stats, JIT apart, at 800 x 600), and Fidget
 # `render3d --mode shaded -e jit -N 5` on 1 and N threads (its mean per frame, the median of RUNS).
 # The batched and unbatched images are compared byte for byte.  FIDGET_CLI may be "-" (none).
+# METHOD=raycast or METHOD=reference times that method instead of the progressive renderer.
 set -euo pipefail
 isfc=$1 fidget=$2 runs=$3 n=$4
 shift 4
@@ -38,11 +39,11 @@ printf '|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n'
 for m in "${models[@]}"; do
   a=() b=() c=() f1=() fn=()
   for ((i = 0; i < runs; i++)); do
-    "$isfc" render "$m" -o "$tmp/a.pfm" --width 800 --height 600 --stats "$tmp/a.json" --threads 1 --no-batch -q
+    "$isfc" render "$m" -o "$tmp/a.pfm" --width 800 --height 600 --stats "$tmp/a.json" --threads 1 --no-batch -q --method "${METHOD:-progressive}"
     a+=("$(secs "$tmp/a.json")")
-    "$isfc" render "$m" -o "$tmp/b.pfm" --width 800 --height 600 --stats "$tmp/b.json" --threads 1 -q
+    "$isfc" render "$m" -o "$tmp/b.pfm" --width 800 --height 600 --stats "$tmp/b.json" --threads 1 -q --method "${METHOD:-progressive}"
     b+=("$(secs "$tmp/b.json")")
-    "$isfc" render "$m" -o "$tmp/c.pfm" --width 800 --height 600 --stats "$tmp/c.json" --threads "$n" -q
+    "$isfc" render "$m" -o "$tmp/c.pfm" --width 800 --height 600 --stats "$tmp/c.json" --threads "$n" -q --method "${METHOD:-progressive}"
     c+=("$(secs "$tmp/c.json")")
     if [ "$fidget" != - ] && [ "${m##*.}" = vm ]; then
       f1+=("$(fidget_ms "$m" 1)")
