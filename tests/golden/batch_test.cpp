@@ -24,20 +24,6 @@ isf_render_options options(bool batch, bool prune, int threads) {
     return o;
 }
 
-void require_same_work(const Rendered& a, const Rendered& b) {
-    require_same_buffers(a, b);
-    require_same_evaluations(a, b);
-    CHECK(a.stats.cells_pushed == b.stats.cells_pushed);
-    CHECK(a.stats.cells_discarded == b.stats.cells_discarded);
-    CHECK(a.stats.leaves == b.stats.leaves);
-    CHECK(a.stats.march_steps == b.stats.march_steps);
-    CHECK(a.stats.records == b.stats.records);
-    // (live_nodes is not compared: the specialisation a march starts from depends on the order of the
-    // work, with batches as across threads, e.g. csg at 96 x 72 one cell a call: 1070366 on one
-    // thread, 1062049 on two)
-    CHECK(a.stats.queue_dropped == 0);
-}
-
 } // namespace
 
 TEST_CASE("batches: every example renders the same image and work with and without batches", "[golden][batch]") {

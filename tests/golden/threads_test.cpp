@@ -24,20 +24,6 @@ isf_render_options with_threads(int n, int method = ISF_METHOD_PROGRESSIVE, bool
     return o;
 }
 
-// Every buffer bit for bit, and the counters that do not depend on who refined what.
-void require_same(const Rendered& a, const Rendered& b) {
-    require_same_buffers(a, b);
-    require_same_evaluations(a, b);
-    // and pushed, discarded, marched and made records the same way
-    CHECK(a.stats.cells_pushed == b.stats.cells_pushed);
-    CHECK(a.stats.cells_discarded == b.stats.cells_discarded);
-    CHECK(a.stats.leaves == b.stats.leaves);
-    CHECK(a.stats.march_steps == b.stats.march_steps);
-    CHECK(a.stats.records == b.stats.records);
-    CHECK(a.stats.queue_dropped == 0);
-    CHECK(b.stats.queue_dropped == 0);
-}
-
 // Every pixel shows a record that a refiner finished: the background, or a shaded point in front of
 // the eye with a unit normal (or none) and finite colours.
 void require_consistent(const Rendered& im) {
@@ -74,8 +60,8 @@ TEST_CASE("threads: every example renders the same image with 1, 2 and 7 threads
         CHECK(b.stats.threads == 2);
         CHECK(c.stats.threads == 7);
         CHECK(a.stats.steals == 0);
-        require_same(a, b);
-        require_same(a, c);
+        require_same_work(a, b);
+        require_same_work(a, c);
         n++;
     }
     CHECK(n >= 10);
@@ -89,7 +75,7 @@ TEST_CASE("threads: the refiners share the work of a large render, to the same i
                            o4 = with_threads(4, ISF_METHOD_PROGRESSIVE, prune);
         Rendered a = render(src, 320, 240, ISF_METHOD_PROGRESSIVE, &o1);
         Rendered b = render(src, 320, 240, ISF_METHOD_PROGRESSIVE, &o4);
-        require_same(a, b);
+        require_same_work(a, b);
         // the others started with empty queues: all they refined, they took from refiner 0's
         CHECK(b.stats.steals > 0);
         CHECK(b.stats.cells_stolen >= b.stats.steals);
@@ -105,7 +91,7 @@ TEST_CASE("threads: the ray caster and the reference give the same image on any 
             o1.samples = o3.samples = method == ISF_METHOD_REFERENCE ? 2 : 1;
             Rendered a = render(src, 64, 48, method, &o1);
             Rendered b = render(src, 64, 48, method, &o3);
-            require_same(a, b);
+            require_same_work(a, b);
         }
     }
 }
@@ -135,7 +121,7 @@ TEST_CASE("threads: a step's iteration budget holds across threads, and each ste
         take(sr.r, last);
         isf_render_options o1 = with_threads(1, method);
         Rendered one = render(src, 120, 90, method, &o1);
-        require_same(one, last);
+        require_same_work(one, last);
     }
 }
 
