@@ -88,8 +88,8 @@ render options:
   --all-octaves           evaluate every octave of fractal noise in rAA (no skipping; to compare)
   --no-prune              evaluate the whole surface in every cell and ray interval (no
                           specialisation of min, max and select; to compare: the image is the same)
-  --no-batch              test one cell a kernel call (no batches of cells; to compare: the image
-                          and the counters are the same)
+  --no-batch              test one cell or ray interval a kernel call (no batches of cells or
+                          rays; to compare: the image and the counters are the same)
   --threads N             refine on N threads (1 to 64; default: one a core); the finished image
                           is the same for any N
   -q, --quiet             no progress bar (there is none when stderr is not a terminal)

@@ -187,8 +187,8 @@ typedef struct isf_render_options {
                                   t-ancestry of the cells that marching uses (docs/renderer.md) */
     int threads;               /* refiners, each on a thread of its own (0: one a core, at most 64); the
                                   finished image is the same for any number (docs/renderer.md, "Threads") */
-    int no_batch;              /* test one cell a kernel call even with a batched kernel (to compare: the
-                                  finished image and the counters are the same) */
+    int no_batch;              /* test one cell (ray interval) a kernel call even with a batched kernel
+                                  (to compare: the finished image and the counters are the same) */
 } isf_render_options;
 void isf_render_options_default(isf_render_options *o);
 
