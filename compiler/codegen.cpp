@@ -479,7 +479,6 @@ class RaaGen {
     // not looked at.  The same code for a node as the plain kernel's, so the same doubles.
     void build_spec(llvm::Function* fn, const PruneTable& pt, llvm::Value* out) {
         llvm::Type* ptr = b_.getPtrTy();
-        llvm::Type* i8 = b_.getInt8Ty();
         llvm::Type* i32 = b_.getInt32Ty();
         llvm::StructType* spec_ty = llvm::StructType::get(ctx_, {ptr, ptr, ptr, i32}); // isf_spec
         llvm::Value* spec = fn->getArg(2);
@@ -491,7 +490,6 @@ class RaaGen {
         b_.CreateStore(b_.getInt32(0), count_);
         llvm::Value* at = b_.CreateAlloca(i32, nullptr, "at");
         b_.CreateStore(b_.getInt32(0), at);
-        (void)i8;
         auto* head = llvm::BasicBlock::Create(ctx_, "seg.head", fn);
         auto* go = llvm::BasicBlock::Create(ctx_, "seg.go", fn);
         auto* latch = llvm::BasicBlock::Create(ctx_, "seg.latch", fn);
@@ -622,10 +620,6 @@ class RaaGen {
 // lanes (isf_raa_X_n, runtime/raa_lanes.c) in a stack slot of lanes; a slot is reused once the last
 // node reading it is done (a node never gets the slot of its own operand: the batch forms require it).
 class RaaBatchGen {
-    static uint32_t arg(const Node& nd, int k) { return k == 0 ? nd.a : k == 1 ? nd.b : nd.c; }
-
-  public:
-    // The slot of each node (*plan) and how many slots there are.
   public:
     RaaBatchGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
 

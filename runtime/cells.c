@@ -58,8 +58,7 @@ int test_child(worker *w, cell *c) {
 }
 
 /* test_cell of the m <= ISF_LANES boxes b[idx[0..m-1]], of one specialisation, in one call of a
- * batched kernel: raa_batch for unspecialised boxes, else raa_batch_spec (each lane under its box's
- * specialisation; a lane keeps its decisions of the choices live in its own). */
+ * batched kernel: raa_batch for unspecialised boxes, else raa_batch_spec. */
 static void test_lanes(worker *w, box_test *b, const int *idx, int m) {
     isf_renderer *r = w->r;
     isf_raa_lanes xyz[3], out;
@@ -69,51 +68,46 @@ static void test_lanes(worker *w, box_test *b, const int *idx, int m) {
         isf_cell_coords(&r->cam, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb, p);
         for (int k = 0; k < 3; k++) isf_raa_lane_set(&xyz[k], l, &p[k]);
     }
-    int specialised = b[idx[0]].spec != PLAIN, decided = 0;
-    const isf_spec *own[ISF_LANES];
+    uint32_t spec = b[idx[0]].spec;
+    int decided = 0;
     /* (lanes m and above are not read: the kernels' contract) */
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-    if (!specialised) {
+    if (spec == PLAIN) {
         r->raa_batch(m, xyz, r->params, &out);
     } else {
-        isf_spec_lanes sl; /* (test_boxes: the lanes share a specialisation) */
-        for (int l = 0; l < m; l++) {
-            own[l] = isf_specs_get(w->specs, b[idx[l]].spec);
-            sl.choice[l] = own[l]->choice;
-        }
-        for (int l = m; l < ISF_LANES; l++) sl.choice[l] = sl.choice[0];
-        sl.live = own[0]->live;
+        /* every lane under the one specialisation: the kernel computes its live nodes only, so every
+         * decision is of a choice live in each lane's own (none to drop, isf/kernel.h) */
+        const isf_spec *sp = isf_specs_get(w->specs, spec);
+        isf_spec_lanes sl;
+        for (int l = 0; l < ISF_LANES; l++) sl.choice[l] = sp->choice;
+        sl.live = sp->live;
         decided = r->raa_batch_spec(m, xyz, r->params, &sl, w->dec_lanes, &out);
     }
 #pragma GCC diagnostic pop
-    size_t nch = specialised ? isf_specs_nchoices(w->specs) : 0;
+    size_t nch = spec == PLAIN ? 0 : isf_specs_nchoices(w->specs);
+    uint64_t live = spec == PLAIN ? r->root_live : isf_specs_live(w->specs, spec);
     for (int l = 0; l < m; l++) {
         box_test *bi = &b[idx[l]];
         isf_raa f;
         isf_raa_lane_get(&out, l, &f);
-        w->c.live_nodes += specialised ? isf_specs_live(w->specs, bi->spec) : r->root_live;
+        w->c.live_nodes += live;
         int any = 0;
-        if (decided && isf_raa_may_contain_zero(&f)) {
-            /* this lane's decisions of the choices live in its specialisation, as test_cell's */
-            const uint8_t *lv = own[l]->live;
+        if (decided && isf_raa_may_contain_zero(&f)) /* this lane's decisions, as test_cell refines with them */
             for (size_t j = 0; j < nch; j++) {
                 uint8_t d = w->dec_lanes[j * ISF_LANES + (size_t)l];
-                uint32_t node = r->prune->choices[j].node;
-                if (!(lv[node >> 3] & (1u << (node & 7)))) d = ISF_CHOICE_BOTH;
                 w->decided[j] = d;
                 any |= d != ISF_CHOICE_BOTH;
             }
-        }
         bi->hit = take_result(w, bi->spec, &f, any, &bi->var, &bi->spec);
     }
     if (decided) memset(w->dec_lanes, ISF_CHOICE_BOTH, nch * ISF_LANES); /* (ISF_CHOICE_BOTH between calls) */
 }
 
-/* test_cell of n <= 2 BATCH_CELLS boxes, with the batched kernels (specialised boxes need
- * raa_batch_spec): the boxes of each specialisation, and the unspecialised ones, ISF_LANES a call.
- * Each box's hit, var and refined spec as test_cell gives them, with the same counters.  A
- * specialisation of at most SCALAR_GROUP boxes has them tested one a call (cheaper, the same results).
+/* test_cell of n <= 2 BATCH_CELLS boxes: the boxes of each specialisation, and the unspecialised ones,
+ * ISF_LANES a call of a batched kernel.  Each box's hit, var and refined spec as test_cell gives them,
+ * with the same counters.  A specialisation of at most SCALAR_GROUP boxes, and boxes without a batched
+ * kernel for them (none, or none specialised), are tested one a call (the same results).
  * Boxes of different specialisations are not batched together, though the kernel allows it: the lanes
  * then compute the union of their live nodes, and on the peer models that cost more than it saved
  * (BENCHMARKS.md, "A specialisation per lane"). */
@@ -128,7 +122,8 @@ PROFILED void test_boxes(worker *w, box_test *b, int n) {
             idx[m++] = i;
             done[i] = 1;
         }
-        if (spec != PLAIN && m <= SCALAR_GROUP) {
+        int batched = spec == PLAIN ? w->r->raa_batch != NULL : w->r->raa_batch_spec != NULL && m > SCALAR_GROUP;
+        if (!batched) {
             for (int l = 0; l < m; l++) {
                 box_test *bi = &b[idx[l]];
                 bi->hit = test_cell(w, bi->spec, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb, &bi->var, &bi->spec);
@@ -139,8 +134,8 @@ PROFILED void test_boxes(worker *w, box_test *b, int n) {
     }
 }
 
-/* test_child of n <= 2 BATCH_CELLS cells, their tests batched (test_boxes); hit[i] as test_child
- * returns, with the same <f>, refined specialisations and counters. */
+/* test_child of n <= 2 BATCH_CELLS cells, their tests batched where the kernels allow (test_boxes);
+ * hit[i] as test_child returns, with the same <f>, refined specialisations and counters. */
 PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
     box_test b[2 * BATCH_CELLS];
     for (int i = 0; i < n; i++) {

@@ -293,7 +293,7 @@ void iterate_batch(worker *w, cell *c, int n) {
     if (nm) march_batch(w, marching, nm, marched);
     for (int q = 0; q < nm; q++) found[marching[q] - kids] = marched[q];
     /* the leaves' searches from the leaf on wait for the end of the batch, side by side */
-    w->defer = w->r->root_spec == PLAIN || w->r->raa_batch_spec;
+    w->defer = 1;
     for (int i = 0; i < n; i++) {
         cell *a = &kids[2 * i], *b = &kids[2 * i + 1];
         if (along[i] == 'u' || along[i] == 'v') {

@@ -21,7 +21,6 @@
  * batched (test_boxes), for the ray caster's and the reference's rays. */
 void root_begin(root_search *s, const isf_renderer *r, uint32_t spec, double u, double v, int mode, const double d[3],
                 double t_start) {
-    s->sp = 0;
     s->stack[0].a = t_start;
     s->stack[0].b = r->t_far;
     s->stack[0].spec = spec;
@@ -99,7 +98,7 @@ int first_root(worker *w, uint32_t spec, double u, double v, int mode, const dou
 }
 
 /* n <= RAY_BATCH searches side by side (begun): every round tests the next interval of each unfinished
- * one in one batch (test_boxes; batched kernels needed).  Each ends as first_root would: the same tests
+ * one together (test_boxes: in batches where the kernels allow it).  Each ends as first_root would: the same tests
  * and results, since a search depends on its ray alone. */
 void first_roots(worker *w, root_search *const *s, int n) {
     box_test b[RAY_BATCH];
@@ -130,7 +129,7 @@ static void ray_record(worker *w, uint64_t p, const root_search *s) {
 }
 
 /* The rays through the centres of pixels p to p + n - 1 (n <= RAY_BATCH), their searches side by side
- * with a batched kernel, else one after the other; the reference with samples > 1 also averages the
+ * (first_roots); the reference with samples > 1 also averages the
  * colour of k x k rays over each pixel (reference.c). */
 void cast_rays(worker *w, uint64_t p, int n) {
     isf_renderer *r = w->r;
@@ -143,10 +142,7 @@ void cast_rays(worker *w, uint64_t p, int n) {
         ray_dir(r, u, v, d);
         root_begin(&s[q], r, r->root_spec, u, v, exact ? ROOT_EXACT : ROOT_RAY, d, r->t_near);
     }
-    if (r->raa_batch && (r->root_spec == PLAIN || r->raa_batch_spec))
-        first_roots(w, sp, n);
-    else
-        for (int q = 0; q < n; q++) first_roots_one(w, &s[q]);
+    first_roots(w, sp, n);
     for (int q = 0; q < n; q++) {
         uint64_t pq = p + (uint64_t)q;
         ray_record(w, pq, &s[q]);

@@ -7,11 +7,11 @@
 #include "render_internal.h"
 
 /* The supersampled colour of pixel (i, j), into ss_rgb: k x k rays spread evenly over the pixel, their
- * searches side by side (RAY_BATCH at a time) with a batched kernel. */
+ * searches side by side, RAY_BATCH at a time (first_roots). */
 void reference_samples(worker *w, int i, int j) {
     isf_renderer *r = w->r;
     uint64_t p = (uint64_t)j * (uint64_t)r->cam.width + (uint64_t)i;
-    int k = r->opt.samples, batched = r->raa_batch && (r->root_spec == PLAIN || r->raa_batch_spec);
+    int k = r->opt.samples;
     double sum[3] = {0, 0, 0};
     root_search s[RAY_BATCH], *sp[RAY_BATCH];
     for (int q = 0; q < RAY_BATCH; q++) sp[q] = &s[q];
@@ -22,9 +22,8 @@ void reference_samples(worker *w, int i, int j) {
             double us = i + (b + 0.5) / k, vs = j + (a + 0.5) / k, ds[3];
             ray_dir(r, us, vs, ds);
             root_begin(&s[q], r, r->root_spec, us, vs, ROOT_EXACT, ds, r->t_near);
-            if (!batched) first_roots_one(w, &s[q]);
         }
-        if (batched) first_roots(w, sp, n);
+        first_roots(w, sp, n);
         for (int q = 0; q < n; q++) {
             float rgb[3];
             if (s[q].result == 1) {

@@ -350,7 +350,7 @@ typedef struct root_search {
 } root_search;
 void root_begin(root_search *s, const struct isf_renderer *r, uint32_t spec, double u, double v, int mode,
                 const double d[3], double t_start);
-void first_roots(worker *w, root_search *const *s, int n); /* n <= RAY_BATCH searches side by side, batched */
+void first_roots(worker *w, root_search *const *s, int n); /* n <= RAY_BATCH searches side by side (test_boxes) */
 void first_roots_one(worker *w, root_search *s);    /* one search to its end, a test at a time */
 void cast_rays(worker *w, uint64_t p, int n);    /* pixels p .. p + n - 1 (n <= RAY_BATCH) */
 /* A leaf whose pixel's ray is searched from the leaf on (progressive.c), waiting for its batch. */
