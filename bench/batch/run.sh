@@ -14,26 +14,8 @@ models=("$@")
 [ ${#models[@]} -gt 0 ] || models=(../shared/models/{sphere,quarter,hi,tanglecube,colonnade}.vm)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
-secs() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['seconds'])" "$1"; }
-view() {
-  case "$(basename "$1")" in
-    tanglecube.vm) echo "--scale 0.222 --pitch -25 --yaw 30" ;;
-    colonnade.vm) echo "--scale 0.7 --pitch 60 --roll 30" ;;
-    *) echo "" ;;
-  esac
-}
-fidget_ms() { # mean ms per frame, from fidget-cli's report
-  # shellcheck disable=SC2046
-  "$fidget" render3d -i "$1" --width 800 --height 600 --mode shaded -e jit -t "$2" -N 5 --perspective 0.3 $(view "$1") \
-    -o "$tmp/f.png" 2>&1 | python3 -c "
-import re,sys
-t=sys.stdin.read()
-m=re.search(r'at ([0-9.]+)\s*(ms|µs|us|s)/frame', t)
-if not m: sys.exit('no timing in: ' + t[-300:])
-v=float(m.group(1)); u=m.group(2)
-print(v/1000 if u in ('µs','us') else v*1000 if u=='s' else v)"
-}
+# shellcheck source=bench/peers.sh
+. "$(dirname "${BASH_SOURCE[0]}")/../peers.sh"
 printf '| model | isf 1 thread, a cell a call | isf 1 thread, batched | speed-up | isf %s threads, batched | Fidget 1 thread | Fidget %s threads | isf / Fidget (1) | isf / Fidget (%s) | same image |\n' "$n" "$n" "$n"
 printf '|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n'
 for m in "${models[@]}"; do
