@@ -2,12 +2,12 @@
  * The camera of section 2.2 and the rAA coordinates of a cell (eqs. 4 to 8).
  */
 #include "isf/render.h"
+#include "raa_rules.h" /* (make_raa inline) */
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-#define U 0x1p-53
 
 static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 static void cross3(const double a[3], const double b[3], double r[3]) {
@@ -97,6 +97,6 @@ void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, dou
         double mag = fabs(x->c) + fabs(cam->o[i]) + fabs(c0) + (fabs(t0) + fabs(te)) * m + fabs(x->u) + fabs(x->v) +
                      fabs(x->t) + k;
         x->k = (k + 8 * U * mag) * (1.0 + 0x1p-46) + 0x1p-1022;
-        isf_raa_make(x, x->c, x->u, x->v, x->t, x->k); /* its hull: the affine range */
+        make_raa(x, x->c, x->u, x->v, x->t, x->k); /* its hull: the affine range */
     }
 }

@@ -12,13 +12,13 @@
  * function's own rounding of p * frequency.
  */
 #include "isf/noise.h"
+#include "raa_rules.h" /* (the rules' inline helpers and lane forms: the frequent rules here without a call) */
 
 #include <math.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define U 0x1p-53
 #define POINT_ERR 1e-13
 #define GRAD_ERR 1e-12
 
@@ -66,16 +66,12 @@ static inline int64_t lattice(double f) { return fabs(f) < 0x1p62 ? (int64_t)f :
 
 static inline int finite3(const double p[3]) { return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]); }
 
-static inline double rad(const isf_raa *x) { return fabs(x->u) + fabs(x->v) + fabs(x->t) + x->k; }
-static inline double up(double x) { return x * (1.0 + 0x1p-46) + 0x1p-1022; }
 
 /* ---------------------------------------------------------------------------------------------- */
 /* rAA helpers                                                                                    */
 
-static void set_top(isf_raa *z) { isf_raa_top(z); }
-
 /* The rigorous interval of x (bounds with margins, as isf_raa_range). */
-static void range_of(const isf_raa *x, double *lo, double *hi) { isf_raa_range(x, lo, hi); }
+static inline void range_of(const isf_raa *x, double *lo, double *hi) { bounds(x, lo, hi); }
 
 /* An upper bound of the Euclidean radius of the region: |p - c|^2 <= sum of the coordinates' radii^2. */
 static double region_radius(const isf_raa in[3]) {
@@ -134,11 +130,11 @@ static void centred(isf_raa *z, double v, double e) {
 
 /* Whichever of a and b has the smaller radius. */
 static void narrower(isf_raa *z, const isf_raa *a, const isf_raa *b) {
-    *z = isf_raa_radius(a) <= isf_raa_radius(b) ? *a : *b;
+    *z = radius_of(a) <= radius_of(b) ? *a : *b;
 }
 
 static void widen_k(isf_raa *z, double e) {
-    if (isf_raa_affine_ok(z)) z->k = up(z->k + e);
+    if (affine_ok(z)) z->k = up(z->k + e);
     if (z->lo > -INFINITY) z->lo = z->lo - up(e);
     if (z->hi < INFINITY) z->hi = z->hi + up(e);
 }
@@ -147,7 +143,7 @@ static void widen_k(isf_raa *z, double e) {
 static void minus_const(isf_raa *z, const isf_raa *x, double c) {
     isf_raa k;
     isf_raa_const(&k, c);
-    isf_raa_sub(z, x, &k);
+    sub_rule(z, x, &k);
 }
 
 /* The join of z and a, into z (first: *first set, z = a). */
@@ -177,14 +173,21 @@ static inline double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10)
 static inline double dfade(double t) { return 30 * t * t * (t * (t - 2) + 1); }
 static inline double lerp(double t, double a, double b) { return a + t * (b - a); }
 
-/* The gradients of the 8 corners of lattice cell (X, Y, Z); corner c = cx + 2 cy + 4 cz. */
-void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double g[8][3]) {
+/* The gradient indices (into GRAD) of the 8 corners of lattice cell (X, Y, Z); corner c = cx + 2 cy + 4 cz. */
+static inline void cell_hashes(int64_t X, int64_t Y, int64_t Z, int seed, int h[8]) {
     uint64_t s = mix64((uint64_t)(int64_t)seed);
     X += (int64_t)(s & 255), Y += (int64_t)((s >> 8) & 255), Z += (int64_t)((s >> 16) & 255);
     int64_t A = P(X) + Y, AA = P(A) + Z, AB = P(A + 1) + Z;
     int64_t B = P(X + 1) + Y, BA = P(B) + Z, BB = P(B + 1) + Z;
-    const int h[8] = {P(AA), P(BA), P(AB), P(BB), P(AA + 1), P(BA + 1), P(AB + 1), P(BB + 1)};
-    for (int c = 0; c < 8; c++) memcpy(g[c], GRAD[h[c] & 15], 3 * sizeof(double));
+    h[0] = P(AA) & 15, h[1] = P(BA) & 15, h[2] = P(AB) & 15, h[3] = P(BB) & 15;
+    h[4] = P(AA + 1) & 15, h[5] = P(BA + 1) & 15, h[6] = P(AB + 1) & 15, h[7] = P(BB + 1) & 15;
+}
+
+/* The gradients of the 8 corners of lattice cell (X, Y, Z); corner c = cx + 2 cy + 4 cz. */
+void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double g[8][3]) {
+    int h[8];
+    cell_hashes(X, Y, Z, seed, h);
+    for (int c = 0; c < 8; c++) memcpy(g[c], GRAD[h[c]], 3 * sizeof(double));
 }
 
 /* trilinear interpolation of the 8 corner values a[c] with weights u, v, w */
@@ -202,12 +205,16 @@ double isf_perlin(const double p[3], int seed, double grad[3]) {
         fl[k] = floor(p[k]);
         t[k] = p[k] - fl[k];
     }
-    double g[8][3];
-    isf_perlin_cell_gradients(lattice(fl[0]), lattice(fl[1]), lattice(fl[2]), seed, g);
+    int h[8];
+    cell_hashes(lattice(fl[0]), lattice(fl[1]), lattice(fl[2]), seed, h);
+    /* the corners' gradients by component (gc[k][c]: component k of corner c's) */
+    double gc[3][8];
+    for (int c = 0; c < 8; c++)
+        for (int k = 0; k < 3; k++) gc[k][c] = GRAD[h[c]][k];
     double a[8];
     for (int c = 0; c < 8; c++) {
         double d0 = t[0] - (c & 1), d1 = t[1] - ((c >> 1) & 1), d2 = t[2] - ((c >> 2) & 1);
-        a[c] = g[c][0] * d0 + g[c][1] * d1 + g[c][2] * d2;
+        a[c] = gc[0][c] * d0 + gc[1][c] * d1 + gc[2][c] * d2;
     }
     double u = fade(t[0]), v = fade(t[1]), w = fade(t[2]);
     double n = tri(a, u, v, w);
@@ -217,9 +224,6 @@ double isf_perlin(const double p[3], int seed, double grad[3]) {
         double nu = lerp(w, lerp(v, a[1] - a[0], a[3] - a[2]), lerp(v, a[5] - a[4], a[7] - a[6]));
         double nv = lerp(w, lerp(u, a[2] - a[0], a[3] - a[1]), lerp(u, a[6] - a[4], a[7] - a[5]));
         double nw = lerp(v, lerp(u, a[4] - a[0], a[5] - a[1]), lerp(u, a[6] - a[2], a[7] - a[3]));
-        double gc[3][8];
-        for (int c = 0; c < 8; c++)
-            for (int k = 0; k < 3; k++) gc[k][c] = g[c][k];
         grad[0] = du * nu + tri(gc[0], u, v, w);
         grad[1] = dv * nv + tri(gc[1], u, v, w);
         grad[2] = dw * nw + tri(gc[2], u, v, w);
@@ -233,19 +237,19 @@ static void fade_raa(isf_raa *z, const isf_raa *t) {
     isf_raa_powi(&t3, t, 3);
     isf_raa_powi(&t4, t, 4);
     isf_raa_powi(&t5, t, 5);
-    isf_raa_scale(&a, &t3, 10);
-    isf_raa_scale(&b, &t4, -15);
-    isf_raa_scale(&c, &t5, 6);
-    isf_raa_add(&s, &a, &b);
-    isf_raa_add(z, &s, &c);
+    scale_rule(&a, &t3, 10);
+    scale_rule(&b, &t4, -15);
+    scale_rule(&c, &t5, 6);
+    add_rule(&s, &a, &b);
+    add_rule(z, &s, &c);
 }
 
 /* lerp(t, a, b) = a + t (b - a) in rAA */
 static void lerp_raa(isf_raa *z, const isf_raa *t, const isf_raa *a, const isf_raa *b) {
     isf_raa d, m;
-    isf_raa_sub(&d, b, a);
+    sub_rule(&d, b, a);
     isf_raa_mul(&m, t, &d);
-    isf_raa_add(z, a, &m);
+    add_rule(z, a, &m);
 }
 
 /* The formula of lattice cell (X, Y, Z) over the whole region (it is a polynomial: defined, and the
@@ -266,8 +270,8 @@ static void perlin_cell_raa(isf_raa *z, const isf_raa in[3], int64_t X, int64_t 
             if (g[c][k] == 0) continue;
             isf_raa d, term, s;
             minus_const(&d, &t[k], (double)((c >> k) & 1));
-            isf_raa_scale(&term, &d, g[c][k]);
-            isf_raa_add(&s, &acc, &term);
+            scale_rule(&term, &d, g[c][k]);
+            add_rule(&s, &acc, &term);
             acc = s;
         }
         a[c] = acc;
@@ -287,25 +291,28 @@ static void perlin_cell_raa(isf_raa *z, const isf_raa in[3], int64_t X, int64_t 
 
 static void perlin_global(isf_raa *z) { centred(z, 0.0, ISF_PERLIN_BOUND + POINT_ERR); }
 
-void isf_raa_perlin_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form) {
-    isf_raa in[3] = {*x, *y, *w};
-    if (!isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w)) {
+/* Perlin's noise over the region in[0..2] (isf_raa_perlin_form; the fractal sums call it directly) */
+static inline void perlin_raa(isf_raa *z, const isf_raa in[3], int seed, int form) {
+    const isf_raa *x = &in[0], *y = &in[1], *w = &in[2];
+    if (!affine_ok(x) || !affine_ok(y) || !affine_ok(w)) {
         perlin_global(z); /* noise is bounded everywhere: the whole line is not needed */
         return;
     }
     double r = region_radius(in);
-    double lo[3], hi[3];
-    for (int k = 0; k < 3; k++) range_of(&in[k], &lo[k], &hi[k]);
-    int64_t span = 1;
-    for (int k = 0; k < 3; k++) {
-        double cells = floor(hi[k]) - floor(lo[k]) + 1;
-        span = cells > 2 ? 1000 : span * (int64_t)cells;
-    }
     /* The mean-value form (then the global bound, whichever is narrower) is both the cheapest and, in
      * rAA, the tightest wherever it beats the global bound (bench/noise_tightness: at r = 0.01 its
      * radius is a third of the lattice form's, at a tenth of the cost). */
     if (form == ISF_NOISE_AUTO) form = ISF_NOISE_MEAN_VALUE;
-    if (form == ISF_NOISE_LATTICE && (span > 27 || huge_range(lo, hi))) form = ISF_NOISE_LIPSCHITZ;
+    double lo[3], hi[3]; /* (the coordinates' ranges: the lattice form's cells) */
+    if (form == ISF_NOISE_LATTICE) {
+        for (int k = 0; k < 3; k++) range_of(&in[k], &lo[k], &hi[k]);
+        int64_t span = 1;
+        for (int k = 0; k < 3; k++) {
+            double cells = floor(hi[k]) - floor(lo[k]) + 1;
+            span = cells > 2 ? 1000 : span * (int64_t)cells;
+        }
+        if (span > 27 || huge_range(lo, hi)) form = ISF_NOISE_LIPSCHITZ;
+    }
     double c[3] = {x->c, y->c, w->c};
     switch (form) {
     case ISF_NOISE_MEAN_VALUE: {
@@ -344,6 +351,11 @@ void isf_raa_perlin_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         return;
     }
     }
+}
+
+void isf_raa_perlin_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form) {
+    isf_raa in[3] = {*x, *y, *w};
+    perlin_raa(z, in, seed, form);
 }
 
 void isf_raa_perlin(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed) {
@@ -459,7 +471,7 @@ static double sparse_weight_near(const local_region *g, const double lo[3], cons
 void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed, int form) {
     isf_raa in[3] = {*x, *y, *w};
     const double global = ISF_SPARSE_BOUND + POINT_ERR;
-    if (!isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w)) {
+    if (!affine_ok(x) || !affine_ok(y) || !affine_ok(w)) {
         centred(z, 0.0, global);
         return;
     }
@@ -535,7 +547,7 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
                         else interval(&ivt, wt[m] * kmax, wt[m] * kmin);
                         isf_raa acc;
                         if (r >= 0.2) {
-                            isf_raa_add(&acc, &sum, &ivt);
+                            add_rule(&acc, &sum, &ivt);
                             sum = acc;
                             continue;
                         }
@@ -544,10 +556,10 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
                             minus_const(&dd[k], &g.x[k], pos[k]);
                             isf_raa_square(&sq[k], &dd[k]);
                         }
-                        isf_raa_add(&t1, &sq[0], &sq[1]);
-                        isf_raa_add(&s2, &t1, &sq[2]);
+                        add_rule(&t1, &sq[0], &sq[1]);
+                        add_rule(&s2, &t1, &sq[2]);
                         isf_raa_const(&one, 1.0);
-                        isf_raa_sub(&s, &one, &s2);
+                        sub_rule(&s, &one, &s2);
                         /* the kernel max(0, 1 - d^2)^3 */
                         double slo, shi;
                         range_of(&s, &slo, &shi);
@@ -559,14 +571,14 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
                             s = positive;
                         }
                         isf_raa_powi(&k3, &s, 3);
-                        isf_raa_scale(&term, &k3, wt[m]);
+                        scale_rule(&term, &k3, wt[m]);
                         if (2 * rad(&ivt) < rad(&term)) term = ivt;
-                        isf_raa_add(&acc, &sum, &term);
+                        add_rule(&acc, &sum, &term);
                         sum = acc;
                     }
                 }
         isf_raa lat;
-        isf_raa_scale(&lat, &sum, ISF_SPARSE_SCALE);
+        scale_rule(&lat, &sum, ISF_SPARSE_SCALE);
         widen_k(&lat, POINT_ERR);
         narrower(z, &lat, &gl);
         return;
@@ -706,7 +718,7 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
     double B = worley_bound(which);
     isf_raa gl;
     interval(&gl, -POINT_ERR, B + POINT_ERR);
-    if (!isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w)) {
+    if (!affine_ok(x) || !affine_ok(y) || !affine_ok(w)) {
         *z = gl;
         return;
     }
@@ -782,8 +794,8 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
                         minus_const(&dd[k], &g.x[k], pos[k]);
                         isf_raa_square(&sq[k], &dd[k]);
                     }
-                    isf_raa_add(&s1, &sq[0], &sq[1]);
-                    isf_raa_add(&s2, &s1, &sq[2]);
+                    add_rule(&s1, &sq[0], &sq[1]);
+                    add_rule(&s2, &s1, &sq[2]);
                     isf_raa_sqrt(&dist, &s2);
                     if (count == 0) {
                         m1 = dist;
@@ -810,7 +822,7 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         } else if (which == ISF_WORLEY_F2) {
             lat = m2;
         } else {
-            isf_raa_sub(&lat, &m2, &m1);
+            sub_rule(&lat, &m2, &m1);
         }
         widen_k(&lat, POINT_ERR);
         narrower(z, &lat, &gl);
@@ -902,9 +914,9 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
                     double lacunarity, double gain, int seed, int skip) {
     isf_raa sum;
     isf_raa_const(&sum, 0.0);
-    if (!isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w)) skip = 2; /* everything is a bound */
+    if (!affine_ok(x) || !affine_ok(y) || !affine_ok(w)) skip = 2; /* everything is a bound */
     isf_raa in[3] = {*x, *y, *w};
-    double r = !isf_raa_affine_ok(x) || !isf_raa_affine_ok(y) || !isf_raa_affine_ok(w) ? INFINITY : region_radius(in);
+    double r = !affine_ok(x) || !affine_ok(y) || !affine_ok(w) ? INFINITY : region_radius(in);
     double amp = 1, freq = 1;
     int i = 0;
     uint64_t done = 0;
@@ -913,21 +925,21 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
          * every finer one (their radii only grow) add no more than their amplitude times it. */
         if (skip == 2 || (skip && r * freq * (1 + 1e-9) > ISF_PERLIN_BOUND / ISF_PERLIN_LIPSCHITZ)) break;
         isf_raa q[3], n, term, weighted, acc;
-        for (int k = 0; k < 3; k++) isf_raa_scale(&q[k], &in[k], freq);
-        isf_raa_perlin(&n, &q[0], &q[1], &q[2], seed + i);
+        for (int k = 0; k < 3; k++) scale_rule(&q[k], &in[k], freq);
+        perlin_raa(&n, q, seed + i, ISF_NOISE_AUTO);
         if (kind == ISF_FRACTAL_TURBULENCE) {
             isf_raa_abs(&term, &n);
         } else if (kind == ISF_FRACTAL_RIDGED) {
             isf_raa a, one, d;
             isf_raa_abs(&a, &n);
             isf_raa_const(&one, 1.0);
-            isf_raa_sub(&d, &one, &a);
+            sub_rule(&d, &one, &a);
             isf_raa_square(&term, &d);
         } else {
             term = n;
         }
-        isf_raa_scale(&weighted, &term, amp);
-        isf_raa_add(&acc, &sum, &weighted);
+        scale_rule(&weighted, &term, amp);
+        add_rule(&acc, &sum, &weighted);
         sum = acc;
         amp *= gain;
         freq *= lacunarity;
@@ -944,7 +956,7 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
         tail = up(tail * (1 + 4 * U * octaves));
         isf_raa t, acc;
         interval(&t, lo * tail, hi * tail);
-        isf_raa_add(&acc, &sum, &t);
+        add_rule(&acc, &sum, &t);
         sum = acc;
         atomic_fetch_add_explicit(&skipped_octaves, (uint64_t)(octaves - i), memory_order_relaxed);
     }

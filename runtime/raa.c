@@ -35,34 +35,14 @@ void isf_raa_const(isf_raa *z, double c) {
     if (!isfinite(c)) set_top(z);
 }
 void isf_raa_top(isf_raa *z) { set_top(z); }
-void isf_raa_make(isf_raa *z, double c, double u, double v, double t, double k) {
-    z->c = c;
-    z->u = u;
-    z->v = v;
-    z->t = t;
-    z->k = k;
-    set_neutral(z); /* (its range: the affine range) */
-    if (top_in(z) || !(k >= 0.0)) set_top(z);
-}
+void isf_raa_make(isf_raa *z, double c, double u, double v, double t, double k) { make_raa(z, c, u, v, t, k); }
 void isf_raa_var(isf_raa *z, const isf_raa *x) { isf_raa_make(z, x->c, x->u, x->v, x->t, x->k); }
 int isf_raa_is_top(const isf_raa *x) {
     if (!top_in(x)) return 0;
     return !(x->lo > -INFINITY) && !(x->hi < INFINITY);
 }
-int isf_raa_affine_ok(const isf_raa *x) { return !top_in(x); }
-double isf_raa_radius(const isf_raa *x) {
-    double a, b;
-    bounds(x, &a, &b);
-    if (!(a > -INFINITY && b < INFINITY)) return INFINITY;
-    double h = 0.5 * b - 0.5 * a; /* (rounded up below) */
-    h = up(h);
-    if (!top_in(x)) {
-        double r = rad(x);
-        r = r == 0.0 ? 0.0 : up(r);
-        if (r < h) h = r;
-    }
-    return h;
-}
+int isf_raa_affine_ok(const isf_raa *x) { return affine_ok(x); }
+double isf_raa_radius(const isf_raa *x) { return radius_of(x); }
 void isf_raa_range(const isf_raa *x, double *lo, double *hi) { bounds(x, lo, hi); }
 int isf_raa_may_contain_zero(const isf_raa *x) {
     double a, b;
@@ -142,11 +122,7 @@ void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
     }
     isf_raa r;
     if (neutral(x) && !top_in(x)) { /* (the frequent case alone: no hull to compute) */
-        r.c = x->c * c;
-        r.u = x->u * c;
-        r.v = x->v * c;
-        r.t = x->t * c;
-        finish(&r, fabs(c) * x->k, 2);
+        scale_plain(&r, x, c);
         *z = r;
         return;
     }

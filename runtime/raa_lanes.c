@@ -148,11 +148,54 @@ SUM_LANES(add)
 SUM_LANES(sub)
 DISPATCH(void, add, (int n, LANES(z), CLANES(x), CLANES(y)), (n, z, x, y))
 DISPATCH(void, sub, (int n, LANES(z), CLANES(x), CLANES(y)), (n, z, x, y))
-BINARY_LANES(mul)
+/* mul: a batch whose every y (or every x) is exact, as a param is in every lane, takes the scale rule's
+ * lane form with that lane's constant, as the rule does for such a pair (isf_raa_mul: y exact first);
+ * else the lane form, which leaves exact operands to the rule. */
+BINARY_LOOP(mul_lanes_loop, mul_lane, isf_raa_mul)
+ALWAYS void mul_by_exact_loop(int n, LANES(z), CLANES(x), CLANES(e), int e_is_x) {
+    unsigned char left[ISF_LANES];
+    int any = 0;
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), c = get(e, i), r;
+        int ok = scale_lane(&r, &a, c.c) & (e_is_x ? !exact_value(&a) : 1);
+        put(z, i, &r);
+        left[i] = (unsigned char)!ok;
+        any |= !ok;
+    }
+    if (any)
+        for (int i = 0; i < n; i++)
+            if (left[i]) {
+                isf_raa a = get(x, i), c = get(e, i), r;
+                if (e_is_x)
+                    isf_raa_mul(&r, &c, &a);
+                else
+                    isf_raa_mul(&r, &a, &c);
+                put(z, i, &r);
+            }
+}
+ALWAYS void mul_loop(int n, LANES(z), CLANES(x), CLANES(y)) {
+    int ex = 1, ey = 1;
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), b = get(y, i);
+        ex &= exact_value(&a);
+        ey &= exact_value(&b);
+    }
+    if (ey) {
+        mul_by_exact_loop(n, z, x, y, 0); /* x * y.c */
+        return;
+    }
+    if (ex) {
+        mul_by_exact_loop(n, z, y, x, 1); /* y * x.c, where y is not exact too */
+        return;
+    }
+    mul_lanes_loop(n, z, x, y);
+}
+DISPATCH(void, mul, (int n, LANES(z), CLANES(x), CLANES(y)), (n, z, x, y))
 UNARY_LANES(neg)
 UNARY_LANES(abs)
 UNARY_LANES(square)
 UNARY_LANES(sqrt)
+UNARY_LANES(var)
 
 ALWAYS void scale_loop(int n, LANES(z), CLANES(x), double c) {
     unsigned char left[ISF_LANES];
@@ -211,7 +254,6 @@ UNARY_EACH(cos)
 UNARY_EACH(floor)
 UNARY_EACH(fract)
 UNARY_EACH(not)
-UNARY_EACH(var)
 
 void isf_raa_const_n(int n, LANES(z), double c) {
     isf_raa r;

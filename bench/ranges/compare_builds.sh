@@ -4,6 +4,8 @@
 #   bench/ranges/compare_builds.sh OLD_ISFC NEW_ISFC RUNS WIDTH HEIGHT FILE.isf...
 # Prints, per file, the median progressive render time (from --stats) of each build, the ratio, and
 # each build's rAA evaluations.  Renders stop at $TIME_LIMIT seconds (default 120; marked '>').
+# $OLD_ARGS and $NEW_ARGS are added to each build's command line (for example NEW_ARGS="--threads 1"
+# when only the new build has threads).
 set -euo pipefail
 old=$1 new=$2 runs=$3 w=$4 h=$5
 shift 5
@@ -14,9 +16,9 @@ printf '| scene | old s | new s | new / old | old rAA evals | new rAA evals |\n|
 for f in "$@"; do
   o=() n=()
   for ((i = 0; i < runs; i++)); do
-    "$old" render "$f" -o "$tmp/o.png" --width "$w" --height "$h" --stats "$tmp/o.json" --time-limit "${TIME_LIMIT:-120}" -q
+    "$old" render "$f" -o "$tmp/o.png" --width "$w" --height "$h" --stats "$tmp/o.json" --time-limit "${TIME_LIMIT:-120}" -q ${OLD_ARGS:-}
     read -r os oe od < <(stat "$tmp/o.json"); o+=("$os")
-    "$new" render "$f" -o "$tmp/n.png" --width "$w" --height "$h" --stats "$tmp/n.json" --time-limit "${TIME_LIMIT:-120}" -q
+    "$new" render "$f" -o "$tmp/n.png" --width "$w" --height "$h" --stats "$tmp/n.json" --time-limit "${TIME_LIMIT:-120}" -q ${NEW_ARGS:-}
     read -r ns ne nd < <(stat "$tmp/n.json"); n+=("$ns")
   done
   mo=$(printf '%s\n' "${o[@]}" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}')

@@ -59,6 +59,27 @@ ALWAYS_INLINE void set_exact(isf_raa *z, double c) {
     z->u = z->v = z->t = z->k = 0.0;
     set_neutral(z); /* (its affine range is [c, c]) */
 }
+/* isf_raa_make: the affine form c + u eu + v ev + t et +- k, its hull neutral; top where a coefficient
+ * is not finite or k is not >= 0 */
+ALWAYS_INLINE void make_raa(isf_raa *z, double c, double u, double v, double t, double k) {
+    z->c = c;
+    z->u = u;
+    z->v = v;
+    z->t = t;
+    z->k = k;
+    set_neutral(z); /* (its range: the affine range) */
+    if (top_in(z) || !(k >= 0.0)) set_top(z);
+}
+/* isf_raa_var where its operand is finite: a copy of the affine part, the hull neutral */
+ALWAYS_INLINE int var_lane(isf_raa *r, const isf_raa *x) {
+    r->c = x->c;
+    r->u = x->u;
+    r->v = x->v;
+    r->t = x->t;
+    r->k = x->k;
+    set_neutral(r);
+    return (!top_in(r)) & (x->k >= 0.0);
+}
 /* *r = c ? *a : *b, field by field (a select of each double, no branch) */
 ALWAYS_INLINE void select_raa(isf_raa *r, int c, const isf_raa *a, const isf_raa *b) {
     r->c = c ? a->c : b->c;
@@ -116,6 +137,23 @@ ALWAYS_INLINE void bounds(const isf_raa *x, double *a, double *b) {
     }
     bounds_lane(x, a, b);
 }
+
+/* isf_raa_radius: the radius of the value's range (the affine radius or the hull's half-width, the
+ * smaller), rounded up; infinite for an unbounded range. */
+ALWAYS_INLINE double radius_of(const isf_raa *x) {
+    double a, b;
+    bounds(x, &a, &b);
+    if (!(a > -INFINITY && b < INFINITY)) return INFINITY;
+    double h = 0.5 * b - 0.5 * a; /* (rounded up below) */
+    h = up(h);
+    if (!top_in(x)) {
+        double r = rad(x);
+        r = r == 0.0 ? 0.0 : up(r);
+        if (r < h) h = r;
+    }
+    return h;
+}
+ALWAYS_INLINE int affine_ok(const isf_raa *x) { return !top_in(x); }
 
 /* Whether a hull [lo, hi] says more than the affine range [a, b] it lies in: one of its ends is inside
  * by more than 2^-30 of the affine width (beyond rounding), or it tells a sign the affine range does
@@ -416,6 +454,44 @@ ALWAYS_INLINE int scale_lane(isf_raa *r, const isf_raa *x, double c) {
     r->lo = plain ? r->lo : h.lo;
     r->hi = plain ? r->hi : h.hi;
     return (fabs(c) < INFINITY) & (!top_in(x)) & (plain | hull_ok);
+}
+
+/* The rules add, sub and scale for callers of the rules in C (the noises): the rule's frequent case
+ * (plain operands: the affine result alone) inline, as the rule takes it first; else the rule. */
+ALWAYS_INLINE void add_rule(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    if (plain_pair(x, y)) {
+        isf_raa r;
+        add_affine(&r, x, y);
+        *z = r;
+    } else {
+        isf_raa_add(z, x, y);
+    }
+}
+ALWAYS_INLINE void sub_rule(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+    if (plain_pair(x, y)) {
+        isf_raa r;
+        sub_affine(&r, x, y);
+        *z = r;
+    } else {
+        isf_raa_sub(z, x, y);
+    }
+}
+/* x * c for an exact c, the plain case of isf_raa_scale */
+ALWAYS_INLINE void scale_plain(isf_raa *r, const isf_raa *x, double c) {
+    r->c = x->c * c;
+    r->u = x->u * c;
+    r->v = x->v * c;
+    r->t = x->t * c;
+    finish(r, fabs(c) * x->k, 2);
+}
+ALWAYS_INLINE void scale_rule(isf_raa *z, const isf_raa *x, double c) {
+    if (fabs(c) < INFINITY && neutral(x) && !top_in(x)) {
+        isf_raa r;
+        scale_plain(&r, x, c);
+        *z = r;
+    } else {
+        isf_raa_scale(z, x, c);
+    }
 }
 
 /* The affine product of x and y, neither exact nor affine top; *rr is the product of their radii. */

@@ -3,7 +3,8 @@
 // as NaN, whatever its bits; every other double bit for bit, so -0 and +0 differ), and lanes past the
 // batch's size must be left alone.  Batches of every size from 1 to ISF_LANES (ragged tails), each lane of
 // a different kind (ordinary, exact, informative hull, half-line, affine top with a finite hull, top,
-// overflowing, straddling zero, tiny, huge), for the baseline code and, where the CPU has it, AVX2.
+// overflowing, straddling zero, tiny, huge), or one operand the same exact value in every lane (a param),
+// for the baseline code and, where the CPU has it, AVX2.
 #include <catch2/catch.hpp>
 
 #include "isf/raa.h"
@@ -187,6 +188,13 @@ void check_isa(int isa) {
                     // one lane in four a copy of its neighbour: equal operands (x - x, min(x, x))
                     if (i > 0 && g.pick(4) == 0) in[1][size_t(i)] = in[0][size_t(i)];
                     state[size_t(i)] = uint8_t(g.pick(3));
+                    // rounds where one operand is the same exact value in every lane, as a param is (the
+                    // batch forms take a path of their own for it), once in a while with one odd lane
+                    if (round % 5 == 1 || round % 5 == 2) {
+                        size_t j = round % 5 == 1 ? 1 : 0;
+                        isf_raa_const(&in[j][size_t(i)], round % 3 == 0 ? 0.0 : round % 3 == 1 ? 3.0 : -0.25);
+                        if (round % 10 == 2 && i == n / 2) in[j][size_t(i)] = g.value();
+                    }
                     dec_s[size_t(i)] = dec_b[size_t(i)] = uint8_t(7);
                 }
                 isf_raa_lanes b[3], z;
