@@ -78,46 +78,40 @@ int isf_raa_lanes_use(int want) {
 
 /* ---- rules with a lane form ---- */
 
-#define UNARY_LANES(name)                                                                                         \
-    ALWAYS void name##_loop(int n, LANES(z), CLANES(x)) {                                                          \
-        unsigned char left[ISF_LANES];                                                                             \
-        int any = 0;                                                                                               \
-        for (int i = 0; i < n; i++) {                                                                              \
-            isf_raa a = get(x, i), r;                                                                              \
-            int ok = name##_lane(&r, &a);                                                                          \
+/* The shape of every vectorised loop: LOAD reads lane i's operands, LANE is the lane form (it sets r and
+ * says whether it holds), RULE the full rule, run afterwards on the lanes where LANE did not hold. */
+#define LANES_THEN_RULE(n, z, LOAD, LANE, RULE)                                                                    \
+    do {                                                                                                           \
+        unsigned char left_[ISF_LANES];                                                                            \
+        int any_ = 0;                                                                                              \
+        for (int i = 0; i < (n); i++) {                                                                            \
+            LOAD;                                                                                                  \
+            isf_raa r;                                                                                             \
+            int ok_ = (LANE);                                                                                      \
             put(z, i, &r);                                                                                         \
-            left[i] = (unsigned char)!ok;                                                                          \
-            any |= !ok;                                                                                            \
+            left_[i] = (unsigned char)!ok_;                                                                        \
+            any_ |= !ok_;                                                                                          \
         }                                                                                                          \
-        if (any)                                                                                                   \
-            for (int i = 0; i < n; i++)                                                                            \
-                if (left[i]) {                                                                                     \
-                    isf_raa a = get(x, i), r;                                                                      \
-                    isf_raa_##name(&r, &a);                                                                        \
+        if (any_)                                                                                                  \
+            for (int i = 0; i < (n); i++)                                                                          \
+                if (left_[i]) {                                                                                    \
+                    LOAD;                                                                                          \
+                    isf_raa r;                                                                                     \
+                    RULE;                                                                                          \
                     put(z, i, &r);                                                                                 \
                 }                                                                                                  \
+    } while (0)
+
+#define UNARY_LANES(name)                                                                                         \
+    ALWAYS void name##_loop(int n, LANES(z), CLANES(x)) {                                                          \
+        LANES_THEN_RULE(n, z, isf_raa a = get(x, i), name##_lane(&r, &a), isf_raa_##name(&r, &a));                 \
     }                                                                                                              \
     DISPATCH(void, name, (int n, LANES(z), CLANES(x)), (n, z, x))
 
 /* the vector loop LOOP of a binary rule: its lane form LANE, then the full RULE on the lanes left */
 #define BINARY_LOOP(loop, lane, rule)                                                                             \
     ALWAYS void loop(int n, LANES(z), CLANES(x), CLANES(y)) {                                                      \
-        unsigned char left[ISF_LANES];                                                                             \
-        int any = 0;                                                                                               \
-        for (int i = 0; i < n; i++) {                                                                              \
-            isf_raa a = get(x, i), b = get(y, i), r;                                                               \
-            int ok = lane(&r, &a, &b);                                                                             \
-            put(z, i, &r);                                                                                         \
-            left[i] = (unsigned char)!ok;                                                                          \
-            any |= !ok;                                                                                            \
-        }                                                                                                          \
-        if (any)                                                                                                   \
-            for (int i = 0; i < n; i++)                                                                            \
-                if (left[i]) {                                                                                     \
-                    isf_raa a = get(x, i), b = get(y, i), r;                                                       \
-                    rule(&r, &a, &b);                                                                              \
-                    put(z, i, &r);                                                                                 \
-                }                                                                                                  \
+        LANES_THEN_RULE(n, z, isf_raa a = get(x, i); isf_raa b = get(y, i), lane(&r, &a, &b), rule(&r, &a, &b));  \
     }
 #define BINARY_LANES(name)                                                                                        \
     BINARY_LOOP(name##_loop, name##_lane, isf_raa_##name)                                                          \
@@ -153,25 +147,9 @@ DISPATCH(void, sub, (int n, LANES(z), CLANES(x), CLANES(y)), (n, z, x, y))
  * else the lane form, which leaves exact operands to the rule. */
 BINARY_LOOP(mul_lanes_loop, mul_lane, isf_raa_mul)
 ALWAYS void mul_by_exact_loop(int n, LANES(z), CLANES(x), CLANES(e), int e_is_x) {
-    unsigned char left[ISF_LANES];
-    int any = 0;
-    for (int i = 0; i < n; i++) {
-        isf_raa a = get(x, i), c = get(e, i), r;
-        int ok = scale_lane(&r, &a, c.c) & (e_is_x ? !exact_value(&a) : 1);
-        put(z, i, &r);
-        left[i] = (unsigned char)!ok;
-        any |= !ok;
-    }
-    if (any)
-        for (int i = 0; i < n; i++)
-            if (left[i]) {
-                isf_raa a = get(x, i), c = get(e, i), r;
-                if (e_is_x)
-                    isf_raa_mul(&r, &c, &a);
-                else
-                    isf_raa_mul(&r, &a, &c);
-                put(z, i, &r);
-            }
+    LANES_THEN_RULE(n, z, isf_raa a = get(x, i); isf_raa c = get(e, i),
+                    scale_lane(&r, &a, c.c) & (e_is_x ? !exact_value(&a) : 1),
+                    e_is_x ? isf_raa_mul(&r, &c, &a) : isf_raa_mul(&r, &a, &c));
 }
 ALWAYS void mul_loop(int n, LANES(z), CLANES(x), CLANES(y)) {
     int ex = 1, ey = 1;
@@ -198,22 +176,7 @@ UNARY_LANES(sqrt)
 UNARY_LANES(var)
 
 ALWAYS void scale_loop(int n, LANES(z), CLANES(x), double c) {
-    unsigned char left[ISF_LANES];
-    int any = 0;
-    for (int i = 0; i < n; i++) {
-        isf_raa a = get(x, i), r;
-        int ok = scale_lane(&r, &a, c);
-        put(z, i, &r);
-        left[i] = (unsigned char)!ok;
-        any |= !ok;
-    }
-    if (any)
-        for (int i = 0; i < n; i++)
-            if (left[i]) {
-                isf_raa a = get(x, i), r;
-                isf_raa_scale(&r, &a, c);
-                put(z, i, &r);
-            }
+    LANES_THEN_RULE(n, z, isf_raa a = get(x, i), scale_lane(&r, &a, c), isf_raa_scale(&r, &a, c));
 }
 DISPATCH(void, scale, (int n, LANES(z), CLANES(x), double c), (n, z, x, c))
 
@@ -288,23 +251,9 @@ void isf_raa_select_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b)) {
 /* min and max: the lane form of minmax, with its choice; the specialised forms keep a decided lane's
  * operand and write decided[i] only where the lane decides (isf_raa_min_spec). */
 ALWAYS void minmax_loop(int n, LANES(z), CLANES(x), CLANES(y), int is_max) {
-    unsigned char left[ISF_LANES];
-    int any = 0;
-    for (int i = 0; i < n; i++) {
-        isf_raa a = get(x, i), b = get(y, i), r;
-        int c, ok = minmax_lane(&r, &a, &b, is_max, &c);
-        put(z, i, &r);
-        left[i] = (unsigned char)!ok;
-        any |= !ok;
-    }
-    if (any)
-        for (int i = 0; i < n; i++)
-            if (left[i]) {
-                isf_raa a = get(x, i), b = get(y, i), r;
-                if (is_max) isf_raa_max(&r, &a, &b);
-                else isf_raa_min(&r, &a, &b);
-                put(z, i, &r);
-            }
+    LANES_THEN_RULE(n, z, isf_raa a = get(x, i); isf_raa b = get(y, i); int c = 0; (void)c,
+                    minmax_lane(&r, &a, &b, is_max, &c),
+                    is_max ? isf_raa_max(&r, &a, &b) : isf_raa_min(&r, &a, &b));
 }
 ALWAYS int minmax_spec_loop(int n, LANES(z), CLANES(x), CLANES(y), const uint8_t *restrict state,
                             uint8_t *restrict decided, int is_max) {

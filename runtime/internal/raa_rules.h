@@ -438,13 +438,17 @@ ALWAYS_INLINE int neg_lane(isf_raa *r, const isf_raa *x) {
     return (!top_in(r));
 }
 
-/* x * c for an exact c */
-ALWAYS_INLINE int scale_lane(isf_raa *r, const isf_raa *x, double c) {
+/* x * c for an exact c, the plain case of isf_raa_scale */
+ALWAYS_INLINE void scale_plain(isf_raa *r, const isf_raa *x, double c) {
     r->c = x->c * c;
     r->u = x->u * c;
     r->v = x->v * c;
     r->t = x->t * c;
     finish(r, fabs(c) * x->k, 2);
+}
+/* x * c for an exact c */
+ALWAYS_INLINE int scale_lane(isf_raa *r, const isf_raa *x, double c) {
+    scale_plain(r, x, c);
     double a, b, lo, hi;
     bounds_lane(x, &a, &b);
     hull_scale(a, b, c, &lo, &hi);
@@ -458,32 +462,22 @@ ALWAYS_INLINE int scale_lane(isf_raa *r, const isf_raa *x, double c) {
 
 /* The rules add, sub and scale for callers of the rules in C (the noises): the rule's frequent case
  * (plain operands: the affine result alone) inline, as the rule takes it first; else the rule. */
-ALWAYS_INLINE void add_rule(isf_raa *z, const isf_raa *x, const isf_raa *y) {
+ALWAYS_INLINE void sum_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_sub) {
     if (plain_pair(x, y)) {
         isf_raa r;
-        add_affine(&r, x, y);
+        if (is_sub)
+            sub_affine(&r, x, y);
+        else
+            add_affine(&r, x, y);
         *z = r;
+    } else if (is_sub) {
+        isf_raa_sub(z, x, y);
     } else {
         isf_raa_add(z, x, y);
     }
 }
-ALWAYS_INLINE void sub_rule(isf_raa *z, const isf_raa *x, const isf_raa *y) {
-    if (plain_pair(x, y)) {
-        isf_raa r;
-        sub_affine(&r, x, y);
-        *z = r;
-    } else {
-        isf_raa_sub(z, x, y);
-    }
-}
-/* x * c for an exact c, the plain case of isf_raa_scale */
-ALWAYS_INLINE void scale_plain(isf_raa *r, const isf_raa *x, double c) {
-    r->c = x->c * c;
-    r->u = x->u * c;
-    r->v = x->v * c;
-    r->t = x->t * c;
-    finish(r, fabs(c) * x->k, 2);
-}
+ALWAYS_INLINE void add_rule(isf_raa *z, const isf_raa *x, const isf_raa *y) { sum_rule(z, x, y, 0); }
+ALWAYS_INLINE void sub_rule(isf_raa *z, const isf_raa *x, const isf_raa *y) { sum_rule(z, x, y, 1); }
 ALWAYS_INLINE void scale_rule(isf_raa *z, const isf_raa *x, double c) {
     if (fabs(c) < INFINITY && neutral(x) && !top_in(x)) {
         isf_raa r;
