@@ -12,15 +12,13 @@
  * function's own rounding of p * frequency.
  */
 #include "isf/noise.h"
-#include "raa_rules.h" /* (the rules' inline helpers and lane forms: the frequent rules here without a call) */
+#include "noise_rules.h" /* (the rules' inline helpers, and the noises' shared with their batch forms) */
 
 #include <math.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define POINT_ERR 1e-13
-#define GRAD_ERR 1e-12
 
 /* ---------------------------------------------------------------------------------------------- */
 /* tables and hashes                                                                              */
@@ -73,39 +71,12 @@ static inline int finite3(const double p[3]) { return isfinite(p[0]) && isfinite
 /* The rigorous interval of x (bounds with margins, as isf_raa_range). */
 static inline void range_of(const isf_raa *x, double *lo, double *hi) { bounds(x, lo, hi); }
 
-/* An upper bound of the Euclidean radius of the region: |p - c|^2 <= sum of the coordinates' radii^2. */
-static double region_radius(const isf_raa in[3]) {
-    double r2 = 0;
-    for (int k = 0; k < 3; k++) {
-        double r = up(rad(&in[k]));
-        r2 += r * r;
-    }
-    return up(sqrt(up(r2)));
-}
-
 /* Whether a coordinate range reaches beyond 2^50: there the lattice forms' loops over cells (doubles
  * stepped by 1) would not advance, and cells are below the coordinates' resolution anyway. */
 static int huge_range(const double lo[3], const double hi[3]) {
     for (int k = 0; k < 3; k++)
         if (!(fabs(lo[k]) < 0x1p50 && fabs(hi[k]) < 0x1p50)) return 1;
     return 0;
-}
-
-/* z = v + sum_k g_k (x_k - c_k) +- e, with the rounding of the coefficients added to k. */
-static void affine_around(isf_raa *z, const isf_raa in[3], double v, const double g[3], double e) {
-    isf_raa r;
-    r.c = v;
-    r.u = g[0] * in[0].u + g[1] * in[1].u + g[2] * in[2].u;
-    r.v = g[0] * in[0].v + g[1] * in[1].v + g[2] * in[2].v;
-    r.t = g[0] * in[0].t + g[1] * in[1].t + g[2] * in[2].t;
-    double kk = fabs(g[0]) * in[0].k + fabs(g[1]) * in[1].k + fabs(g[2]) * in[2].k;
-    double mag = 0;
-    for (int k = 0; k < 3; k++) mag += fabs(g[k]) * (fabs(in[k].u) + fabs(in[k].v) + fabs(in[k].t));
-    r.k = up(kk + e + 4 * U * (mag + fabs(v)));
-    r.lo = -INFINITY; /* (the hull: the affine range) */
-    r.hi = INFINITY;
-    if (!(fabs(r.c) + rad(&r) < INFINITY)) set_top(&r);
-    *z = r;
 }
 
 /* z = the interval [lo, hi] (rigorous). */
@@ -116,21 +87,6 @@ static void interval(isf_raa *z, double lo, double hi) {
     z->lo = lo;
     z->hi = hi;
     if (!(lo > -INFINITY && hi < INFINITY)) set_top(z);
-}
-
-/* z = v +- e (centre value and a radius). */
-static void centred(isf_raa *z, double v, double e) {
-    z->c = v;
-    z->u = z->v = z->t = 0;
-    z->k = up(e + 2 * U * fabs(v));
-    z->lo = -INFINITY; /* (the hull: the affine range) */
-    z->hi = INFINITY;
-    if (!(fabs(v) + e < INFINITY)) set_top(z);
-}
-
-/* Whichever of a and b has the smaller radius. */
-static void narrower(isf_raa *z, const isf_raa *a, const isf_raa *b) {
-    *z = radius_of(a) <= radius_of(b) ? *a : *b;
 }
 
 static void widen_k(isf_raa *z, double e) {
@@ -289,7 +245,6 @@ static void perlin_cell_raa(isf_raa *z, const isf_raa in[3], int64_t X, int64_t 
     lerp_raa(z, &w, &l[4], &l[5]);
 }
 
-static void perlin_global(isf_raa *z) { centred(z, 0.0, ISF_PERLIN_BOUND + POINT_ERR); }
 
 /* Perlin's noise over the region in[0..2] (isf_raa_perlin_form; the fractal sums call it directly) */
 static inline void perlin_raa(isf_raa *z, const isf_raa in[3], int seed, int form) {
@@ -319,11 +274,7 @@ static inline void perlin_raa(isf_raa *z, const isf_raa in[3], int seed, int for
         /* n(p) = n(c) + grad n(c) . (p - c) +- H |p - c|^2 / 2 */
         double g[3];
         double v = isf_perlin(c, seed, g);
-        double e = 0.5 * ISF_PERLIN_HESSIAN * r * r + 2 * POINT_ERR + GRAD_ERR * 3 * r;
-        isf_raa mv, gl;
-        affine_around(&mv, in, v, g, e);
-        perlin_global(&gl);
-        narrower(z, &mv, &gl);
+        perlin_mean_value(z, in, r, v, g);
         return;
     }
     case ISF_NOISE_LATTICE: {
@@ -921,9 +872,7 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
     int i = 0;
     uint64_t done = 0;
     for (; i < octaves; i++) {
-        /* Past B/L octave radii the Lipschitz form is wider than the global bound: this octave and
-         * every finer one (their radii only grow) add no more than their amplitude times it. */
-        if (skip == 2 || (skip && r * freq * (1 + 1e-9) > ISF_PERLIN_BOUND / ISF_PERLIN_LIPSCHITZ)) break;
+        if (skip == 2 || octave_stops(skip, r, freq)) break;
         isf_raa q[3], n, term, weighted, acc;
         for (int k = 0; k < 3; k++) scale_rule(&q[k], &in[k], freq);
         perlin_raa(&n, q, seed + i, ISF_NOISE_AUTO);
@@ -946,22 +895,31 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
         done++;
     }
     if (i < octaves) {
-        /* the tail: the same amplitudes as the point function's, summed with upward margins */
-        double lo, hi, tail = 0;
-        term_bound(kind, &lo, &hi);
-        for (int j = i; j < octaves; j++) {
-            tail += amp;
-            amp *= gain;
-        }
-        tail = up(tail * (1 + 4 * U * octaves));
-        isf_raa t, acc;
-        interval(&t, lo * tail, hi * tail);
-        add_rule(&acc, &sum, &t);
-        sum = acc;
+        isf__fractal_tail(&sum, kind, i, octaves, amp, gain);
         atomic_fetch_add_explicit(&skipped_octaves, (uint64_t)(octaves - i), memory_order_relaxed);
     }
     atomic_fetch_add_explicit(&evaluated_octaves, done, memory_order_relaxed);
     *z = sum;
+}
+
+void isf__fractal_tail(isf_raa *sum, int kind, int from, int octaves, double amp, double gain) {
+    /* the tail: the same amplitudes as the point function's, summed with upward margins */
+    double lo, hi, tail = 0;
+    term_bound(kind, &lo, &hi);
+    for (int j = from; j < octaves; j++) {
+        tail += amp;
+        amp *= gain;
+    }
+    tail = up(tail * (1 + 4 * U * octaves));
+    isf_raa t, acc;
+    interval(&t, lo * tail, hi * tail);
+    add_rule(&acc, sum, &t);
+    *sum = acc;
+}
+int isf__octave_skipping(void) { return atomic_load_explicit(&skipping, memory_order_relaxed); }
+void isf__count_octaves(uint64_t evaluated, uint64_t skipped) {
+    atomic_fetch_add_explicit(&skipped_octaves, skipped, memory_order_relaxed);
+    atomic_fetch_add_explicit(&evaluated_octaves, evaluated, memory_order_relaxed);
 }
 
 void isf_raa_fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,

@@ -12,7 +12,7 @@
  * Each vectorised loop is compiled twice, for the architecture's baseline and (on x86-64) for AVX2,
  * and the code to run is chosen once at start from the CPU (isf_raa_lanes_use picks one, for tests).
  */
-#include "raa_rules.h"
+#include "noise_rules.h"
 
 #include "isf/noise.h"
 
@@ -341,8 +341,101 @@ void isf_raa_worley_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int whic
         put(z, i, &r);
     }
 }
+/* fbm over a batch: noise.c's octave loop (fractal) with the lanes side by side, every step of an octave a
+ * lane form (the scale of the coordinates, the region's radius, Perlin's mean-value form, the weighted
+ * sum) in a vector loop, and Perlin's point function lane by lane between them.  A lane stops at its own
+ * octave (octave skipping: its region's radius); a lane where a lane form does not hold is computed by
+ * the rule alone (isf_raa_fractal), so every lane gets the rule's doubles. */
+ALWAYS void fbm_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octaves, double lacunarity, double gain,
+                     int seed, int skip) {
+    unsigned char ok[ISF_LANES], on[ISF_LANES];
+    int stop[ISF_LANES];
+    double rin[ISF_LANES];
+    isf_raa_lanes sum, q[3];
+    double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES];
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), b = get(y, i), c = get(w, i), s;
+        isf_raa in[3] = {a, b, c};
+        ok[i] = (unsigned char)(affine_ok(&a) & affine_ok(&b) & affine_ok(&c));
+        rin[i] = region_radius(in);
+        on[i] = 1;
+        stop[i] = octaves;
+        set_exact(&s, 0.0); /* (isf_raa_const of 0) */
+        put(&sum, i, &s);
+    }
+    double amp = 1, freq = 1;
+    for (int o = 0; o < octaves; o++) {
+        int any = 0;
+        for (int i = 0; i < n; i++) {
+            int act = on[i] & !octave_stops(skip, rin[i], freq);
+            stop[i] = (on[i] & !act) ? o : stop[i];
+            on[i] = (unsigned char)act;
+            any |= act;
+            isf_raa a = get(x, i), b = get(y, i), c = get(w, i), qa, qb, qc;
+            int fine = scale_lane(&qa, &a, freq) & scale_lane(&qb, &b, freq) & scale_lane(&qc, &c, freq);
+            fine &= affine_ok(&qa) & affine_ok(&qb) & affine_ok(&qc);
+            ok[i] &= (unsigned char)(!act | fine);
+            isf_raa qs[3] = {qa, qb, qc};
+            rq[i] = region_radius(qs);
+            put(&q[0], i, &qa);
+            put(&q[1], i, &qb);
+            put(&q[2], i, &qc);
+        }
+        if (!any) break;
+        for (int i = 0; i < n; i++) /* (Perlin's point function, lane by lane) */
+            if (on[i] & ok[i]) {
+                double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, gi[3];
+                v[i] = isf_perlin(p, seed + o, gi);
+                g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+            } else {
+                v[i] = 0, g[0][i] = g[1][i] = g[2][i] = 0;
+            }
+        for (int i = 0; i < n; i++) {
+            isf_raa qs[3] = {get(&q[0], i), get(&q[1], i), get(&q[2], i)}, nn, wt, acc, s = get(&sum, i), r;
+            double gi[3] = {g[0][i], g[1][i], g[2][i]};
+            perlin_mean_value(&nn, qs, rq[i], v[i], gi);
+            int fine = scale_lane(&wt, &nn, amp);
+            fine &= add_lane(&acc, &s, &wt);
+            ok[i] &= (unsigned char)(!on[i] | fine);
+            select_raa(&r, on[i], &acc, &s);
+            put(&sum, i, &r);
+        }
+        amp *= gain;
+        freq *= lacunarity;
+    }
+    uint64_t done = 0, skipped = 0;
+    for (int i = 0; i < n; i++) {
+        isf_raa r;
+        if (!ok[i]) {
+            isf_raa a = get(x, i), b = get(y, i), c = get(w, i);
+            isf_raa_fractal(&r, &a, &b, &c, ISF_FRACTAL_FBM, octaves, lacunarity, gain, seed); /* (counts itself) */
+        } else {
+            r = get(&sum, i);
+            if (stop[i] < octaves) {
+                double amp_i = 1;
+                for (int o = 0; o < stop[i]; o++) amp_i *= gain;
+                isf__fractal_tail(&r, ISF_FRACTAL_FBM, stop[i], octaves, amp_i, gain);
+                skipped += (uint64_t)(octaves - stop[i]);
+            }
+            done += (uint64_t)stop[i];
+        }
+        put(z, i, &r);
+    }
+    isf__count_octaves(done, skipped);
+}
+static void isf_raa_fbm_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octaves, double lacunarity, double gain,
+                          int seed, int skip);
+DISPATCH(void, fbm,
+         (int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octaves, double lacunarity, double gain, int seed,
+          int skip),
+         (n, z, x, y, w, octaves, lacunarity, gain, seed, skip))
+
 void isf_raa_fractal_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity,
                        double gain, int seed) {
+    if (kind == ISF_FRACTAL_FBM && octaves >= 1) {
+        isf_raa_fbm_n(n, z, x, y, w, octaves, lacunarity, gain, seed, isf__octave_skipping());
+        return;
+    }
     for (int i = 0; i < n; i++) {
         isf_raa a = get(x, i), b = get(y, i), c = get(w, i), r;
         isf_raa_fractal(&r, &a, &b, &c, kind, octaves, lacunarity, gain, seed);

@@ -142,16 +142,14 @@ ALWAYS_INLINE void bounds(const isf_raa *x, double *a, double *b) {
  * smaller), rounded up; infinite for an unbounded range. */
 ALWAYS_INLINE double radius_of(const isf_raa *x) {
     double a, b;
-    bounds(x, &a, &b);
-    if (!(a > -INFINITY && b < INFINITY)) return INFINITY;
+    bounds_lane(x, &a, &b); /* (bounds without its shortcut: the same values, no branch) */
+    int unbounded = !(a > -INFINITY && b < INFINITY);
     double h = 0.5 * b - 0.5 * a; /* (rounded up below) */
     h = up(h);
-    if (!top_in(x)) {
-        double r = rad(x);
-        r = r == 0.0 ? 0.0 : up(r);
-        if (r < h) h = r;
-    }
-    return h;
+    double r = rad(x);
+    r = r == 0.0 ? 0.0 : up(r);
+    h = !top_in(x) && r < h ? r : h;
+    return unbounded ? INFINITY : h;
 }
 ALWAYS_INLINE int affine_ok(const isf_raa *x) { return !top_in(x); }
 

@@ -7,6 +7,7 @@
 // for the baseline code and, where the CPU has it, AVX2.
 #include <catch2/catch.hpp>
 
+#include "isf/noise.h"
 #include "isf/raa.h"
 
 #include <cmath>
@@ -263,4 +264,77 @@ TEST_CASE("rAA batches: a lane's common case and the full rule meet", "[property
             if (round % 2 && i == odd) REQUIRE(isf_raa_is_top(&got));
         }
     }
+}
+
+namespace {
+
+// A coordinate over a cell-like region: centre anywhere from the unit box to planet scale, radius from
+// 1e-6 to 10 (so that octave skipping stops lanes at different octaves), a hull now and then.
+isf_raa region_coordinate(Gen& g) {
+    double scale = std::pow(10.0, g.uni(-1, 4)), width = std::pow(10.0, g.uni(-6, 1));
+    isf_raa x = g.affine(scale, width);
+    if (g.pick(6) == 0) {
+        isf_raa y = g.affine(scale, width), m;
+        isf_raa_max(&m, &x, &y); // (a hull)
+        return m;
+    }
+    return x;
+}
+
+void check_fractal_batches(int isa) {
+    Gen g(0xf8a + uint64_t(isa));
+    const int kinds[3] = {ISF_FRACTAL_FBM, ISF_FRACTAL_TURBULENCE, ISF_FRACTAL_RIDGED};
+    for (int skip = 0; skip <= 1; skip++) {
+        isf_noise_set_octave_skipping(skip);
+        for (int round = 0; round < 120; round++) {
+            int kind = kinds[round % 3 == 2 ? g.pick(3) : 0], octaves = 1 + g.pick(12), seed = g.pick(100);
+            double lac = round % 4 == 3 ? 1.93 : 2.0, gain = round % 4 == 3 ? 0.61 : 0.5;
+            for (int n : {1, 5, ISF_LANES}) {
+                std::vector<isf_raa> in[3];
+                for (int i = 0; i < n; i++)
+                    for (int k = 0; k < 3; k++)
+                        in[k].push_back(g.pick(10) == 0 ? g.value() : region_coordinate(g)); // (one in ten: any kind)
+                isf_raa_lanes b[3], z;
+                for (int k = 0; k < 3; k++) {
+                    canary(b[k], 0);
+                    fill(b[k], in[k]);
+                }
+                canary(z, 0);
+                uint64_t e0, s0, e1, s1, e2, s2;
+                isf_noise_counters(&e0, &s0);
+                isf_raa_fractal_n(n, &z, &b[0], &b[1], &b[2], kind, octaves, lac, gain, seed);
+                isf_noise_counters(&e1, &s1);
+                INFO("kind " << kind << ", " << octaves << " octaves, skipping " << skip << ", batch of " << n
+                             << ", isa " << isa);
+                for (int i = 0; i < n; i++) {
+                    isf_raa want, got;
+                    isf_raa_fractal(&want, &in[0][size_t(i)], &in[1][size_t(i)], &in[2][size_t(i)], kind, octaves, lac,
+                                    gain, seed);
+                    isf_raa_lane_get(&z, i, &got);
+                    if (!same_raa(want, got)) {
+                        INFO("lane " << i << ": " << text(in[0][size_t(i)]) << ", " << text(in[1][size_t(i)]) << ", "
+                                     << text(in[2][size_t(i)]));
+                        INFO("alone " << text(want) << ", in the batch " << text(got));
+                        FAIL("a lane differs");
+                    }
+                }
+                isf_noise_counters(&e2, &s2);
+                REQUIRE(e1 - e0 == e2 - e1); // the octaves evaluated and skipped, counted alike
+                REQUIRE(s1 - s0 == s2 - s1);
+                REQUIRE(canary_intact(z, n));
+            }
+        }
+    }
+    isf_noise_set_octave_skipping(1);
+}
+
+} // namespace
+
+TEST_CASE("rAA batches: fractal sums, every lane the rule alone, both ISAs", "[property][raa][lanes][noise]") {
+    REQUIRE(isf_raa_lanes_use(ISF_LANES_BASELINE) == ISF_LANES_BASELINE);
+    check_fractal_batches(ISF_LANES_BASELINE);
+    if (isf_raa_lanes_use(ISF_LANES_AVX2) == ISF_LANES_AVX2)
+        check_fractal_batches(ISF_LANES_AVX2);
+    else
+        WARN("this CPU has no AVX2: only the baseline code is tested here");
 }
