@@ -66,6 +66,15 @@ struct Gen {
     }
 };
 
+// lane i of a batch (got) against the rule alone (want) on that lane's operands
+void require_same_lane(int i, const isf_raa& want, const isf_raa& got, const std::vector<isf_raa> (&in)[3]) {
+    if (same_raa(want, got)) return;
+    INFO("lane " << i << ": operands " << text(in[0][size_t(i)]) << ", " << text(in[1][size_t(i)]) << ", "
+                 << text(in[2][size_t(i)]));
+    INFO("alone " << text(want) << ", in the batch " << text(got));
+    FAIL("a lane differs");
+}
+
 void fill(isf_raa_lanes& b, const std::vector<isf_raa>& v) {
     for (size_t i = 0; i < v.size(); i++) isf_raa_lane_set(&b, int(i), &v[i]);
 }
@@ -212,12 +221,7 @@ void check_isa(int isa) {
                     count_s += op.scalar(&want, &in[0][size_t(i)], &in[1][size_t(i)], &in[2][size_t(i)], &state[size_t(i)],
                                          &dec_s[size_t(i)]);
                     isf_raa_lane_get(&z, i, &got);
-                    if (!same_raa(want, got)) {
-                        INFO("lane " << i << ": operands " << text(in[0][size_t(i)]) << ", " << text(in[1][size_t(i)]) << ", "
-                                     << text(in[2][size_t(i)]));
-                        INFO("alone " << text(want) << ", in the batch " << text(got));
-                        FAIL("a lane differs");
-                    }
+                    require_same_lane(i, want, got, in);
                 }
                 REQUIRE(count_b == count_s);
                 REQUIRE(dec_b == dec_s);
@@ -311,12 +315,7 @@ void check_fractal_batches(int isa) {
                     isf_raa_fractal(&want, &in[0][size_t(i)], &in[1][size_t(i)], &in[2][size_t(i)], kind, octaves, lac,
                                     gain, seed);
                     isf_raa_lane_get(&z, i, &got);
-                    if (!same_raa(want, got)) {
-                        INFO("lane " << i << ": " << text(in[0][size_t(i)]) << ", " << text(in[1][size_t(i)]) << ", "
-                                     << text(in[2][size_t(i)]));
-                        INFO("alone " << text(want) << ", in the batch " << text(got));
-                        FAIL("a lane differs");
-                    }
+                    require_same_lane(i, want, got, in);
                 }
                 isf_noise_counters(&e2, &s2);
                 REQUIRE(e1 - e0 == e2 - e1); // the octaves evaluated and skipped, counted alike
