@@ -23,31 +23,10 @@
 /* ---------------------------------------------------------------------------------------------- */
 /* tables and hashes                                                                              */
 
-/* Ken Perlin's permutation, from "Improving Noise" (2002). */
-static const unsigned char PERM[256] = {
-    151, 160, 137, 91,  90,  15,  131, 13,  201, 95,  96,  53,  194, 233, 7,   225, 140, 36,  103, 30,  69,  142,
-    8,   99,  37,  240, 21,  10,  23,  190, 6,   148, 247, 120, 234, 75,  0,   26,  197, 62,  94,  252, 219, 203,
-    117, 35,  11,  32,  57,  177, 33,  88,  237, 149, 56,  87,  174, 20,  125, 136, 171, 168, 68,  175, 74,  165,
-    71,  134, 139, 48,  27,  166, 77,  146, 158, 231, 83,  111, 229, 122, 60,  211, 133, 230, 220, 105, 92,  41,
-    55,  46,  245, 40,  244, 102, 143, 54,  65,  25,  63,  161, 1,   216, 80,  73,  209, 76,  132, 187, 208, 89,
-    18,  169, 200, 196, 135, 130, 116, 188, 159, 86,  164, 100, 109, 198, 173, 186, 3,   64,  52,  217, 226, 250,
-    124, 123, 5,   202, 38,  147, 118, 126, 255, 82,  85,  212, 207, 206, 59,  227, 47,  16,  58,  17,  182, 189,
-    28,  42,  223, 183, 170, 213, 119, 248, 152, 2,   44,  154, 163, 70,  221, 153, 101, 155, 167, 43,  172, 9,
-    129, 22,  39,  253, 19,  98,  108, 110, 79,  113, 224, 232, 178, 185, 112, 104, 218, 246, 97,  228, 251, 34,
-    242, 193, 238, 210, 144, 12,  191, 179, 162, 241, 81,  51,  145, 235, 249, 14,  239, 107, 49,  192, 214, 31,
-    181, 199, 106, 157, 184, 84,  204, 176, 115, 121, 50,  45,  127, 4,   150, 254, 138, 236, 205, 93,  222, 114,
-    67,  29,  24,  72,  243, 141, 128, 195, 78,  66,  215, 61,  156, 180};
 
-const unsigned char *isf_perlin_permutation(void) { return PERM; }
 
-static inline int P(int64_t i) { return PERM[(uint64_t)i & 255u]; }
+const uint32_t *isf_perlin_permutation(void) { return PERM; }
 
-static inline uint64_t mix64(uint64_t z) {
-    z += 0x9E3779B97F4A7C15ull;
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
 
 /* Spatial hashing: each coordinate times an odd constant, combined, then mixed twice. */
 uint64_t isf_noise_hash(int64_t i, int64_t j, int64_t k, int seed) {
@@ -117,73 +96,34 @@ static void join_into(isf_raa *z, const isf_raa *a, int *first) {
 /* ---------------------------------------------------------------------------------------------- */
 /* Perlin's improved noise                                                                        */
 
-/* The 16 cases of the reference implementation's grad(): u = h < 8 ? x : y, v = h < 4 ? y : (h == 12 or
- * 14 ? x : z), the result (h & 1 ? -u : u) + (h & 2 ? -v : v): as vectors (12 directions, 4 twice). */
-static const double GRAD[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1},  {-1, 0, 1},
-                                   {1, 0, -1}, {-1, 0, -1}, {0, 1, 1},  {0, -1, 1}, {0, 1, -1}, {0, -1, -1},
-                                   {1, 1, 0},  {0, -1, 1}, {-1, 1, 0}, {0, -1, -1}};
+
 
 void isf_perlin_gradient(int h, double g[3]) { memcpy(g, GRAD[h & 15], 3 * sizeof(double)); }
 
-static inline double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
-static inline double dfade(double t) { return 30 * t * t * (t * (t - 2) + 1); }
-static inline double lerp(double t, double a, double b) { return a + t * (b - a); }
 
-/* The gradient indices (into GRAD) of the 8 corners of lattice cell (X, Y, Z); corner c = cx + 2 cy + 4 cz. */
-static inline void cell_hashes(int64_t X, int64_t Y, int64_t Z, int seed, int h[8]) {
-    uint64_t s = mix64((uint64_t)(int64_t)seed);
-    X += (int64_t)(s & 255), Y += (int64_t)((s >> 8) & 255), Z += (int64_t)((s >> 16) & 255);
-    int64_t A = P(X) + Y, AA = P(A) + Z, AB = P(A + 1) + Z;
-    int64_t B = P(X + 1) + Y, BA = P(B) + Z, BB = P(B + 1) + Z;
-    h[0] = P(AA) & 15, h[1] = P(BA) & 15, h[2] = P(AB) & 15, h[3] = P(BB) & 15;
-    h[4] = P(AA + 1) & 15, h[5] = P(BA + 1) & 15, h[6] = P(AB + 1) & 15, h[7] = P(BB + 1) & 15;
-}
 
 /* The gradients of the 8 corners of lattice cell (X, Y, Z); corner c = cx + 2 cy + 4 cz. */
 void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double g[8][3]) {
-    int h[8];
-    cell_hashes(X, Y, Z, seed, h);
+    uint32_t h[8];
+    perlin_hashes((uint32_t)X, (uint32_t)Y, (uint32_t)Z, perlin_seed(seed), h);
     for (int c = 0; c < 8; c++) memcpy(g[c], GRAD[h[c]], 3 * sizeof(double));
 }
 
-/* trilinear interpolation of the 8 corner values a[c] with weights u, v, w */
-static inline double tri(const double a[8], double u, double v, double w) {
-    return lerp(w, lerp(v, lerp(u, a[0], a[1]), lerp(u, a[2], a[3])), lerp(v, lerp(u, a[4], a[5]), lerp(u, a[6], a[7])));
-}
 
 double isf_perlin(const double p[3], int seed, double grad[3]) {
     if (!finite3(p)) {
         if (grad) grad[0] = grad[1] = grad[2] = NAN;
         return NAN;
     }
-    double fl[3], t[3];
+    double fl[3], t[3], g[3];
     for (int k = 0; k < 3; k++) {
         fl[k] = floor(p[k]);
         t[k] = p[k] - fl[k];
     }
-    int h[8];
-    cell_hashes(lattice(fl[0]), lattice(fl[1]), lattice(fl[2]), seed, h);
-    /* the corners' gradients by component (gc[k][c]: component k of corner c's) */
-    double gc[3][8];
-    for (int c = 0; c < 8; c++)
-        for (int k = 0; k < 3; k++) gc[k][c] = GRAD[h[c]][k];
-    double a[8];
-    for (int c = 0; c < 8; c++) {
-        double d0 = t[0] - (c & 1), d1 = t[1] - ((c >> 1) & 1), d2 = t[2] - ((c >> 2) & 1);
-        a[c] = gc[0][c] * d0 + gc[1][c] * d1 + gc[2][c] * d2;
-    }
-    double u = fade(t[0]), v = fade(t[1]), w = fade(t[2]);
-    double n = tri(a, u, v, w);
-    if (grad) {
-        /* dn/dt_k = fade'(t_k) * (dn/du_k) + (the trilinear interpolation of the gradients' k-th components) */
-        double du = dfade(t[0]), dv = dfade(t[1]), dw = dfade(t[2]);
-        double nu = lerp(w, lerp(v, a[1] - a[0], a[3] - a[2]), lerp(v, a[5] - a[4], a[7] - a[6]));
-        double nv = lerp(w, lerp(u, a[2] - a[0], a[3] - a[1]), lerp(u, a[6] - a[4], a[7] - a[5]));
-        double nw = lerp(v, lerp(u, a[4] - a[0], a[5] - a[1]), lerp(u, a[6] - a[2], a[7] - a[3]));
-        grad[0] = du * nu + tri(gc[0], u, v, w);
-        grad[1] = dv * nv + tri(gc[1], u, v, w);
-        grad[2] = dw * nw + tri(gc[2], u, v, w);
-    }
+    uint32_t h[8];
+    perlin_hashes((uint32_t)lattice(fl[0]), (uint32_t)lattice(fl[1]), (uint32_t)lattice(fl[2]), perlin_seed(seed), h);
+    double n = perlin_point(t, h, grad ? g : NULL);
+    if (grad) grad[0] = g[0], grad[1] = g[1], grad[2] = g[2];
     return n;
 }
 

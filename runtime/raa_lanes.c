@@ -382,14 +382,33 @@ ALWAYS void fbm_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octav
             put(&q[2], i, &qc);
         }
         if (!any) break;
-        for (int i = 0; i < n; i++) /* (Perlin's point function, lane by lane) */
-            if (on[i] & ok[i]) {
-                double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, gi[3];
-                v[i] = isf_perlin(p, seed + o, gi);
-                g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-            } else {
-                v[i] = 0, g[0][i] = g[1][i] = g[2][i] = 0;
+        /* Perlin's point function at the centres (isf_perlin), its cells' coordinates in 32 bits; a lane
+         * whose centre lies 2^31 cells out or more takes isf_perlin itself */
+        uint32_t sd = perlin_seed(seed + o);
+        unsigned char far[ISF_LANES];
+        int any_far = 0;
+        for (int i = 0; i < n; i++) {
+            double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, fl[3], t[3], gi[3];
+            for (int k = 0; k < 3; k++) {
+                fl[k] = floor(p[k]);
+                t[k] = p[k] - fl[k];
             }
+            int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
+            uint32_t h[8];
+            perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
+                          (uint32_t)(int32_t)(near ? fl[2] : 0.0), sd, h);
+            v[i] = perlin_point(t, h, gi);
+            g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+            far[i] = (unsigned char)((!near) & on[i] & ok[i]);
+            any_far |= far[i];
+        }
+        if (any_far)
+            for (int i = 0; i < n; i++)
+                if (far[i]) {
+                    double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, gi[3];
+                    v[i] = isf_perlin(p, seed + o, gi);
+                    g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+                }
         for (int i = 0; i < n; i++) {
             isf_raa qs[3] = {get(&q[0], i), get(&q[1], i), get(&q[2], i)}, nn, wt, acc, s = get(&sum, i), r;
             double gi[3] = {g[0][i], g[1][i], g[2][i]};

@@ -16,6 +16,89 @@
 #define POINT_ERR 1e-13
 #define GRAD_ERR 1e-12
 
+/* ---- Perlin's improved noise: the point function's arithmetic, for one point and for a batch ---- */
+
+/* Ken Perlin's permutation, from "Improving Noise" (2002). */
+/* (32 bits an entry: a batch gathers them) */
+static const uint32_t PERM[256] = {
+    151, 160, 137, 91,  90,  15,  131, 13,  201, 95,  96,  53,  194, 233, 7,   225, 140, 36,  103, 30,  69,  142,
+    8,   99,  37,  240, 21,  10,  23,  190, 6,   148, 247, 120, 234, 75,  0,   26,  197, 62,  94,  252, 219, 203,
+    117, 35,  11,  32,  57,  177, 33,  88,  237, 149, 56,  87,  174, 20,  125, 136, 171, 168, 68,  175, 74,  165,
+    71,  134, 139, 48,  27,  166, 77,  146, 158, 231, 83,  111, 229, 122, 60,  211, 133, 230, 220, 105, 92,  41,
+    55,  46,  245, 40,  244, 102, 143, 54,  65,  25,  63,  161, 1,   216, 80,  73,  209, 76,  132, 187, 208, 89,
+    18,  169, 200, 196, 135, 130, 116, 188, 159, 86,  164, 100, 109, 198, 173, 186, 3,   64,  52,  217, 226, 250,
+    124, 123, 5,   202, 38,  147, 118, 126, 255, 82,  85,  212, 207, 206, 59,  227, 47,  16,  58,  17,  182, 189,
+    28,  42,  223, 183, 170, 213, 119, 248, 152, 2,   44,  154, 163, 70,  221, 153, 101, 155, 167, 43,  172, 9,
+    129, 22,  39,  253, 19,  98,  108, 110, 79,  113, 224, 232, 178, 185, 112, 104, 218, 246, 97,  228, 251, 34,
+    242, 193, 238, 210, 144, 12,  191, 179, 162, 241, 81,  51,  145, 235, 249, 14,  239, 107, 49,  192, 214, 31,
+    181, 199, 106, 157, 184, 84,  204, 176, 115, 121, 50,  45,  127, 4,   150, 254, 138, 236, 205, 93,  222, 114,
+    67,  29,  24,  72,  243, 141, 128, 195, 78,  66,  215, 61,  156, 180};
+
+ALWAYS_INLINE uint64_t mix64(uint64_t z) {
+    z += 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+/* The 16 cases of the reference implementation's grad(): u = h < 8 ? x : y, v = h < 4 ? y : (h == 12 or
+ * 14 ? x : z), the result (h & 1 ? -u : u) + (h & 2 ? -v : v): as vectors (12 directions, 4 twice). */
+static const double GRAD[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 0}, {1, 0, 1},  {-1, 0, 1},
+                                   {1, 0, -1}, {-1, 0, -1}, {0, 1, 1},  {0, -1, 1}, {0, 1, -1}, {0, -1, -1},
+                                   {1, 1, 0},  {0, -1, 1}, {-1, 1, 0}, {0, -1, -1}};
+
+ALWAYS_INLINE double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
+ALWAYS_INLINE double dfade(double t) { return 30 * t * t * (t * (t - 2) + 1); }
+ALWAYS_INLINE double lerp(double t, double a, double b) { return a + t * (b - a); }
+/* trilinear interpolation of the 8 corner values a[c] with weights u, v, w */
+ALWAYS_INLINE double tri(const double a[8], double u, double v, double w) {
+    return lerp(w, lerp(v, lerp(u, a[0], a[1]), lerp(u, a[2], a[3])), lerp(v, lerp(u, a[4], a[5]), lerp(u, a[6], a[7])));
+}
+
+/* A seed's offsets of the lattice (its low 24 bits). */
+ALWAYS_INLINE uint32_t perlin_seed(int seed) { return (uint32_t)mix64((uint64_t)(int64_t)seed); }
+
+/* The gradient indices (into GRAD) of the 8 corners of lattice cell (X, Y, Z), corner c = cx + 2 cy + 4 cz,
+ * from the cell's coordinates modulo 2^32: every sum here is only ever read modulo 256, which the low
+ * bits of the coordinates decide. */
+ALWAYS_INLINE void perlin_hashes(uint32_t X, uint32_t Y, uint32_t Z, uint32_t s, uint32_t h[8]) {
+    X += s & 255, Y += (s >> 8) & 255, Z += (s >> 16) & 255;
+    uint32_t A = PERM[X & 255] + Y, AA = PERM[A & 255] + Z, AB = PERM[(A + 1) & 255] + Z;
+    uint32_t B = PERM[(X + 1) & 255] + Y, BA = PERM[B & 255] + Z, BB = PERM[(B + 1) & 255] + Z;
+    h[0] = PERM[AA & 255] & 15, h[1] = PERM[BA & 255] & 15, h[2] = PERM[AB & 255] & 15, h[3] = PERM[BB & 255] & 15;
+    h[4] = PERM[(AA + 1) & 255] & 15, h[5] = PERM[(BA + 1) & 255] & 15, h[6] = PERM[(AB + 1) & 255] & 15;
+    h[7] = PERM[(BB + 1) & 255] & 15;
+}
+
+/* The noise at offset t in [0, 1)^3 of a cell whose corners' gradients are h, and its gradient into grad
+ * (when not NULL). */
+ALWAYS_INLINE double perlin_point(const double t[3], const uint32_t h[8], double *grad) {
+    /* the corners' gradients by component (gc[k][c]: component k of corner c's) */
+    double gc[3][8];
+    for (int c = 0; c < 8; c++)
+        for (int k = 0; k < 3; k++) gc[k][c] = GRAD[h[c]][k];
+    double a[8];
+    for (int c = 0; c < 8; c++) {
+        double d0 = t[0] - (c & 1), d1 = t[1] - ((c >> 1) & 1), d2 = t[2] - ((c >> 2) & 1);
+        a[c] = gc[0][c] * d0 + gc[1][c] * d1 + gc[2][c] * d2;
+    }
+    double u = fade(t[0]), v = fade(t[1]), w = fade(t[2]);
+    double n = tri(a, u, v, w);
+    if (grad) {
+        /* dn/dt_k = fade'(t_k) * (dn/du_k) + (the trilinear interpolation of the gradients' k-th components) */
+        double du = dfade(t[0]), dv = dfade(t[1]), dw = dfade(t[2]);
+        double nu = lerp(w, lerp(v, a[1] - a[0], a[3] - a[2]), lerp(v, a[5] - a[4], a[7] - a[6]));
+        double nv = lerp(w, lerp(u, a[2] - a[0], a[3] - a[1]), lerp(u, a[6] - a[4], a[7] - a[5]));
+        double nw = lerp(v, lerp(u, a[4] - a[0], a[5] - a[1]), lerp(u, a[6] - a[2], a[7] - a[3]));
+        grad[0] = du * nu + tri(gc[0], u, v, w);
+        grad[1] = dv * nv + tri(gc[1], u, v, w);
+        grad[2] = dw * nw + tri(gc[2], u, v, w);
+    }
+    return n;
+}
+
+/* ---- the rAA forms' helpers ---- */
+
 /* An upper bound of the Euclidean radius of the region: |p - c|^2 <= sum of the coordinates' radii^2. */
 ALWAYS_INLINE double region_radius(const isf_raa in[3]) {
     double r2 = 0;

@@ -151,7 +151,7 @@ std::pair<double, double> sup(What what) {
 } // namespace
 
 TEST_CASE("Perlin's permutation is a permutation of 0..255", "[property][noise]") {
-    const unsigned char* p = isf_perlin_permutation();
+    const uint32_t* p = isf_perlin_permutation();
     std::vector<int> seen(256, 0);
     for (int i = 0; i < 256; i++) seen[p[i]]++;
     for (int i = 0; i < 256; i++) CHECK(seen[i] == 1);

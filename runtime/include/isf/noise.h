@@ -96,7 +96,7 @@ void isf_raa_fractal_all(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
 
 /* ---- for tests and benchmarks ---- */
 /* Perlin's permutation (256 entries) and the gradient of hash h: g[0..2]. */
-const unsigned char *isf_perlin_permutation(void);
+const uint32_t *isf_perlin_permutation(void);
 void isf_perlin_gradient(int h, double g[3]);
 /* The gradients of the 8 corners of lattice cell (X, Y, Z); corner c = cx + 2 cy + 4 cz. */
 void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double g[8][3]);
