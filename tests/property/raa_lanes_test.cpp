@@ -272,10 +272,11 @@ TEST_CASE("rAA batches: a lane's common case and the full rule meet", "[property
 
 namespace {
 
-// A coordinate over a cell-like region: centre anywhere from the unit box to planet scale, radius from
+// A coordinate over a cell-like region: centre anywhere from the unit box to planet scale (one in eight
+// beyond 2^31 lattice cells, where the batch takes Perlin's point function lane by lane), radius from
 // 1e-6 to 10 (so that octave skipping stops lanes at different octaves), a hull now and then.
 isf_raa region_coordinate(Gen& g) {
-    double scale = std::pow(10.0, g.uni(-1, 4)), width = std::pow(10.0, g.uni(-6, 1));
+    double scale = std::pow(10.0, g.pick(8) == 0 ? g.uni(9.5, 13) : g.uni(-1, 4)), width = std::pow(10.0, g.uni(-6, 1));
     isf_raa x = g.affine(scale, width);
     if (g.pick(6) == 0) {
         isf_raa y = g.affine(scale, width), m;
