@@ -346,8 +346,8 @@ void isf_raa_worley_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int whic
  * sum) in a vector loop, and Perlin's point function lane by lane between them.  A lane stops at its own
  * octave (octave skipping: its region's radius); a lane where a lane form does not hold is computed by
  * the rule alone (isf_raa_fractal), so every lane gets the rule's doubles. */
-ALWAYS void fbm_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octaves, double lacunarity, double gain,
-                     int seed, int skip) {
+ALWAYS void fractal_lanes_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity,
+                         double gain, int seed, int skip) {
     unsigned char ok[ISF_LANES], on[ISF_LANES];
     int stop[ISF_LANES];
     double rin[ISF_LANES];
@@ -413,7 +413,16 @@ ALWAYS void fbm_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octav
             isf_raa qs[3] = {get(&q[0], i), get(&q[1], i), get(&q[2], i)}, nn, wt, acc, s = get(&sum, i), r;
             double gi[3] = {g[0][i], g[1][i], g[2][i]};
             perlin_mean_value(&nn, qs, rq[i], v[i], gi);
-            int fine = scale_lane(&wt, &nn, amp);
+            /* the term: n, |n| (turbulence) or (1 - |n|)^2 (ridged) */
+            isf_raa an, one, d, sq, term;
+            int fine = abs_lane(&an, &nn);
+            set_exact(&one, 1.0); /* (isf_raa_const of 1) */
+            fine &= sub_lane(&d, &one, &an);
+            fine &= square_lane(&sq, &d);
+            int turb = kind == ISF_FRACTAL_TURBULENCE, ridged = kind == ISF_FRACTAL_RIDGED;
+            select_raa(&term, turb, &an, ridged ? &sq : &nn);
+            fine = (turb | ridged) ? fine : 1;
+            fine &= scale_lane(&wt, &term, amp);
             fine &= add_lane(&acc, &s, &wt);
             ok[i] &= (unsigned char)(!on[i] | fine);
             select_raa(&r, on[i], &acc, &s);
@@ -427,13 +436,13 @@ ALWAYS void fbm_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octav
         isf_raa r;
         if (!ok[i]) {
             isf_raa a = get(x, i), b = get(y, i), c = get(w, i);
-            isf_raa_fractal(&r, &a, &b, &c, ISF_FRACTAL_FBM, octaves, lacunarity, gain, seed); /* (counts itself) */
+            isf_raa_fractal(&r, &a, &b, &c, kind, octaves, lacunarity, gain, seed); /* (counts itself) */
         } else {
             r = get(&sum, i);
             if (stop[i] < octaves) {
                 double amp_i = 1;
                 for (int o = 0; o < stop[i]; o++) amp_i *= gain;
-                isf__fractal_tail(&r, ISF_FRACTAL_FBM, stop[i], octaves, amp_i, gain);
+                isf__fractal_tail(&r, kind, stop[i], octaves, amp_i, gain);
                 skipped += (uint64_t)(octaves - stop[i]);
             }
             done += (uint64_t)stop[i];
@@ -442,17 +451,18 @@ ALWAYS void fbm_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octav
     }
     isf__count_octaves(done, skipped);
 }
-static void isf_raa_fbm_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octaves, double lacunarity, double gain,
-                          int seed, int skip);
-DISPATCH(void, fbm,
-         (int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int octaves, double lacunarity, double gain, int seed,
-          int skip),
-         (n, z, x, y, w, octaves, lacunarity, gain, seed, skip))
+static void isf_raa_fractal_lanes_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves,
+                                    double lacunarity, double gain, int seed, int skip);
+DISPATCH(void, fractal_lanes,
+         (int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity, double gain,
+          int seed, int skip),
+         (n, z, x, y, w, kind, octaves, lacunarity, gain, seed, skip))
 
 void isf_raa_fractal_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity,
                        double gain, int seed) {
-    if (kind == ISF_FRACTAL_FBM && octaves >= 1) {
-        isf_raa_fbm_n(n, z, x, y, w, octaves, lacunarity, gain, seed, isf__octave_skipping());
+    int known = kind == ISF_FRACTAL_FBM || kind == ISF_FRACTAL_TURBULENCE || kind == ISF_FRACTAL_RIDGED;
+    if (known && octaves >= 1) {
+        isf_raa_fractal_lanes_n(n, z, x, y, w, kind, octaves, lacunarity, gain, seed, isf__octave_skipping());
         return;
     }
     for (int i = 0; i < n; i++) {
