@@ -76,7 +76,7 @@ void isf_raa_worley(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
 void isf_raa_fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
                      double lacunarity, double gain, int seed);
 
-/* Batch forms (isf/raa.h, "batches"): each lane the rule above gives it alone; fbm's octaves over the
+/* Batch forms (isf/raa.h, "batches"): each lane the rule above gives it alone; the fractal sums' octaves over the
  * lanes side by side (docs/renderer.md, "Batches"), the others lane by lane. */
 void isf_raa_perlin_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const isf_raa_lanes *w, int seed);
 void isf_raa_sparse_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const isf_raa_lanes *w, int seed);
