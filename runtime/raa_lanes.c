@@ -31,6 +31,7 @@ static inline void put(isf_raa_lanes *b, int i, const isf_raa *x) {
     b->lo[i] = x->lo;
     b->hi[i] = x->hi;
 }
+static inline int neutral_lane(const isf_raa_lanes *b, int i) { return b->lo[i] == -INFINITY && b->hi[i] == INFINITY; }
 void isf_raa_lane_get(const isf_raa_lanes *b, int i, isf_raa *x) { *x = get(b, i); }
 void isf_raa_lane_set(isf_raa_lanes *b, int i, const isf_raa *x) { put(b, i, x); }
 
@@ -346,8 +347,8 @@ void isf_raa_worley_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int whic
  * sum) in a vector loop, and Perlin's point function lane by lane between them.  A lane stops at its own
  * octave (octave skipping: its region's radius); a lane where a lane form does not hold is computed by
  * the rule alone (isf_raa_fractal), so every lane gets the rule's doubles. */
-ALWAYS void fractal_lanes_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity,
-                         double gain, int seed, int skip) {
+ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int plain, int octaves,
+                              double lacunarity, double gain, int seed, int skip) {
     unsigned char ok[ISF_LANES], on[ISF_LANES];
     int stop[ISF_LANES];
     double rin[ISF_LANES];
@@ -372,7 +373,15 @@ ALWAYS void fractal_lanes_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w),
             on[i] = (unsigned char)act;
             any |= act;
             isf_raa a = get(x, i), b = get(y, i), c = get(w, i), qa, qb, qc;
-            int fine = scale_lane(&qa, &a, freq) & scale_lane(&qb, &b, freq) & scale_lane(&qc, &c, freq);
+            int fine;
+            if (plain) { /* (every coordinate neutral: the scale rule's plain case, what its lane form gives) */
+                scale_plain(&qa, &a, freq);
+                scale_plain(&qb, &b, freq);
+                scale_plain(&qc, &c, freq);
+                fine = fabs(freq) < INFINITY;
+            } else {
+                fine = scale_lane(&qa, &a, freq) & scale_lane(&qb, &b, freq) & scale_lane(&qc, &c, freq);
+            }
             fine &= affine_ok(&qa) & affine_ok(&qb) & affine_ok(&qc);
             ok[i] &= (unsigned char)(!act | fine);
             isf_raa qs[3] = {qa, qb, qc};
@@ -414,16 +423,25 @@ ALWAYS void fractal_lanes_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w),
             double gi[3] = {g[0][i], g[1][i], g[2][i]};
             perlin_mean_value(&nn, qs, rq[i], v[i], gi);
             /* the term: n, |n| (turbulence) or (1 - |n|)^2 (ridged) */
-            isf_raa an, one, d, sq, term;
-            int fine = abs_lane(&an, &nn);
-            set_exact(&one, 1.0); /* (isf_raa_const of 1) */
-            fine &= sub_lane(&d, &one, &an);
-            fine &= square_lane(&sq, &d);
-            int turb = kind == ISF_FRACTAL_TURBULENCE, ridged = kind == ISF_FRACTAL_RIDGED;
-            select_raa(&term, turb, &an, ridged ? &sq : &nn);
-            fine = (turb | ridged) ? fine : 1;
-            fine &= scale_lane(&wt, &term, amp);
-            fine &= add_lane(&acc, &s, &wt);
+            isf_raa an, one, d, term = nn;
+            int fine = 1;
+            if (kind != ISF_FRACTAL_FBM) { /* (a constant in each kind's loop) */
+                fine &= abs_lane(&an, &nn);
+                term = an;
+            }
+            if (kind == ISF_FRACTAL_RIDGED) {
+                set_exact(&one, 1.0); /* (isf_raa_const of 1) */
+                fine &= sub_lane(&d, &one, &an);
+                fine &= square_lane(&term, &d);
+            }
+            if (plain) { /* (fbm of neutral coordinates: the mean-value form, the terms and the sum are neutral) */
+                scale_plain(&wt, &term, amp);
+                add_affine(&acc, &s, &wt);
+                fine &= (fabs(amp) < INFINITY) & (!top_in(&term)) & (!top_in(&s)) & (!top_in(&wt));
+            } else {
+                fine &= scale_lane(&wt, &term, amp);
+                fine &= add_lane(&acc, &s, &wt);
+            }
             ok[i] &= (unsigned char)(!on[i] | fine);
             select_raa(&r, on[i], &acc, &s);
             put(&sum, i, &r);
@@ -450,6 +468,20 @@ ALWAYS void fractal_lanes_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w),
         put(z, i, &r);
     }
     isf__count_octaves(done, skipped);
+}
+/* (each kind its own loop: the term of the others is not computed) */
+ALWAYS void fractal_lanes_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity,
+                               double gain, int seed, int skip) {
+    int plain = 1;
+    for (int i = 0; i < n; i++) plain &= neutral_lane(x, i) & neutral_lane(y, i) & neutral_lane(w, i);
+    if (kind == ISF_FRACTAL_TURBULENCE)
+        fractal_kind_loop(n, z, x, y, w, ISF_FRACTAL_TURBULENCE, 0, octaves, lacunarity, gain, seed, skip);
+    else if (kind == ISF_FRACTAL_RIDGED)
+        fractal_kind_loop(n, z, x, y, w, ISF_FRACTAL_RIDGED, 0, octaves, lacunarity, gain, seed, skip);
+    else if (plain)
+        fractal_kind_loop(n, z, x, y, w, ISF_FRACTAL_FBM, 1, octaves, lacunarity, gain, seed, skip);
+    else
+        fractal_kind_loop(n, z, x, y, w, ISF_FRACTAL_FBM, 0, octaves, lacunarity, gain, seed, skip);
 }
 static void isf_raa_fractal_lanes_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves,
                                     double lacunarity, double gain, int seed, int skip);

@@ -275,10 +275,10 @@ namespace {
 // A coordinate over a cell-like region: centre anywhere from the unit box to planet scale (one in eight
 // beyond 2^31 lattice cells, where the batch takes Perlin's point function lane by lane), radius from
 // 1e-6 to 10 (so that octave skipping stops lanes at different octaves), a hull now and then.
-isf_raa region_coordinate(Gen& g) {
+isf_raa region_coordinate(Gen& g, bool plain) {
     double scale = std::pow(10.0, g.pick(8) == 0 ? g.uni(9.5, 13) : g.uni(-1, 4)), width = std::pow(10.0, g.uni(-6, 1));
     isf_raa x = g.affine(scale, width);
-    if (g.pick(6) == 0) {
+    if (!plain && g.pick(6) == 0) {
         isf_raa y = g.affine(scale, width), m;
         isf_raa_max(&m, &x, &y); // (a hull)
         return m;
@@ -296,9 +296,12 @@ void check_fractal_batches(int isa) {
             double lac = round % 4 == 3 ? 1.93 : 2.0, gain = round % 4 == 3 ? 0.61 : 0.5;
             for (int n : {1, 5, ISF_LANES}) {
                 std::vector<isf_raa> in[3];
+                // one round in four, every coordinate plain (neutral; the batch's own path for fbm); else one in
+                // ten of any kind
+                bool plain = round % 4 == 1;
                 for (int i = 0; i < n; i++)
                     for (int k = 0; k < 3; k++)
-                        in[k].push_back(g.pick(10) == 0 ? g.value() : region_coordinate(g)); // (one in ten: any kind)
+                        in[k].push_back(!plain && g.pick(10) == 0 ? g.value() : region_coordinate(g, plain));
                 isf_raa_lanes b[3], z;
                 for (int k = 0; k < 3; k++) {
                     canary(b[k], 0);
