@@ -2,12 +2,11 @@
  * The camera of section 2.2 and the rAA coordinates of a cell (eqs. 4 to 8).
  */
 #include "isf/render.h"
-#include "raa_rules.h" /* (make_raa inline) */
+#include "raa_rules.h" /* (make_raa and up inline) */
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
-
 
 static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 static void cross3(const double a[3], const double b[3], double r[3]) {
@@ -96,7 +95,7 @@ void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, dou
          * of the cell, whose u, v, t lie in the intervals given). */
         double mag = fabs(x->c) + fabs(cam->o[i]) + fabs(c0) + (fabs(t0) + fabs(te)) * m + fabs(x->u) + fabs(x->v) +
                      fabs(x->t) + k;
-        x->k = (k + 8 * U * mag) * (1.0 + 0x1p-46) + 0x1p-1022;
+        x->k = up(k + 8 * U * mag);
         make_raa(x, x->c, x->u, x->v, x->t, x->k); /* its hull: the affine range */
     }
 }

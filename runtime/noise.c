@@ -19,14 +19,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 /* ---------------------------------------------------------------------------------------------- */
-/* tables and hashes                                                                              */
-
-
+/* tables and hashes (the permutation and Perlin's gradients: noise_rules.h)                      */
 
 const uint32_t *isf_perlin_permutation(void) { return PERM; }
-
 
 /* Spatial hashing: each coordinate times an odd constant, combined, then mixed twice. */
 uint64_t isf_noise_hash(int64_t i, int64_t j, int64_t k, int seed) {
@@ -42,7 +38,6 @@ static inline double u01(uint64_t h) { return (double)(h >> 11) * 0x1p-53; }
 static inline int64_t lattice(double f) { return fabs(f) < 0x1p62 ? (int64_t)f : (int64_t)fmod(f, 0x1p40); }
 
 static inline int finite3(const double p[3]) { return isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2]); }
-
 
 /* ---------------------------------------------------------------------------------------------- */
 /* rAA helpers                                                                                    */
@@ -96,11 +91,7 @@ static void join_into(isf_raa *z, const isf_raa *a, int *first) {
 /* ---------------------------------------------------------------------------------------------- */
 /* Perlin's improved noise                                                                        */
 
-
-
 void isf_perlin_gradient(int h, double g[3]) { memcpy(g, GRAD[h & 15], 3 * sizeof(double)); }
-
-
 
 /* The gradients of the 8 corners of lattice cell (X, Y, Z); corner c = cx + 2 cy + 4 cz. */
 void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double g[8][3]) {
@@ -109,17 +100,13 @@ void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double
     for (int c = 0; c < 8; c++) memcpy(g[c], GRAD[h[c]], 3 * sizeof(double));
 }
 
-
 double isf_perlin(const double p[3], int seed, double grad[3]) {
     if (!finite3(p)) {
         if (grad) grad[0] = grad[1] = grad[2] = NAN;
         return NAN;
     }
     double fl[3], t[3], g[3];
-    for (int k = 0; k < 3; k++) {
-        fl[k] = floor(p[k]);
-        t[k] = p[k] - fl[k];
-    }
+    perlin_cell_of(p, fl, t);
     uint32_t h[8];
     perlin_hashes((uint32_t)lattice(fl[0]), (uint32_t)lattice(fl[1]), (uint32_t)lattice(fl[2]), perlin_seed(seed), h);
     double n = perlin_point(t, h, grad ? g : NULL);
@@ -184,7 +171,6 @@ static void perlin_cell_raa(isf_raa *z, const isf_raa in[3], int64_t X, int64_t 
     lerp_raa(&l[5], &v, &l[2], &l[3]);
     lerp_raa(z, &w, &l[4], &l[5]);
 }
-
 
 /* Perlin's noise over the region in[0..2] (isf_raa_perlin_form; the fractal sums call it directly) */
 static inline void perlin_raa(isf_raa *z, const isf_raa in[3], int seed, int form) {
@@ -834,11 +820,8 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
         freq *= lacunarity;
         done++;
     }
-    if (i < octaves) {
-        isf__fractal_tail(&sum, kind, i, octaves, amp, gain);
-        atomic_fetch_add_explicit(&skipped_octaves, (uint64_t)(octaves - i), memory_order_relaxed);
-    }
-    atomic_fetch_add_explicit(&evaluated_octaves, done, memory_order_relaxed);
+    if (i < octaves) isf__fractal_tail(&sum, kind, i, octaves, amp, gain);
+    isf__count_octaves(done, i < octaves ? (uint64_t)(octaves - i) : 0);
     *z = sum;
 }
 

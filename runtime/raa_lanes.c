@@ -342,14 +342,15 @@ void isf_raa_worley_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int whic
         put(z, i, &r);
     }
 }
-/* fbm over a batch: noise.c's octave loop (fractal) with the lanes side by side, every step of an octave a
- * lane form (the scale of the coordinates, the region's radius, Perlin's mean-value form, the weighted
- * sum) in a vector loop, and Perlin's point function lane by lane between them.  A lane stops at its own
- * octave (octave skipping: its region's radius); a lane where a lane form does not hold is computed by
- * the rule alone (isf_raa_fractal), so every lane gets the rule's doubles. */
+/* A fractal sum over a batch: noise.c's octave loop (fractal) with the lanes side by side, every step of an
+ * octave in a vector loop (the scale of the coordinates, the region's radius, Perlin's point function at
+ * the centres, its mean-value form, the kind's term, the weighted sum).  A lane stops at its own octave
+ * (octave skipping: its region's radius; stop[i] is that octave, octaves while it has not stopped); a
+ * lane where a lane form does not hold is computed by the rule alone (isf_raa_fractal), so every lane
+ * gets the rule's doubles. */
 ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int plain, int octaves,
                               double lacunarity, double gain, int seed, int skip) {
-    unsigned char ok[ISF_LANES], on[ISF_LANES];
+    unsigned char ok[ISF_LANES];
     int stop[ISF_LANES];
     double rin[ISF_LANES];
     isf_raa_lanes sum, q[3];
@@ -359,7 +360,6 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         isf_raa in[3] = {a, b, c};
         ok[i] = (unsigned char)(affine_ok(&a) & affine_ok(&b) & affine_ok(&c));
         rin[i] = region_radius(in);
-        on[i] = 1;
         stop[i] = octaves;
         set_exact(&s, 0.0); /* (isf_raa_const of 0) */
         put(&sum, i, &s);
@@ -368,9 +368,8 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
     for (int o = 0; o < octaves; o++) {
         int any = 0;
         for (int i = 0; i < n; i++) {
-            int act = on[i] & !octave_stops(skip, rin[i], freq);
-            stop[i] = (on[i] & !act) ? o : stop[i];
-            on[i] = (unsigned char)act;
+            int was = stop[i] > o, act = was & !octave_stops(skip, rin[i], freq);
+            stop[i] = (was & !act) ? o : stop[i]; /* (after this, the lane computes octave o iff stop[i] > o) */
             any |= act;
             isf_raa a = get(x, i), b = get(y, i), c = get(w, i), qa, qb, qc;
             int fine;
@@ -398,17 +397,14 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         int any_far = 0;
         for (int i = 0; i < n; i++) {
             double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, fl[3], t[3], gi[3];
-            for (int k = 0; k < 3; k++) {
-                fl[k] = floor(p[k]);
-                t[k] = p[k] - fl[k];
-            }
+            perlin_cell_of(p, fl, t);
             int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
             uint32_t h[8];
             perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
                           (uint32_t)(int32_t)(near ? fl[2] : 0.0), sd, h);
             v[i] = perlin_point(t, h, gi);
             g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-            far[i] = (unsigned char)((!near) & on[i] & ok[i]);
+            far[i] = (unsigned char)((!near) & (stop[i] > o) & ok[i]);
             any_far |= far[i];
         }
         if (any_far)
@@ -442,8 +438,9 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
                 fine &= scale_lane(&wt, &term, amp);
                 fine &= add_lane(&acc, &s, &wt);
             }
-            ok[i] &= (unsigned char)(!on[i] | fine);
-            select_raa(&r, on[i], &acc, &s);
+            int on = stop[i] > o;
+            ok[i] &= (unsigned char)(!on | fine);
+            select_raa(&r, on, &acc, &s);
             put(&sum, i, &r);
         }
         amp *= gain;

@@ -70,6 +70,14 @@ ALWAYS_INLINE void perlin_hashes(uint32_t X, uint32_t Y, uint32_t Z, uint32_t s,
     h[7] = PERM[(BB + 1) & 255] & 15;
 }
 
+/* The lattice cell of p (its lowest corner fl) and p's offset t in it. */
+ALWAYS_INLINE void perlin_cell_of(const double p[3], double fl[3], double t[3]) {
+    for (int k = 0; k < 3; k++) {
+        fl[k] = floor(p[k]);
+        t[k] = p[k] - fl[k];
+    }
+}
+
 /* The noise at offset t in [0, 1)^3 of a cell whose corners' gradients are h, and its gradient into grad
  * (when not NULL). */
 ALWAYS_INLINE double perlin_point(const double t[3], const uint32_t h[8], double *grad) {
