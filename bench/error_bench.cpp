@@ -63,6 +63,7 @@ struct Options {
     int width = 0, height = 0; // 0: the scene's own
     std::string out = "bench-out", models, root;
     std::vector<std::string> scenes; // given on the command line (else the fixed set)
+    std::vector<double> lods;        // --lod E (repeatable): the progressive renderer under a level of detail too
 };
 
 // A scene: a name, its isf source (a .vm model is translated), and a note on where it comes from.
@@ -97,8 +98,7 @@ bool set_up(const SceneSource& s, const Options& o, Setup& out) {
     }
     out.compile_s = secs(t0, Clock::now());
     out.params.clear();
-    for (auto& p : out.fr->graph.params) out.params.push_back(p.value);
-    out.params.push_back(0);
+    out.params = out.fr->graph.kernel_param_array();
     const isf::Scene& sc = out.fr->scene;
     out.view = isf::view_of(sc, o.width, o.height);
     out.shade = isf::shading_of(sc);
@@ -278,6 +278,7 @@ int bench_scene(const SceneSource& sc, const Options& o, std::string& csv, std::
     for (int i = 0; i < 3; i++) angle += isf_renderer_camera(r)->pu[i] * isf_renderer_camera(r)->pu[i];
     angle = std::sqrt(angle);
     isf_renderer_destroy(r);
+    bool has_lod = s.k.lod;
     tear_down(s);
     std::fprintf(stderr, "%s: %d x %d, reference %.2f s\n", sc.name.c_str(), w, h, ref_s);
 
@@ -289,6 +290,17 @@ int bench_scene(const SceneSource& sc, const Options& o, std::string& csv, std::
     // loose, a dilated silhouette)
     ro.refine_leaves = 1;
     for (const Point& p : measure(sc, o, ro, progressive_stops(), ref, angle, "progressive-1", "", nullptr)) pts.push_back(p);
+    isf_render_options_default(&ro);
+    // under a level of detail (where the surface has fractal sums that take one), against the exact
+    // reference: what the level of detail costs in accuracy, beside what it saves in time
+    std::vector<std::string> lod_methods;
+    for (double e : has_lod ? o.lods : std::vector<double>{}) {
+        char name[64];
+        std::snprintf(name, sizeof name, "progressive-lod%g", e);
+        lod_methods.push_back(name);
+        ro.lod = e;
+        for (const Point& p : measure(sc, o, ro, progressive_stops(), ref, angle, name, "", nullptr)) pts.push_back(p);
+    }
     isf_render_options_default(&ro);
     // the ray caster at its default tolerance, with partial images (every tenth of the rays), then at
     // other tolerances to completion
@@ -314,12 +326,15 @@ int bench_scene(const SceneSource& sc, const Options& o, std::string& csv, std::
     }
     char line[1024];
     double jit = median(compile_times);
-    for (const char* m : {"progressive", "progressive-1", "raycast"}) {
+    std::vector<std::string> methods = {"progressive", "progressive-1"};
+    methods.insert(methods.end(), lod_methods.begin(), lod_methods.end());
+    methods.push_back("raycast");
+    for (const std::string& m : methods) {
         const Point* end = nullptr;
         for (const Point& p : pts)
             if (p.method == m && (p.method != "raycast" || p.setting == "complete")) end = &p;
         if (!end) continue;
-        std::snprintf(line, sizeof line, "%-22s %-13s %9s %9s %9s %10s | %7.3g %% %6.3g px %7.3g fp %8.3g\n", sc.name.c_str(), m,
+        std::snprintf(line, sizeof line, "%-22s %-13s %9s %9s %9s %10s | %7.3g %% %6.3g px %7.3g fp %8.3g\n", sc.name.c_str(), m.c_str(),
                       fmt_time(time_to(pts, m, 5)).c_str(), fmt_time(time_to(pts, m, 1)).c_str(),
                       fmt_time(time_to(pts, m, 0.1)).c_str(), fmt_time(end->seconds).c_str(), end->m.coverage_error,
                       end->m.dilation_px, end->m.depth_mean, end->m.rmse);
@@ -415,8 +430,10 @@ int bench_scaling(const Options& o, const std::string& root, std::string& csv) {
 }
 
 void usage() {
-    std::fputs("usage: error_bench [--quick] [--scaling] [--runs N] [--threads N] [--out DIR] [--size WxH] [--models DIR] [--root DIR] [SCENE...]\n"
-               "  SCENE: a .isf or .vm file (default: the fixed set of BENCHMARKS.md)\n",
+    std::fputs("usage: error_bench [--quick] [--scaling] [--runs N] [--threads N] [--out DIR] [--size WxH] [--models DIR] [--root DIR] [--lod E]... [SCENE...]\n"
+               "  SCENE: a .isf or .vm file (default: the fixed set of BENCHMARKS.md)\n"
+               "  --lod E: also the progressive renderer under a level of detail of E pixel footprints (the curve\n"
+               "           progressive-lodE, against the exact reference), on scenes with fractal sums\n",
                stderr);
 }
 
@@ -439,6 +456,16 @@ int main(int argc, char** argv) {
         else if (a == "--runs") o.runs = std::max(1, std::atoi(val().c_str()));
         else if (a == "--threads") g_threads = std::max(0, std::min(64, std::atoi(val().c_str())));
         else if (a == "--out") o.out = val();
+        else if (a == "--lod") {
+            char* end = nullptr;
+            std::string v = val();
+            double e = std::strtod(v.c_str(), &end);
+            if (!(end && *end == 0 && e > 0 && e <= 1e6)) {
+                std::fprintf(stderr, "error_bench: '--lod' needs a number of pixel footprints above 0, not '%s'\n", v.c_str());
+                return 2;
+            }
+            o.lods.push_back(e);
+        }
         else if (a == "--models") o.models = val();
         else if (a == "--root") o.root = val();
         else if (a == "--size") {

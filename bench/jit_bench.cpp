@@ -37,8 +37,7 @@ int main(int argc, char** argv) {
             continue;
         }
         std::vector<double> params;
-        for (auto& p : fr->graph.params) params.push_back(p.value);
-        params.push_back(0);
+        params = fr->graph.kernel_param_array();
         {
             std::vector<double> opt_ms, jit_ms, pt_ns, raa_ns;
             for (int run = 0; run < 5; run++) {

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
         std::ifstream in(argv[fi]); std::stringstream ss; ss << in.rdbuf();
         auto fr = isf::compile_source(argv[fi], ss.str());
         isf::Kernels k; jit->compile(fr->graph, k, err);
-        std::vector<double> params; for (auto& p : fr->graph.params) params.push_back(p.value); params.push_back(0);
+        std::vector<double> params = fr->graph.kernel_param_array();
         std::mt19937_64 rng(1); std::uniform_real_distribution<double> u(-1.5, 1.5);
         const int N = 4096; std::vector<isf_raa> cells(3 * N);
         for (int i = 0; i < 3 * N; i++) { std::memset(&cells[i], 0, sizeof(isf_raa)); cells[i].c = u(rng); }

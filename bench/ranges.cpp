@@ -64,8 +64,7 @@ int main(int argc, char** argv) {
             return 1;
         }
         std::vector<double> params;
-        for (auto& p : fr->graph.params) params.push_back(p.value);
-        params.push_back(0);
+        params = fr->graph.kernel_param_array();
         double lo[3] = {-1.5, -1.5, -1.5}, hi[3] = {1.5, 1.5, 1.5};
         const isf::Scene& sc = fr->scene;
         if (sc.bounds == isf::Scene::Bounds::Box)

@@ -55,8 +55,7 @@ int main(int argc, char** argv) {
             return 1;
         }
         std::vector<double> params;
-        for (auto& p : fr->graph.params) params.push_back(p.value);
-        params.push_back(0);
+        params = fr->graph.kernel_param_array();
         isf_view v = isf::view_of(fr->scene, W, H);
         isf_shading s = isf::shading_of(fr->scene);
         isf_bounds b = isf::bounds_of(fr->scene);

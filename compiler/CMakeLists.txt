@@ -2,7 +2,7 @@
 # Only codegen.cpp, jit.cpp and aot.cpp include LLVM headers.
 add_library(isf_compiler STATIC
   graph.cpp lower.cpp prune.cpp pipeline.cpp interp.cpp interval.cpp frontend.cpp
-  passes/fold.cpp passes/simplify.cpp passes/cse.cpp passes/dce.cpp passes/balance.cpp
+  passes/fold.cpp passes/simplify.cpp passes/cse.cpp passes/dce.cpp passes/balance.cpp passes/lod.cpp
   codegen.cpp jit.cpp aot.cpp api.cpp)
 target_include_directories(isf_compiler PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/compiler
   PRIVATE ${PROJECT_SOURCE_DIR}/runtime/internal) # (api.cpp: the C API's internals)

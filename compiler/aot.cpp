@@ -143,6 +143,7 @@ DescriptorTypes descriptor_types(llvm::LLVMContext& ctx) {
                                              t.scene,             // scene
                                              ptr, ptr, ptr, ptr,  // point_spec, raa_spec, value_spec, prune
                                              ptr, ptr,            // raa_batch, raa_batch_spec
+                                             i32,                 // lod
                                          },
                                          "struct.isf_aot_surface");
     t.prune = llvm::StructType::create(ctx, {i32, i32, i32, ptr, ptr, i32, ptr}, "struct.isf_prune_info");
@@ -169,6 +170,7 @@ std::string check_layout(const llvm::DataLayout& dl, const DescriptorTypes& t) {
         offsetof(isf_aot_surface, point_spec),  offsetof(isf_aot_surface, raa_spec),
         offsetof(isf_aot_surface, value_spec),  offsetof(isf_aot_surface, prune),
         offsetof(isf_aot_surface, raa_batch),   offsetof(isf_aot_surface, raa_batch_spec),
+        offsetof(isf_aot_surface, lod),
     };
     const size_t prune_offsets[] = {
         offsetof(isf_prune_info, nodes),    offsetof(isf_prune_info, output), offsetof(isf_prune_info, nchoices),
@@ -273,7 +275,7 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
                     m.getFunction(names.point), m.getFunction(names.raa), m.getFunction(names.value), names_array,
                     defaults_array, scene, point_spec, raa_spec, value_spec, prune_info,
                     names.raa_batch.empty() ? null : static_cast<llvm::Constant*>(m.getFunction(names.raa_batch)),
-                    raa_batch_spec});
+                    raa_batch_spec, u32(g.lod_params ? 1 : 0)});
     auto* gv = new llvm::GlobalVariable(m, t.surface, true, llvm::GlobalValue::ExternalLinkage, desc, "isf_aot_" + opt.name);
     gv->setAlignment(llvm::Align(8));
 }

@@ -259,6 +259,7 @@ class PointGen {
         case Op::Sparse:
         case Op::Worley:
         case Op::Fractal: v = noise(i, nd, a, bv, cv); break;
+        case Op::FractalLod: v = noise(i, nd, a, bv, cv, val_[nd.d]); break;
         }
         val_[i] = v;
         uint8_t mask = deps_[i];
@@ -274,7 +275,8 @@ class PointGen {
 
     // A call of the noise's point function (runtime/noise.c): p in a stack array, the gradient into
     // another when some component of this node's gradient is needed (ngrad_[i]).
-    llvm::Value* noise(uint32_t i, const Node& nd, llvm::Value* x, llvm::Value* y, llvm::Value* z) {
+    // (F: FractalLod's footprint)
+    llvm::Value* noise(uint32_t i, const Node& nd, llvm::Value* x, llvm::Value* y, llvm::Value* z, llvm::Value* F = nullptr) {
         llvm::Type* dbl = b_.getDoubleTy();
         llvm::Type* i32 = b_.getInt32Ty();
         llvm::Type* ptr = b_.getPtrTy();
@@ -295,6 +297,10 @@ class PointGen {
         case Op::Perlin: r = b_.CreateCall(fn("isf_perlin", {ptr, i32, ptr}), {p, seed, g}); break;
         case Op::Sparse: r = b_.CreateCall(fn("isf_sparse", {ptr, i32, ptr}), {p, seed, g}); break;
         case Op::Worley: r = b_.CreateCall(fn("isf_worley", {ptr, i32, i32, ptr}), {p, b_.getInt32(nd.kind), seed, g}); break;
+        case Op::FractalLod:
+            r = b_.CreateCall(fn("isf_fractal_lod", {ptr, dbl, i32, i32, dbl, dbl, i32, ptr}),
+                              {p, F, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value), c(nd.value2), seed, g});
+            break;
         default:
             r = b_.CreateCall(fn("isf_fractal", {ptr, i32, i32, dbl, dbl, i32, ptr}),
                               {p, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value), c(nd.value2), seed, g});
@@ -374,8 +380,10 @@ class PointGen {
         case Op::Perlin:
         case Op::Sparse:
         case Op::Worley:
-        case Op::Fractal: {
-            // the chain rule, over the arguments present, in the order a, b, c (as interp.cpp)
+        case Op::Fractal:
+        case Op::FractalLod: {
+            // the chain rule, over the arguments present, in the order a, b, c (as interp.cpp; not
+            // through FractalLod's footprint)
             const std::array<llvm::Value*, 3>& ng = ngrad_[node_index_];
             llvm::Value* ds[3] = {da, db, dc};
             llvm::Value* r = nullptr;
@@ -537,7 +545,7 @@ class RaaGen {
             llvm::Value* r = nd.op == Op::Select ? call_i32(sym, {z, a, bb, cc, st, dec}) : call_i32(sym, {z, a, bb, st, dec});
             b_.CreateStore(b_.CreateAdd(b_.CreateLoad(i32, count_), r), count_);
         } else {
-            node(nd, z, a, bb, cc, xyz_, params_);
+            node(nd, z, a, bb, cc, xyz_, params_, ar > 3 ? slot_[nd.d] : nullptr);
         }
     }
     std::vector<llvm::Value*> slot_;
@@ -545,7 +553,7 @@ class RaaGen {
 
   public:
     void node(const Node& nd, llvm::Value* z, llvm::Value* a, llvm::Value* bb, llvm::Value* cc, llvm::Value* xyz,
-              llvm::Value* params) {
+              llvm::Value* params, llvm::Value* dd = nullptr) {
         llvm::Type* dbl = b_.getDoubleTy();
         int ar = op_arity(nd.op);
         switch (raa_form(g_, nd)) {
@@ -575,6 +583,10 @@ class RaaGen {
         case Op::Fractal:
             call("isf_raa_fractal", {z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value), c(nd.value2),
                                      b_.getInt32(nd.iarg)});
+            break;
+        case Op::FractalLod:
+            call("isf_raa_fractal_lod", {z, a, bb, cc, dd, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value),
+                                         c(nd.value2), b_.getInt32(nd.iarg)});
             break;
         default: {
             const char* sym = op_raa_symbol(nd.op);
@@ -701,7 +713,7 @@ class RaaBatchGen {
                                                      : call_i32(sym, {n_, slot[i], a, bb, state, dec});
                 b_.CreateStore(b_.CreateAdd(b_.CreateLoad(i32, count), r), count);
             } else {
-                node(nd, slot[i], a, bb, cc, xyz, params);
+                node(nd, slot[i], a, bb, cc, xyz, params, ar > 3 ? slot[nd.d] : nullptr);
             }
         }
         if (done) {
@@ -724,7 +736,7 @@ class RaaBatchGen {
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
 
     void node(const Node& nd, llvm::Value* z, llvm::Value* a, llvm::Value* bb, llvm::Value* cc, llvm::Value* xyz,
-              llvm::Value* params) {
+              llvm::Value* params, llvm::Value* dd) {
         llvm::Type* dbl = b_.getDoubleTy();
         switch (raa_form(g_, nd)) {
         case RaaForm::ScaleB: call("isf_raa_scale_n", {n_, z, a, c(g_.nodes[nd.b].value)}); return;
@@ -750,6 +762,10 @@ class RaaBatchGen {
         case Op::Fractal:
             call("isf_raa_fractal_n", {n_, z, a, bb, cc, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value),
                                        c(nd.value2), b_.getInt32(nd.iarg)});
+            break;
+        case Op::FractalLod:
+            call("isf_raa_fractal_lod_n", {n_, z, a, bb, cc, dd, b_.getInt32(nd.kind), b_.getInt32(nd.count),
+                                           c(nd.value), c(nd.value2), b_.getInt32(nd.iarg)});
             break;
         default: {
             std::string sym = std::string(op_raa_symbol(nd.op)) + "_n";

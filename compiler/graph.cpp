@@ -64,7 +64,7 @@ bool op_arg_is_bool(Op op, int arg) {
 
 bool Node::operator==(const Node& o) const {
     // Constants compare by bit pattern, so that -0 and +0 (and NaN payloads) stay distinct.
-    return op == o.op && iarg == o.iarg && a == o.a && b == o.b && c == o.c && kind == o.kind && count == o.count &&
+    return op == o.op && iarg == o.iarg && a == o.a && b == o.b && c == o.c && d == o.d && kind == o.kind && count == o.count &&
            std::memcmp(&value, &o.value, sizeof value) == 0 && std::memcmp(&value2, &o.value2, sizeof value2) == 0;
 }
 
@@ -78,7 +78,7 @@ std::string Graph::verify() const {
             if (op_is_bool(nodes[a].op) != op_arg_is_bool(n.op, k))
                 return "node %" + std::to_string(i) + ": argument " + std::to_string(k) + " has the wrong type";
         }
-        if (n.op == Op::Param && (n.iarg < 0 || size_t(n.iarg) >= params.size()))
+        if (n.op == Op::Param && (n.iarg < 0 || size_t(n.iarg) >= kernel_params()))
             return "node %" + std::to_string(i) + ": param index out of range";
     }
     for (uint32_t o : outputs)
@@ -107,17 +107,22 @@ std::string print_graph(const Graph& g) {
         case Op::Const:
         case Op::BConst: out += " " + fmt_double(n.value); break;
         case Op::Param:
-            out += " " + (size_t(n.iarg) < g.params.size() ? g.params[n.iarg].name : "?") + " #" +
+            out += " " + (size_t(n.iarg) < g.params.size() ? g.params[n.iarg].name
+                          : size_t(n.iarg) < g.kernel_params() ? "lod." + std::to_string(n.iarg - g.params.size())
+                                                               : std::string("?")) +
+                   " #" +
                    std::to_string(n.iarg);
             break;
         case Op::PowI: out += " %" + std::to_string(n.a) + ", " + std::to_string(n.iarg); break;
         case Op::Perlin:
         case Op::Sparse:
         case Op::Worley:
-        case Op::Fractal: {
+        case Op::Fractal:
+        case Op::FractalLod: {
             out += " %" + std::to_string(n.a) + ", %" + std::to_string(n.b) + ", %" + std::to_string(n.c);
+            if (n.op == Op::FractalLod) out += ", %" + std::to_string(n.d);
             if (n.op == Op::Worley) out += n.kind == 0 ? " F1" : n.kind == 1 ? " F2" : " F2-F1";
-            if (n.op == Op::Fractal)
+            if (n.op == Op::Fractal || n.op == Op::FractalLod)
                 out += std::string(n.kind == 0 ? " fbm" : n.kind == 1 ? " turbulence" : " ridged") + " octaves " +
                        std::to_string(n.count) + " lacunarity " + fmt_double(n.value) + " gain " + fmt_double(n.value2);
             out += " seed " + std::to_string(n.iarg);
@@ -145,6 +150,7 @@ std::vector<uint8_t> gradient_deps(const Graph& g) {
         case Op::Select: d[i] = d[n.b] | d[n.c]; break; // the condition has no gradient
         case Op::Floor: d[i] = 0; break;                 // piecewise constant
         case Op::PowI: d[i] = n.iarg == 0 ? 0 : d[n.a]; break;
+        case Op::FractalLod: d[i] = d[n.a] | d[n.b] | d[n.c]; break; // the cut is piecewise constant
         default:
             if (op_is_bool(n.op)) break;                  // conditions have no gradient
             for (int k = 0; k < op_arity(n.op); k++) d[i] |= d[arg(n, k)];

@@ -35,6 +35,8 @@ struct Node {
     double value2 = 0;        // Fractal: gain
     uint8_t kind = 0;         // Worley: ISF_WORLEY_*; Fractal: ISF_FRACTAL_*
     uint8_t count = 0;        // Fractal: octaves
+    uint32_t d = 0;           // the fourth argument (FractalLod's footprint; last, so that the others
+                              // keep their places in aggregate initialisers)
 
     bool operator==(const Node& o) const;
 };
@@ -49,6 +51,18 @@ struct Graph {
     std::vector<uint32_t> outputs;
     std::vector<std::string> output_names;
     std::vector<ParamInfo> params;
+    // The level of detail's inputs (passes/lod.cpp): 0, or 4 params after the surface's own, at
+    // params.size() to params.size() + 3: g (3) and c, so that g . p - c is E pixel footprints at p's
+    // depth (the renderer fills them in: isf_kernels.lod).  A kernel's params array holds both.
+    uint32_t lod_params = 0;
+    size_t kernel_params() const { return params.size() + lod_params; }
+    // The params array for the kernels: values (the surface's own, in order; defaults where absent),
+    // the level of detail's as 0 (none: the exact surface), then a 0 (never an empty array).
+    std::vector<double> kernel_param_array(std::vector<double> values = {}) const {
+        for (size_t i = values.size(); i < params.size(); i++) values.push_back(params[i].value);
+        values.resize(kernel_params() + 1, 0.0);
+        return values;
+    }
 
     uint32_t add(const Node& n) {
         nodes.push_back(n);
@@ -60,8 +74,9 @@ struct Graph {
     std::string verify() const;
 };
 
-// Argument i (0..2) of n.
-inline uint32_t arg(const Node& n, int i) { return i == 0 ? n.a : i == 1 ? n.b : n.c; }
+// Argument i (0..3) of n.
+inline uint32_t arg(const Node& n, int i) { return i == 0 ? n.a : i == 1 ? n.b : i == 2 ? n.c : n.d; }
+constexpr int kMaxArity = 4;
 
 // Text form, one node per line: "%3 = mul %1, %2"; outputs last.
 std::string print_graph(const Graph& g);

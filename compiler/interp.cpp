@@ -22,7 +22,7 @@ PointGrad Interpreter::point(const double p[3], const double* params, size_t out
         uint8_t mask = deps_[i];
         auto has = [&](uint32_t id, int k) { return (deps_[id] >> k) & 1; };
         double a = op_arity(nd.op) > 0 ? v[nd.a] : 0, b = op_arity(nd.op) > 1 ? v[nd.b] : 0,
-               c = op_arity(nd.op) > 2 ? v[nd.c] : 0;
+               c = op_arity(nd.op) > 2 ? v[nd.c] : 0, dd = op_arity(nd.op) > 3 ? v[nd.d] : 0;
         double ng[3] = {0, 0, 0}; // a noise's gradient with respect to its arguments
         switch (nd.op) {
         case Op::Param: v[i] = params[nd.iarg]; break;
@@ -32,9 +32,10 @@ PointGrad Interpreter::point(const double p[3], const double* params, size_t out
         case Op::Perlin:
         case Op::Sparse:
         case Op::Worley:
-        case Op::Fractal: {
+        case Op::Fractal:
+        case Op::FractalLod: {
             double q[3] = {a, b, c};
-            v[i] = noise_op(nd, q, ng);
+            v[i] = noise_op(nd, q, ng, dd);
             break;
         }
         default: v[i] = point_op(nd, a, b, c);
@@ -86,8 +87,9 @@ PointGrad Interpreter::point(const double p[3], const double* params, size_t out
             case Op::Perlin:
             case Op::Sparse:
             case Op::Worley:
-            case Op::Fractal: {
-                // the chain rule, over the arguments present, in the order a, b, c
+            case Op::Fractal:
+            case Op::FractalLod: {
+                // the chain rule (not through FractalLod's footprint: the cut is piecewise constant), over the arguments present, in the order a, b, c
                 bool first = true;
                 const bool hs[3] = {ha, hb, hc};
                 const double ds[3] = {da, db, dc};
@@ -132,6 +134,7 @@ isf_raa Interpreter::raa(const isf_raa xyz[3], const double* params, size_t outp
         const isf_raa* a = op_arity(nd.op) > 0 ? &v[nd.a] : nullptr;
         const isf_raa* b = op_arity(nd.op) > 1 ? &v[nd.b] : nullptr;
         const isf_raa* c = op_arity(nd.op) > 2 ? &v[nd.c] : nullptr;
+        const isf_raa* d = op_arity(nd.op) > 3 ? &v[nd.d] : nullptr;
         switch (raa_form(g_, nd)) {
         case RaaForm::ScaleB: isf_raa_scale(z, a, g_.nodes[nd.b].value); continue;
         case RaaForm::ScaleA: isf_raa_scale(z, b, g_.nodes[nd.a].value); continue;
@@ -177,6 +180,9 @@ isf_raa Interpreter::raa(const isf_raa xyz[3], const double* params, size_t outp
         case Op::Sparse: isf_raa_sparse(z, a, b, c, nd.iarg); break;
         case Op::Worley: isf_raa_worley(z, a, b, c, nd.kind, nd.iarg); break;
         case Op::Fractal: isf_raa_fractal(z, a, b, c, nd.kind, nd.count, nd.value, nd.value2, nd.iarg); break;
+        case Op::FractalLod:
+            isf_raa_fractal_lod(z, a, b, c, d, nd.kind, nd.count, nd.value, nd.value2, nd.iarg);
+            break;
         }
     }
     return v[g_.outputs[output]];

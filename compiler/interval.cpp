@@ -179,10 +179,21 @@ Interval worley_iv(const Interval x[3], int which, int seed) {
     return {std::max(r.lo, which == ISF_WORLEY_F2F1 ? -kNoiseErr : 0.0), std::min(r.hi, B + kNoiseErr)};
 }
 
-Interval fractal_iv(const Interval x[3], int kind, int octaves, double lac, double gain, int seed) {
+// (flo, fhi: FractalLod's footprints; an octave dropped over all of them is its mean, one dropped over
+// part of them its term's interval and the mean together; isf_fractal_lod)
+Interval fractal_iv(const Interval x[3], int kind, int octaves, double lac, double gain, int seed, double flo = 0,
+                    double fhi = 0) {
     Interval sum = cst(0);
     double amp = 1, freq = 1;
+    double mean = kind == ISF_FRACTAL_TURBULENCE ? ISF_PERLIN_MEAN_ABS : kind == ISF_FRACTAL_RIDGED ? ISF_PERLIN_MEAN_RIDGED : 0;
     for (int i = 0; i < octaves; i++) {
+        bool drop_lo = freq * flo > 1, drop_hi = freq * fhi > 1;
+        if (drop_lo && drop_hi) {
+            sum = add(sum, make(amp * mean, amp * mean));
+            amp *= gain;
+            freq *= lac;
+            continue;
+        }
         Interval q[3];
         for (int k = 0; k < 3; k++) q[k] = mul(cst(freq), x[k]);
         Interval n = perlin_iv(q, seed + i);
@@ -191,6 +202,7 @@ Interval fractal_iv(const Interval x[3], int kind, int octaves, double lac, doub
             Interval a = n.lo >= 0 ? n : n.hi <= 0 ? Interval{-n.hi, -n.lo} : Interval{0, std::max(-n.lo, n.hi)};
             term = kind == ISF_FRACTAL_TURBULENCE ? a : square(sub(cst(1), a));
         }
+        if (drop_lo || drop_hi) term = {std::min(term.lo, mean), std::max(term.hi, mean)};
         sum = add(sum, mul(cst(amp), term));
         amp *= gain;
         freq *= lac;
@@ -254,7 +266,8 @@ Interval eval_interval(const Graph& g, const Interval xyz[3], const double* para
         case Op::Perlin:
         case Op::Sparse:
         case Op::Worley:
-        case Op::Fractal: {
+        case Op::Fractal:
+        case Op::FractalLod: {
             Interval box[3] = {a, b, c};
             bool finite = true;
             for (const Interval& iv : box) finite &= std::isfinite(iv.lo) && std::isfinite(iv.hi);
@@ -267,6 +280,12 @@ Interval eval_interval(const Graph& g, const Interval xyz[3], const double* para
             case Op::Perlin: r = perlin_iv(box, n.iarg); break;
             case Op::Sparse: r = sparse_iv(box, n.iarg); break;
             case Op::Worley: r = worley_iv(box, n.kind, n.iarg); break;
+            case Op::FractalLod: {
+                Interval f = v[n.d];
+                if (std::isnan(f.lo) || std::isnan(f.hi)) f = kWhole;
+                r = fractal_iv(box, n.kind, n.count, n.value, n.value2, n.iarg, f.lo, f.hi);
+                break;
+            }
             default: r = fractal_iv(box, n.kind, n.count, n.value, n.value2, n.iarg);
             }
             whole_in = false;

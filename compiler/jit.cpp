@@ -84,19 +84,20 @@ std::unique_ptr<Jit> Jit::create(std::string& err, Cpu cpu) {
     RULE(const) RULE(var) RULE(scale) RULE(divc) RULE(powi) RULE(neg) RULE(add) RULE(sub) RULE(mul) RULE(div) RULE(square)
     RULE(pow) RULE(sqrt) RULE(exp) RULE(log) RULE(sin) RULE(cos) RULE(abs) RULE(min) RULE(max) RULE(floor)
     RULE(fract) RULE(lt) RULE(le) RULE(gt) RULE(ge) RULE(eq) RULE(ne) RULE(and) RULE(or) RULE(not) RULE(select)
-    RULE(perlin) RULE(sparse) RULE(worley) RULE(fractal) RULE(min_choice) RULE(max_choice) RULE(select_choice) RULE(min_spec) RULE(max_spec) RULE(select_spec)
+    RULE(perlin) RULE(sparse) RULE(worley) RULE(fractal) RULE(fractal_lod) RULE(min_choice) RULE(max_choice) RULE(select_choice) RULE(min_spec) RULE(max_spec) RULE(select_spec)
 #undef RULE
 #define BATCH(name) def("isf_raa_" #name "_n", &isf_raa_##name##_n);
     BATCH(const) BATCH(exact) BATCH(var) BATCH(scale) BATCH(divc) BATCH(powi) BATCH(neg) BATCH(add) BATCH(sub) BATCH(mul)
     BATCH(div) BATCH(square) BATCH(pow) BATCH(sqrt) BATCH(exp) BATCH(log) BATCH(sin) BATCH(cos) BATCH(abs) BATCH(min)
     BATCH(max) BATCH(floor) BATCH(fract) BATCH(lt) BATCH(le) BATCH(gt) BATCH(ge) BATCH(eq) BATCH(ne) BATCH(and) BATCH(or)
-    BATCH(not) BATCH(select) BATCH(perlin) BATCH(sparse) BATCH(worley) BATCH(fractal) BATCH(min_spec) BATCH(max_spec)
+    BATCH(not) BATCH(select) BATCH(perlin) BATCH(sparse) BATCH(worley) BATCH(fractal) BATCH(fractal_lod) BATCH(min_spec) BATCH(max_spec)
     BATCH(select_spec)
 #undef BATCH
     def("isf_perlin", &isf_perlin);
     def("isf_sparse", &isf_sparse);
     def("isf_worley", &isf_worley);
     def("isf_fractal", &isf_fractal);
+    def("isf_fractal_lod", &isf_fractal_lod);
     if (auto e = (*jit)->getMainJITDylib().define(llvm::orc::absoluteSymbols(std::move(rules)))) {
         err = "cannot define the rAA rules: " + llvm::toString(std::move(e));
         return nullptr;
@@ -205,6 +206,8 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     out.raa = r->toPtr<isf_raa_fn>();
     out.value = v->toPtr<isf_value_fn>();
     out.handle = id;
+    out.nparams = int(g.params.size());
+    out.lod = g.lod_params != 0;
     if (prune) {
         auto ps = impl_->jit->lookup(names.point_spec);
         auto rs = impl_->jit->lookup(names.raa_spec);

@@ -33,6 +33,10 @@ struct Kernels {
     std::shared_ptr<const PruneTable> prune;
     isf_prune_info prune_info{}; // a view of *prune (copies share the table, so it stays valid)
     const isf_prune_info* prune_view() const { return prune ? &prune_info : nullptr; }
+    // The graph's params (its own), and whether the kernels read the level of detail's 4 after them
+    // (Graph::lod_params): a params array for the kernels holds Graph::kernel_params() values.
+    int nparams = 0;
+    bool lod = false;
 };
 
 // The batched rAA kernels keep a slot of ISF_LANES values (896 bytes) on the stack for every value

@@ -14,6 +14,7 @@ Graph run_pipeline(Graph g, const PipelineOptions& opt, const std::function<void
         if (after_each) after_each(name, g);
     };
     step("dce", eliminate_dead_code);
+    if (opt.lod) step("lod", add_level_of_detail);
     for (int round = 0; round < opt.max_rounds; round++) {
         size_t before = g.size();
         std::vector<Node> snapshot = g.nodes;

@@ -10,6 +10,7 @@ namespace isf {
 // binary powering, so folding and simplification are part of the semantics, not an option.
 struct PipelineOptions {
     int max_rounds = 8;
+    bool lod = true; // FractalLod for the fractal sums (passes/lod.cpp): the kernels take 4 more params
 };
 
 // Calls after_each(pass name, graph) after every pass when given (isfc emit-ir --after-each).

@@ -27,17 +27,19 @@ inline double powi(double x, int n) {
 inline double log_clamped(double x) { return x < DBL_MIN ? std::log(DBL_MIN) : std::log(x); }
 
 // The noise ops at the point p (runtime/noise.c), with the gradient when grad is not null.
-inline double noise_op(const Node& n, const double p[3], double grad[3]) {
+// (F: FractalLod's footprint, its argument d)
+inline double noise_op(const Node& n, const double p[3], double grad[3], double F = 0) {
     switch (n.op) {
     case Op::Perlin: return isf_perlin(p, n.iarg, grad);
     case Op::Sparse: return isf_sparse(p, n.iarg, grad);
     case Op::Worley: return isf_worley(p, n.kind, n.iarg, grad);
     case Op::Fractal: return isf_fractal(p, n.kind, n.count, n.value, n.value2, n.iarg, grad);
+    case Op::FractalLod: return isf_fractal_lod(p, F, n.kind, n.count, n.value, n.value2, n.iarg, grad);
     default: return NAN;
     }
 }
 
-inline double point_op(const Node& n, double a, double b, double c) {
+inline double point_op(const Node& n, double a, double b, double c, double d = 0) {
     switch (n.op) {
     case Op::Const:
     case Op::BConst: return n.value;
@@ -76,9 +78,10 @@ inline double point_op(const Node& n, double a, double b, double c) {
     case Op::Perlin:
     case Op::Sparse:
     case Op::Worley:
-    case Op::Fractal: {
+    case Op::Fractal:
+    case Op::FractalLod: {
         double p[3] = {a, b, c};
-        return noise_op(n, p, nullptr);
+        return noise_op(n, p, nullptr, d);
     }
     }
     return NAN;
@@ -87,9 +90,9 @@ inline double point_op(const Node& n, double a, double b, double c) {
 // The value of an op whose arguments are all constants, as constant folding and constant evaluation
 // compute it: point_op, except for the language rule that pow with a constant integer exponent is
 // binary powering (passes/simplify.cpp rewrites the non-constant cases to powi).
-inline double fold_op(const Node& n, double a, double b, double c) {
+inline double fold_op(const Node& n, double a, double b, double c, double d = 0) {
     if (n.op == Op::Pow && b == std::floor(b) && std::fabs(b) <= 2147483647.0) return powi(a, int(b));
-    return point_op(n, a, b, c);
+    return point_op(n, a, b, c, d);
 }
 
 } // namespace isf

@@ -6,12 +6,12 @@ PruneTable prune_table(const Graph& g) {
     PruneTable t;
     size_t n = g.size();
     t.output = g.outputs.empty() ? 0 : g.outputs[0];
-    t.args.assign(3 * n, ISF_NO_ARG);
+    t.args.assign(ISF_NODE_ARGS * n, ISF_NO_ARG);
     t.choice_of.assign(n, -1);
     for (uint32_t i = 0; i < n; i++) {
         const Node& nd = g.nodes[i];
         int ar = op_arity(nd.op);
-        for (int k = 0; k < ar; k++) t.args[3 * i + k] = arg(nd, k);
+        for (int k = 0; k < ar; k++) t.args[ISF_NODE_ARGS * i + k] = arg(nd, k);
         if (op_is_choice(nd.op)) {
             t.choice_of[i] = int32_t(t.choices.size());
             if (nd.op == Op::Select) t.choices.push_back(isf_choice{i, nd.b, nd.c});
@@ -24,8 +24,8 @@ PruneTable prune_table(const Graph& g) {
     if (n) always[t.output] = 1;
     for (uint32_t i = uint32_t(n); i-- > 0;) {
         if (!always[i] || t.choice_of[i] >= 0) continue;
-        for (int k = 0; k < 3; k++)
-            if (t.args[3 * i + k] != ISF_NO_ARG) always[t.args[3 * i + k]] = 1;
+        for (int k = 0; k < ISF_NODE_ARGS; k++)
+            if (t.args[ISF_NODE_ARGS * i + k] != ISF_NO_ARG) always[t.args[ISF_NODE_ARGS * i + k]] = 1;
     }
     t.prunable.assign(n, 0);
     if (!t.choices.empty())
@@ -33,8 +33,8 @@ PruneTable prune_table(const Graph& g) {
     // guards: through single users that are not choices (a choice's operand may be dead while it lives)
     std::vector<uint32_t> users(n, 0), user(n, ISF_NO_ARG);
     for (uint32_t i = 0; i < n; i++)
-        for (int k = 0; k < 3; k++) {
-            uint32_t a = t.args[3 * i + k];
+        for (int k = 0; k < ISF_NODE_ARGS; k++) {
+            uint32_t a = t.args[ISF_NODE_ARGS * i + k];
             if (a == ISF_NO_ARG) continue;
             if (user[a] != i) users[a]++; // (an argument used twice by one node counts once)
             user[a] = i;

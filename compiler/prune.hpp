@@ -15,7 +15,7 @@ namespace isf {
 inline bool op_is_choice(Op op) { return op == Op::Min || op == Op::Max || op == Op::Select; }
 
 struct PruneTable {
-    std::vector<uint32_t> args;      // 3 per node, ISF_NO_ARG where the node has fewer
+    std::vector<uint32_t> args;      // ISF_NODE_ARGS per node, ISF_NO_ARG where the node has fewer
     std::vector<isf_choice> choices; // in node order
     std::vector<int32_t> choice_of;  // per node: its index in choices, or -1
     std::vector<uint8_t> prunable;   // per node: some specialisation may leave it uncomputed

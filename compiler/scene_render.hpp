@@ -35,7 +35,8 @@ inline isf_shading shading_of(const Scene& sc) {
 // the renderer's creation.
 inline isf_kernels kernels_c(const Kernels& k, const std::vector<double>& params) {
     return isf_kernels{k.point,      k.raa,      params.data(), int(params.size()), k.value,
-                       k.point_spec, k.raa_spec, k.value_spec,  k.prune_view(), k.raa_batch, k.raa_batch_spec};
+                       k.point_spec, k.raa_spec, k.value_spec,  k.prune_view(), k.raa_batch, k.raa_batch_spec,
+                       k.lod,        k.nparams};
 }
 
 inline isf_bounds bounds_of(const Scene& sc) {
@@ -75,7 +76,7 @@ inline isf_renderer* api_renderer(const Kernels& k, const Graph& g, const std::v
     std::vector<const char*> names;
     for (const ParamInfo& p : g.params) names.push_back(p.name.c_str());
     std::vector<double> v = values;
-    v.resize(names.size() + 1, 0);
+    v.resize(names.size() + 1, 0); // (the renderer adds the level of detail's)
     isf_aot_surface d{};
     d.abi = ISF_AOT_ABI;
     d.nparams = uint32_t(names.size());
@@ -88,6 +89,7 @@ inline isf_renderer* api_renderer(const Kernels& k, const Graph& g, const std::v
     d.param_names = names.data();
     d.param_defaults = v.data();
     d.scene = scene;
+    d.lod = g.lod_params != 0;
     if (k.prune) {
         d.point_spec = reinterpret_cast<const void*>(k.point_spec);
         d.raa_spec = reinterpret_cast<const void*>(k.raa_spec);

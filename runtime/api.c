@@ -31,6 +31,7 @@ struct isf_surface {
     const isf_prune_info *prune;
     isf_raa_batch_fn raa_batch; /* NULL: none */
     isf_raa_batch_spec_fn raa_batch_spec;
+    int lod; /* the kernels read a level of detail's 4 params after the nparams (isf_kernels.lod) */
     int nparams;
     char **names;
     double *values; /* nparams + 1 (a trailing 0: never an empty array) */
@@ -238,9 +239,11 @@ isf_status isf_surface_from_aot(const isf_aot_surface *d, isf_surface **out) {
         if (d->raa_batch_spec) memcpy(&rbs, &d->raa_batch_spec, sizeof rbs);
         isf__surface_set_batch(*out, rb, rbs);
     }
+    isf__surface_set_lod(*out, d->lod != 0);
     return ISF_OK;
 }
 
+void isf__surface_set_lod(isf_surface *s, int lod) { s->lod = lod != 0; }
 void isf__surface_set_batch(isf_surface *s, isf_raa_batch_fn raa_batch, isf_raa_batch_spec_fn raa_batch_spec) {
     s->raa_batch = raa_batch, s->raa_batch_spec = raa_batch_spec;
 }
@@ -372,7 +375,8 @@ isf_status isf_renderer_new(isf_surface *s, const isf_render_options *options, i
     else isf_render_options_default(&o);
     /* the params with a trailing 0, as isfc passes them */
     isf_kernels k = {s->point,      s->raa,      s->values,     s->nparams + 1, s->value,
-                     s->point_spec, s->raa_spec, s->value_spec, s->prune,        s->raa_batch, s->raa_batch_spec};
+                     s->point_spec, s->raa_spec, s->value_spec, s->prune,        s->raa_batch, s->raa_batch_spec,
+                     s->lod,        s->nparams};
     char err[256];
     isf_renderer *r = isf_renderer_create(&view, &sh, &b, &k, &o, err, sizeof err);
     if (!r) return isf__surface_fail(s, ISF_ERROR_ARGUMENT, "cannot render: %s", err);

@@ -748,10 +748,51 @@ void isf_noise_counters_reset(void) {
     atomic_store(&skipped_octaves, 0);
 }
 
-double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]) {
-    double sum = 0, g[3] = {0, 0, 0};
+/* The mean of an octave's term (what a dropped octave adds, per unit of amplitude). */
+static double term_mean(int kind) {
+    return kind == ISF_FRACTAL_TURBULENCE ? ISF_PERLIN_MEAN_ABS : kind == ISF_FRACTAL_RIDGED ? ISF_PERLIN_MEAN_RIDGED : 0.0;
+}
+
+/* The cut of an octave of frequency freq (>= 0, isfc's lowering checks the lacunarity and the gain) at
+ * the footprint F: dropped where freq * F > 1.  freq * F is monotone in F (rounding is monotone), so
+ * over [flo, fhi] the octave is kept everywhere when it is kept at both ends, and dropped everywhere
+ * when it is dropped at both ends.  (A NaN product keeps: the point function keeps where F is NaN, or
+ * where 0 * inf; an end of the range at which the product is NaN is an end where the other test fails.) */
+static inline int lod_dropped(double freq, double F) { return freq * F > 1; }
+static inline int lod_keeps(double freq, double flo, double fhi) { return !lod_dropped(freq, flo) & !lod_dropped(freq, fhi); }
+static inline int lod_drops(double freq, double flo, double fhi) { return lod_dropped(freq, flo) & lod_dropped(freq, fhi); }
+
+void isf_fractal_lod_cut(double flo, double fhi, int octaves, double lacunarity, int *kept, int *dropped) {
+    double freq = 1;
+    int k = 0, d = 0, prefix = 1;
+    for (int i = 0; i < octaves; i++) {
+        prefix &= lod_keeps(freq, flo, fhi);
+        k += prefix;
+        d += lod_drops(freq, flo, fhi);
+        freq *= lacunarity;
+    }
+    *kept = k;
+    *dropped = d;
+}
+int isf__lod_prefix(double flo, double fhi, int octaves, double lacunarity) {
+    double freq = 1;
+    int i = 0;
+    for (; i < octaves && lod_keeps(freq, flo, fhi); i++) freq *= lacunarity;
+    return i;
+}
+
+/* (F = 0: none dropped, isf_fractal's doubles) */
+double isf_fractal_lod(const double p[3], double F, int kind, int octaves, double lacunarity, double gain, int seed,
+                       double grad[3]) {
+    double sum = 0, g[3] = {0, 0, 0}, dropped = 0;
     double amp = 1, freq = 1;
     for (int i = 0; i < octaves; i++) {
+        if (lod_dropped(freq, F)) {
+            dropped += amp;
+            amp *= gain;
+            freq *= lacunarity;
+            continue;
+        }
         double q[3] = {p[0] * freq, p[1] * freq, p[2] * freq}, gi[3];
         double n = isf_perlin(q, seed + i, grad ? gi : NULL);
         double term, dterm = 1;
@@ -776,7 +817,12 @@ double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, 
     }
     if (grad)
         for (int k = 0; k < 3; k++) grad[k] = g[k];
+    if (dropped > 0 && kind != ISF_FRACTAL_FBM) sum += term_mean(kind) * dropped;
     return sum;
+}
+
+double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]) {
+    return isf_fractal_lod(p, 0.0, kind, octaves, lacunarity, gain, seed, grad);
 }
 
 /* The range of one octave's term where nothing better than the global bound is known. */
@@ -788,7 +834,7 @@ static void term_bound(int kind, double *lo, double *hi) {
 }
 
 static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
-                    double lacunarity, double gain, int seed, int skip) {
+                    double lacunarity, double gain, int seed, int skip, double flo, double fhi) {
     isf_raa sum;
     isf_raa_const(&sum, 0.0);
     if (!affine_ok(x) || !affine_ok(y) || !affine_ok(w)) skip = 2; /* everything is a bound */
@@ -797,7 +843,8 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
     double amp = 1, freq = 1;
     int i = 0;
     uint64_t done = 0;
-    for (; i < octaves; i++) {
+    int cap = isf__lod_prefix(flo, fhi, octaves, lacunarity); /* (octaves without a cut) */
+    for (; i < cap; i++) {
         if (skip == 2 || octave_stops(skip, r, freq)) break;
         isf_raa q[3], n, term, weighted, acc;
         for (int k = 0; k < 3; k++) scale_rule(&q[k], &in[k], freq);
@@ -820,9 +867,41 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
         freq *= lacunarity;
         done++;
     }
-    if (i < octaves) isf__fractal_tail(&sum, kind, i, octaves, amp, gain);
+    if (i < octaves) isf__fractal_tail_lod(&sum, kind, i, octaves, amp, freq, lacunarity, gain, flo, fhi);
     isf__count_octaves(done, i < octaves ? (uint64_t)(octaves - i) : 0);
     *z = sum;
+}
+
+void isf__fractal_tail_lod(isf_raa *sum, int kind, int from, int octaves, double amp, double freq, double lacunarity,
+                           double gain, double flo, double fhi) {
+    /* the octaves from `from` on: those dropped over the whole range add their mean, the others (kept
+     * but skipped, or kept somewhere and dropped elsewhere: their term or its mean, within the term's
+     * bound) the bound */
+    double bound = 0, dropped = 0, a = amp, f = freq;
+    for (int j = from; j < octaves; j++) {
+        if (lod_drops(f, flo, fhi)) dropped += a;
+        else bound += a;
+        a *= gain;
+        f *= lacunarity;
+    }
+    if (!(dropped > 0)) { /* (no cut: the tail of the rule without one) */
+        isf__fractal_tail(sum, kind, from, octaves, amp, gain);
+        return;
+    }
+    double lo, hi, m = term_mean(kind), e = 1 + 4 * U * octaves;
+    term_bound(kind, &lo, &hi);
+    isf_raa t, acc;
+    if (bound > 0) {
+        bound = up(bound * e);
+        interval(&t, lo * bound, hi * bound);
+        add_rule(&acc, sum, &t);
+        *sum = acc;
+    }
+    if (m != 0) { /* the point function's m * dropped, with the rounding of its sum of amplitudes */
+        interval(&t, m * dropped / e * (1 - 0x1p-46) - DBL_MIN, up(m * dropped * e));
+        add_rule(&acc, sum, &t);
+        *sum = acc;
+    }
 }
 
 void isf__fractal_tail(isf_raa *sum, int kind, int from, int octaves, double amp, double gain) {
@@ -847,10 +926,18 @@ void isf__count_octaves(uint64_t evaluated, uint64_t skipped) {
 
 void isf_raa_fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
                      double lacunarity, double gain, int seed) {
-    fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, atomic_load_explicit(&skipping, memory_order_relaxed));
+    fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, atomic_load_explicit(&skipping, memory_order_relaxed), 0, 0);
+}
+
+void isf_raa_fractal_lod(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, const isf_raa *f, int kind,
+                         int octaves, double lacunarity, double gain, int seed) {
+    double flo, fhi;
+    isf_raa_range(f, &flo, &fhi);
+    fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, atomic_load_explicit(&skipping, memory_order_relaxed), flo,
+            fhi);
 }
 
 void isf_raa_fractal_all(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int kind, int octaves,
                          double lacunarity, double gain, int seed) {
-    fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, 0);
+    fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, 0, 0, 0);
 }

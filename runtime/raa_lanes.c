@@ -348,11 +348,11 @@ void isf_raa_worley_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int whic
  * (octave skipping: its region's radius; stop[i] is that octave, octaves while it has not stopped); a
  * lane where a lane form does not hold is computed by the rule alone (isf_raa_fractal), so every lane
  * gets the rule's doubles. */
-ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int plain, int octaves,
-                              double lacunarity, double gain, int seed, int skip) {
+ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLANES(f), int kind, int plain,
+                              int octaves, double lacunarity, double gain, int seed, int skip) {
     unsigned char ok[ISF_LANES];
     int stop[ISF_LANES];
-    double rin[ISF_LANES];
+    double rin[ISF_LANES], flo[ISF_LANES], fhi[ISF_LANES];
     isf_raa_lanes sum, q[3];
     double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES];
     for (int i = 0; i < n; i++) {
@@ -361,6 +361,11 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         ok[i] = (unsigned char)(affine_ok(&a) & affine_ok(&b) & affine_ok(&c));
         rin[i] = region_radius(in);
         stop[i] = octaves;
+        if (f) { /* a level of detail: the lane's octaves end at the first its footprints may drop */
+            isf_raa fi = get(f, i);
+            isf_raa_range(&fi, &flo[i], &fhi[i]);
+            stop[i] = isf__lod_prefix(flo[i], fhi[i], octaves, lacunarity);
+        }
         set_exact(&s, 0.0); /* (isf_raa_const of 0) */
         put(&sum, i, &s);
     }
@@ -451,13 +456,19 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         isf_raa r;
         if (!ok[i]) {
             isf_raa a = get(x, i), b = get(y, i), c = get(w, i);
-            isf_raa_fractal(&r, &a, &b, &c, kind, octaves, lacunarity, gain, seed); /* (counts itself) */
+            if (f) {
+                isf_raa fi = get(f, i);
+                isf_raa_fractal_lod(&r, &a, &b, &c, &fi, kind, octaves, lacunarity, gain, seed); /* (counts itself) */
+            } else {
+                isf_raa_fractal(&r, &a, &b, &c, kind, octaves, lacunarity, gain, seed);
+            }
         } else {
             r = get(&sum, i);
             if (stop[i] < octaves) {
-                double amp_i = 1;
-                for (int o = 0; o < stop[i]; o++) amp_i *= gain;
-                isf__fractal_tail(&r, kind, stop[i], octaves, amp_i, gain);
+                double amp_i = 1, freq_i = 1;
+                for (int o = 0; o < stop[i]; o++) amp_i *= gain, freq_i *= lacunarity;
+                if (f) isf__fractal_tail_lod(&r, kind, stop[i], octaves, amp_i, freq_i, lacunarity, gain, flo[i], fhi[i]);
+                else isf__fractal_tail(&r, kind, stop[i], octaves, amp_i, gain);
                 skipped += (uint64_t)(octaves - stop[i]);
             }
             done += (uint64_t)stop[i];
@@ -467,36 +478,52 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
     isf__count_octaves(done, skipped);
 }
 /* (each kind its own loop: the term of the others is not computed) */
-ALWAYS void fractal_lanes_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity,
-                               double gain, int seed, int skip) {
+/* (f: the footprints of a level of detail, or NULL) */
+ALWAYS void fractal_lanes_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLANES(f), int kind, int octaves,
+                               double lacunarity, double gain, int seed, int skip) {
     int plain = 1;
     for (int i = 0; i < n; i++) plain &= neutral_lane(x, i) & neutral_lane(y, i) & neutral_lane(w, i);
     if (kind == ISF_FRACTAL_TURBULENCE)
-        fractal_kind_loop(n, z, x, y, w, ISF_FRACTAL_TURBULENCE, 0, octaves, lacunarity, gain, seed, skip);
+        fractal_kind_loop(n, z, x, y, w, f, ISF_FRACTAL_TURBULENCE, 0, octaves, lacunarity, gain, seed, skip);
     else if (kind == ISF_FRACTAL_RIDGED)
-        fractal_kind_loop(n, z, x, y, w, ISF_FRACTAL_RIDGED, 0, octaves, lacunarity, gain, seed, skip);
+        fractal_kind_loop(n, z, x, y, w, f, ISF_FRACTAL_RIDGED, 0, octaves, lacunarity, gain, seed, skip);
     else if (plain)
-        fractal_kind_loop(n, z, x, y, w, ISF_FRACTAL_FBM, 1, octaves, lacunarity, gain, seed, skip);
+        fractal_kind_loop(n, z, x, y, w, f, ISF_FRACTAL_FBM, 1, octaves, lacunarity, gain, seed, skip);
     else
-        fractal_kind_loop(n, z, x, y, w, ISF_FRACTAL_FBM, 0, octaves, lacunarity, gain, seed, skip);
+        fractal_kind_loop(n, z, x, y, w, f, ISF_FRACTAL_FBM, 0, octaves, lacunarity, gain, seed, skip);
 }
-static void isf_raa_fractal_lanes_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves,
+static void isf_raa_fractal_lanes_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLANES(f), int kind, int octaves,
                                     double lacunarity, double gain, int seed, int skip);
 DISPATCH(void, fractal_lanes,
-         (int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity, double gain,
-          int seed, int skip),
-         (n, z, x, y, w, kind, octaves, lacunarity, gain, seed, skip))
+         (int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLANES(f), int kind, int octaves, double lacunarity,
+          double gain, int seed, int skip),
+         (n, z, x, y, w, f, kind, octaves, lacunarity, gain, seed, skip))
 
 void isf_raa_fractal_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity,
                        double gain, int seed) {
     int known = kind == ISF_FRACTAL_FBM || kind == ISF_FRACTAL_TURBULENCE || kind == ISF_FRACTAL_RIDGED;
     if (known && octaves >= 1) {
-        isf_raa_fractal_lanes_n(n, z, x, y, w, kind, octaves, lacunarity, gain, seed, isf__octave_skipping());
+        isf_raa_fractal_lanes_n(n, z, x, y, w, NULL, kind, octaves, lacunarity, gain, seed, isf__octave_skipping());
         return;
     }
     for (int i = 0; i < n; i++) {
         isf_raa a = get(x, i), b = get(y, i), c = get(w, i), r;
         isf_raa_fractal(&r, &a, &b, &c, kind, octaves, lacunarity, gain, seed);
+        put(z, i, &r);
+    }
+}
+/* Under a level of detail: each lane's octaves end at the first its footprints (lane i of f) may drop,
+ * the tail as isf_raa_fractal_lod has it. */
+void isf_raa_fractal_lod_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLANES(f), int kind, int octaves,
+                           double lacunarity, double gain, int seed) {
+    int known = kind == ISF_FRACTAL_FBM || kind == ISF_FRACTAL_TURBULENCE || kind == ISF_FRACTAL_RIDGED;
+    if (known && octaves >= 1) {
+        isf_raa_fractal_lanes_n(n, z, x, y, w, f, kind, octaves, lacunarity, gain, seed, isf__octave_skipping());
+        return;
+    }
+    for (int i = 0; i < n; i++) {
+        isf_raa a = get(x, i), b = get(y, i), c = get(w, i), fi = get(f, i), r;
+        isf_raa_fractal_lod(&r, &a, &b, &c, &fi, kind, octaves, lacunarity, gain, seed);
         put(z, i, &r);
     }
 }

@@ -157,7 +157,11 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         long n = sysconf(_SC_NPROCESSORS_ONLN);
         o.threads = n < 1 ? 1 : n > MAX_THREADS ? MAX_THREADS : (int)n;
     }
-    if (surface->nparams < 0 || (surface->nparams > 0 && !surface->params)) {
+    if (!(o.lod >= 0) || !isfinite(o.lod)) {
+        snprintf(err, errlen, "invalid level of detail %g (0 for none, or a positive number of pixel footprints)", o.lod);
+        return NULL;
+    }
+    if (surface->nparams < 0 || (surface->nparams > 0 && !surface->params) || (surface->lod && surface->lod_index < 0)) {
         snprintf(err, errlen, "invalid params");
         return NULL;
     }
@@ -225,7 +229,9 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
             return NULL;
         }
     }
-    r->params = calloc((size_t)surface->nparams + 1, sizeof(double));
+    size_t np = (size_t)surface->nparams;
+    if (surface->lod && (size_t)surface->lod_index + 4 > np) np = (size_t)surface->lod_index + 4;
+    r->params = calloc(np + 1, sizeof(double));
     size_t npix = (size_t)r->cam.width * r->cam.height;
     r->pix = calloc(npix, sizeof *r->pix);
     if (o.method == ISF_METHOD_REFERENCE && o.samples > 1) r->ss_rgb = malloc(3 * npix * sizeof(float));
@@ -236,6 +242,13 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     }
     if (surface->nparams) memcpy(r->params, surface->params, surface->nparams * sizeof(double));
     r->pu_len = norm3(r->cam.pu);
+    if (surface->lod) {
+        /* g . p - c = lod pixel footprints at p's depth (t = forward . (p - eye); a pixel at depth t is
+         * t * pu_len wide); all 0 without a level of detail: the exact surface */
+        double *g = r->params + surface->lod_index, k = o.lod * r->pu_len;
+        for (int i = 0; i < 3; i++) g[i] = k * r->cam.forward[i];
+        g[3] = g[0] * r->cam.o[0] + g[1] * r->cam.o[1] + g[2] * r->cam.o[2];
+    }
     double ll = norm3(shading->light_dir);
     for (int i = 0; i < 3; i++) r->light[i] = ll > 0 ? shading->light_dir[i] / ll : -r->cam.forward[i];
     r->max_queue = o.max_queue ? o.max_queue : 8 * npix + 4096;
@@ -279,6 +292,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     /* the tests of the planes are not the renderer's */
     r->w[0].c.raa_evals = r->w[0].c.cells_discarded = r->w[0].c.live_nodes = 0;
     r->st.threads = r->nworkers;
+    r->st.lod = surface->lod ? o.lod : 0;
     return r;
 }
 

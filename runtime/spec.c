@@ -61,8 +61,8 @@ uint32_t isf_prune_live(const isf_prune_info *info, uint8_t *choice, uint8_t *li
             SET(choice[j] == ISF_CHOICE_LEFT ? info->choices[j].left : info->choices[j].right);
             continue;
         }
-        const uint32_t *a = info->args + 3 * (size_t)i;
-        for (int k = 0; k < 3; k++)
+        const uint32_t *a = info->args + ISF_NODE_ARGS * (size_t)i;
+        for (int k = 0; k < ISF_NODE_ARGS; k++)
             if (a[k] != ISF_NO_ARG) SET(a[k]);
     }
 #undef LIVE
@@ -147,7 +147,7 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     if (!s) return NULL;
     s->info = *info;
     s->max_bytes = max_bytes ? max_bytes : DEFAULT_MAX_BYTES;
-    s->args = malloc(3 * (size_t)info->nodes * sizeof *s->args);
+    s->args = malloc(ISF_NODE_ARGS * (size_t)info->nodes * sizeof *s->args);
     s->choices = malloc(info->nchoices * sizeof *s->choices);
     s->merged = calloc(info->nchoices, 1);
     s->live = malloc(((size_t)info->nodes + 7) / 8);
@@ -160,7 +160,7 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
         isf_specs_destroy(s);
         return NULL;
     }
-    memcpy(s->args, info->args, 3 * (size_t)info->nodes * sizeof *s->args);
+    memcpy(s->args, info->args, ISF_NODE_ARGS * (size_t)info->nodes * sizeof *s->args);
     memcpy(s->choices, info->choices, info->nchoices * sizeof *s->choices);
     if (info->nsegments) memcpy(s->seg_guard, info->segment_guard, info->nsegments * sizeof *s->seg_guard);
     s->info.args = s->args;

@@ -83,10 +83,7 @@ inline std::string source_path(const std::string& rel) { return std::string(ISF_
 
 // The default param values of a graph.
 inline std::vector<double> default_params(const Graph& g) {
-    std::vector<double> v;
-    for (const auto& p : g.params) v.push_back(p.value);
-    v.push_back(0); // never an empty array
-    return v;
+    return g.kernel_param_array(); // (the level of detail's 0, then a 0: never an empty array)
 }
 
 // The property tests' multiplier of their case counts: ISF_PROPERTY_SCALE=<n> (default 1).

@@ -52,7 +52,7 @@ static const OptionSpec kOptions[] = {
     {"--json", "a JSON file"},    {"--max-nodes", "a number of operations"}, {"--compile-time-limit", "seconds"},
     {"--max-queue-mb", "a number of MiB"}, {"--preview-file", "an image path"}, {"--terminal", nullptr},
     {"--refresh", "milliseconds"}, {"--window", nullptr}, {"--no-preview", nullptr}, {"--max-snapshots", "a number of files"},    {"--refine-leaves", "0, 1 or 2"}, {"--color", nullptr},   {"--no-color", nullptr}, {"--no-prune", nullptr}, {"--no-batch", nullptr},
-    {"--threads", "a number of threads"},
+    {"--threads", "a number of threads"}, {"--lod", "a number of pixel footprints"},
     {"--name", "a C identifier"}, {"--cpu", "generic or host"},
 };
 
@@ -209,7 +209,7 @@ bool param_values(const Graph& g, const Args& a, std::vector<double>& v) {
             return false;
         }
     }
-    v.push_back(0); // never an empty array
+    v = g.kernel_param_array(std::move(v)); // (the level of detail's, and a 0: never an empty array)
     return true;
 }
 

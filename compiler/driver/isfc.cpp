@@ -35,13 +35,13 @@ commands:
   compare TEST.exr REF.exr [--json FILE]
                                     the error of a render against a reference (image sets written by
                                     render --aov all=FILE.exr): coverage, depth and shading error
-  repl [FILE.isf] [--window | --terminal | --preview-file OUT.png | --no-preview] [--refresh MS]
+  repl [FILE.isf] [--window | --terminal | --preview-file OUT.png | --no-preview] [--refresh MS] [--lod E]
                                     an interactive session: type definitions (each replaces the one of
                                     the same name) and commands (:help); the surface is recompiled and
                                     the live preview (a window when there is a display, else the top
                                     of the terminal) restarts after every change; errors keep the last
                                     good surface; :save writes the session as a file
-  preview FILE.isf [--window] [--preview-file OUT.png] [--terminal] [--refresh MS]
+  preview FILE.isf [--window] [--preview-file OUT.png] [--terminal] [--refresh MS] [--lod E]
                                     a live view while you edit FILE in your own editor: it renders
                                     progressively, shows the estimate every MS ms (default 200) in a
                                     window (a drag orbits, the wheel zooms, keys 1-4 pick the buffer)
@@ -92,6 +92,10 @@ render options:
                           rays; to compare: the image and the counters are the same)
   --threads N             refine on N threads (1 to 64; default: one a core); the finished image
                           is the same for any N
+  --lod E                 a level of detail: drop the octaves of fractal noise (fbm, turbulence,
+                          ridged) whose wavelength is below E pixel footprints at the point's depth,
+                          for their mean (default 0: off, the exact surface; also for preview and
+                          repl); the surface moves by at most the dropped amplitude over |grad f|
   -q, --quiet             no progress bar (there is none when stderr is not a terminal)
 
 compile limits (every command that compiles a surface):

@@ -152,6 +152,7 @@ bool LiveView::start(std::shared_ptr<Compiled> c, const Scene& scene, const std:
     // through the C API, as an embedding program renders (scene_render.hpp)
     isf_render_options ro;
     isf_render_options_default(&ro);
+    ro.lod = lod_;
     isf_renderer* r = api_renderer(c->k, c->fr->graph, params, scene_c(scene), &ro, err);
     if (!r) return false;
     stop();

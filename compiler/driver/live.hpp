@@ -87,6 +87,9 @@ class LiveView {
     // Shows the frames in this window from now on (null: in none).
     void set_window(Window* w);
     bool running() const { return r_ != nullptr; }
+    // The level of detail of the renders started from now on (isf_render_options.lod; 0: none).
+    void set_lod(double lod) { lod_ = lod; }
+    double lod() const { return lod_; }
     // The statistics of the current render (zeros before the first start).
     isf_stats stats();
     // Milliseconds from the start() call to its first frame.
@@ -102,6 +105,7 @@ class LiveView {
 
     LiveOutputs out_;
     double refresh_ms_;
+    double lod_ = 0;
     std::shared_ptr<Compiled> c_;
     isf_renderer* r_ = nullptr;
     isf_refiner* refiner_ = nullptr;

@@ -77,7 +77,8 @@ bool same_camera(const Scene& a, const Scene& b) {
 } // namespace
 
 int cmd_preview(const Args& a) {
-    a.only({"--preview-file", "--terminal", "--window", "--width", "--height", "--refresh", "--param", "-q", "--quiet"});
+    a.only({"--preview-file", "--terminal", "--window", "--width", "--height", "--refresh", "--param", "-q", "--quiet",
+            "--lod"});
     if (a.positional.size() != 1) usage_error("'preview' takes one FILE.isf");
     const std::string input = a.positional[0];
     const std::string out = a.value("--preview-file");
@@ -163,6 +164,7 @@ int cmd_preview(const Args& a) {
             std::fprintf(stderr, "isfc: preview: done (%llu iterations, %.2f s)\n", (unsigned long long)st.iterations, st.seconds);
         };
     LiveView live(lo, refresh_ms);
+    live.set_lod(a.number("--lod", 0, 0, 1e6));
     Scene file_scene, view_scene; // the camera of the file, and the one shown (moved in the window)
     unsigned reloads = 0;
     int rc = 0;

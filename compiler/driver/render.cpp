@@ -123,6 +123,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"spec_bytes\": " + u(s.spec_bytes) + ",\n";
     j += "  \"specs_refused\": " + u(s.specs_refused) + ",\n";
     j += "  \"threads\": " + u(uint64_t(s.threads)) + ",\n";
+    j += "  \"lod\": " + json_number(s.lod) + ",\n";
     j += "  \"steals\": " + u(s.steals) + ",\n";
     j += "  \"cells_stolen\": " + u(s.cells_stolen) + ",\n";
     j += "  \"t_near\": " + json_number(s.t_near) + ",\n";
@@ -141,7 +142,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
 int cmd_render(const Args& a) {
     a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
             "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet",
-            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune", "--no-batch", "--threads"});
+            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune", "--no-batch", "--threads", "--lod"});
     if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
     if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
     const std::string input = a.positional[0];
@@ -163,6 +164,7 @@ int cmd_render(const Args& a) {
     double time_limit = a.number("--time-limit", 0, 0, 1e9);
     double leaf_depth = a.number("--leaf-depth", 1.0, 0, 1e6);
     double ray_tolerance = a.number("--ray-tolerance", 1.0 / 16, 1e-6, 1e6);
+    double lod = a.number("--lod", 0, 0, 1e6);
     uint64_t refine_leaves = a.count("--refine-leaves", 2, 2);
     uint64_t variance_every = a.count("--variance-every", 0, UINT64_MAX / 2);
     uint64_t queue_mb = a.count("--max-queue-mb", ISF_DEFAULT_QUEUE_BYTES >> 20, uint64_t(1) << 24);
@@ -285,6 +287,7 @@ int cmd_render(const Args& a) {
     ro.variance_every = variance_every;
     ro.max_queue_bytes = queue_mb << 20;
     ro.no_prune = a.has("--no-prune");
+    ro.lod = lod;
     ro.no_batch = a.has("--no-batch");
     ro.threads = int(threads);
     if (a.has("--max-queue-mb")) ro.max_queue = UINT64_MAX; // the bytes alone bound it

@@ -71,6 +71,8 @@ Commands:
   :size W H                  the image size
   :show shade|depth|normal|variance   the buffer the preview shows
   :stats                     compile time and render statistics
+  :lod [E]                   show or set the level of detail: drop the octaves of fractal noise finer
+                             than E pixel footprints (0: off, the exact surface)
   :quit                      leave (also Ctrl-D)
 )";
 
@@ -119,6 +121,7 @@ struct Repl {
     std::shared_ptr<Compiled> c;      // compiled from it (null: no surface yet)
     Scene scene;                      // its scene, with the :camera and :size changes
     std::vector<double> params;       // its params' values, with the :param changes
+    double lod = 0;                   // the level of detail (--lod, :lod) of the preview and :render
     std::mutex mu;                    // the state above, shared with the window's thread
     bool color = false;
 
@@ -392,6 +395,27 @@ struct Repl {
         say("size %dx%d%s\n", scene.width, scene.height, live && c ? (", first frame " + std::to_string(int(live->first_frame_ms())) + " ms later").c_str() : "");
     }
 
+    void cmd_lod(const std::vector<std::string>& w) {
+        double e;
+        if (w.size() == 1) return say("lod %g%s\n", lod, lod > 0 ? " pixel footprints" : " (off: the exact surface)");
+        if (w.size() != 2 || !parse_double(w[1], e) || !(e >= 0 && e <= 1e6))
+            return complain("isfc: repl: usage: :lod E (drop octaves finer than E pixel footprints, 0 to 1e6; 0: off)\n");
+        std::lock_guard<std::mutex> lock(mu);
+        double old = lod;
+        lod = e;
+        if (live) {
+            live->set_lod(e);
+            std::string err;
+            if (c && !restart(err)) {
+                lod = old;
+                live->set_lod(old);
+                restart(err);
+                return complain("isfc: error: cannot render with lod " + w[1] + ": " + err + "\n");
+            }
+        }
+        say("lod %g\n", lod);
+    }
+
     void cmd_render(const std::vector<std::string>& w) {
         uint64_t W = 0, H = 0;
         if ((w.size() != 2 && w.size() != 4) ||
@@ -411,6 +435,7 @@ struct Repl {
         // the options and steps of 'isfc render FILE -o OUT', so that the image is the same
         isf_render_options ro;
         isf_render_options_default(&ro);
+        ro.lod = lod;
         std::string err;
         isf_renderer* r = api_renderer(cc->k, cc->fr->graph, pv, scene_c(s, int(W), int(H)), &ro, err);
         if (!r) return complain("isfc: error: cannot render: " + err + "\n");
@@ -488,6 +513,7 @@ struct Repl {
         else if (k == ":camera") cmd_camera(w);
         else if (k == ":size") cmd_size(w);
         else if (k == ":stats") cmd_stats();
+        else if (k == ":lod") cmd_lod(w);
         else if (k == ":show") {
             Aov v;
             if (w.size() != 2 || !parse_aov(w[1], v)) complain("isfc: repl: usage: :show shade|depth|normal|variance\n");
@@ -649,7 +675,7 @@ struct Input {
 
 int cmd_repl(const Args& a) {
     a.only({"--preview-file", "--terminal", "--window", "--no-preview", "--refresh", "-q", "--quiet", "--max-nodes",
-            "--compile-time-limit"});
+            "--compile-time-limit", "--lod"});
     if (a.positional.size() > 1) usage_error("'repl' takes at most one FILE.isf to start from");
     std::string out = a.value("--preview-file");
     bool no_preview = a.has("--no-preview"), terminal = a.has("--terminal"), want_window = a.has("--window");
@@ -717,6 +743,8 @@ int cmd_repl(const Args& a) {
 
     Repl repl(a, *jit);
     repl.live = live.get();
+    repl.lod = a.number("--lod", 0, 0, 1e6);
+    if (live) live->set_lod(repl.lod);
     repl.color = a.color;
 
     struct sigaction sa {}, old_int {}, old_term {};

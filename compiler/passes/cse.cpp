@@ -33,6 +33,7 @@ struct NodeHash {
         h ^= (uint64_t(n.a) * 0xBF58476D1CE4E5B9ull) + (h << 6) + (h >> 2);
         h ^= (uint64_t(n.b) * 0x94D049BB133111EBull) + (h << 6) + (h >> 2);
         h ^= (uint64_t(n.c) * 0xD6E8FEB86659FD93ull) + (h << 6) + (h >> 2);
+        h ^= (uint64_t(n.d) * 0x9E3779B97F4A7C15ull) + (h << 6) + (h >> 2);
         h ^= bits + (h << 6) + (h >> 2);
         std::memcpy(&bits, &n.value2, sizeof bits);
         h ^= bits + (uint64_t(n.kind) << 8 | n.count) + (h << 6) + (h >> 2);

@@ -19,8 +19,9 @@ Graph fold_constants(const Graph& g) {
         bool all_const = ar > 0;
         for (int k = 0; k < ar; k++) all_const &= is_const(arg(n, k));
         if (all_const) {
-            double a = rb.out(n.a).value, b = ar > 1 ? rb.out(n.b).value : 0, c = ar > 2 ? rb.out(n.c).value : 0;
-            double v = fold_op(n, a, b, c);
+            double a = rb.out(n.a).value, b = ar > 1 ? rb.out(n.b).value : 0, c = ar > 2 ? rb.out(n.c).value : 0,
+                   d = ar > 3 ? rb.out(n.d).value : 0;
+            double v = fold_op(n, a, b, c, d);
             rb.map[i] = rb.add({op_is_bool(n.op) ? Op::BConst : Op::Const, 0, 0, 0, 0, v});
             continue;
         }

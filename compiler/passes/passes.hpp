@@ -21,6 +21,11 @@ Graph eliminate_common_subexpressions(const Graph& g);
 // Removes every node that no output reaches; keeps the order.  (dce.cpp)
 Graph eliminate_dead_code(const Graph& g);
 
+// The level of detail's inputs: every fractal sum whose coordinates are affine in p becomes a
+// FractalLod with its footprint, from four params after the surface's own (Graph::lod_params; 0 by
+// default: the same doubles).  (lod.cpp)
+Graph add_level_of_detail(const Graph& g);
+
 // Rebuilds chains of min (or max) whose inner links have no other use as balanced trees over the same
 // operands in the same order (exact, NaN and signed zero included).  (balance.cpp)
 Graph balance_minmax(const Graph& g);

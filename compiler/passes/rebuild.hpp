@@ -12,6 +12,7 @@ struct Rebuilder {
     explicit Rebuilder(const Graph& g) : src(g), map(g.size(), 0) {
         dst.params = g.params;
         dst.output_names = g.output_names;
+        dst.lod_params = g.lod_params;
     }
     // n with its arguments translated to new ids
     Node translated(const Node& n) const {
@@ -20,6 +21,7 @@ struct Rebuilder {
         if (ar > 0) t.a = map[n.a];
         if (ar > 1) t.b = map[n.b];
         if (ar > 2) t.c = map[n.c];
+        if (ar > 3) t.d = map[n.d];
         return t;
     }
     uint32_t add(const Node& n) { return dst.add(n); }

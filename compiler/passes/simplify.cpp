@@ -123,7 +123,8 @@ class Simplifier {
         case Op::Perlin:
         case Op::Sparse:
         case Op::Worley:
-        case Op::Fractal: break;
+        case Op::Fractal:
+        case Op::FractalLod: break;
         }
         return add(n);
     }

@@ -176,6 +176,12 @@ ALWAYS_INLINE int octave_stops(int skip, double r, double freq) {
  * (amp: octave from's amplitude) added to *sum as an interval; whether octave skipping is on; the
  * counters of octaves evaluated and skipped. */
 void isf__fractal_tail(isf_raa *sum, int kind, int from, int octaves, double amp, double gain);
+/* Under a level of detail (isf_raa_fractal_lod): the octaves before the first that the footprints
+ * [flo, fhi] may drop, and the tail from `from` on (amp and freq: octave from's), which is
+ * isf__fractal_tail's where the range drops none. */
+int isf__lod_prefix(double flo, double fhi, int octaves, double lacunarity);
+void isf__fractal_tail_lod(isf_raa *sum, int kind, int from, int octaves, double amp, double freq, double lacunarity,
+                           double gain, double flo, double fhi);
 int isf__octave_skipping(void);
 void isf__count_octaves(uint64_t evaluated, uint64_t skipped);
 

@@ -59,7 +59,7 @@ Symbols symbols(const std::string& obj) {
 // calls for itself.
 bool allowed_undefined(const std::string& name) {
     static const std::set<std::string> kLibm = {"sin", "cos", "exp", "log", "pow", "floor", "sqrt", "fabs", "fmin", "fmax"};
-    static const std::set<std::string> kOther = {"isf_perlin", "isf_sparse", "isf_worley", "isf_fractal", "memcpy", "memset"};
+    static const std::set<std::string> kOther = {"isf_perlin", "isf_sparse", "isf_worley", "isf_fractal", "isf_fractal_lod", "memcpy", "memset"};
     return name.rfind("isf_raa_", 0) == 0 || kLibm.count(name) || kOther.count(name);
 }
 
@@ -203,7 +203,7 @@ TEST_CASE("isfc compile writes the kernels and the descriptor as a PIC object", 
     std::string orbit = isf::test::source_path("examples/planet/orbit.isf");
     REQUIRE(isfc({"compile", orbit, "-o", d + "/orbit.o"}).status == 0);
     check_object(d + "/orbit.o", "orbit");
-    CHECK(symbols(d + "/orbit.o").undefined.count("isf_fractal"));
+    CHECK(symbols(d + "/orbit.o").undefined.count("isf_fractal_lod")); // (its fbm takes a level of detail)
 
     // names made from file names
     std::string dashed = write_file("my-shape.v2.isf", isf::test::read_text(kSphere));

@@ -195,6 +195,9 @@ TEST_CASE("isfc render: wrong command lines exit with 2", "[cli][render]") {
     check_usage_error(isfc({"render", kSphere, "-o", out, "--threads", "0"}), "'--threads' is 1 to 64");
     check_usage_error(isfc({"render", kSphere, "-o", out, "--threads", "65"}), "'--threads' needs a whole number from 0 to 64");
     check_usage_error(isfc({"render", kSphere, "-o", out, "--threads", "two"}), "'--threads' needs a whole number");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--lod", "-1"}), "'--lod' needs a number from 0 to");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--lod", "nan"}), "'--lod' needs a number from 0 to");
+    check_usage_error(isfc({"render", kSphere, "-o", out, "--lod"}), "option '--lod' needs a number of pixel footprints");
     CHECK(listing(d).empty()); // nothing written
 }
 
@@ -217,6 +220,29 @@ TEST_CASE("isfc render --threads: the same image on any number of threads, said 
     Run r = isfc({"render", kSphere, "-o", d + "/all.pfm", "--stats", d + "/all.json", "--width", "64", "--height", "48", "-q"});
     REQUIRE(r.status == 0);
     CHECK(std::stoi(json_value(isf::test::read_text(d + "/all.json"), "threads")) >= 1);
+}
+
+TEST_CASE("isfc render --lod: octaves dropped where the scene has them, said in the statistics", "[cli][render][lod]") {
+    std::string d = fresh_dir("lod");
+    const std::string fbm = isf::test::source_path("bench/scenes/fbm8.isf");
+    auto run = [&](const std::string& file, const std::string& name, std::vector<std::string> extra) {
+        std::vector<std::string> args{"render", file, "-o", d + "/" + name + ".pfm", "--stats", d + "/" + name + ".json",
+                                      "--width", "80", "--height", "60", "-q"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        Run r = isfc_in(args);
+        INFO(name << ": " << r.err);
+        REQUIRE(r.status == 0);
+        return read_pfm(d + "/" + name + ".pfm");
+    };
+    Pfm exact = run(fbm, "exact", {}), zero = run(fbm, "zero", {"--lod", "0"}), one = run(fbm, "one", {"--lod", "1"});
+    CHECK(exact.px == zero.px);
+    CHECK(exact.px != one.px);
+    CHECK(std::stod(json_value(isf::test::read_text(d + "/one.json"), "lod")) == 1);
+    CHECK(std::stod(json_value(isf::test::read_text(d + "/exact.json"), "lod")) == 0);
+    // the sphere has no octaves: the same image, and no level of detail in the statistics
+    Pfm s0 = run(kSphere, "s0", {}), s1 = run(kSphere, "s1", {"--lod", "1"});
+    CHECK(s0.px == s1.px);
+    CHECK(std::stod(json_value(isf::test::read_text(d + "/s1.json"), "lod")) == 0);
 }
 
 TEST_CASE("isfc render: bad paths and sizes fail cleanly, write nothing, never overwrite the input", "[cli][render]") {

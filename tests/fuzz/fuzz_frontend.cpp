@@ -55,9 +55,7 @@ extern "C" int ISF_FUZZ_ENTRY(const uint8_t* data, size_t size) {
         d.raa(cell);
     } else {
         Interpreter interp(g);
-        std::vector<double> params;
-        for (const auto& p : g.params) params.push_back(p.value);
-        params.push_back(0);
+        std::vector<double> params = g.kernel_param_array();
         for (const auto& p : pts) (void)interp.point(p, params.data());
         (void)interp.raa(cell, params.data());
     }

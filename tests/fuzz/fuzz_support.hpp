@@ -100,8 +100,7 @@ struct CpuDiff {
     std::vector<double> params;
 
     CpuDiff(const Graph& graph, Jit::Cpu c) : g(graph), cpu(c), interp(graph) {
-        for (const auto& p : g.params) params.push_back(p.value);
-        params.push_back(0); // never an empty array
+        params = g.kernel_param_array(); // (the level of detail's 0, and a 0: never an empty array)
         std::string err;
         if (!jit(cpu).compile(g, k, err)) {
             std::fprintf(stderr, "JIT failed: %s\ngraph:\n%s", err.c_str(), print_graph(g).c_str());

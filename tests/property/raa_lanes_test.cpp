@@ -286,8 +286,26 @@ isf_raa region_coordinate(Gen& g, bool plain) {
     return x;
 }
 
-void check_fractal_batches(int isa) {
-    Gen g(0xf8a + uint64_t(isa));
+// A level of detail's footprint (isf_raa_fractal_lod): none (0), one that keeps every octave, one that
+// drops some everywhere, a range across a cut, one that drops them all, or any value.
+isf_raa footprint(Gen& g) {
+    isf_raa f;
+    switch (g.pick(6)) {
+    case 0: isf_raa_const(&f, 0.0); return f;
+    case 1: isf_raa_const(&f, g.uni(0, 1e-6)); return f;
+    case 2: isf_raa_const(&f, std::ldexp(1.0, -g.pick(10))); return f;
+    case 3: {
+        double c = std::ldexp(g.uni(1, 2), -g.pick(8));
+        isf_raa_make(&f, c, 0.3 * c, 0, 0.2 * c, 0.05 * c);
+        return f;
+    }
+    case 4: isf_raa_const(&f, 3.0); return f;
+    default: return g.value();
+    }
+}
+
+void check_fractal_batches(int isa, bool lod = false) {
+    Gen g(0xf8a + uint64_t(isa) + (lod ? 77 : 0));
     const int kinds[3] = {ISF_FRACTAL_FBM, ISF_FRACTAL_TURBULENCE, ISF_FRACTAL_RIDGED};
     for (int skip = 0; skip <= 1; skip++) {
         isf_noise_set_octave_skipping(skip);
@@ -295,29 +313,39 @@ void check_fractal_batches(int isa) {
             int kind = kinds[round % 3 == 2 ? g.pick(3) : 0], octaves = 1 + g.pick(12), seed = g.pick(100);
             double lac = round % 4 == 3 ? 1.93 : 2.0, gain = round % 4 == 3 ? 0.61 : 0.5;
             for (int n : {1, 5, ISF_LANES}) {
-                std::vector<isf_raa> in[3];
+                std::vector<isf_raa> in[3], f;
                 // one round in four, every coordinate plain (neutral; the batch's own path for fbm); else one in
                 // ten of any kind
                 bool plain = round % 4 == 1;
                 for (int i = 0; i < n; i++)
                     for (int k = 0; k < 3; k++)
                         in[k].push_back(!plain && g.pick(10) == 0 ? g.value() : region_coordinate(g, plain));
-                isf_raa_lanes b[3], z;
+                for (int i = 0; i < n; i++) f.push_back(footprint(g));
+                isf_raa_lanes b[3], z, bf;
                 for (int k = 0; k < 3; k++) {
                     canary(b[k], 0);
                     fill(b[k], in[k]);
                 }
+                canary(bf, 0);
+                fill(bf, f);
                 canary(z, 0);
                 uint64_t e0, s0, e1, s1, e2, s2;
                 isf_noise_counters(&e0, &s0);
-                isf_raa_fractal_n(n, &z, &b[0], &b[1], &b[2], kind, octaves, lac, gain, seed);
+                if (lod) isf_raa_fractal_lod_n(n, &z, &b[0], &b[1], &b[2], &bf, kind, octaves, lac, gain, seed);
+                else isf_raa_fractal_n(n, &z, &b[0], &b[1], &b[2], kind, octaves, lac, gain, seed);
                 isf_noise_counters(&e1, &s1);
                 INFO("kind " << kind << ", " << octaves << " octaves, skipping " << skip << ", batch of " << n
-                             << ", isa " << isa);
+                             << ", isa " << isa << (lod ? ", a level of detail" : ""));
                 for (int i = 0; i < n; i++) {
                     isf_raa want, got;
-                    isf_raa_fractal(&want, &in[0][size_t(i)], &in[1][size_t(i)], &in[2][size_t(i)], kind, octaves, lac,
-                                    gain, seed);
+                    if (lod) {
+                        INFO("footprint " << text(f[size_t(i)]));
+                        isf_raa_fractal_lod(&want, &in[0][size_t(i)], &in[1][size_t(i)], &in[2][size_t(i)], &f[size_t(i)],
+                                            kind, octaves, lac, gain, seed);
+                    } else {
+                        isf_raa_fractal(&want, &in[0][size_t(i)], &in[1][size_t(i)], &in[2][size_t(i)], kind, octaves, lac,
+                                        gain, seed);
+                    }
                     isf_raa_lane_get(&z, i, &got);
                     require_same_lane(i, want, got, in);
                 }
@@ -338,6 +366,16 @@ TEST_CASE("rAA batches: fractal sums, every lane the rule alone, both ISAs", "[p
     check_fractal_batches(ISF_LANES_BASELINE);
     if (isf_raa_lanes_use(ISF_LANES_AVX2) == ISF_LANES_AVX2)
         check_fractal_batches(ISF_LANES_AVX2);
+    else
+        WARN("this CPU has no AVX2: only the baseline code is tested here");
+}
+
+TEST_CASE("rAA batches: fractal sums under a level of detail, every lane the rule alone, both ISAs",
+          "[property][raa][lanes][noise][lod]") {
+    REQUIRE(isf_raa_lanes_use(ISF_LANES_BASELINE) == ISF_LANES_BASELINE);
+    check_fractal_batches(ISF_LANES_BASELINE, true);
+    if (isf_raa_lanes_use(ISF_LANES_AVX2) == ISF_LANES_AVX2)
+        check_fractal_batches(ISF_LANES_AVX2, true);
     else
         WARN("this CPU has no AVX2: only the baseline code is tested here");
 }

@@ -154,6 +154,9 @@ TEST_CASE("aot: the descriptors hold the file's params and scene", "[unit][aot]"
     CHECK(isf_aot_csg.scene.specular == 0.3);
     CHECK(isf_aot_orbit.scene.light_direction[0] == 0.6);
     CHECK(isf_aot_orbit.scene.albedo[2] == 0.42);
+    // the planet's fbm takes a level of detail (its 4 params after the 2 of the file); the CSG has no octaves
+    CHECK(isf_aot_orbit.lod == 1);
+    CHECK(isf_aot_csg.lod == 0);
     // the layout isf.h declares, on this target (x86-64 and other LP64 targets)
     if (sizeof(void*) == 8) {
         CHECK(offsetof(isf_aot_surface, param_defaults) == 56);
@@ -162,7 +165,8 @@ TEST_CASE("aot: the descriptors hold the file's params and scene", "[unit][aot]"
         CHECK(sizeof(isf_scene) == 296);
         CHECK(offsetof(isf_aot_surface, point_spec) == 64 + 296);
         CHECK(offsetof(isf_aot_surface, raa_batch) == 64 + 296 + 32);
-        CHECK(sizeof(isf_aot_surface) == 64 + 296 + 48);
+        CHECK(offsetof(isf_aot_surface, lod) == 64 + 296 + 48);
+        CHECK(sizeof(isf_aot_surface) == 64 + 296 + 56);
     }
 }
 
@@ -206,9 +210,9 @@ TEST_CASE("aot: the kernels give the JIT's doubles on both CPUs", "[unit][aot]")
             for (int round = 0; round < 4000 && mismatches < 5; round++) {
                 // the defaults, then now and then other values of the params
                 if (round % 500 == 250)
-                    for (size_t i = 0; i + 1 < params.size(); i++) params[i] = d.param_defaults[i] * uniform(rng, 0.5, 1.5);
+                    for (size_t i = 0; i < d.nparams; i++) params[i] = d.param_defaults[i] * uniform(rng, 0.5, 1.5);
                 if (round % 500 == 0)
-                    for (size_t i = 0; i + 1 < params.size(); i++) params[i] = d.param_defaults[i];
+                    for (size_t i = 0; i < d.nparams; i++) params[i] = d.param_defaults[i];
                 double p[3];
                 for (int i = 0; i < 3; i++) p[i] = uniform(rng, lo[i], hi[i]);
                 if (round % 20 == 0) p[uniform_int(rng, 0, 2)] = kSpecial[uniform_int(rng, 0, int(std::size(kSpecial)) - 1)];

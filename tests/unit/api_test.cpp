@@ -414,3 +414,43 @@ TEST_CASE("api: lifetimes and threads", "[unit][api]") {
     isf_renderer_destroy(c);
     isf_renderer_destroy(a);
 }
+
+TEST_CASE("api: a level of detail through the options, checked, with the file's params alone", "[unit][api][lod]") {
+    const char* src = "param amp = 0.2;\nsurface = length(p) - 1 - amp * fbm(p * 3, 10, 2, 0.5);\n"
+                      "camera { eye = [0, 0, -4]; fov = 40; }\nimage { width = 48; height = 36; }\n";
+    Surface s;
+    REQUIRE(isf_surface_compile(src, "lod.isf", &s.s) == ISF_OK);
+    CHECK(isf_surface_param_count(s.s) == 1); // (the level of detail's inputs are not params)
+    CHECK(isf_surface_param_name(s.s, 1) == nullptr);
+    auto rgb_with = [&](double lod, isf_stats* st) {
+        isf_render_options o;
+        isf_render_options_default(&o);
+        o.lod = lod;
+        Renderer r;
+        REQUIRE(isf_renderer_new(s.s, &o, &r.r) == ISF_OK);
+        int done = 0;
+        while (!done) REQUIRE(isf_renderer_run(r.r, 0, 0, &done) == ISF_OK);
+        std::vector<float> rgb(3 * 48 * 36);
+        isf_image img{rgb.data(), nullptr, nullptr, nullptr, nullptr};
+        REQUIRE(isf_renderer_read(r.r, &img) == ISF_OK);
+        REQUIRE(isf_renderer_stats(r.r, st) == ISF_OK);
+        return rgb;
+    };
+    isf_stats a, b;
+    std::vector<float> exact = rgb_with(0, &a), off = render_rgb(s.s, 48, 36), cut = rgb_with(2, &b);
+    CHECK(exact == off);
+    CHECK(exact != cut);
+    CHECK(a.lod == 0);
+    CHECK(b.lod == 2);
+    CHECK(b.raa_evals < a.raa_evals);
+    for (double bad : {-1.0, double(NAN), double(INFINITY)}) {
+        INFO(bad);
+        isf_render_options o;
+        isf_render_options_default(&o);
+        o.lod = bad;
+        Renderer r;
+        CHECK(isf_renderer_new(s.s, &o, &r.r) == ISF_ERROR_ARGUMENT);
+        CHECK(r.r == nullptr);
+        CHECK(std::string(isf_surface_error(s.s)).find("invalid level of detail") != std::string::npos);
+    }
+}

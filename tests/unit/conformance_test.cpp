@@ -232,6 +232,8 @@ TEST_CASE("Optimised graphs compute what the lowered graph computes", "[unit][co
         "param k = 2; surface = x * 1 + y / 4 - z * z + pow(y, k) - (0 - x) + -(-z) + x / -1 + y * -1;",
         "surface = if x < y then min(x, z) else max(-y, abs(-z)) * 2 - (x + -0) - (y - 0);",
         "surface = torus(rotate(p, [1, 1, 0], 0.5), 1, 0.25) + mod(x, 0.5) + fract(y) + floor(z);",
+        // the level of detail's pass: without one, the plain sums' doubles
+        "param f = 3; surface = length(p) - 1 - 0.2 * fbm(p * f, 7, 2, 0.5) - 0.1 * ridged(p / 2 + [1, 0, 0], 4, 1.9, 0.6);",
     };
     for (const char* src : sources) {
         INFO(src);

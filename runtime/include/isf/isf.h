@@ -106,8 +106,9 @@ isf_status isf_surface_compile_file(const char *path, isf_surface **out);
 /* 2: the rAA value (isf/raa.h) carries its hull, lo and hi (56 bytes; 40 in 1).
  * 3: the specialised kernels and the graph's choices (pruning, isf/kernel.h) follow the scene.
  * 4: the batched rAA kernels (isf_raa_batch_fn, isf_raa_batch_spec_fn) follow them.
- * 5: isf_raa_batch_spec_fn takes a specialisation per lane (isf_spec_lanes). */
-#define ISF_AOT_ABI 5
+ * 5: isf_raa_batch_spec_fn takes a specialisation per lane (isf_spec_lanes).
+ * 6: a graph node has up to 4 arguments (isf_prune_info.args), and lod follows the batched kernels. */
+#define ISF_AOT_ABI 6
 typedef struct isf_aot_surface {
     uint32_t abi;          /* ISF_AOT_ABI */
     uint32_t nparams;
@@ -125,6 +126,8 @@ typedef struct isf_aot_surface {
     const struct isf_prune_info *prune; /* the graph's choices (NULL with the kernels; isf/kernel.h) */
     const void *raa_batch;  /* the batched rAA kernel, or NULL (the renderer then tests a cell a call) */
     const void *raa_batch_spec; /* its specialised form, or NULL (with the other specialised kernels) */
+    uint32_t lod;           /* 1: the kernels read a level of detail's 4 params after the nparams
+                               (isf_kernels.lod); 0: the surface has no fractal sum that takes one */
 } isf_aot_surface;
 
 /* A surface from ahead-of-time kernels (libisf_runtime).  ISF_ERROR_UNSUPPORTED when the descriptor's
@@ -189,6 +192,9 @@ typedef struct isf_render_options {
                                   finished image is the same for any number (docs/renderer.md, "Threads") */
     int no_batch;              /* test one cell (ray interval) a kernel call even with a batched kernel
                                   (to compare: the finished image and the counters are the same) */
+    double lod;                /* a level of detail: the octaves of fractal sums finer than lod pixel
+                                  footprints at the point's depth are dropped for their mean (0: off, the
+                                  exact surface; docs/renderer.md, "Level of detail") */
 } isf_render_options;
 void isf_render_options_default(isf_render_options *o);
 
@@ -242,6 +248,9 @@ typedef struct isf_stats {
      * and specs, spec_bytes and live_nodes depend on who refined what. */
     int threads;
     uint64_t steals, cells_stolen;
+    /* The level of detail the surface is rendered with (isf_render_options.lod; 0 where it has none:
+     * no fractal sum that takes one, or the option off). */
+    double lod;
 } isf_stats;
 
 /* The statistics so far (any thread; a NULL r or out: ISF_ERROR_ARGUMENT). */

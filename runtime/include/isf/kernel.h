@@ -75,6 +75,7 @@ typedef double (*isf_value_spec_fn)(const double p[3], const double *params, con
 
 /* The shape of the graph that specialisations need (isfc makes it beside the kernels). */
 #define ISF_NO_ARG 0xFFFFFFFFu
+#define ISF_NODE_ARGS 4 /* arguments a node has at most (a level of detail's fractal sum) */
 typedef struct isf_choice {
     uint32_t node;        /* the min, max or select node */
     uint32_t left, right; /* the operand kept by ISF_CHOICE_LEFT and by _RIGHT (select: its two arms) */
@@ -83,7 +84,7 @@ typedef struct isf_prune_info {
     uint32_t nodes;            /* nodes of the graph */
     uint32_t output;           /* the surface's node */
     uint32_t nchoices;
-    const uint32_t *args;      /* 3 per node: its arguments, ISF_NO_ARG where it has fewer */
+    const uint32_t *args;      /* ISF_NODE_ARGS per node: its arguments, ISF_NO_ARG where it has fewer */
     const isf_choice *choices; /* in node order */
     /* The segments: maximal runs of consecutive nodes that are computed together under every
      * specialisation.  Per segment, in node order, the node whose live bit decides it, or ISF_NO_ARG

@@ -69,6 +69,28 @@ double isf_sparse(const double p[3], int seed, double grad[3]);
 double isf_worley(const double p[3], int which, int seed, double grad[3]);
 double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]);
 
+/* ---- level of detail (docs/renderer.md, "Level of detail") ----
+ * The fractal sums with a cut: F is the footprint in the noise's own units (isfc passes E pixel
+ * footprints at the point's depth times the stretch of the noise's coordinates, or 0: no cut).  Octave i
+ * (frequency lacunarity^i, by repeated multiplication) is kept where !(frequency * F > 1), its wavelength
+ * at least the footprint; the others are dropped, and their amplitudes times the term's mean are added
+ * instead (fbm 0; turbulence ISF_PERLIN_MEAN_ABS; ridged ISF_PERLIN_MEAN_RIDGED).  With nothing dropped
+ * (F = 0 among others) the doubles are isf_fractal's and isf_raa_fractal's, bit for bit.  The gradient
+ * is that of the kept octaves (the cut is piecewise constant in F). */
+#define ISF_PERLIN_MEAN_ABS 0.2204    /* the mean of |perlin| over space (tests/property/noise_test) */
+#define ISF_PERLIN_MEAN_RIDGED 0.6323 /* the mean of (1 - |perlin|)^2 */
+double isf_fractal_lod(const double p[3], double F, int kind, int octaves, double lacunarity, double gain, int seed,
+                       double grad[3]);
+/* The rAA form: every value of the point function over the region (the coordinates x, y, w and the
+ * footprint f together).  Octaves kept over all of f's range are evaluated as isf_raa_fractal does
+ * (skipping included); those dropped over all of it add their mean; the rest add their term's bound. */
+void isf_raa_fractal_lod(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, const isf_raa *f, int kind,
+                         int octaves, double lacunarity, double gain, int seed);
+/* The cut over a range of footprints [flo, fhi]: *kept the octaves kept over all of it (a prefix: those
+ * before the first that is not), *dropped those dropped over all of it.  A narrower range keeps at least
+ * as many and drops at least as many. */
+void isf_fractal_lod_cut(double flo, double fhi, int octaves, double lacunarity, int *kept, int *dropped);
+
 /* ---- rAA ---- */
 void isf_raa_perlin(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed);
 void isf_raa_sparse(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, int seed);
@@ -84,6 +106,8 @@ void isf_raa_worley_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf
                       int seed);
 void isf_raa_fractal_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const isf_raa_lanes *w, int kind,
                        int octaves, double lacunarity, double gain, int seed);
+void isf_raa_fractal_lod_n(int n, isf_raa_lanes *z, const isf_raa_lanes *x, const isf_raa_lanes *y, const isf_raa_lanes *w,
+                           const isf_raa_lanes *f, int kind, int octaves, double lacunarity, double gain, int seed);
 
 /* The forms separately, for tests and benchmarks (each is sound on its own; the rules above choose). */
 enum { ISF_NOISE_AUTO = 0, ISF_NOISE_MEAN_VALUE = 1, ISF_NOISE_LATTICE = 2, ISF_NOISE_LIPSCHITZ = 3 };
@@ -107,7 +131,8 @@ uint64_t isf_noise_hash(int64_t i, int64_t j, int64_t k, int seed);
 void isf_sparse_impulses(int64_t i, int64_t j, int64_t k, int seed, double off[][3], double weight[]);
 void isf_worley_point(int64_t i, int64_t j, int64_t k, int seed, double off[3]);
 /* Octave evaluations of fractal sums in rAA since the start of the process (or the last reset):
- * evaluated, and skipped (replaced by the bound of their amplitudes).  Atomic; shared by all threads. */
+ * evaluated, and skipped (replaced by the bound of their amplitudes, or by their mean under a level of
+ * detail).  Atomic; shared by all threads. */
 void isf_noise_counters(uint64_t *evaluated, uint64_t *skipped);
 void isf_noise_counters_reset(void);
 /* Octave skipping in isf_raa_fractal, on by default; off, every octave is evaluated (to compare). */

@@ -98,6 +98,11 @@ typedef struct isf_kernels {
      * progressive renderer then tests the children of several cells in one call.  The same images. */
     isf_raa_batch_fn raa_batch;
     isf_raa_batch_spec_fn raa_batch_spec; /* optional, with raa_batch and the specialised kernels */
+    /* A level of detail (isf_render_options.lod): nonzero when the kernels read its 4 params at
+     * params[lod_index] to params[lod_index + 3] (isfc puts them after the surface's own); the renderer
+     * sets them from the camera and the option, in its copy of the params. */
+    int lod;
+    int lod_index;
 } isf_kernels;
 
 /* isf_stats: isf/isf.h */
