@@ -219,6 +219,14 @@ class PointGen {
         case Op::VarX:
         case Op::VarY:
         case Op::VarZ: v = b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, p, int(nd.op) - int(Op::VarX))); break;
+        case Op::LodDepth: { // (runtime/noise.c: one definition for every kernel and the interpreter)
+            llvm::Type* ptr = b_.getPtrTy();
+            llvm::FunctionCallee f = m_.getOrInsertFunction("isf_lod_depth", llvm::FunctionType::get(dbl, {ptr, ptr, dbl}, false));
+            auto* call = b_.CreateCall(f, {p, b_.CreateConstGEP1_32(dbl, params, nd.iarg), c(nd.value)});
+            call->addFnAttr(llvm::Attribute::NoUnwind);
+            v = call;
+            break;
+        }
         case Op::Neg: v = b_.CreateFNeg(a); break;
         case Op::Add: v = b_.CreateFAdd(a, bv); break;
         case Op::Sub: v = b_.CreateFSub(a, bv); break;
@@ -397,6 +405,7 @@ class PointGen {
         case Op::Const:
         case Op::BConst:
         case Op::Param:
+        case Op::LodDepth:
         case Op::Floor:
         case Op::Lt:
         case Op::Le:
@@ -576,6 +585,9 @@ class RaaGen {
             call("isf_raa_var", {z, src});
             break;
         }
+        case Op::LodDepth:
+            call("isf_raa_lod_depth", {z, xyz, b_.CreateConstGEP1_32(dbl, params, nd.iarg), c(nd.value)});
+            break;
         case Op::PowI: call("isf_raa_powi", {z, a, b_.getInt32(nd.iarg)}); break;
         case Op::Perlin: call("isf_raa_perlin", {z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
         case Op::Sparse: call("isf_raa_sparse", {z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
@@ -754,6 +766,9 @@ class RaaBatchGen {
         case Op::VarY:
         case Op::VarZ:
             call("isf_raa_var_n", {n_, z, b_.CreateConstGEP1_32(lanes_ty_, xyz, int(nd.op) - int(Op::VarX))});
+            break;
+        case Op::LodDepth:
+            call("isf_raa_lod_depth_n", {n_, z, xyz, b_.CreateConstGEP1_32(dbl, params, nd.iarg), c(nd.value)});
             break;
         case Op::PowI: call("isf_raa_powi_n", {n_, z, a, b_.getInt32(nd.iarg)}); break;
         case Op::Perlin: call("isf_raa_perlin_n", {n_, z, a, bb, cc, b_.getInt32(nd.iarg)}); break;

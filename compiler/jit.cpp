@@ -98,6 +98,9 @@ std::unique_ptr<Jit> Jit::create(std::string& err, Cpu cpu) {
     def("isf_worley", &isf_worley);
     def("isf_fractal", &isf_fractal);
     def("isf_fractal_lod", &isf_fractal_lod);
+    def("isf_lod_depth", &isf_lod_depth);
+    def("isf_raa_lod_depth", &isf_raa_lod_depth);
+    def("isf_raa_lod_depth_n", &isf_raa_lod_depth_n);
     if (auto e = (*jit)->getMainJITDylib().define(llvm::orc::absoluteSymbols(std::move(rules)))) {
         err = "cannot define the rAA rules: " + llvm::toString(std::move(e));
         return nullptr;

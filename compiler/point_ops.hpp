@@ -46,7 +46,8 @@ inline double point_op(const Node& n, double a, double b, double c, double d = 0
     case Op::Param:
     case Op::VarX:
     case Op::VarY:
-    case Op::VarZ: return NAN; // leaves: supplied by the caller
+    case Op::VarZ:
+    case Op::LodDepth: return NAN; // leaves: supplied by the caller
     case Op::Neg: return -a;
     case Op::Add: return a + b;
     case Op::Sub: return a - b;

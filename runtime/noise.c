@@ -762,6 +762,27 @@ static inline int lod_dropped(double freq, double F) { return freq * F > 1; }
 static inline int lod_keeps(double freq, double flo, double fhi) { return !lod_dropped(freq, flo) & !lod_dropped(freq, fhi); }
 static inline int lod_drops(double freq, double flo, double fhi) { return lod_dropped(freq, flo) & lod_dropped(freq, fhi); }
 
+double isf_lod_depth(const double p[3], const double g[4], double s) {
+    if (g[0] == 0 && g[1] == 0 && g[2] == 0 && g[3] == 0) return 0.0;
+    return s * (((p[0] * g[0] + p[1] * g[1]) + p[2] * g[2]) - g[3]);
+}
+void isf_raa_lod_depth(isf_raa *z, const isf_raa xyz[3], const double g[4], double s) {
+    if (g[0] == 0 && g[1] == 0 && g[2] == 0 && g[3] == 0) { /* (no level of detail: 0, whatever p) */
+        isf_raa_const(z, 0.0);
+        return;
+    }
+    isf_raa c[3], t[3], a, b, k, d;
+    for (int i = 0; i < 3; i++) {
+        isf_raa_var(&c[i], &xyz[i]);
+        isf_raa_scale(&t[i], &c[i], g[i]);
+    }
+    isf_raa_add(&a, &t[0], &t[1]);
+    isf_raa_add(&b, &a, &t[2]);
+    isf_raa_const(&k, g[3]);
+    isf_raa_sub(&d, &b, &k);
+    isf_raa_scale(z, &d, s);
+}
+
 void isf_fractal_lod_cut(double flo, double fhi, int octaves, double lacunarity, int *kept, int *dropped) {
     double freq = 1;
     int k = 0, d = 0, prefix = 1;
@@ -781,13 +802,13 @@ int isf__lod_prefix(double flo, double fhi, int octaves, double lacunarity) {
     return i;
 }
 
-/* (F = 0: none dropped, isf_fractal's doubles) */
-double isf_fractal_lod(const double p[3], double F, int kind, int octaves, double lacunarity, double gain, int seed,
-                       double grad[3]) {
+/* (cut 0: no octave is dropped, whatever F) */
+ALWAYS_INLINE double fractal_point(const double p[3], double F, int cut, int kind, int octaves, double lacunarity,
+                                   double gain, int seed, double grad[3]) {
     double sum = 0, g[3] = {0, 0, 0}, dropped = 0;
     double amp = 1, freq = 1;
     for (int i = 0; i < octaves; i++) {
-        if (lod_dropped(freq, F)) {
+        if (cut && lod_dropped(freq, F)) {
             dropped += amp;
             amp *= gain;
             freq *= lacunarity;
@@ -821,8 +842,14 @@ double isf_fractal_lod(const double p[3], double F, int kind, int octaves, doubl
     return sum;
 }
 
+/* (F = 0 or NaN: none dropped, isf_fractal's doubles) */
+double isf_fractal_lod(const double p[3], double F, int kind, int octaves, double lacunarity, double gain, int seed,
+                       double grad[3]) {
+    if (F == 0 || F != F) return fractal_point(p, 0, 0, kind, octaves, lacunarity, gain, seed, grad);
+    return fractal_point(p, F, 1, kind, octaves, lacunarity, gain, seed, grad);
+}
 double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]) {
-    return isf_fractal_lod(p, 0.0, kind, octaves, lacunarity, gain, seed, grad);
+    return fractal_point(p, 0, 0, kind, octaves, lacunarity, gain, seed, grad);
 }
 
 /* The range of one octave's term where nothing better than the global bound is known. */
@@ -843,7 +870,7 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
     double amp = 1, freq = 1;
     int i = 0;
     uint64_t done = 0;
-    int cap = isf__lod_prefix(flo, fhi, octaves, lacunarity); /* (octaves without a cut) */
+    int cap = flo == 0 && fhi == 0 ? octaves : isf__lod_prefix(flo, fhi, octaves, lacunarity); /* (octaves: no cut) */
     for (; i < cap; i++) {
         if (skip == 2 || octave_stops(skip, r, freq)) break;
         isf_raa q[3], n, term, weighted, acc;

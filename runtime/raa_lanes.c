@@ -483,14 +483,21 @@ ALWAYS void fractal_lanes_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w),
                                double lacunarity, double gain, int seed, int skip) {
     int plain = 1;
     for (int i = 0; i < n; i++) plain &= neutral_lane(x, i) & neutral_lane(y, i) & neutral_lane(w, i);
-    if (kind == ISF_FRACTAL_TURBULENCE)
-        fractal_kind_loop(n, z, x, y, w, f, ISF_FRACTAL_TURBULENCE, 0, octaves, lacunarity, gain, seed, skip);
-    else if (kind == ISF_FRACTAL_RIDGED)
-        fractal_kind_loop(n, z, x, y, w, f, ISF_FRACTAL_RIDGED, 0, octaves, lacunarity, gain, seed, skip);
-    else if (plain)
-        fractal_kind_loop(n, z, x, y, w, f, ISF_FRACTAL_FBM, 1, octaves, lacunarity, gain, seed, skip);
-    else
-        fractal_kind_loop(n, z, x, y, w, f, ISF_FRACTAL_FBM, 0, octaves, lacunarity, gain, seed, skip);
+    /* (each kind its own loop, with and without footprints) */
+#define KIND_LOOP(F)                                                                                          \
+    do {                                                                                                      \
+        if (kind == ISF_FRACTAL_TURBULENCE)                                                                   \
+            fractal_kind_loop(n, z, x, y, w, F, ISF_FRACTAL_TURBULENCE, 0, octaves, lacunarity, gain, seed, skip); \
+        else if (kind == ISF_FRACTAL_RIDGED)                                                                  \
+            fractal_kind_loop(n, z, x, y, w, F, ISF_FRACTAL_RIDGED, 0, octaves, lacunarity, gain, seed, skip);     \
+        else if (plain)                                                                                       \
+            fractal_kind_loop(n, z, x, y, w, F, ISF_FRACTAL_FBM, 1, octaves, lacunarity, gain, seed, skip);        \
+        else                                                                                                  \
+            fractal_kind_loop(n, z, x, y, w, F, ISF_FRACTAL_FBM, 0, octaves, lacunarity, gain, seed, skip);        \
+    } while (0)
+    if (f) KIND_LOOP(f);
+    else KIND_LOOP(NULL);
+#undef KIND_LOOP
 }
 static void isf_raa_fractal_lanes_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLANES(f), int kind, int octaves,
                                     double lacunarity, double gain, int seed, int skip);
@@ -518,12 +525,27 @@ void isf_raa_fractal_lod_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLA
                            double lacunarity, double gain, int seed) {
     int known = kind == ISF_FRACTAL_FBM || kind == ISF_FRACTAL_TURBULENCE || kind == ISF_FRACTAL_RIDGED;
     if (known && octaves >= 1) {
-        isf_raa_fractal_lanes_n(n, z, x, y, w, f, kind, octaves, lacunarity, gain, seed, isf__octave_skipping());
+        /* footprints 0 in every lane (no level of detail): the sums without a cut (the same doubles) */
+        int zero = 1;
+        for (int i = 0; i < n; i++) {
+            isf_raa fi = get(f, i);
+            zero &= (fi.c == 0) & (fi.u == 0) & (fi.v == 0) & (fi.t == 0) & (fi.k == 0) & (fi.lo == 0) & (fi.hi == 0);
+        }
+        isf_raa_fractal_lanes_n(n, z, x, y, w, zero ? NULL : f, kind, octaves, lacunarity, gain, seed,
+                                isf__octave_skipping());
         return;
     }
     for (int i = 0; i < n; i++) {
         isf_raa a = get(x, i), b = get(y, i), c = get(w, i), fi = get(f, i), r;
         isf_raa_fractal_lod(&r, &a, &b, &c, &fi, kind, octaves, lacunarity, gain, seed);
+        put(z, i, &r);
+    }
+}
+/* The level of detail's depth input, lane by lane (a few rules; 0 in every lane without a level of detail). */
+void isf_raa_lod_depth_n(int n, LANES(z), const isf_raa_lanes xyz[3], const double g[4], double s) {
+    for (int i = 0; i < n; i++) {
+        isf_raa c[3] = {get(&xyz[0], i), get(&xyz[1], i), get(&xyz[2], i)}, r;
+        isf_raa_lod_depth(&r, c, g, s);
         put(z, i, &r);
     }
 }

@@ -33,6 +33,13 @@ inline void take(isf_renderer* r, Rendered& out) {
     isf_renderer_stats(r, &out.stats);
 }
 
+// The pixels a render covers.
+inline long covered(const Rendered& r) {
+    long n = 0;
+    for (float c : r.coverage) n += c != 0;
+    return n;
+}
+
 // Every buffer of two renders, bit for bit (sizes first).
 inline bool same_floats(const std::vector<float>& x, const std::vector<float>& y) {
     return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;

@@ -2,7 +2,8 @@
 // coordinates are affine in the point p becomes a FractalLod whose fourth argument is its footprint in
 // the noise's own units,
 //     F = s * (g . p - c),
-// g and c being the four params after the surface's own (Graph::lod_params; the renderer sets them so
+// g . p - c being the leaf LodDepth (one rule, not six: the level of detail costs little where it is
+// off), g and c the four params after the surface's own (Graph::lod_params; the renderer sets them so
 // that g . p - c is E pixel footprints at p's depth, or leaves them 0: then F = 0 and the sum is the
 // plain one, bit for bit), and s the stretch of the coordinates: the largest length of the gradients of
 // the three (for p * k, or a rotation of it, that is |k|; the noise's wavelength 1 is 1 / s in world
@@ -11,6 +12,8 @@
 // folded where constant.
 #include "passes.hpp"
 #include "rebuild.hpp"
+
+#include "compiler/point_ops.hpp"
 
 #include <array>
 
@@ -45,6 +48,19 @@ struct Lod {
     uint32_t sum(uint32_t x, uint32_t y) { return x == kZero ? y : y == kZero ? x : node(Op::Add, x, y); }
     uint32_t diff(uint32_t x, uint32_t y) { return y == kZero ? x : x == kZero ? node(Op::Neg, y) : node(Op::Sub, x, y); }
     uint32_t quot(uint32_t x, uint32_t y) { return x == kZero ? kZero : node(Op::Div, x, y); }
+
+    // The value of new node r where it is a constant (of constants alone, as folding computes it).
+    bool constant(uint32_t r, double& v) const {
+        const Node& n = at(r);
+        if (n.op == Op::Const) return v = n.value, true;
+        int ar = op_arity(n.op);
+        if (ar == 0 || op_is_bool(n.op) || ar > 3) return false;
+        double x[3] = {0, 0, 0};
+        for (int k = 0; k < ar; k++)
+            if (!constant(arg(n, k), x[k])) return false;
+        v = fold_op(n, x[0], x[1], x[2]);
+        return true;
+    }
 
     // Whether new node r is affine in p, its coefficients in coef[r]: iteratively, arguments first.
     bool affine(uint32_t r) {
@@ -121,26 +137,43 @@ Graph add_level_of_detail(const Graph& g) {
             l.rb.map[i] = l.add(n);
             continue;
         }
-        // s: the largest length of the three coordinates' gradients
-        uint32_t s = kZero;
+        // s: the largest length of the three coordinates' gradients, a number where they are constants
+        // (computed as the folded graph would: square, add, sqrt, max)
+        bool known = true, any_row = false;
+        double sv = 0;
         for (uint32_t q : {n.a, n.b, n.c}) {
-            uint32_t sq = kZero;
-            for (uint32_t c : l.coef[q]) sq = l.sum(sq, c == kZero ? kZero : l.node(Op::Square, c));
-            if (sq == kZero) continue;
-            uint32_t len = l.node(Op::Sqrt, sq);
-            s = s == kZero ? len : l.node(Op::Max, s, len);
+            bool row = false;
+            double sq = 0, c;
+            for (uint32_t cn : l.coef[q]) {
+                if (cn == kZero) continue;
+                if (!l.constant(cn, c)) known = false;
+                sq = row ? sq + c * c : c * c;
+                row = true;
+            }
+            if (!row) continue;
+            double len = point_op(Node{Op::Sqrt}, sq, 0, 0);
+            sv = any_row ? point_op(Node{Op::Max}, sv, len, 0) : len;
+            any_row = true;
         }
-        if (s == kZero) { // the same point everywhere: nothing to cut
+        if (!any_row) { // the same point everywhere: nothing to cut
             l.rb.map[i] = l.add(n);
             continue;
         }
-        if (depth == kZero) { // g . p - c, shared by every sum
-            uint32_t p[3] = {l.add(Node{Op::VarX}), l.add(Node{Op::VarY}), l.add(Node{Op::VarZ})}, t = kZero;
-            for (int k = 0; k < 3; k++) t = l.sum(t, l.node(Op::Mul, l.add(Node{Op::Param, int32_t(base + k)}), p[k]));
-            depth = l.node(Op::Sub, t, l.add(Node{Op::Param, int32_t(base + 3)}));
-        }
         n.op = Op::FractalLod;
-        n.d = l.node(Op::Mul, s, depth);
+        if (known) { // F = LodDepth with the stretch: one rule
+            n.d = l.add(Node{Op::LodDepth, int32_t(base), 0, 0, 0, sv});
+        } else { // a stretch of params: s * LodDepth(1), s a graph expression
+            uint32_t s = kZero;
+            for (uint32_t q : {n.a, n.b, n.c}) {
+                uint32_t sq = kZero;
+                for (uint32_t c : l.coef[q]) sq = l.sum(sq, c == kZero ? kZero : l.node(Op::Square, c));
+                if (sq == kZero) continue;
+                uint32_t len = l.node(Op::Sqrt, sq);
+                s = s == kZero ? len : l.node(Op::Max, s, len);
+            }
+            if (depth == kZero) depth = l.add(Node{Op::LodDepth, int32_t(base), 0, 0, 0, 1.0}); // shared by every sum
+            n.d = l.node(Op::Mul, s, depth);
+        }
         l.rb.map[i] = l.add(n);
     }
     return l.rb.finish();

@@ -105,6 +105,7 @@ class Simplifier {
         case Op::Const:
         case Op::BConst:
         case Op::Param:
+        case Op::LodDepth:
         case Op::VarX:
         case Op::VarY:
         case Op::VarZ:

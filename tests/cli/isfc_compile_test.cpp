@@ -59,7 +59,7 @@ Symbols symbols(const std::string& obj) {
 // calls for itself.
 bool allowed_undefined(const std::string& name) {
     static const std::set<std::string> kLibm = {"sin", "cos", "exp", "log", "pow", "floor", "sqrt", "fabs", "fmin", "fmax"};
-    static const std::set<std::string> kOther = {"isf_perlin", "isf_sparse", "isf_worley", "isf_fractal", "isf_fractal_lod", "memcpy", "memset"};
+    static const std::set<std::string> kOther = {"isf_perlin", "isf_sparse", "isf_worley", "isf_fractal", "isf_fractal_lod", "isf_lod_depth", "memcpy", "memset"};
     return name.rfind("isf_raa_", 0) == 0 || kLibm.count(name) || kOther.count(name);
 }
 

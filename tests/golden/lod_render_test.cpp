@@ -21,12 +21,6 @@ isf_render_options with_lod(double lod) {
     return o;
 }
 
-long covered(const Rendered& r) {
-    long n = 0;
-    for (float c : r.coverage) n += c != 0;
-    return n;
-}
-
 } // namespace
 
 TEST_CASE("Level of detail: on a surface without octaves, the same image and work", "[golden][lod]") {

@@ -49,12 +49,6 @@ void coverage_diff(const Rendered& a, const Rendered& b, int near, long& diff, l
         }
 }
 
-long covered(const Rendered& r) {
-    long n = 0;
-    for (float c : r.coverage) n += c != 0;
-    return n;
-}
-
 } // namespace
 
 TEST_CASE("Progressive, ray-cast and reference renders agree on every example", "[golden][agreement]") {

@@ -88,12 +88,6 @@ inline std::string buffer_problem(const Rendered& im) {
     return "";
 }
 
-inline long covered(const Rendered& im) {
-    long n = 0;
-    for (float c : im.coverage) n += c != 0;
-    return n;
-}
-
 // Pixels the reference covers and the render does not (a dropped surface), and the other way round.
 struct CoverDiff {
     long ref = 0, test = 0, dropped = 0, extra = 0;

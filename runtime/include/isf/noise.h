@@ -86,6 +86,13 @@ double isf_fractal_lod(const double p[3], double F, int kind, int octaves, doubl
  * (skipping included); those dropped over all of it add their mean; the rest add their term's bound. */
 void isf_raa_fractal_lod(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, const isf_raa *f, int kind,
                          int octaves, double lacunarity, double gain, int seed);
+/* The footprint input of a level of detail: s (((p[0] g[0] + p[1] g[1]) + p[2] g[2]) - g[3]), g the four
+ * params of isf_kernels.lod (E pixel footprints at p's depth), s a constant stretch; 0 where g is 0 (no
+ * level of detail).  Its rAA form over the region of the coordinates xyz (the scale, add and sub rules
+ * in that order), and its batch form. */
+double isf_lod_depth(const double p[3], const double g[4], double s);
+void isf_raa_lod_depth(isf_raa *z, const isf_raa xyz[3], const double g[4], double s);
+void isf_raa_lod_depth_n(int n, isf_raa_lanes *z, const isf_raa_lanes xyz[3], const double g[4], double s);
 /* The cut over a range of footprints [flo, fhi]: *kept the octaves kept over all of it (a prefix: those
  * before the first that is not), *dropped those dropped over all of it.  A narrower range keeps at least
  * as many and drops at least as many. */
