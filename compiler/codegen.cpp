@@ -36,6 +36,15 @@ namespace {
 // libm functions whose calls must stay calls (bitwise agreement with the interpreter).
 constexpr const char* kLibm[] = {"pow", "exp", "log", "sin", "cos"};
 
+// LodDepth's stretch (graph.hpp's lod_stretch): value, times |params[d - 1]| where d > 0.
+llvm::Value* lod_stretch_ir(llvm::IRBuilder<>& b, const Node& nd, llvm::Value* params) {
+    llvm::Type* dbl = b.getDoubleTy();
+    llvm::Value* s = llvm::ConstantFP::get(dbl, nd.value);
+    if (!nd.d) return s;
+    llvm::Value* p = b.CreateLoad(dbl, b.CreateConstGEP1_32(dbl, params, nd.d - 1));
+    return b.CreateFMul(s, b.CreateUnaryIntrinsic(llvm::Intrinsic::fabs, p));
+}
+
 class PointGen {
   public:
     PointGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g), deps_(gradient_deps(g)) {}
@@ -222,7 +231,7 @@ class PointGen {
         case Op::LodDepth: { // (runtime/noise.c: one definition for every kernel and the interpreter)
             llvm::Type* ptr = b_.getPtrTy();
             llvm::FunctionCallee f = m_.getOrInsertFunction("isf_lod_depth", llvm::FunctionType::get(dbl, {ptr, ptr, dbl}, false));
-            auto* call = b_.CreateCall(f, {p, b_.CreateConstGEP1_32(dbl, params, nd.iarg), c(nd.value)});
+            auto* call = b_.CreateCall(f, {p, b_.CreateConstGEP1_32(dbl, params, nd.iarg), lod_stretch_ir(b_, nd, params)});
             call->addFnAttr(llvm::Attribute::NoUnwind);
             v = call;
             break;
@@ -586,7 +595,7 @@ class RaaGen {
             break;
         }
         case Op::LodDepth:
-            call("isf_raa_lod_depth", {z, xyz, b_.CreateConstGEP1_32(dbl, params, nd.iarg), c(nd.value)});
+            call("isf_raa_lod_depth", {z, xyz, b_.CreateConstGEP1_32(dbl, params, nd.iarg), lod_stretch_ir(b_, nd, params)});
             break;
         case Op::PowI: call("isf_raa_powi", {z, a, b_.getInt32(nd.iarg)}); break;
         case Op::Perlin: call("isf_raa_perlin", {z, a, bb, cc, b_.getInt32(nd.iarg)}); break;
@@ -768,7 +777,8 @@ class RaaBatchGen {
             call("isf_raa_var_n", {n_, z, b_.CreateConstGEP1_32(lanes_ty_, xyz, int(nd.op) - int(Op::VarX))});
             break;
         case Op::LodDepth:
-            call("isf_raa_lod_depth_n", {n_, z, xyz, b_.CreateConstGEP1_32(dbl, params, nd.iarg), c(nd.value)});
+            call("isf_raa_lod_depth_n",
+                 {n_, z, xyz, b_.CreateConstGEP1_32(dbl, params, nd.iarg), lod_stretch_ir(b_, nd, params)});
             break;
         case Op::PowI: call("isf_raa_powi_n", {n_, z, a, b_.getInt32(nd.iarg)}); break;
         case Op::Perlin: call("isf_raa_perlin_n", {n_, z, a, bb, cc, b_.getInt32(nd.iarg)}); break;

@@ -78,7 +78,7 @@ std::string Graph::verify() const {
             if (op_is_bool(nodes[a].op) != op_arg_is_bool(n.op, k))
                 return "node %" + std::to_string(i) + ": argument " + std::to_string(k) + " has the wrong type";
         }
-        if (n.op == Op::LodDepth && (n.iarg < 0 || size_t(n.iarg) + 4 > kernel_params()))
+        if (n.op == Op::LodDepth && (n.iarg < 0 || size_t(n.iarg) + 4 > kernel_params() || n.d > params.size()))
             return "node %" + std::to_string(i) + ": the level of detail's params out of range";
         if (n.op == Op::Param && (n.iarg < 0 || size_t(n.iarg) >= kernel_params()))
             return "node %" + std::to_string(i) + ": param index out of range";
@@ -116,7 +116,10 @@ std::string print_graph(const Graph& g) {
                    std::to_string(n.iarg);
             break;
         case Op::PowI: out += " %" + std::to_string(n.a) + ", " + std::to_string(n.iarg); break;
-        case Op::LodDepth: out += " #" + std::to_string(n.iarg) + " stretch " + fmt_double(n.value); break;
+        case Op::LodDepth:
+            out += " #" + std::to_string(n.iarg) + " stretch " + fmt_double(n.value) +
+                   (n.d ? " * |" + g.params[n.d - 1].name + "|" : std::string());
+            break;
         case Op::Perlin:
         case Op::Sparse:
         case Op::Worley:

@@ -36,7 +36,8 @@ struct Node {
     uint8_t kind = 0;         // Worley: ISF_WORLEY_*; Fractal: ISF_FRACTAL_*
     uint8_t count = 0;        // Fractal: octaves
     uint32_t d = 0;           // the fourth argument (FractalLod's footprint; last, so that the others
-                              // keep their places in aggregate initialisers)
+                              // keep their places in aggregate initialisers); LodDepth (a leaf): 1 + the
+                              // param whose magnitude scales its stretch, or 0
 
     bool operator==(const Node& o) const;
 };
@@ -73,6 +74,11 @@ struct Graph {
     // Checks the invariants (arity, topological order, params in range); returns "" or a message.
     std::string verify() const;
 };
+
+// LodDepth's stretch under the params (as every kernel computes it: one product).
+inline double lod_stretch(const Node& n, const double* params) {
+    return n.d ? n.value * __builtin_fabs(params[n.d - 1]) : n.value;
+}
 
 // Argument i (0..3) of n.
 inline uint32_t arg(const Node& n, int i) { return i == 0 ? n.a : i == 1 ? n.b : i == 2 ? n.c : n.d; }

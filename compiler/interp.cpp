@@ -29,7 +29,7 @@ PointGrad Interpreter::point(const double p[3], const double* params, size_t out
         case Op::VarX: v[i] = p[0]; break;
         case Op::VarY: v[i] = p[1]; break;
         case Op::VarZ: v[i] = p[2]; break;
-        case Op::LodDepth: v[i] = isf_lod_depth(p, params + nd.iarg, nd.value); break;
+        case Op::LodDepth: v[i] = isf_lod_depth(p, params + nd.iarg, lod_stretch(nd, params)); break;
         case Op::Perlin:
         case Op::Sparse:
         case Op::Worley:
@@ -150,7 +150,7 @@ isf_raa Interpreter::raa(const isf_raa xyz[3], const double* params, size_t outp
         case Op::VarX: isf_raa_var(z, &xyz[0]); break;
         case Op::VarY: isf_raa_var(z, &xyz[1]); break;
         case Op::VarZ: isf_raa_var(z, &xyz[2]); break;
-        case Op::LodDepth: isf_raa_lod_depth(z, xyz, params + nd.iarg, nd.value); break;
+        case Op::LodDepth: isf_raa_lod_depth(z, xyz, params + nd.iarg, lod_stretch(nd, params)); break;
         case Op::PowI: isf_raa_powi(z, a, nd.iarg); break;
         case Op::Neg: isf_raa_neg(z, a); break;
         case Op::Add: isf_raa_add(z, a, b); break;

@@ -229,7 +229,7 @@ Interval eval_interval(const Graph& g, const Interval xyz[3], const double* para
             const double* g = params + n.iarg;
             r = g[0] == 0 && g[1] == 0 && g[2] == 0 && g[3] == 0
                     ? cst(0)
-                    : mul(cst(n.value), sub(add(add(mul(cst(g[0]), xyz[0]), mul(cst(g[1]), xyz[1])), mul(cst(g[2]), xyz[2])), cst(g[3])));
+                    : mul(cst(lod_stretch(n, params)), sub(add(add(mul(cst(g[0]), xyz[0]), mul(cst(g[1]), xyz[1])), mul(cst(g[2]), xyz[2])), cst(g[3])));
             break;
         }
         case Op::VarX: r = xyz[0]; break;

@@ -795,6 +795,16 @@ void isf_fractal_lod_cut(double flo, double fhi, int octaves, double lacunarity,
     *kept = k;
     *dropped = d;
 }
+double isf__lod_top_frequency(int octaves, double lacunarity) {
+    double freq = 1, top = 1;
+    for (int i = 1; i < octaves; i++) {
+        freq *= lacunarity;
+        top = freq > top ? freq : top;
+    }
+    return top;
+}
+/* (a NaN end: not known) */
+int isf__lod_keeps_all(double top, double flo, double fhi) { return (flo <= fhi) & lod_keeps(top, flo, fhi); }
 int isf__lod_prefix(double flo, double fhi, int octaves, double lacunarity) {
     double freq = 1;
     int i = 0;
@@ -958,8 +968,10 @@ void isf_raa_fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_r
 
 void isf_raa_fractal_lod(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, const isf_raa *f, int kind,
                          int octaves, double lacunarity, double gain, int seed) {
-    double flo, fhi;
-    isf_raa_range(f, &flo, &fhi);
+    double flo = 0, fhi = 0;
+    /* every octave kept over the hull of the footprints (no level of detail among others): the sum
+     * without a cut, at once; else over their range */
+    if (!isf__lod_keeps_all(isf__lod_top_frequency(octaves, lacunarity), f->lo, f->hi)) isf_raa_range(f, &flo, &fhi);
     fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, atomic_load_explicit(&skipping, memory_order_relaxed), flo,
             fhi);
 }

@@ -525,13 +525,12 @@ void isf_raa_fractal_lod_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLA
                            double lacunarity, double gain, int seed) {
     int known = kind == ISF_FRACTAL_FBM || kind == ISF_FRACTAL_TURBULENCE || kind == ISF_FRACTAL_RIDGED;
     if (known && octaves >= 1) {
-        /* footprints 0 in every lane (no level of detail): the sums without a cut (the same doubles) */
-        int zero = 1;
-        for (int i = 0; i < n; i++) {
-            isf_raa fi = get(f, i);
-            zero &= (fi.c == 0) & (fi.u == 0) & (fi.v == 0) & (fi.t == 0) & (fi.k == 0) & (fi.lo == 0) & (fi.hi == 0);
-        }
-        isf_raa_fractal_lanes_n(n, z, x, y, w, zero ? NULL : f, kind, octaves, lacunarity, gain, seed,
+        /* every lane's footprints keep every octave (no level of detail, among others: F about 0): the
+         * sums without a cut (the same doubles as the rule, which finds the same from the hull) */
+        double top = isf__lod_top_frequency(octaves, lacunarity);
+        int all = 1;
+        for (int i = 0; i < n; i++) all &= isf__lod_keeps_all(top, f->lo[i], f->hi[i]);
+        isf_raa_fractal_lanes_n(n, z, x, y, w, all ? NULL : f, kind, octaves, lacunarity, gain, seed,
                                 isf__octave_skipping());
         return;
     }

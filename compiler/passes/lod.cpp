@@ -62,6 +62,28 @@ struct Lod {
         return true;
     }
 
+    // Whether new node r is a constant times at most one param (p * frequency: its coefficients are
+    // frequency, or 1 * frequency): *c the constant (as folding computes it), *param the param or -1.
+    bool monomial(uint32_t r, double& c, int& param) const {
+        const Node& n = at(r);
+        if (n.op == Op::Param) return c = 1, param = n.iarg, true;
+        if (constant(r, c)) return param = -1, true;
+        double ca, cb;
+        int pa, pb;
+        switch (n.op) {
+        case Op::Neg:
+            if (!monomial(n.a, ca, pa)) return false;
+            return c = -ca, param = pa, true;
+        case Op::Mul:
+            if (!monomial(n.a, ca, pa) || !monomial(n.b, cb, pb) || (pa >= 0 && pb >= 0)) return false;
+            return c = ca * cb, param = pa >= 0 ? pa : pb, true;
+        case Op::Div: // by a constant only
+            if (!monomial(n.a, ca, pa) || !constant(n.b, cb)) return false;
+            return c = ca / cb, param = pa, true;
+        default: return false;
+        }
+    }
+
     // Whether new node r is affine in p, its coefficients in coef[r]: iteratively, arguments first.
     bool affine(uint32_t r) {
         std::vector<uint32_t> stack{r};
@@ -137,16 +159,21 @@ Graph add_level_of_detail(const Graph& g) {
             l.rb.map[i] = l.add(n);
             continue;
         }
-        // s: the largest length of the three coordinates' gradients, a number where they are constants
-        // (computed as the folded graph would: square, add, sqrt, max)
+        // s: the largest length of the three coordinates' gradients.  Where every coefficient is a
+        // constant times one and the same param k (or a constant), s = (the constants' s) * |k|: the
+        // leaf computes it.  Otherwise s is a graph expression.
         bool known = true, any_row = false;
+        int stretch_param = -1, with_param = 0, without = 0;
         double sv = 0;
         for (uint32_t q : {n.a, n.b, n.c}) {
             bool row = false;
             double sq = 0, c;
             for (uint32_t cn : l.coef[q]) {
                 if (cn == kZero) continue;
-                if (!l.constant(cn, c)) known = false;
+                int pk;
+                if (!l.monomial(cn, c, pk) || (pk >= 0 && stretch_param >= 0 && pk != stretch_param)) known = false;
+                if (pk >= 0) stretch_param = pk;
+                (pk >= 0 ? with_param : without)++;
                 sq = row ? sq + c * c : c * c;
                 row = true;
             }
@@ -155,13 +182,16 @@ Graph add_level_of_detail(const Graph& g) {
             sv = any_row ? point_op(Node{Op::Max}, sv, len, 0) : len;
             any_row = true;
         }
+        if (with_param && without) known = false; // (a row of k x and y: no common factor)
         if (!any_row) { // the same point everywhere: nothing to cut
             l.rb.map[i] = l.add(n);
             continue;
         }
         n.op = Op::FractalLod;
         if (known) { // F = LodDepth with the stretch: one rule
-            n.d = l.add(Node{Op::LodDepth, int32_t(base), 0, 0, 0, sv});
+            Node leaf{Op::LodDepth, int32_t(base), 0, 0, 0, sv};
+            leaf.d = uint32_t(stretch_param + 1);
+            n.d = l.add(leaf);
         } else { // a stretch of params: s * LodDepth(1), s a graph expression
             uint32_t s = kZero;
             for (uint32_t q : {n.a, n.b, n.c}) {

@@ -180,6 +180,10 @@ void isf__fractal_tail(isf_raa *sum, int kind, int from, int octaves, double amp
  * [flo, fhi] may drop, and the tail from `from` on (amp and freq: octave from's), which is
  * isf__fractal_tail's where the range drops none. */
 int isf__lod_prefix(double flo, double fhi, int octaves, double lacunarity);
+/* The highest frequency of the octaves, and whether a range of footprints keeps all of them there (then
+ * it keeps every octave: the sum has no cut). */
+double isf__lod_top_frequency(int octaves, double lacunarity);
+int isf__lod_keeps_all(double top, double flo, double fhi);
 void isf__fractal_tail_lod(isf_raa *sum, int kind, int from, int octaves, double amp, double freq, double lacunarity,
                            double gain, double flo, double fhi);
 int isf__octave_skipping(void);

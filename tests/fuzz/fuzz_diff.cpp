@@ -36,6 +36,7 @@ struct Builder {
     void build() {
         int nparams = in.u8() % 4;
         for (int i = 0; i < nparams; i++) g.params.push_back({"p" + std::to_string(i), in.number()});
+        g.lod_params = 4; // (the level of detail's inputs: fuzz_support.hpp gives them values that cut)
         add({Op::VarX});
         add({Op::VarY});
         add({Op::VarZ});
@@ -52,15 +53,21 @@ struct Builder {
             case Op::VarX:
             case Op::VarY:
             case Op::VarZ: break;
+            case Op::LodDepth: // the footprint leaf: its stretch, maybe times a param's magnitude
+                n.iarg = nparams;
+                n.value = in.number();
+                n.d = nparams ? in.u8() % uint32_t(nparams + 1) : 0;
+                break;
             default: {
                 int ar = op_arity(op);
-                uint32_t args[3] = {0, 0, 0};
+                uint32_t args[4] = {0, 0, 0, 0};
                 for (int k = 0; k < ar; k++) args[k] = op_arg_is_bool(op, k) ? pick_bool() : pick_scalar();
-                n.a = args[0], n.b = args[1], n.c = args[2];
+                n.a = args[0], n.b = args[1], n.c = args[2], n.d = ar > 3 ? args[3] : 0;
                 if (op == Op::PowI) n.iarg = int(int8_t(in.u8())) % 40;
-                if (op == Op::Perlin || op == Op::Sparse || op == Op::Worley || op == Op::Fractal) n.iarg = in.u8();
+                bool fractal = op == Op::Fractal || op == Op::FractalLod;
+                if (op == Op::Perlin || op == Op::Sparse || op == Op::Worley || fractal) n.iarg = in.u8();
                 if (op == Op::Worley) n.kind = in.u8() % 3;
-                if (op == Op::Fractal) {
+                if (fractal) {
                     // the lowering's rules: 1..64 octaves, lacunarity positive and finite, gain finite and >= 0
                     n.kind = in.u8() % 3;
                     n.count = uint8_t(1 + in.u8() % 12);

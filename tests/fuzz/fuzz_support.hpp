@@ -100,7 +100,10 @@ struct CpuDiff {
     std::vector<double> params;
 
     CpuDiff(const Graph& graph, Jit::Cpu c) : g(graph), cpu(c), interp(graph) {
-        params = g.kernel_param_array(); // (the level of detail's 0, and a 0: never an empty array)
+        params = g.kernel_param_array(); // (and a 0: never an empty array)
+        // a level of detail that cuts octaves across the region the points and cells sample
+        const double lod[4] = {0.3, -0.2, 0.45, -1.5};
+        for (size_t i = 0; i < g.lod_params; i++) params[g.params.size() + i] = lod[i];
         std::string err;
         if (!jit(cpu).compile(g, k, err)) {
             std::fprintf(stderr, "JIT failed: %s\ngraph:\n%s", err.c_str(), print_graph(g).c_str());

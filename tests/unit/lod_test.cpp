@@ -6,6 +6,9 @@
 
 #include "compiler/passes/passes.hpp"
 
+#include "isf/noise.h"
+#include "isf/render.h"
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -73,6 +76,8 @@ TEST_CASE("Level of detail: the footprint is the stretch times g . p - c", "[uni
         {"param k = -4; surface = length(p) - 1 - 0.2 * fbm(p * k, 5, 2, 0.5);", 4},
         // a heightfield: (2x, 0, 3z) stretches by 3 at most
         {"surface = y - 0.3 * fbm(vec3(2 * x, 0, 3 * z), 8, 2, 0.5);", 3},
+        // a param in some coefficients only: the stretch is a graph expression, max(|k|, 2, 1)
+        {"param k = 3; surface = length(p) - 1 - 0.1 * fbm(vec3(k * x, 2 * y, z), 6, 2, 0.5);", 3},
         // rotated and scaled: the rows have length 4
         {"surface = length(p) - 1 - 0.1 * turbulence(rotate(p, [1, 1, 0], 0.7) * 4, 6, 2, 0.5);", 4},
     };
@@ -96,6 +101,7 @@ TEST_CASE("Level of detail: the footprint is the stretch times g . p - c", "[uni
 TEST_CASE("Level of detail: the JIT's kernels and the interpreter agree, both CPUs", "[unit][lod][conformance]") {
     const char* sources[] = {
         "surface = length(p) - 1 - 0.2 * fbm(p * 3, 12, 2, 0.5);",
+        "param k = 3; surface = length(p) - 1 - 0.1 * fbm(vec3(k * x, 2 * y, z), 9, 2, 0.5);",
         "param f = 2; surface = length(p) - 1 - 0.1 * turbulence(p * f, 9, 1.9, 0.6, 4) - 0.1 * ridged(p * 5, 7, 2, 0.5, 2);",
         "surface = y - 0.3 * fbm(vec3(2 * x, 0, 3 * z), 16, 2, 0.5);",
     };
@@ -155,4 +161,57 @@ TEST_CASE("Level of detail: the JIT's kernels and the interpreter agree, both CP
             jit(cpu).release(k.handle);
             CHECK(cut > 20);
         }
+}
+
+TEST_CASE("Level of detail: a finer cell keeps every octave its parent kept and drops every one it dropped", "[unit][lod]") {
+    // the cells of a camera (isf_cell_coords), split in u, v and t as the renderer splits them; the cut
+    // of each from its footprint node's rAA (what the fractal sum's rule reads)
+    auto r = compile_ok("param f = 3; surface = length(p) - 1 - 0.2 * fbm(p * f, 14, 2, 0.5);");
+    const Graph& g = r->graph;
+    uint32_t fp = 0;
+    for (const Node& nd : g.nodes)
+        if (nd.op == Op::FractalLod) fp = nd.d;
+    Graph h = g;
+    h.outputs.push_back(fp);
+    Interpreter in(h);
+    isf_view view{{0, 0.3, -4}, {0, 0, 0}, {0, 1, 0}, 40, 320, 240};
+    isf_camera cam;
+    char err[128];
+    REQUIRE(isf_camera_make(&view, &cam, err, sizeof err) == 0);
+    std::vector<double> params = g.kernel_param_array();
+    double pu = std::sqrt(cam.pu[0] * cam.pu[0] + cam.pu[1] * cam.pu[1] + cam.pu[2] * cam.pu[2]);
+    for (int k = 0; k < 3; k++) params[g.params.size() + size_t(k)] = 0.5 * pu * cam.forward[k];
+    params[g.params.size() + 3] = 0.5 * pu * (cam.forward[0] * cam.o[0] + cam.forward[1] * cam.o[1] + cam.forward[2] * cam.o[2]);
+    auto cut = [&](double ua, double ub, double va, double vb, double ta, double tb, int& kept, int& dropped) {
+        isf_raa xyz[3];
+        isf_cell_coords(&cam, ua, ub, va, vb, ta, tb, xyz);
+        isf_raa F = in.raa(xyz, params.data(), 1);
+        double lo, hi;
+        isf_raa_range(&F, &lo, &hi);
+        isf_fractal_lod_cut(lo, hi, 14, 2.0, &kept, &dropped);
+    };
+    Rng rng(31);
+    long pairs = 0, banded = 0;
+    for (int round = 0; round < 3000; round++) {
+        double ua = uniform(rng, 0, 300), ub = ua + log_uniform(rng, 1e-3, 20);
+        double va = uniform(rng, 0, 220), vb = va + log_uniform(rng, 1e-3, 20);
+        double ta = uniform(rng, 2.5, 5), tb = ta + log_uniform(rng, 1e-4, 2);
+        int kp, dp;
+        cut(ua, ub, va, vb, ta, tb, kp, dp);
+        banded += kp + dp < 14;
+        double um = 0.5 * (ua + ub), vm = 0.5 * (va + vb), tm = 0.5 * (ta + tb);
+        double kids[6][6] = {{ua, um, va, vb, ta, tb}, {um, ub, va, vb, ta, tb}, {ua, ub, va, vm, ta, tb},
+                             {ua, ub, vm, vb, ta, tb}, {ua, ub, va, vb, ta, tm}, {ua, ub, va, vb, tm, tb}};
+        for (auto& c : kids) {
+            int kc, dc;
+            cut(c[0], c[1], c[2], c[3], c[4], c[5], kc, dc);
+            INFO("parent u [" << ua << ", " << ub << "] v [" << va << ", " << vb << "] t [" << ta << ", " << tb
+                              << "]: kept " << kp << ", dropped " << dp << "; child kept " << kc << ", dropped " << dc);
+            REQUIRE(kc >= kp);
+            REQUIRE(dc >= dp);
+            pairs++;
+        }
+    }
+    INFO("pairs " << pairs << ", parents with a cut inside them " << banded);
+    CHECK(banded > 100); // (measured: 201 of 3000)
 }
