@@ -28,6 +28,14 @@ struct Lod {
     std::vector<uint8_t> dep;                  // per new node: depends on p
     std::vector<uint8_t> state;                // 0 not yet known, 1 affine, 2 not affine
     std::vector<std::array<uint32_t, 3>> coef; // affine: d node / d (x, y, z)
+    // per new node, whether it is a constant times at most one param, found as nodes are added (their
+    // arguments are known by then: no walk, however deep the graph)
+    struct Mono {
+        bool ok;
+        double c;  // the constant, as folding computes it
+        int param; // the param, or -1
+    };
+    std::vector<Mono> mono;
     uint32_t one = kZero;
 
     explicit Lod(const Graph& g) : rb(g) {}
@@ -40,7 +48,33 @@ struct Lod {
         dep.push_back(d);
         state.push_back(0);
         coef.push_back({kZero, kZero, kZero});
+        mono.push_back(monomial_of(n));
         return id;
+    }
+    Mono monomial_of(const Node& n) const {
+        const Mono no{false, 0, -1};
+        if (n.op == Op::Const) return {true, n.value, -1};
+        if (n.op == Op::Param) return {true, 1, n.iarg};
+        int ar = op_arity(n.op);
+        if (ar == 0 || ar > 3 || op_is_bool(n.op)) return no;
+        Mono m[3] = {no, no, no};
+        bool constants = true;
+        for (int k = 0; k < ar; k++) {
+            m[k] = mono[arg(n, k)];
+            if (!m[k].ok) return no;
+            constants &= m[k].param < 0;
+        }
+        if (constants) return {true, fold_op(n, m[0].c, m[1].c, m[2].c), -1}; // (a constant of constants)
+        switch (n.op) {
+        case Op::Neg: return {true, -m[0].c, m[0].param};
+        case Op::Mul:
+            if (m[0].param >= 0 && m[1].param >= 0) return no;
+            return {true, m[0].c * m[1].c, m[0].param >= 0 ? m[0].param : m[1].param};
+        case Op::Div: // by a constant only
+            if (m[1].param >= 0) return no;
+            return {true, m[0].c / m[1].c, m[0].param};
+        default: return no;
+        }
     }
     uint32_t node(Op op, uint32_t a, uint32_t b = 0) { return add(Node{op, 0, a, b, 0}); }
     uint32_t konst(double v) { return add(Node{Op::Const, 0, 0, 0, 0, v}); }
@@ -49,39 +83,12 @@ struct Lod {
     uint32_t diff(uint32_t x, uint32_t y) { return y == kZero ? x : x == kZero ? node(Op::Neg, y) : node(Op::Sub, x, y); }
     uint32_t quot(uint32_t x, uint32_t y) { return x == kZero ? kZero : node(Op::Div, x, y); }
 
-    // The value of new node r where it is a constant (of constants alone, as folding computes it).
-    bool constant(uint32_t r, double& v) const {
-        const Node& n = at(r);
-        if (n.op == Op::Const) return v = n.value, true;
-        int ar = op_arity(n.op);
-        if (ar == 0 || op_is_bool(n.op) || ar > 3) return false;
-        double x[3] = {0, 0, 0};
-        for (int k = 0; k < ar; k++)
-            if (!constant(arg(n, k), x[k])) return false;
-        v = fold_op(n, x[0], x[1], x[2]);
-        return true;
-    }
-
     // Whether new node r is a constant times at most one param (p * frequency: its coefficients are
     // frequency, or 1 * frequency): *c the constant (as folding computes it), *param the param or -1.
     bool monomial(uint32_t r, double& c, int& param) const {
-        const Node& n = at(r);
-        if (n.op == Op::Param) return c = 1, param = n.iarg, true;
-        if (constant(r, c)) return param = -1, true;
-        double ca, cb;
-        int pa, pb;
-        switch (n.op) {
-        case Op::Neg:
-            if (!monomial(n.a, ca, pa)) return false;
-            return c = -ca, param = pa, true;
-        case Op::Mul:
-            if (!monomial(n.a, ca, pa) || !monomial(n.b, cb, pb) || (pa >= 0 && pb >= 0)) return false;
-            return c = ca * cb, param = pa >= 0 ? pa : pb, true;
-        case Op::Div: // by a constant only
-            if (!monomial(n.a, ca, pa) || !constant(n.b, cb)) return false;
-            return c = ca / cb, param = pa, true;
-        default: return false;
-        }
+        if (!mono[r].ok) return false;
+        c = mono[r].c, param = mono[r].param;
+        return true;
     }
 
     // Whether new node r is affine in p, its coefficients in coef[r]: iteratively, arguments first.
@@ -167,7 +174,7 @@ Graph add_level_of_detail(const Graph& g) {
         double sv = 0;
         for (uint32_t q : {n.a, n.b, n.c}) {
             bool row = false;
-            double sq = 0, c;
+            double sq = 0, c = 0;
             for (uint32_t cn : l.coef[q]) {
                 if (cn == kZero) continue;
                 int pk;

@@ -33,14 +33,17 @@ struct Renderer {
     ~Renderer() { isf_renderer_destroy(r); }
 };
 
-std::vector<float> render_rgb(isf_surface* s, int w, int h) {
+// (options: NULL for the defaults; st, when given, gets the render's statistics)
+std::vector<float> render_rgb(isf_surface* s, int w, int h, const isf_render_options* options = nullptr,
+                              isf_stats* st = nullptr) {
     Renderer r;
-    REQUIRE(isf_renderer_new(s, nullptr, &r.r) == ISF_OK);
+    REQUIRE(isf_renderer_new(s, options, &r.r) == ISF_OK);
     int done = 0;
     while (!done) REQUIRE(isf_renderer_run(r.r, 0, 0, &done) == ISF_OK);
     std::vector<float> rgb(3 * size_t(w) * h);
     isf_image img{rgb.data(), nullptr, nullptr, nullptr, nullptr};
     REQUIRE(isf_renderer_read(r.r, &img) == ISF_OK);
+    if (st) REQUIRE(isf_renderer_stats(r.r, st) == ISF_OK);
     return rgb;
 }
 
@@ -426,15 +429,7 @@ TEST_CASE("api: a level of detail through the options, checked, with the file's 
         isf_render_options o;
         isf_render_options_default(&o);
         o.lod = lod;
-        Renderer r;
-        REQUIRE(isf_renderer_new(s.s, &o, &r.r) == ISF_OK);
-        int done = 0;
-        while (!done) REQUIRE(isf_renderer_run(r.r, 0, 0, &done) == ISF_OK);
-        std::vector<float> rgb(3 * 48 * 36);
-        isf_image img{rgb.data(), nullptr, nullptr, nullptr, nullptr};
-        REQUIRE(isf_renderer_read(r.r, &img) == ISF_OK);
-        REQUIRE(isf_renderer_stats(r.r, st) == ISF_OK);
-        return rgb;
+        return render_rgb(s.s, 48, 36, &o, st);
     };
     isf_stats a, b;
     std::vector<float> exact = rgb_with(0, &a), off = render_rgb(s.s, 48, 36), cut = rgb_with(2, &b);
