@@ -6,7 +6,7 @@
 // coordinate moves with u, v and t, plus a private part), centred anywhere in [-50, 50]^3.
 // Also the time of one auto evaluation.  Fractal sums (fbm, 8 octaves, lacunarity 2, gain 1/2) are
 // compared with every octave evaluated and with the octave-wise Lipschitz bound.
-// Usage: noise_tightness [--cells N] [NOISE...]   (perlin sparse worley_f1 worley_f2 worley_f2f1 fbm8)
+// Usage: noise_tightness [--cells N] [--no-refine] [NOISE...]   (perlin sparse worley_f1 worley_f2 worley_f2f1 fbm8)
 #include "compiler/frontend.hpp"
 #include "compiler/interval.hpp"
 #include "isf/noise.h"
@@ -90,9 +90,10 @@ int main(int argc, char** argv) {
     std::vector<std::string> only;
     for (int i = 1; i < argc; i++) {
         if (!std::strcmp(argv[i], "--cells") && i + 1 < argc) ncells = std::max(2, std::atoi(argv[++i]));
+        else if (!std::strcmp(argv[i], "--no-refine")) isf_noise_set_refinement(0);
         else if (argv[i][0] != '-') only.push_back(argv[i]);
         else {
-            std::fprintf(stderr, "usage: noise_tightness [--cells N] [NOISE...]\n");
+            std::fprintf(stderr, "usage: noise_tightness [--cells N] [--no-refine] [NOISE...]\n");
             return 2;
         }
     }

@@ -1,10 +1,11 @@
 // Wall time of the progressive renderer against the ray caster, per file, in one run: median of N
 // renders each (the kernels compiled once, outside the timing), iterations, and the renderer's peak
-// memory.  Usage: render_bench [--runs N] [--width W --height H] [--threads N] FILE.isf...
+// memory.  Usage: render_bench [--runs N] [--width W --height H] [--threads N] [--no-refine] FILE.isf...
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
 #include "compiler/scene_render.hpp"
 
+#include "isf/noise.h"
 #include "isf/render.h"
 
 #include <algorithm>
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--width") && i + 1 < argc) W = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--height") && i + 1 < argc) H = std::atoi(argv[++i]);
         else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--no-refine")) isf_noise_set_refinement(0);
         else files.push_back(argv[i]);
     }
     std::string err;

@@ -114,6 +114,19 @@ double isf_perlin(const double p[3], int seed, double grad[3]) {
     return n;
 }
 
+double isf_perlin_hessian(const double p[3], int seed, double grad[3], double hess[6]) {
+    if (!finite3(p)) {
+        for (int k = 0; k < 3; k++) grad[k] = NAN;
+        for (int k = 0; k < 6; k++) hess[k] = NAN;
+        return NAN;
+    }
+    double fl[3], t[3];
+    perlin_cell_of(p, fl, t);
+    uint32_t h[8];
+    perlin_hashes((uint32_t)lattice(fl[0]), (uint32_t)lattice(fl[1]), (uint32_t)lattice(fl[2]), perlin_seed(seed), h);
+    return perlin_point_hess(t, h, grad, hess);
+}
+
 /* fade over an rAA value: 10 t^3 - 15 t^4 + 6 t^5 */
 static void fade_raa(isf_raa *z, const isf_raa *t) {
     isf_raa t3, t4, t5, a, b, c, s;
@@ -198,9 +211,10 @@ static inline void perlin_raa(isf_raa *z, const isf_raa in[3], int seed, int for
     switch (form) {
     case ISF_NOISE_MEAN_VALUE: {
         /* n(p) = n(c) + grad n(c) . (p - c) +- H |p - c|^2 / 2 */
-        double g[3];
-        double v = isf_perlin(c, seed, g);
-        perlin_mean_value(z, in, r, v, g);
+        double g[3], h[6];
+        int so = isf__second_order() && second_order_helps(r);
+        double v = so ? isf_perlin_hessian(c, seed, g, h) : isf_perlin(c, seed, g);
+        perlin_mean_value(z, in, r, v, g, so ? h : NULL);
         return;
     }
     case ISF_NOISE_LATTICE: {
@@ -738,6 +752,10 @@ static atomic_uint_fast64_t evaluated_octaves, skipped_octaves;
 static atomic_int skipping = 1;
 
 void isf_noise_set_octave_skipping(int on) { atomic_store(&skipping, on != 0); }
+
+static atomic_int second_order = 1;
+void isf_noise_set_refinement(int on) { atomic_store(&second_order, on != 0); }
+int isf__second_order(void) { return atomic_load_explicit(&second_order, memory_order_relaxed); }
 
 void isf_noise_counters(uint64_t *evaluated, uint64_t *skipped) {
     *evaluated = atomic_load_explicit(&evaluated_octaves, memory_order_relaxed);

@@ -354,7 +354,8 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
     int stop[ISF_LANES];
     double rin[ISF_LANES], flo[ISF_LANES], fhi[ISF_LANES];
     isf_raa_lanes sum, q[3];
-    double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES];
+    double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES], hs[6][ISF_LANES];
+    int want_so = isf__second_order(); /* (the second-order form: the Hessians at the centres) */
     for (int i = 0; i < n; i++) {
         isf_raa a = get(x, i), b = get(y, i), c = get(w, i), s;
         isf_raa in[3] = {a, b, c};
@@ -398,31 +399,43 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         /* Perlin's point function at the centres (isf_perlin), its cells' coordinates in 32 bits; a lane
          * whose centre lies 2^31 cells out or more takes isf_perlin itself */
         uint32_t sd = perlin_seed(seed + o);
+        /* the Hessians where a lane's region is in the second-order form's range (every lane's else) */
+        int so = want_so;
+        if (so) {
+            int some = 0;
+            for (int i = 0; i < n; i++) some |= second_order_helps(rq[i]);
+            so = some;
+        }
         unsigned char far[ISF_LANES];
         int any_far = 0;
         for (int i = 0; i < n; i++) {
-            double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, fl[3], t[3], gi[3];
+            double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, fl[3], t[3], gi[3], hi[6];
             perlin_cell_of(p, fl, t);
             int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
             uint32_t h[8];
             perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
                           (uint32_t)(int32_t)(near ? fl[2] : 0.0), sd, h);
-            v[i] = perlin_point(t, h, gi);
+            v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
             g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+            if (so)
+                for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
             far[i] = (unsigned char)((!near) & (stop[i] > o) & ok[i]);
             any_far |= far[i];
         }
         if (any_far)
             for (int i = 0; i < n; i++)
                 if (far[i]) {
-                    double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, gi[3];
-                    v[i] = isf_perlin(p, seed + o, gi);
+                    double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, gi[3], hi[6];
+                    v[i] = so ? isf_perlin_hessian(p, seed + o, gi, hi) : isf_perlin(p, seed + o, gi);
                     g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+                    if (so)
+                        for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
                 }
         for (int i = 0; i < n; i++) {
             isf_raa qs[3] = {get(&q[0], i), get(&q[1], i), get(&q[2], i)}, nn, wt, acc, s = get(&sum, i), r;
-            double gi[3] = {g[0][i], g[1][i], g[2][i]};
-            perlin_mean_value(&nn, qs, rq[i], v[i], gi);
+            double gi[3] = {g[0][i], g[1][i], g[2][i]}, hi[6];
+            for (int k = 0; k < 6; k++) hi[k] = so ? hs[k][i] : 0.0;
+            perlin_mean_value(&nn, qs, rq[i], v[i], gi, so ? hi : NULL);
             /* the term: n, |n| (turbulence) or (1 - |n|)^2 (ridged) */
             isf_raa an, one, d, term = nn;
             int fine = 1;

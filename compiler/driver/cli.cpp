@@ -47,7 +47,7 @@ static const OptionSpec kOptions[] = {
     {"--method", "progressive, raycast or reference"}, {"--max-iterations", "a number"}, {"--time-limit", "seconds"},
     {"--aov", "NAME=FILE"},       {"--snapshots", "a directory"}, {"--every", "a number of iterations"},
     {"--at", "a list of iterations"}, {"--stats", "a JSON file"}, {"--variance-every", "a number of iterations"},
-    {"--leaf-depth", "pixels"},   {"--ray-tolerance", "pixels"},  {"-q", nullptr}, {"--all-octaves", nullptr},
+    {"--leaf-depth", "pixels"},   {"--ray-tolerance", "pixels"},  {"-q", nullptr}, {"--all-octaves", nullptr}, {"--no-refine", nullptr},
     {"--quiet", nullptr},         {"--samples", "a number of samples per pixel side"},
     {"--json", "a JSON file"},    {"--max-nodes", "a number of operations"}, {"--compile-time-limit", "seconds"},
     {"--max-queue-mb", "a number of MiB"}, {"--preview-file", "an image path"}, {"--terminal", nullptr},

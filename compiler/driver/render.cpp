@@ -142,7 +142,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
 int cmd_render(const Args& a) {
     a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
             "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet",
-            "--all-octaves", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune", "--no-batch", "--threads", "--lod"});
+            "--all-octaves", "--no-refine", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune", "--no-batch", "--threads", "--lod"});
     if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
     if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
     const std::string input = a.positional[0];
@@ -173,6 +173,7 @@ int cmd_render(const Args& a) {
     if (a.has("--max-snapshots") && max_snapshots == 0) usage_error("'--max-snapshots' needs at least 1 file");
     bool quiet = a.has("-q") || a.has("--quiet");
     isf_noise_set_octave_skipping(!a.has("--all-octaves"));
+    isf_noise_set_refinement(!a.has("--no-refine"));
     std::vector<Aov> aovs;
     for (const std::string& spec : a.values("--aov")) {
         size_t eq = spec.find('=');

@@ -10,11 +10,15 @@
 
 #include "isf/noise.h"
 
+#include <stddef.h>
 #include <stdint.h>
 
 /* The point functions' own error (value and gradient), which every form covers. */
 #define POINT_ERR 1e-13
 #define GRAD_ERR 1e-12
+/* and per entry of the Hessian (perlin_point): 8 corners' terms of at most 16 in magnitude, each about
+ * 10 operations, so within 8 * 16 * 16 * 2^-53 of the exact, far below this */
+#define HESS_ERR 1e-11
 
 /* ---- Perlin's improved noise: the point function's arithmetic, for one point and for a batch ---- */
 
@@ -49,6 +53,7 @@ static const double GRAD[16][3] = {{1, 1, 0},  {-1, 1, 0}, {1, -1, 0}, {-1, -1, 
 
 ALWAYS_INLINE double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
 ALWAYS_INLINE double dfade(double t) { return 30 * t * t * (t * (t - 2) + 1); }
+ALWAYS_INLINE double ddfade(double t) { return 60 * t * (t * (2 * t - 3) + 1); }
 ALWAYS_INLINE double lerp(double t, double a, double b) { return a + t * (b - a); }
 /* trilinear interpolation of the 8 corner values a[c] with weights u, v, w */
 ALWAYS_INLINE double tri(const double a[8], double u, double v, double w) {
@@ -78,9 +83,9 @@ ALWAYS_INLINE void perlin_cell_of(const double p[3], double fl[3], double t[3]) 
     }
 }
 
-/* The noise at offset t in [0, 1)^3 of a cell whose corners' gradients are h, and its gradient into grad
- * (when not NULL). */
-ALWAYS_INLINE double perlin_point(const double t[3], const uint32_t h[8], double *grad) {
+/* The noise at offset t in [0, 1)^3 of a cell whose corners' gradients are h, its gradient into grad
+ * (when not NULL), and its Hessian into hess (when not NULL; xx, yy, zz, xy, xz, yz: needs grad). */
+ALWAYS_INLINE double perlin_point_hess(const double t[3], const uint32_t h[8], double *grad, double *hess) {
     /* the corners' gradients by component (gc[k][c]: component k of corner c's) */
     double gc[3][8];
     for (int c = 0; c < 8; c++)
@@ -101,8 +106,47 @@ ALWAYS_INLINE double perlin_point(const double t[3], const uint32_t h[8], double
         grad[0] = du * nu + tri(gc[0], u, v, w);
         grad[1] = dv * nv + tri(gc[1], u, v, w);
         grad[2] = dw * nw + tri(gc[2], u, v, w);
+        if (hess) {
+            /* n = sum over corners of W_c a_c, W_c the product of each axis' weight (fade, or 1 - fade, by
+             * the corner's bit) and a_c linear with gradient gc: d2(W a) = (d2 W) a + dW g + dW g.  Summed
+             * over an axis' two bits, the weights give a lerp, their derivatives fade' times the
+             * difference along the axis; so every entry is made of the differences along the cell's edges
+             * (x edges: index by + 2 bz, y edges bx + 2 bz, z edges bx + 2 by) of a and of gc. */
+            double ddu = ddfade(t[0]), ddv = ddfade(t[1]), ddw = ddfade(t[2]);
+            double ax[4], ay[4], az[4], gxx[4], gyx[4], gzx[4], gxy[4], gyy[4], gzy[4], gxz[4], gyz[4], gzz[4];
+            for (int e = 0; e < 4; e++) {
+                int lo = e & 1, hi = e >> 1;
+                int x0 = 2 * lo + 4 * hi, y0 = lo + 4 * hi, z0 = lo + 2 * hi;
+                ax[e] = a[x0 + 1] - a[x0], gxx[e] = gc[0][x0 + 1] - gc[0][x0], gyx[e] = gc[1][x0 + 1] - gc[1][x0],
+                gzx[e] = gc[2][x0 + 1] - gc[2][x0];
+                ay[e] = a[y0 + 2] - a[y0], gxy[e] = gc[0][y0 + 2] - gc[0][y0], gyy[e] = gc[1][y0 + 2] - gc[1][y0],
+                gzy[e] = gc[2][y0 + 2] - gc[2][y0];
+                az[e] = a[z0 + 4] - a[z0], gxz[e] = gc[0][z0 + 4] - gc[0][z0], gyz[e] = gc[1][z0 + 4] - gc[1][z0],
+                gzz[e] = gc[2][z0 + 4] - gc[2][z0];
+            }
+#define ISF_BILERP(s, r, f) lerp(r, lerp(s, (f)[0], (f)[1]), lerp(s, (f)[2], (f)[3]))
+            double fx[4], fy[4], fz[4];
+            for (int e = 0; e < 4; e++) {
+                fx[e] = ddu * ax[e] + 2 * du * gxx[e];
+                fy[e] = ddv * ay[e] + 2 * dv * gyy[e];
+                fz[e] = ddw * az[e] + 2 * dw * gzz[e];
+            }
+            hess[0] = ISF_BILERP(v, w, fx);
+            hess[1] = ISF_BILERP(u, w, fy);
+            hess[2] = ISF_BILERP(u, v, fz);
+            hess[3] = (du * dv * lerp(w, ax[1] - ax[0], ax[3] - ax[2]) + du * ISF_BILERP(v, w, gyx)) +
+                      dv * ISF_BILERP(u, w, gxy);
+            hess[4] = (du * dw * lerp(v, ax[2] - ax[0], ax[3] - ax[1]) + du * ISF_BILERP(v, w, gzx)) +
+                      dw * ISF_BILERP(u, v, gxz);
+            hess[5] = (dv * dw * lerp(u, ay[2] - ay[0], ay[3] - ay[1]) + dv * ISF_BILERP(u, w, gzy)) +
+                      dw * ISF_BILERP(u, v, gyz);
+#undef ISF_BILERP
+        }
     }
     return n;
+}
+ALWAYS_INLINE double perlin_point(const double t[3], const uint32_t h[8], double *grad) {
+    return perlin_point_hess(t, h, grad, NULL);
 }
 
 /* ---- the rAA forms' helpers ---- */
@@ -154,13 +198,85 @@ ALWAYS_INLINE void narrower(isf_raa *z, const isf_raa *a, const isf_raa *b) {
     select_raa(z, radius_of(a) <= radius_of(b), a, b);
 }
 
+/* The remainder of Perlin's mean-value form to second order, R(p) = n(p) - v - g . (p - c) for p in the
+ * region q around its centre c (v and g the point function's doubles there; their errors and that of the
+ * point function at p are the caller's), from the Hessian h at c (perlin_point_hess):
+ *   R(p) = d^T H d / 2 + R3,   d = p - c,   |R3| <= |D3 n [d, d, d]| / 6 somewhere on the segment,
+ * Taylor's formula with its integral remainder, which holds because n is C2 and a polynomial on each
+ * lattice cell.  With d = A e + kappa (A the coordinates' coefficients of the region's parameters e in
+ * [-1, 1]^3, |kappa_k| <= the private parts k), d^T H d / 2 = e^T M e / 2 + kappa^T H A e + kappa^T H
+ * kappa / 2, M = A^T H A: each square e_a^2 lies in [0, 1], each product e_a e_b in [-1, 1].  The third
+ * derivatives are bounded by ISF_PERLIN_THIRD_* with |d_k| at most the coordinate's radius.  Into
+ * [*lo, *hi], with the rounding of h (HESS_ERR) and of this arithmetic. */
+ALWAYS_INLINE void perlin_second_order(const isf_raa q[3], const double h[6], double *lo, double *hi) {
+    const double H[3][3] = {{h[0], h[3], h[4]}, {h[3], h[1], h[5]}, {h[4], h[5], h[2]}};
+    double A[3][3], Ra[3], R[3], S = 0, hmax = 0;
+    for (int k = 0; k < 3; k++) {
+        A[k][0] = q[k].u, A[k][1] = q[k].v, A[k][2] = q[k].t;
+        Ra[k] = fabs(q[k].u) + fabs(q[k].v) + fabs(q[k].t);
+        R[k] = up(Ra[k] + q[k].k);
+        S += Ra[k];
+    }
+    for (int i = 0; i < 6; i++) hmax = fabs(h[i]) > hmax ? fabs(h[i]) : hmax;
+    /* M = A^T (H A) */
+    double B[3][3], M[3][3];
+    for (int j = 0; j < 3; j++)
+        for (int a = 0; a < 3; a++) B[j][a] = H[j][0] * A[0][a] + H[j][1] * A[1][a] + H[j][2] * A[2][a];
+    for (int a = 0; a < 3; a++)
+        for (int b = a; b < 3; b++) M[a][b] = A[0][a] * B[0][b] + A[1][a] * B[1][b] + A[2][a] * B[2][b];
+    double ql = 0, qh = 0;
+    for (int a = 0; a < 3; a++) {
+        double m = 0.5 * M[a][a];
+        ql += m < 0 ? m : 0.0, qh += m > 0 ? m : 0.0;
+        for (int b = a + 1; b < 3; b++) ql -= fabs(M[a][b]), qh += fabs(M[a][b]);
+    }
+    /* the entries of M against the exact Hessian's: each |A_ja H_jk A_kb| summed is at most hmax times the
+     * columns' norms, whose products sum to at most S^2, so HESS_ERR S^2, and 16 roundings of that size */
+    double slack = (HESS_ERR + 16 * U * hmax) * S * S;
+    double kx = 0;
+    for (int j = 0; j < 3; j++)
+        for (int k = 0; k < 3; k++) kx += q[j].k * (fabs(H[j][k]) + HESS_ERR) * (Ra[k] + 0.5 * q[k].k);
+    /* |D3 n [d, d, d]| <= III sum R_a^3 + 3 IIJ sum_{a != b} R_a^2 R_b + 6 IJK R_0 R_1 R_2 */
+    double s1 = R[0] + R[1] + R[2], s2 = R[0] * R[0] + R[1] * R[1] + R[2] * R[2];
+    double s3 = R[0] * R[0] * R[0] + R[1] * R[1] * R[1] + R[2] * R[2] * R[2];
+    double s21 = s2 * s1 - s3; /* (at least 0, up to rounding) */
+    double cub = ISF_PERLIN_THIRD_III * s3 + 3 * ISF_PERLIN_THIRD_IIJ * (s21 > 0 ? s21 : 0.0) +
+                 6 * ISF_PERLIN_THIRD_IJK * (R[0] * R[1] * R[2]);
+    double e = up(up(kx) + up(cub / 6) + up(slack) + 16 * U * (fabs(ql) + fabs(qh) + kx + cub));
+    *lo = ql - e;
+    *hi = qh + e;
+    if (!(fabs(ql) + fabs(qh) + e < INFINITY)) *lo = -INFINITY, *hi = INFINITY; /* (nothing known) */
+}
+
+/* The second-order form is used on regions of radius (lattice units) between these: below, it is less
+ * than 3 % narrower than the plain form; above, the global bound is narrower than both. */
+#define SECOND_ORDER_FROM 0.004
+#define SECOND_ORDER_TO 0.45
+ALWAYS_INLINE int second_order_helps(double r) { return r > SECOND_ORDER_FROM && r < SECOND_ORDER_TO; }
+
 /* Perlin's mean-value form over the region q (every coordinate affine, r its radius), from the point
  * function's value v and gradient g at the centre: n(p) = n(c) + grad n(c) . (p - c) +- H |p - c|^2 / 2,
- * or the global bound where that is narrower. */
-ALWAYS_INLINE void perlin_mean_value(isf_raa *z, const isf_raa q[3], double r, double v, const double g[3]) {
+ * or the global bound where that is narrower.  With the Hessian h at the centre (not NULL), the
+ * remainder is also bounded to second order (perlin_second_order), and each side takes the narrower
+ * of the two bounds (both hold): at a tenth of the feature size that is 1.6 times narrower. */
+ALWAYS_INLINE void perlin_mean_value(isf_raa *z, const isf_raa q[3], double r, double v, const double g[3],
+                                     const double *h) {
     double e = 0.5 * ISF_PERLIN_HESSIAN * r * r + 2 * POINT_ERR + GRAD_ERR * 3 * r;
+    double vc = v, half = e;
+    if (h && second_order_helps(r)) {
+        double lo, hi, err = 2 * POINT_ERR + GRAD_ERR * 3 * r;
+        perlin_second_order(q, h, &lo, &hi);
+        lo -= err, hi += err;
+        lo = lo > -e ? lo : -e; /* (the narrower side of each; not a NaN, as fmax and fmin) */
+        hi = hi < e ? hi : e;
+        /* the form around v + the remainder's midpoint, its half width (and the midpoint's rounding) as k */
+        double mid = 0.5 * lo + 0.5 * hi;
+        vc = v + mid;
+        double a = hi - mid, b = mid - lo;
+        half = up((a > b ? a : b) + 2 * U * (fabs(vc) + fabs(mid)));
+    }
     isf_raa mv, gl;
-    affine_around(&mv, q, v, g, e);
+    affine_around(&mv, q, vc, g, half);
     perlin_global(&gl);
     narrower(z, &mv, &gl);
 }
@@ -187,6 +303,8 @@ int isf__lod_keeps_all(double top, double flo, double fhi);
 void isf__fractal_tail_lod(isf_raa *sum, int kind, int from, int octaves, double amp, double freq, double lacunarity,
                            double gain, double flo, double fhi);
 int isf__octave_skipping(void);
+/* Whether Perlin's rAA forms use the second-order remainder (isf_noise_set_refinement, on by default). */
+int isf__second_order(void);
 void isf__count_octaves(uint64_t evaluated, uint64_t skipped);
 
 #endif

@@ -245,6 +245,25 @@ TEST_CASE("isfc render --lod: octaves dropped where the scene has them, said in 
     CHECK(std::stod(json_value(isf::test::read_text(d + "/s1.json"), "lod")) == 0);
 }
 
+TEST_CASE("isfc render --no-refine: Perlin's ranges without the second-order form, more cell tests", "[cli][render][noise]") {
+    std::string d = fresh_dir("refine");
+    const std::string fig4 = isf::test::source_path("examples/paper/fig4_perlin1.isf");
+    auto evals = [&](const std::string& name, std::vector<std::string> extra) {
+        std::vector<std::string> args{"render", fig4, "-o", d + "/" + name + ".png", "--stats", d + "/" + name + ".json",
+                                      "--width", "120", "--height", "90", "--threads", "1", "-q"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        Run r = isfc_in(args);
+        INFO(name << ": " << r.err);
+        REQUIRE(r.status == 0);
+        return std::stod(json_value(isf::test::read_text(d + "/" + name + ".json"), "raa_evals"));
+    };
+    double refined = evals("refined", {}), plain = evals("plain", {"--no-refine"});
+    INFO("rAA evaluations: " << refined << " with the second-order form, " << plain << " without");
+    // the narrower ranges decide cells sooner (at this size about 20 % fewer tests)
+    CHECK(refined < 0.95 * plain);
+    CHECK(isfc_in({"render", fig4, "-o", d + "/x.png", "--no-refine=1"}).status == 2);
+}
+
 TEST_CASE("isfc render: bad paths and sizes fail cleanly, write nothing, never overwrite the input", "[cli][render]") {
     std::string d = fresh_dir("bad");
     auto fails = [&](std::initializer_list<std::string> args, const std::string& message) {

@@ -47,6 +47,12 @@ Iv DDF(Iv t) {
     return 60.0 * (t * ((2.0 * t) - one) * (t - one));
 }
 
+// f'''(t) = 60 (6t^2 - 6t + 1): the natural interval extension
+Iv DDDF(Iv t) {
+    Iv one{1, 1};
+    return 60.0 * ((6.0 * (t * t) - 6.0 * t) + one);
+}
+
 const int kGrad = 12;
 double G[kGrad][3];
 void init_gradients() {
@@ -62,13 +68,14 @@ void init_gradients() {
     REQUIRE(n == 12);
 }
 
-enum What { Value, GradX, HessXX, HessXY };
+enum What { Value, GradX, HessXX, HessXY, ThirdXXX, ThirdXXY, ThirdXYZ };
 
 // An upper bound of the quantity over the box t (all gradient choices).
 double upper(What what, const Iv t[3]) {
-    Iv w1[3], w0[3], d1[3], d0[3], dd1[3], dd0[3];
+    Iv w1[3], w0[3], d1[3], d0[3], dd1[3], dd0[3], ddd1[3], ddd0[3];
     for (int k = 0; k < 3; k++) {
-        Iv fk = F(t[k]), dk = DF(t[k]), ddk = DDF(t[k]);
+        Iv fk = F(t[k]), dk = DF(t[k]), ddk = DDF(t[k]), dddk = DDDF(t[k]);
+        ddd1[k] = dddk, ddd0[k] = neg(dddk);
         w1[k] = fk;                  // weight of corner coordinate 1
         w0[k] = Iv{1, 1} - fk;       // of corner coordinate 0
         d1[k] = dk, d0[k] = neg(dk); // their derivatives
@@ -77,8 +84,9 @@ double upper(What what, const Iv t[3]) {
     double total = 0;
     for (int c = 0; c < 8; c++) {
         int cb[3] = {c & 1, (c >> 1) & 1, (c >> 2) & 1};
-        Iv w[3], dw[3], ddw[3], off[3];
+        Iv w[3], dw[3], ddw[3], dddw[3], off[3];
         for (int k = 0; k < 3; k++) {
+            dddw[k] = cb[k] ? ddd1[k] : ddd0[k];
             w[k] = cb[k] ? w1[k] : w0[k];
             dw[k] = cb[k] ? d1[k] : d0[k];
             ddw[k] = cb[k] ? dd1[k] : dd0[k];
@@ -87,6 +95,8 @@ double upper(What what, const Iv t[3]) {
         Iv W = w[0] * w[1] * w[2];
         Iv Wx = dw[0] * w[1] * w[2], Wy = w[0] * dw[1] * w[2];
         Iv Wxx = ddw[0] * w[1] * w[2], Wxy = dw[0] * dw[1] * w[2];
+        Iv Wxz = dw[0] * w[1] * dw[2], Wyz = w[0] * dw[1] * dw[2];
+        Iv Wxxx = dddw[0] * w[1] * w[2], Wxxy = ddw[0] * dw[1] * w[2], Wxyz = dw[0] * dw[1] * dw[2];
         double best = 0;
         for (int g = 0; g < kGrad; g++) {
             Iv dot = (G[g][0] * off[0] + G[g][1] * off[1]) + G[g][2] * off[2];
@@ -96,6 +106,10 @@ double upper(What what, const Iv t[3]) {
             case GradX: term = Wx * dot + G[g][0] * W; break;
             case HessXX: term = Wxx * dot + (2.0 * G[g][0]) * Wx; break;
             case HessXY: term = Wxy * dot + G[g][1] * Wx + G[g][0] * Wy; break;
+            // the third derivatives of W (g . (t - c)): d3W dot + the second derivatives of W times g
+            case ThirdXXX: term = Wxxx * dot + (3.0 * G[g][0]) * Wxx; break;
+            case ThirdXXY: term = Wxxy * dot + G[g][1] * Wxx + (2.0 * G[g][0]) * Wxy; break;
+            case ThirdXYZ: term = (Wxyz * dot + G[g][2] * Wxy) + (G[g][1] * Wxz + G[g][0] * Wyz); break;
             }
             best = std::max(best, absmax(term));
         }
@@ -177,6 +191,24 @@ TEST_CASE("Improved noise's bounds in isf/noise.h are proven", "[property][noise
     CHECK(ISF_PERLIN_BOUND <= 1.1 * v.first);
     CHECK(ISF_PERLIN_LIPSCHITZ <= 1.1 * std::sqrt(3.0) * gx.first);
     CHECK(ISF_PERLIN_HESSIAN <= 1.1 * std::sqrt(3 * hxx.first * hxx.first + 6 * hxy.first * hxy.first));
+}
+
+TEST_CASE("Improved noise's third-derivative bounds in isf/noise.h are proven", "[property][noise][bounds]") {
+    // the remainder of the second-order form (isf_raa_perlin): by the symmetries of the gradient set
+    // (signs and permutations of the components) and of the lattice, every d3/dxi3 has the bound of
+    // d3/dx3, every d3/dxi2 dxj that of d3/dx2 dy, and d3/dx dy dz its own
+    init_gradients();
+    auto xxx = sup(ThirdXXX);
+    auto xxy = sup(ThirdXXY);
+    auto xyz = sup(ThirdXYZ);
+    WARN("d3/dx3 in [" << xxx.first << ", " << xxx.second << "]; d3/dx2dy in [" << xxy.first << ", " << xxy.second
+                       << "]; d3/dxdydz in [" << xyz.first << ", " << xyz.second << "]");
+    CHECK(xxx.second <= ISF_PERLIN_THIRD_III);
+    CHECK(xxy.second <= ISF_PERLIN_THIRD_IIJ);
+    CHECK(xyz.second <= ISF_PERLIN_THIRD_IJK);
+    CHECK(ISF_PERLIN_THIRD_III <= 1.1 * xxx.first);
+    CHECK(ISF_PERLIN_THIRD_IIJ <= 1.1 * xxy.first);
+    CHECK(ISF_PERLIN_THIRD_IJK <= 1.1 * xyz.first);
 }
 
 namespace {

@@ -159,6 +159,114 @@ TEST_CASE("Noise gradients match finite differences", "[property][noise][gradien
     }
 }
 
+TEST_CASE("Perlin's Hessian matches finite differences of its gradient, beside isf_perlin's value and gradient",
+          "[property][noise][gradient]") {
+    Rng rng(23);
+    long checked = 0;
+    for (int i = 0; i < 4000; i++) {
+        // ordinary points, points next to lattice planes, far-out points
+        double p[3];
+        for (int k = 0; k < 3; k++) {
+            p[k] = uniform(rng, -30, 30);
+            if (i % 3 == 1) // (further than the step of the differences, which would cross it)
+                p[k] = std::round(p[k]) + (uniform_int(rng, 0, 1) ? 1 : -1) * uniform(rng, 2e-5, 1e-3);
+            if (i % 3 == 2) p[k] += 1e6;
+        }
+        const int seed = i % 11;
+        double g[3], h[6], g0[3];
+        double v = isf_perlin_hessian(p, seed, g, h);
+        double v0 = isf_perlin(p, seed, g0);
+        REQUIRE(v == v0);
+        REQUIRE((g[0] == g0[0] && g[1] == g0[1] && g[2] == g0[2]));
+        // H_jk = d g_j / d x_k (central differences of the analytic gradient: error about step^2 times
+        // the third derivatives' bound)
+        const int pair[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+        for (int e = 0; e < 6; e++) {
+            int j = pair[e][0], k = pair[e][1];
+            double step = 1e-5, a[3] = {p[0], p[1], p[2]}, b[3] = {p[0], p[1], p[2]}, ga[3], gb[3];
+            a[k] += step, b[k] -= step;
+            isf_perlin(a, seed, ga);
+            isf_perlin(b, seed, gb);
+            double fd = (ga[j] - gb[j]) / (a[k] - b[k]);
+            INFO("H" << "xyz"[j] << "xyz"[k] << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ") seed " << seed);
+            CHECK(std::fabs(h[e] - fd) <= 1e-6 * std::max(1.0, std::fabs(fd)) + 1e-4 * (std::fabs(p[k]) > 1e5));
+            // (far out, p +- step is rounded to 2^-33: the differences are that much coarser)
+            checked++;
+        }
+        CHECK(std::fabs(h[0]) <= 12.6);
+        CHECK(std::fabs(h[3]) <= 10.9);
+    }
+    CHECK(checked == 24000);
+}
+
+TEST_CASE("Perlin's second-order form: sound near the feature size, never wider, and narrower there",
+          "[property][noise][soundness]") {
+    // cells of radius 1e-3 to 1 (the second-order form's range and around it), sheared, with private
+    // parts, at ordinary coordinates, straddling lattice planes and at planet size; the plain form (the
+    // refinement off) beside it on the same cell
+    Rng rng(4242);
+    const int seed = 5;
+    long violations = 0, wider = 0;
+    double sum_so[3] = {0, 0, 0}, sum_plain[3] = {0, 0, 0};
+    int count[3] = {0, 0, 0};
+    int cells = 6000 * property_scale();
+    for (int ci = 0; ci < cells && violations == 0; ci++) {
+        double r = log_uniform(rng, 1e-3, 1.0);
+        isf_raa cell[3];
+        random_cell(rng, 1.0, r, cell);
+        int where = ci % 3;
+        for (int k = 0; k < 3; k++) {
+            if (where == 0) cell[k].c = uniform(rng, -20, 20);
+            if (where == 1) cell[k].c = std::round(uniform(rng, -20, 20)) + uniform(rng, -1, 1) * r;
+            if (where == 2) cell[k].c = uniform(rng, 6.3e6, 6.4e6);
+            isf_raa_make(&cell[k], cell[k].c, cell[k].u, cell[k].v, cell[k].t, cell[k].k);
+        }
+        isf_raa in[3] = {cell[0], cell[1], cell[2]};
+        inflate_for_samples(in);
+        isf_raa z, plain;
+        isf_raa_perlin(&z, &in[0], &in[1], &in[2], seed);
+        isf_noise_set_refinement(0);
+        isf_raa_perlin(&plain, &in[0], &in[1], &in[2], seed);
+        isf_noise_set_refinement(1);
+        double lo, hi;
+        isf_raa_range(&z, &lo, &hi);
+        double rz = isf_raa_radius(&z), rp = isf_raa_radius(&plain);
+        if (!(rz <= rp * (1 + 1e-12) + 1e-300)) {
+            wider++;
+            FAIL_CHECK("wider than the plain form: " << rz << " > " << rp << "\n x " << show_raa(cell[0]) << "\n y "
+                                                     << show_raa(cell[1]) << "\n z " << show_raa(cell[2]));
+        }
+        int band = r < 0.01 ? 0 : r < 0.05 ? 1 : r < 0.15 ? 2 : -1;
+        if (band >= 0) sum_so[band] += rz, sum_plain[band] += rp, count[band]++;
+        for (const auto& e : cell_samples(rng, 24)) {
+            double p[3];
+            sample_point(cell, e.data(), p);
+            double v = isf_perlin(p, seed, nullptr);
+            bool in_range = lo <= v && v <= hi;
+            double at = z.c + z.u * e[0] + z.v * e[1] + z.t * e[2];
+            bool in_form = std::fabs(v - at) <= z.k * (1 + 1e-12) + 1e-300;
+            if (!in_range || !in_form) {
+                violations++;
+                FAIL_CHECK(v << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ") outside "
+                             << (in_range ? "the affine form " : "the range ") << "[" << lo << ", " << hi << "]\n x "
+                             << show_raa(cell[0]) << "\n y " << show_raa(cell[1]) << "\n z " << show_raa(cell[2])
+                             << "\n result " << show_raa(z));
+                break;
+            }
+        }
+    }
+    CHECK(violations == 0);
+    CHECK(wider == 0);
+    // the mean radius against the plain form's (bench/noise_tightness: 0.78 at r = 0.01, 0.6 at 0.03,
+    // 0.61 at 0.1, on its cells)
+    for (int b = 0; b < 3; b++) {
+        INFO("band " << b << ": " << count[b] << " cells, second order " << sum_so[b] / count[b] << ", plain "
+                     << sum_plain[b] / count[b]);
+        REQUIRE(count[b] > 100);
+        CHECK(sum_so[b] < (b == 0 ? 0.9 : 0.75) * sum_plain[b]);
+    }
+}
+
 TEST_CASE("Gradient noise is zero on every lattice point and within its proven bounds", "[property][noise]") {
     Rng rng(3);
     for (int i = 0; i < 2000; i++) {

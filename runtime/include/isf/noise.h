@@ -20,7 +20,8 @@
  *
  * The rAA rules choose, by the size of the region against the noise's feature size: the mean-value
  * form (the value and gradient at the centre, plus a bound of the Hessian times r^2/2: keeps the
- * shared symbols, tight on small cells), the lattice form (the noise's own formula evaluated in rAA
+ * shared symbols, tight on small cells; for Perlin's noise near a tenth of the feature size also the
+ * second-order form, the Hessian at the centre plus a bound of the third derivatives times r^3/6), the lattice form (the noise's own formula evaluated in rAA
  * on each lattice cell the region touches, then joined: the tightest on cells near the feature size),
  * or the Lipschitz form (the centre value +- L r) and the global range, whichever is narrower, on large
  * cells.  A fractal sum stops at the first octave whose detail is finer than the region can resolve
@@ -44,6 +45,11 @@ extern "C" {
 #define ISF_PERLIN_BOUND 1.07     /* attained: 1.0363 */
 #define ISF_PERLIN_LIPSCHITZ 6.6  /* sqrt 3 times the bound of one component, 3.76 (attained: 3.75) */
 #define ISF_PERLIN_HESSIAN 36.0   /* the Frobenius norm of the bounds of the entries, 12.6 and 10.9 */
+/* and of the third derivatives (the second-order form's remainder): |d3n/dxi3| <= III, |d3n/dxi2 dxj| <= IIJ,
+ * |d3n/dx dy dz| <= IJK (the noise is C2 everywhere, a polynomial inside each lattice cell) */
+#define ISF_PERLIN_THIRD_III 152.0 /* attained: 150.1 */
+#define ISF_PERLIN_THIRD_IIJ 44.0  /* attained: 43.3 */
+#define ISF_PERLIN_THIRD_IJK 28.0  /* attained: 27.6 */
 
 #define ISF_SPARSE_IMPULSES 3
 #define ISF_SPARSE_SCALE 0.5
@@ -68,6 +74,8 @@ double isf_perlin(const double p[3], int seed, double grad[3]);
 double isf_sparse(const double p[3], int seed, double grad[3]);
 double isf_worley(const double p[3], int which, int seed, double grad[3]);
 double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]);
+/* isf_perlin (the same value and gradient, both required) with its Hessian into hess: xx, yy, zz, xy, xz, yz. */
+double isf_perlin_hessian(const double p[3], int seed, double grad[3], double hess[6]);
 
 /* ---- level of detail (docs/renderer.md, "Level of detail") ----
  * The fractal sums with a cut: F is the footprint in the noise's own units (isfc passes E pixel
@@ -144,6 +152,10 @@ void isf_noise_counters(uint64_t *evaluated, uint64_t *skipped);
 void isf_noise_counters_reset(void);
 /* Octave skipping in isf_raa_fractal, on by default; off, every octave is evaluated (to compare). */
 void isf_noise_set_octave_skipping(int on);
+/* The second-order remainder of Perlin's mean-value form (isf_raa_perlin and the fractal sums: the
+ * Hessian at the centre and a bound of the third derivatives; up to 1.7 times narrower near a tenth of
+ * the feature size), on by default; off, the plain form (to compare).  Both are sound. */
+void isf_noise_set_refinement(int on);
 
 #ifdef __cplusplus
 }
