@@ -17,10 +17,13 @@ set(ISF_LANES_FLAGS -O3 -fno-trapping-math -ffp-contract=off -fno-math-errno -fP
 find_program(ISF_LANES_CLANG NAMES clang-19)
 if(ISF_LANES_CLANG AND NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
   set(_lanes_obj ${CMAKE_CURRENT_BINARY_DIR}/raa_lanes_clang.o)
+  # (the headers it includes, found by clang's depfile: noise_rules.h among them)
   add_custom_command(OUTPUT ${_lanes_obj}
     COMMAND ${ISF_LANES_CLANG} ${ISF_LANES_FLAGS} -I${CMAKE_CURRENT_SOURCE_DIR}/include
-            -I${CMAKE_CURRENT_SOURCE_DIR}/internal -c ${CMAKE_CURRENT_SOURCE_DIR}/raa_lanes.c -o ${_lanes_obj}
-    DEPENDS raa_lanes.c internal/raa_rules.h include/isf/raa.h
+            -I${CMAKE_CURRENT_SOURCE_DIR}/internal -MD -MF ${_lanes_obj}.d -c ${CMAKE_CURRENT_SOURCE_DIR}/raa_lanes.c
+            -o ${_lanes_obj}
+    DEPENDS raa_lanes.c internal/raa_rules.h internal/noise_rules.h include/isf/raa.h include/isf/noise.h
+    DEPFILE ${_lanes_obj}.d
     COMMENT "Compiling raa_lanes.c with clang-19 (vectorised batch rules)" VERBATIM)
   set_source_files_properties(${_lanes_obj} PROPERTIES EXTERNAL_OBJECT TRUE GENERATED TRUE)
   target_sources(isf_runtime PRIVATE ${_lanes_obj})

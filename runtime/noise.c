@@ -896,11 +896,11 @@ static void fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
     isf_raa in[3] = {*x, *y, *w};
     double r = !affine_ok(x) || !affine_ok(y) || !affine_ok(w) ? INFINITY : region_radius(in);
     double amp = 1, freq = 1;
-    int i = 0;
+    int i = 0, so = isf__second_order();
     uint64_t done = 0;
     int cap = flo == 0 && fhi == 0 ? octaves : isf__lod_prefix(flo, fhi, octaves, lacunarity); /* (octaves: no cut) */
     for (; i < cap; i++) {
-        if (skip == 2 || octave_stops(skip, r, freq)) break;
+        if (skip == 2 || octave_stops(skip, r, freq, so)) break;
         isf_raa q[3], n, term, weighted, acc;
         for (int k = 0; k < 3; k++) scale_rule(&q[k], &in[k], freq);
         perlin_raa(&n, q, seed + i, ISF_NOISE_AUTO);

@@ -374,7 +374,7 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
     for (int o = 0; o < octaves; o++) {
         int any = 0;
         for (int i = 0; i < n; i++) {
-            int was = stop[i] > o, act = was & !octave_stops(skip, rin[i], freq);
+            int was = stop[i] > o, act = was & !octave_stops(skip, rin[i], freq, want_so);
             stop[i] = (was & !act) ? o : stop[i]; /* (after this, the lane computes octave o iff stop[i] > o) */
             any |= act;
             isf_raa a = get(x, i), b = get(y, i), c = get(w, i), qa, qb, qc;

@@ -266,7 +266,8 @@ ALWAYS_INLINE void perlin_mean_value(isf_raa *z, const isf_raa q[3], double r, d
     if (h && second_order_helps(r)) {
         double lo, hi, err = 2 * POINT_ERR + GRAD_ERR * 3 * r;
         perlin_second_order(q, h, &lo, &hi);
-        lo -= err, hi += err;
+        double pad = up(err + 2 * U * (fabs(lo) + fabs(hi))); /* (and the rounding of these two) */
+        lo -= pad, hi += pad;
         lo = lo > -e ? lo : -e; /* (the narrower side of each; not a NaN, as fmax and fmin) */
         hi = hi < e ? hi : e;
         /* the form around v + the remainder's midpoint, its half width (and the midpoint's rounding) as k */
@@ -281,11 +282,16 @@ ALWAYS_INLINE void perlin_mean_value(isf_raa *z, const isf_raa q[3], double r, d
     narrower(z, &mv, &gl);
 }
 
-/* Whether a fractal sum over a region of radius r stops before the octave of frequency freq: past B/L
- * octave radii the Lipschitz form is wider than the global bound, and every finer octave's too (their
- * radii only grow), so they add no more than their amplitude times it (skip: octave skipping is on). */
-ALWAYS_INLINE int octave_stops(int skip, double r, double freq) {
-    return skip && r * freq * (1 + 1e-9) > ISF_PERLIN_BOUND / ISF_PERLIN_LIPSCHITZ;
+/* Whether a fractal sum over a region of radius r stops before the octave of frequency freq (skip:
+ * octave skipping is on; so: Perlin's second-order form is on): every octave from there on adds no more
+ * than its amplitude times the global bound, without being evaluated.  Past B/L octave radii the
+ * Lipschitz form and the plain mean-value form are wider than the global bound, and every finer octave's
+ * too (their radii only grow); the second-order form is narrower up to about 0.45 (SECOND_ORDER_TO), and
+ * measured (BENCHMARKS.md, "Noise: the second-order form"), stopping at 0.25 evaluates 25 % fewer cells
+ * on the fBm scenes than at B/L, for about as many octaves. */
+#define OCTAVE_STOP_SECOND_ORDER 0.25
+ALWAYS_INLINE int octave_stops(int skip, double r, double freq, int so) {
+    return skip && r * freq * (1 + 1e-9) > (so ? OCTAVE_STOP_SECOND_ORDER : ISF_PERLIN_BOUND / ISF_PERLIN_LIPSCHITZ);
 }
 
 /* noise.c's parts of the fractal sums that the batch form shares: the tail of the octaves from `from` on
