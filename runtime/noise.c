@@ -19,6 +19,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The error of sparse_eval's Hessian, per entry: at most 81 impulses' terms of at most 30 |w| <= 30, each
+ * about 10 operations, times the scale: far below this. */
+#define SPARSE_HESS_ERR 1e-10
+
 /* ---------------------------------------------------------------------------------------------- */
 /* tables and hashes (the permutation and Perlin's gradients: noise_rules.h)                      */
 
@@ -279,13 +283,14 @@ void isf_sparse_impulses(int64_t i, int64_t j, int64_t k, int seed, double off[]
 
 /* The value at p (and its gradient), and *near = the sum of |w| over the impulses within `reach` >= 1
  * of p, in one pass over the cells that reach touches. */
-static double sparse_eval(const double p[3], int seed, double grad[3], double reach, double *near) {
+/* (and its Hessian into hess, when not NULL: xx, yy, zz, xy, xz, yz; within SPARSE_HESS_ERR per entry) */
+static double sparse_eval(const double p[3], int seed, double grad[3], double reach, double *near, double *hess) {
     double fl[3] = {floor(p[0]), floor(p[1]), floor(p[2])};
     double t[3] = {p[0] - fl[0], p[1] - fl[1], p[2] - fl[2]};
     int64_t L[3] = {lattice(fl[0]), lattice(fl[1]), lattice(fl[2])};
     int from[3], to[3];
     for (int c = 0; c < 3; c++) from[c] = (int)floor(t[c] - reach), to[c] = (int)floor(t[c] + reach);
-    double n = 0, g[3] = {0, 0, 0}, wn = 0, reach2 = reach * reach * (1 + 1e-12) + 1e-12;
+    double n = 0, g[3] = {0, 0, 0}, h[6] = {0, 0, 0, 0, 0, 0}, wn = 0, reach2 = reach * reach * (1 + 1e-12) + 1e-12;
     for (int di = from[0]; di <= to[0]; di++)
         for (int dj = from[1]; dj <= to[1]; dj++)
             for (int dk = from[2]; dk <= to[2]; dk++) {
@@ -302,8 +307,15 @@ static double sparse_eval(const double p[3], int seed, double grad[3], double re
                     n += wt[m] * (s * s * s);
                     double f = -6 * wt[m] * (s * s);
                     for (int c = 0; c < 3; c++) g[c] += f * d[c];
+                    if (hess) { /* the kernel's Hessian: -6 s^2 I + 24 s d d^T */
+                        double ws = 24 * wt[m] * s;
+                        h[0] += f + ws * d[0] * d[0], h[1] += f + ws * d[1] * d[1], h[2] += f + ws * d[2] * d[2];
+                        h[3] += ws * d[0] * d[1], h[4] += ws * d[0] * d[2], h[5] += ws * d[1] * d[2];
+                    }
                 }
             }
+    if (hess)
+        for (int c = 0; c < 6; c++) hess[c] = ISF_SPARSE_SCALE * h[c];
     if (grad)
         for (int c = 0; c < 3; c++) grad[c] = ISF_SPARSE_SCALE * g[c];
     if (near) *near = wn * (1 + 1e-12);
@@ -315,7 +327,7 @@ double isf_sparse(const double p[3], int seed, double grad[3]) {
         if (grad) grad[0] = grad[1] = grad[2] = NAN;
         return NAN;
     }
-    return sparse_eval(p, seed, grad, 1.0, NULL);
+    return sparse_eval(p, seed, grad, 1.0, NULL, NULL);
 }
 
 /* A region relative to its lowest cell: B = floor of its lower corner; the coordinates minus B (rAA)
@@ -385,11 +397,21 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
     double c[3] = {x->c, y->c, w->c};
     if (form == ISF_NOISE_MEAN_VALUE) {
         /* the impulses that reach the region are within 1 of it, so within 1 + r of its centre */
-        double near, gr[3];
-        double v = sparse_eval(c, seed, gr, 1.0 + r, &near);
+        double near, gr[3], h[6];
+        int so = isf__second_order() && second_order_helps(r);
+        double v = sparse_eval(c, seed, gr, 1.0 + r, &near, so ? h : NULL);
         double e = 0.5 * ISF_SPARSE_SCALE * ISF_SPARSE_KERNEL_HESSIAN * near * r * r + 2 * POINT_ERR + 3 * GRAD_ERR * r;
+        double vc = v, half = e;
+        if (so) {
+            /* to second order: the Hessian at the centre, and the kernel's third derivatives, |D3 k [d, d, d]|
+             * <= ISF_SPARSE_KERNEL_THIRD |d|^3, for each impulse that reaches the region */
+            const double none[3] = {0, 0, 0};
+            double lo, hi;
+            second_order_range(in, h, SPARSE_HESS_ERR, none, ISF_SPARSE_SCALE * ISF_SPARSE_KERNEL_THIRD * near, &lo, &hi);
+            second_order_centre(v, e, lo, hi, 2 * POINT_ERR + 3 * GRAD_ERR * r, &vc, &half);
+        }
         isf_raa mv, lip, gl, t;
-        affine_around(&mv, in, v, gr, e);
+        affine_around(&mv, in, vc, gr, half);
         /* and the Lipschitz form and the global range from the same sums, when narrower (as r grows):
          * the impulses within 1 of the region are within 1 + r of the centre */
         centred(&lip, v, ISF_SPARSE_SCALE * ISF_SPARSE_KERNEL_LIPSCHITZ * near * r + 2 * POINT_ERR);
@@ -475,7 +497,7 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         return;
     }
     double near;
-    double v = sparse_eval(c, seed, NULL, 1.0 + r, &near);
+    double v = sparse_eval(c, seed, NULL, 1.0 + r, &near, NULL);
     isf_raa lip;
     centred(&lip, v, ISF_SPARSE_SCALE * ISF_SPARSE_KERNEL_LIPSCHITZ * near * r + 2 * POINT_ERR);
     narrower(z, &lip, &gl);

@@ -319,15 +319,58 @@ int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), c
     return count;
 }
 
-/* ---- the noises (runtime/noise.c), lane by lane ---- */
+/* ---- the noises (runtime/noise.c): Perlin's as vector loops, the others lane by lane ---- */
 
-void isf_raa_perlin_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int seed) {
+/* Perlin's noise over a batch: its mean-value form (noise.c's perlin_raa, which the rule always takes)
+ * with the point function at the centres as one vector loop, the Hessians too where a lane's region is
+ * in the second-order form's range; a lane whose coordinates are not all affine gets the global bound,
+ * as in the rule, and one whose centre lies 2^31 cells out or more the point function of the rule. */
+ALWAYS void perlin_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int seed) {
+    double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES], hs[6][ISF_LANES];
+    unsigned char ok[ISF_LANES], far[ISF_LANES];
+    int so = isf__second_order(), some = 0, any_far = 0;
     for (int i = 0; i < n; i++) {
-        isf_raa a = get(x, i), b = get(y, i), c = get(w, i), r;
-        isf_raa_perlin(&r, &a, &b, &c, seed);
+        isf_raa qs[3] = {get(x, i), get(y, i), get(w, i)};
+        ok[i] = (unsigned char)(affine_ok(&qs[0]) & affine_ok(&qs[1]) & affine_ok(&qs[2]));
+        rq[i] = region_radius(qs);
+        some |= second_order_helps(rq[i]);
+    }
+    so &= some;
+    uint32_t sd = perlin_seed(seed);
+    for (int i = 0; i < n; i++) {
+        double p[3] = {x->c[i], y->c[i], w->c[i]}, fl[3], t[3], gi[3], hi[6];
+        perlin_cell_of(p, fl, t);
+        int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
+        uint32_t h[8];
+        perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
+                      (uint32_t)(int32_t)(near ? fl[2] : 0.0), sd, h);
+        v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
+        g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+        if (so)
+            for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
+        far[i] = (unsigned char)((!near) & ok[i]);
+        any_far |= far[i];
+    }
+    if (any_far)
+        for (int i = 0; i < n; i++)
+            if (far[i]) {
+                double p[3] = {x->c[i], y->c[i], w->c[i]}, gi[3], hi[6];
+                v[i] = so ? isf_perlin_hessian(p, seed, gi, hi) : isf_perlin(p, seed, gi);
+                g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+                if (so)
+                    for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
+            }
+    for (int i = 0; i < n; i++) {
+        isf_raa qs[3] = {get(x, i), get(y, i), get(w, i)}, nn, gl, r;
+        double gi[3] = {g[0][i], g[1][i], g[2][i]}, hi[6];
+        for (int k = 0; k < 6; k++) hi[k] = so ? hs[k][i] : 0.0;
+        perlin_mean_value(&nn, qs, rq[i], v[i], gi, so ? hi : NULL);
+        perlin_global(&gl);
+        select_raa(&r, ok[i], &nn, &gl);
         put(z, i, &r);
     }
 }
+DISPATCH(void, perlin, (int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int seed), (n, z, x, y, w, seed))
 void isf_raa_sparse_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int seed) {
     for (int i = 0; i < n; i++) {
         isf_raa a = get(x, i), b = get(y, i), c = get(w, i), r;

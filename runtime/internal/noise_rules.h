@@ -198,17 +198,20 @@ ALWAYS_INLINE void narrower(isf_raa *z, const isf_raa *a, const isf_raa *b) {
     select_raa(z, radius_of(a) <= radius_of(b), a, b);
 }
 
-/* The remainder of Perlin's mean-value form to second order, R(p) = n(p) - v - g . (p - c) for p in the
+/* The remainder of a noise's mean-value form to second order, R(p) = n(p) - v - g . (p - c) for p in the
  * region q around its centre c (v and g the point function's doubles there; their errors and that of the
- * point function at p are the caller's), from the Hessian h at c (perlin_point_hess):
+ * point function at p are the caller's), from the Hessian h at c (within herr per entry):
  *   R(p) = d^T H d / 2 + R3,   d = p - c,   |R3| <= |D3 n [d, d, d]| / 6 somewhere on the segment,
- * Taylor's formula with its integral remainder, which holds because n is C2 and a polynomial on each
- * lattice cell.  With d = A e + kappa (A the coordinates' coefficients of the region's parameters e in
- * [-1, 1]^3, |kappa_k| <= the private parts k), d^T H d / 2 = e^T M e / 2 + kappa^T H A e + kappa^T H
- * kappa / 2, M = A^T H A: each square e_a^2 lies in [0, 1], each product e_a e_b in [-1, 1].  The third
- * derivatives are bounded by ISF_PERLIN_THIRD_* with |d_k| at most the coordinate's radius.  Into
- * [*lo, *hi], with the rounding of h (HESS_ERR) and of this arithmetic. */
-ALWAYS_INLINE void perlin_second_order(const isf_raa q[3], const double h[6], double *lo, double *hi) {
+ * Taylor's formula with its integral remainder, which holds because the noises are C2 and piecewise
+ * polynomials (Perlin's on each lattice cell, sparse noise's kernel inside and outside its support).
+ * With d = A e + kappa (A the coordinates' coefficients of the region's parameters e in [-1, 1]^3,
+ * |kappa_k| <= the private parts k), d^T H d / 2 = e^T M e / 2 + kappa^T H A e + kappa^T H kappa / 2,
+ * M = A^T H A: each square e_a^2 lies in [0, 1], each product e_a e_b in [-1, 1].  The third
+ * derivatives are bounded entry by entry (third: |d3/dxi3|, |d3/dxi2 dxj|, |d3/dx dy dz|, with |d_k| at
+ * most the coordinate's radius) and as a whole (|D3 n [d, d, d]| <= iso |d|^3).  Into [*lo, *hi], with
+ * the rounding of this arithmetic. */
+ALWAYS_INLINE void second_order_range(const isf_raa q[3], const double h[6], double herr, const double third[3],
+                                      double iso, double *lo, double *hi) {
     const double H[3][3] = {{h[0], h[3], h[4]}, {h[3], h[1], h[5]}, {h[4], h[5], h[2]}};
     double A[3][3], Ra[3], R[3], S = 0, hmax = 0;
     for (int k = 0; k < 3; k++) {
@@ -232,20 +235,25 @@ ALWAYS_INLINE void perlin_second_order(const isf_raa q[3], const double h[6], do
     }
     /* the entries of M against the exact Hessian's: each |A_ja H_jk A_kb| summed is at most hmax times the
      * columns' norms, whose products sum to at most S^2, so HESS_ERR S^2, and 16 roundings of that size */
-    double slack = (HESS_ERR + 16 * U * hmax) * S * S;
+    double slack = (herr + 16 * U * hmax) * S * S;
     double kx = 0;
     for (int j = 0; j < 3; j++)
-        for (int k = 0; k < 3; k++) kx += q[j].k * (fabs(H[j][k]) + HESS_ERR) * (Ra[k] + 0.5 * q[k].k);
-    /* |D3 n [d, d, d]| <= III sum R_a^3 + 3 IIJ sum_{a != b} R_a^2 R_b + 6 IJK R_0 R_1 R_2 */
+        for (int k = 0; k < 3; k++) kx += q[j].k * (fabs(H[j][k]) + herr) * (Ra[k] + 0.5 * q[k].k);
+    /* |D3 n [d, d, d]| <= III sum R_a^3 + 3 IIJ sum_{a != b} R_a^2 R_b + 6 IJK R_0 R_1 R_2 + iso |d|^3 */
     double s1 = R[0] + R[1] + R[2], s2 = R[0] * R[0] + R[1] * R[1] + R[2] * R[2];
     double s3 = R[0] * R[0] * R[0] + R[1] * R[1] * R[1] + R[2] * R[2] * R[2];
     double s21 = s2 * s1 - s3; /* (at least 0, up to rounding) */
-    double cub = ISF_PERLIN_THIRD_III * s3 + 3 * ISF_PERLIN_THIRD_IIJ * (s21 > 0 ? s21 : 0.0) +
-                 6 * ISF_PERLIN_THIRD_IJK * (R[0] * R[1] * R[2]);
+    double cub = third[0] * s3 + 3 * third[1] * (s21 > 0 ? s21 : 0.0) + 6 * third[2] * (R[0] * R[1] * R[2]) +
+                 iso * (s2 * sqrt(s2));
     double e = up(up(kx) + up(cub / 6) + up(slack) + 16 * U * (fabs(ql) + fabs(qh) + kx + cub));
     *lo = ql - e;
     *hi = qh + e;
     if (!(fabs(ql) + fabs(qh) + e < INFINITY)) *lo = -INFINITY, *hi = INFINITY; /* (nothing known) */
+}
+
+ALWAYS_INLINE void perlin_second_order(const isf_raa q[3], const double h[6], double *lo, double *hi) {
+    const double third[3] = {ISF_PERLIN_THIRD_III, ISF_PERLIN_THIRD_IIJ, ISF_PERLIN_THIRD_IJK};
+    second_order_range(q, h, HESS_ERR, third, 0.0, lo, hi);
 }
 
 /* The second-order form is used on regions of radius (lattice units) between these: below, it is less
@@ -253,6 +261,22 @@ ALWAYS_INLINE void perlin_second_order(const isf_raa q[3], const double h[6], do
 #define SECOND_ORDER_FROM 0.004
 #define SECOND_ORDER_TO 0.45
 ALWAYS_INLINE int second_order_helps(double r) { return r > SECOND_ORDER_FROM && r < SECOND_ORDER_TO; }
+
+/* A mean-value form's centre value and radius from the second-order remainder [lo, hi] (R(p) = n(p) - v -
+ * g . (p - c)), with err the point functions' errors (at the centre and at p) and e the plain form's
+ * radius, which also bounds R: each side takes the narrower bound, and the form is centred on v plus the
+ * remainder's midpoint (its rounding in the radius). */
+ALWAYS_INLINE void second_order_centre(double v, double e, double lo, double hi, double err, double *vc,
+                                       double *half) {
+    double pad = up(err + 2 * U * (fabs(lo) + fabs(hi))); /* (and the rounding of these two) */
+    lo -= pad, hi += pad;
+    lo = lo > -e ? lo : -e; /* (the narrower side of each; not a NaN, as fmax and fmin) */
+    hi = hi < e ? hi : e;
+    double mid = 0.5 * lo + 0.5 * hi;
+    *vc = v + mid;
+    double a = hi - mid, b = mid - lo;
+    *half = up((a > b ? a : b) + 2 * U * (fabs(*vc) + fabs(mid)));
+}
 
 /* Perlin's mean-value form over the region q (every coordinate affine, r its radius), from the point
  * function's value v and gradient g at the centre: n(p) = n(c) + grad n(c) . (p - c) +- H |p - c|^2 / 2,
@@ -264,17 +288,9 @@ ALWAYS_INLINE void perlin_mean_value(isf_raa *z, const isf_raa q[3], double r, d
     double e = 0.5 * ISF_PERLIN_HESSIAN * r * r + 2 * POINT_ERR + GRAD_ERR * 3 * r;
     double vc = v, half = e;
     if (h && second_order_helps(r)) {
-        double lo, hi, err = 2 * POINT_ERR + GRAD_ERR * 3 * r;
+        double lo, hi;
         perlin_second_order(q, h, &lo, &hi);
-        double pad = up(err + 2 * U * (fabs(lo) + fabs(hi))); /* (and the rounding of these two) */
-        lo -= pad, hi += pad;
-        lo = lo > -e ? lo : -e; /* (the narrower side of each; not a NaN, as fmax and fmin) */
-        hi = hi < e ? hi : e;
-        /* the form around v + the remainder's midpoint, its half width (and the midpoint's rounding) as k */
-        double mid = 0.5 * lo + 0.5 * hi;
-        vc = v + mid;
-        double a = hi - mid, b = mid - lo;
-        half = up((a > b ? a : b) + 2 * U * (fabs(vc) + fabs(mid)));
+        second_order_centre(v, e, lo, hi, 2 * POINT_ERR + GRAD_ERR * 3 * r, &vc, &half);
     }
     isf_raa mv, gl;
     affine_around(&mv, q, vc, g, half);

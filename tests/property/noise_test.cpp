@@ -199,72 +199,120 @@ TEST_CASE("Perlin's Hessian matches finite differences of its gradient, beside i
     CHECK(checked == 24000);
 }
 
-TEST_CASE("Perlin's second-order form: sound near the feature size, never wider, and narrower there",
+TEST_CASE("The second-order forms of Perlin and sparse noise: sound near the feature size, never wider, and narrower there",
           "[property][noise][soundness]") {
-    // cells of radius 1e-3 to 1 (the second-order form's range and around it), sheared, with private
-    // parts, at ordinary coordinates, straddling lattice planes and at planet size; the plain form (the
-    // refinement off) beside it on the same cell
-    Rng rng(4242);
+    // cells of radius 1e-3 to 1 (the second-order forms' range and around it), sheared, with private
+    // parts, at ordinary coordinates, straddling lattice planes and at planet size; the plain forms (the
+    // refinement off) beside them on the same cell
+    struct Case {
+        const char* name;
+        std::function<double(const double*)> point;
+        std::function<void(isf_raa*, const isf_raa*)> raa;
+        double ratio[3]; // the most the mean radius may be of the plain form's, per band of r
+    };
     const int seed = 5;
-    long violations = 0, wider = 0;
-    double sum_so[3] = {0, 0, 0}, sum_plain[3] = {0, 0, 0};
-    int count[3] = {0, 0, 0};
-    int cells = 6000 * property_scale();
-    for (int ci = 0; ci < cells && violations == 0; ci++) {
-        double r = log_uniform(rng, 1e-3, 1.0);
-        isf_raa cell[3];
-        random_cell(rng, 1.0, r, cell);
-        int where = ci % 3;
-        for (int k = 0; k < 3; k++) {
-            if (where == 0) cell[k].c = uniform(rng, -20, 20);
-            if (where == 1) cell[k].c = std::round(uniform(rng, -20, 20)) + uniform(rng, -1, 1) * r;
-            if (where == 2) cell[k].c = uniform(rng, 6.3e6, 6.4e6);
-            isf_raa_make(&cell[k], cell[k].c, cell[k].u, cell[k].v, cell[k].t, cell[k].k);
-        }
-        isf_raa in[3] = {cell[0], cell[1], cell[2]};
-        inflate_for_samples(in);
-        isf_raa z, plain;
-        isf_raa_perlin(&z, &in[0], &in[1], &in[2], seed);
-        isf_noise_set_refinement(0);
-        isf_raa_perlin(&plain, &in[0], &in[1], &in[2], seed);
-        isf_noise_set_refinement(1);
-        double lo, hi;
-        isf_raa_range(&z, &lo, &hi);
-        double rz = isf_raa_radius(&z), rp = isf_raa_radius(&plain);
-        if (!(rz <= rp * (1 + 1e-12) + 1e-300)) {
-            wider++;
-            FAIL_CHECK("wider than the plain form: " << rz << " > " << rp << "\n x " << show_raa(cell[0]) << "\n y "
-                                                     << show_raa(cell[1]) << "\n z " << show_raa(cell[2]));
-        }
-        int band = r < 0.01 ? 0 : r < 0.05 ? 1 : r < 0.15 ? 2 : -1;
-        if (band >= 0) sum_so[band] += rz, sum_plain[band] += rp, count[band]++;
-        for (const auto& e : cell_samples(rng, 24)) {
-            double p[3];
-            sample_point(cell, e.data(), p);
-            double v = isf_perlin(p, seed, nullptr);
-            bool in_range = lo <= v && v <= hi;
-            double at = z.c + z.u * e[0] + z.v * e[1] + z.t * e[2];
-            bool in_form = std::fabs(v - at) <= z.k * (1 + 1e-12) + 1e-300;
-            if (!in_range || !in_form) {
-                violations++;
-                FAIL_CHECK(v << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ") outside "
-                             << (in_range ? "the affine form " : "the range ") << "[" << lo << ", " << hi << "]\n x "
-                             << show_raa(cell[0]) << "\n y " << show_raa(cell[1]) << "\n z " << show_raa(cell[2])
-                             << "\n result " << show_raa(z));
-                break;
+    const Case cases[] = {
+        {"perlin", [](const double* p) { return isf_perlin(p, seed, nullptr); },
+         [](isf_raa* z, const isf_raa* in) { isf_raa_perlin(z, &in[0], &in[1], &in[2], seed); }, {0.9, 0.75, 0.75}},
+        {"sparse", [](const double* p) { return isf_sparse(p, seed, nullptr); },
+         [](isf_raa* z, const isf_raa* in) { isf_raa_sparse(z, &in[0], &in[1], &in[2], seed); }, {0.9, 0.75, 0.75}},
+    };
+    for (const Case& cs : cases) {
+        Rng rng(4242);
+        long violations = 0, wider = 0;
+        double sum_so[3] = {0, 0, 0}, sum_plain[3] = {0, 0, 0};
+        int count[3] = {0, 0, 0};
+        int cells = (cs.name[0] == 'p' ? 6000 : 2500) * property_scale();
+        for (int ci = 0; ci < cells && violations == 0 && wider == 0; ci++) {
+            double r = log_uniform(rng, 1e-3, 1.0);
+            isf_raa cell[3];
+            random_cell(rng, 1.0, r, cell);
+            int where = ci % 3;
+            for (int k = 0; k < 3; k++) {
+                if (where == 0) cell[k].c = uniform(rng, -20, 20);
+                if (where == 1) cell[k].c = std::round(uniform(rng, -20, 20)) + uniform(rng, -1, 1) * r;
+                if (where == 2) cell[k].c = uniform(rng, 6.3e6, 6.4e6);
+                isf_raa_make(&cell[k], cell[k].c, cell[k].u, cell[k].v, cell[k].t, cell[k].k);
+            }
+            isf_raa in[3] = {cell[0], cell[1], cell[2]};
+            inflate_for_samples(in);
+            isf_raa z, plain;
+            cs.raa(&z, in);
+            isf_noise_set_refinement(0);
+            cs.raa(&plain, in);
+            isf_noise_set_refinement(1);
+            double lo, hi;
+            isf_raa_range(&z, &lo, &hi);
+            double rz = isf_raa_radius(&z), rp = isf_raa_radius(&plain);
+            if (!(rz <= rp * (1 + 1e-12) + 1e-300)) {
+                wider++;
+                FAIL_CHECK(cs.name << ": wider than the plain form: " << rz << " > " << rp << "\n x " << show_raa(cell[0])
+                                   << "\n y " << show_raa(cell[1]) << "\n z " << show_raa(cell[2]));
+            }
+            int band = r < 0.01 ? 0 : r < 0.05 ? 1 : r < 0.15 ? 2 : -1;
+            if (band >= 0) sum_so[band] += rz, sum_plain[band] += rp, count[band]++;
+            for (const auto& e : cell_samples(rng, 24)) {
+                double p[3];
+                sample_point(cell, e.data(), p);
+                double v = cs.point(p);
+                bool in_range = lo <= v && v <= hi;
+                double at = z.c + z.u * e[0] + z.v * e[1] + z.t * e[2];
+                bool in_form = std::fabs(v - at) <= z.k * (1 + 1e-12) + 1e-300;
+                if (!in_range || !in_form) {
+                    violations++;
+                    FAIL_CHECK(cs.name << ": " << v << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ") outside "
+                                       << (in_range ? "the affine form " : "the range ") << "[" << lo << ", " << hi
+                                       << "]\n x " << show_raa(cell[0]) << "\n y " << show_raa(cell[1]) << "\n z "
+                                       << show_raa(cell[2]) << "\n result " << show_raa(z));
+                    break;
+                }
             }
         }
+        CHECK(violations == 0);
+        CHECK(wider == 0);
+        // the mean radius against the plain form's (bench/noise_tightness, on its cells: Perlin 0.78 at r =
+        // 0.01, 0.6 at 0.03, 0.61 at 0.1; sparse 0.83, 0.65, 0.62)
+        for (int b = 0; b < 3; b++) {
+            INFO(cs.name << ", band " << b << ": " << count[b] << " cells, second order " << sum_so[b] / count[b]
+                         << ", plain " << sum_plain[b] / count[b]);
+            REQUIRE(count[b] > 50);
+            CHECK(sum_so[b] < cs.ratio[b] * sum_plain[b]);
+        }
     }
-    CHECK(violations == 0);
-    CHECK(wider == 0);
-    // the mean radius against the plain form's (bench/noise_tightness: 0.78 at r = 0.01, 0.6 at 0.03,
-    // 0.61 at 0.1, on its cells)
-    for (int b = 0; b < 3; b++) {
-        INFO("band " << b << ": " << count[b] << " cells, second order " << sum_so[b] / count[b] << ", plain "
-                     << sum_plain[b] / count[b]);
-        REQUIRE(count[b] > 100);
-        CHECK(sum_so[b] < (b == 0 ? 0.9 : 0.75) * sum_plain[b]);
+}
+
+TEST_CASE("Sparse noise's kernel: its third directional derivatives within ISF_SPARSE_KERNEL_THIRD",
+          "[property][noise][bounds]") {
+    // k(x) = (1 - |x|^2)^3 inside the unit ball: the third derivative of k(x + s d) in s, by central
+    // differences of its exact second derivative d^T H(x + s d) d (H = -6 (1 - |x|^2)^2 I + 24 (1 - |x|^2) x x^T)
+    auto second = [](const double x[3], const double d[3]) {
+        double s = 1 - (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        if (!(s > 0)) return 0.0;
+        double xd = x[0] * d[0] + x[1] * d[1] + x[2] * d[2], dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        return -6 * s * s * dd + 24 * s * xd * xd;
+    };
+    Rng rng(77);
+    double most = 0;
+    for (int i = 0; i < 200000; i++) {
+        double x[3], d[3], n = 0;
+        for (int k = 0; k < 3; k++) x[k] = uniform(rng, -1, 1), d[k] = uniform(rng, -1, 1), n += d[k] * d[k];
+        if (i % 4 == 0) { // near the sphere |x| = 1, where the bound is attained
+            double m = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) / uniform(rng, 0.99, 1.0);
+            for (double& c : x) c /= m;
+        }
+        n = std::sqrt(n);
+        for (double& c : d) c /= n;
+        const double h = 1e-5;
+        double a[3], b[3];
+        for (int k = 0; k < 3; k++) a[k] = x[k] + h * d[k], b[k] = x[k] - h * d[k];
+        double sa = 1 - (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]), sb = 1 - (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+        if (!(sa > 0 && sb > 0)) continue; // (a difference across the sphere: the kernel is only C2 there)
+        double third = (second(a, d) - second(b, d)) / (2 * h);
+        most = std::max(most, std::fabs(third));
     }
+    INFO("the largest third derivative found " << most);
+    CHECK(most <= ISF_SPARSE_KERNEL_THIRD * (1 + 1e-6));
+    CHECK(most >= 0.95 * ISF_SPARSE_KERNEL_THIRD);
 }
 
 TEST_CASE("Gradient noise is zero on every lattice point and within its proven bounds", "[property][noise]") {

@@ -304,11 +304,49 @@ isf_raa footprint(Gen& g) {
     }
 }
 
+// Perlin's noise over batches (the second-order form on and off) against the rule alone: the same
+// coordinates as the fractal sums' (radii from 1e-6 to 10, so lanes in and out of the second-order
+// form's range in one batch; centres beyond 2^31 cells), one lane in ten any value (top, half lines).
+void check_perlin_batches(int isa) {
+    Gen g(0x9e11 + uint64_t(isa));
+    for (int so = 1; so >= 0; so--) {
+        isf_noise_set_refinement(so);
+        for (int round = 0; round < 300; round++) {
+            int seed = g.pick(100);
+            for (int n : {1, 7, ISF_LANES}) {
+                std::vector<isf_raa> in[3];
+                bool plain = round % 4 == 1;
+                for (int i = 0; i < n; i++)
+                    for (int k = 0; k < 3; k++)
+                        in[k].push_back(!plain && g.pick(10) == 0 ? g.value() : region_coordinate(g, plain));
+                isf_raa_lanes b[3], z;
+                for (int k = 0; k < 3; k++) {
+                    canary(b[k], 0);
+                    fill(b[k], in[k]);
+                }
+                canary(z, 0);
+                isf_raa_perlin_n(n, &z, &b[0], &b[1], &b[2], seed);
+                INFO("second order " << so << ", batch of " << n << ", isa " << isa);
+                for (int i = 0; i < n; i++) {
+                    isf_raa want, got;
+                    isf_raa_perlin(&want, &in[0][size_t(i)], &in[1][size_t(i)], &in[2][size_t(i)], seed);
+                    isf_raa_lane_get(&z, i, &got);
+                    require_same_lane(i, want, got, in);
+                }
+                REQUIRE(canary_intact(z, n));
+            }
+        }
+    }
+    isf_noise_set_refinement(1);
+}
+
 void check_fractal_batches(int isa, bool lod = false) {
     Gen g(0xf8a + uint64_t(isa) + (lod ? 77 : 0));
     const int kinds[3] = {ISF_FRACTAL_FBM, ISF_FRACTAL_TURBULENCE, ISF_FRACTAL_RIDGED};
-    for (int skip = 0; skip <= 1; skip++) {
-        isf_noise_set_octave_skipping(skip);
+    for (int skip = 0; skip <= 2; skip++) {
+        // skipping off, on, and on without the second-order form (whose octaves stop sooner)
+        isf_noise_set_octave_skipping(skip > 0);
+        isf_noise_set_refinement(skip < 2);
         for (int round = 0; round < 120; round++) {
             int kind = kinds[round % 3 == 2 ? g.pick(3) : 0], octaves = 1 + g.pick(12), seed = g.pick(100);
             double lac = round % 4 == 3 ? 1.93 : 2.0, gain = round % 4 == 3 ? 0.61 : 0.5;
@@ -357,9 +395,19 @@ void check_fractal_batches(int isa, bool lod = false) {
         }
     }
     isf_noise_set_octave_skipping(1);
+    isf_noise_set_refinement(1);
 }
 
 } // namespace
+
+TEST_CASE("rAA batches: Perlin's noise, every lane the rule alone, both ISAs", "[property][raa][lanes][noise]") {
+    REQUIRE(isf_raa_lanes_use(ISF_LANES_BASELINE) == ISF_LANES_BASELINE);
+    check_perlin_batches(ISF_LANES_BASELINE);
+    if (isf_raa_lanes_use(ISF_LANES_AVX2) == ISF_LANES_AVX2)
+        check_perlin_batches(ISF_LANES_AVX2);
+    else
+        WARN("this CPU has no AVX2: only the baseline code is tested here");
+}
 
 TEST_CASE("rAA batches: fractal sums, every lane the rule alone, both ISAs", "[property][raa][lanes][noise]") {
     REQUIRE(isf_raa_lanes_use(ISF_LANES_BASELINE) == ISF_LANES_BASELINE);

@@ -57,6 +57,9 @@ extern "C" {
  * (at d = 1/sqrt 5), the Hessian's eigenvalues 6 (1 - s)^2 and (1 - s)(30 s - 6): at most 6 */
 #define ISF_SPARSE_KERNEL_LIPSCHITZ 1.7174
 #define ISF_SPARSE_KERNEL_HESSIAN 6.0
+/* and its third directional derivatives: with x = p - q, s = 1 - |x|^2, D3 k [d, d, d] = -48 (x . d)^3 + 72 s
+ * (x . d) |d|^2, so |D3 k [d, d, d]| <= (72 |x| - 24 |x|^3) |d|^3 <= 48 |d|^3 (attained at |x| = 1) */
+#define ISF_SPARSE_KERNEL_THIRD 48.0
 /* |sparse| <= SCALE * IMPULSES * S, where S bounds the sum of the kernel's largest values over the
  * cells near any point, sum over cells C of (1 - dist(p, C)^2)^3 (impulses anywhere in their cells):
  * 8, at the lattice points (proven by interval branch and bound in tests/property/noise_bounds_test) */
