@@ -86,7 +86,8 @@ render options:
                           coarser level, and isfc says so
   --max-snapshots N       write at most N snapshot files (default 1000; the last is the final state)
   --all-octaves           evaluate every octave of fractal noise in rAA (no skipping; to compare)
-  --no-refine             Perlin's rAA range without its refinement on sub-regions (to compare)
+  --no-refine             bound Perlin and sparse noise in rAA without their second-order forms
+                          (wider ranges, the same surface; to compare)
   --no-prune              evaluate the whole surface in every cell and ray interval (no
                           specialisation of min, max and select; to compare: the image is the same)
   --no-batch              test one cell or ray interval a kernel call (no batches of cells or

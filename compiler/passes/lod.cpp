@@ -177,8 +177,9 @@ Graph add_level_of_detail(const Graph& g) {
             double sq = 0, c = 0;
             for (uint32_t cn : l.coef[q]) {
                 if (cn == kZero) continue;
-                int pk;
-                if (!l.monomial(cn, c, pk) || (pk >= 0 && stretch_param >= 0 && pk != stretch_param)) known = false;
+                int pk = -1; // (a coefficient that is no monomial: no param, 0; the stretch is then a graph expression)
+                if (!l.monomial(cn, c, pk)) c = 0, pk = -1, known = false;
+                if (pk >= 0 && stretch_param >= 0 && pk != stretch_param) known = false;
                 if (pk >= 0) stretch_param = pk;
                 (pk >= 0 ? with_param : without)++;
                 sq = row ? sq + c * c : c * c;

@@ -20,8 +20,9 @@
  *
  * The rAA rules choose, by the size of the region against the noise's feature size: the mean-value
  * form (the value and gradient at the centre, plus a bound of the Hessian times r^2/2: keeps the
- * shared symbols, tight on small cells; for Perlin's noise near a tenth of the feature size also the
- * second-order form, the Hessian at the centre plus a bound of the third derivatives times r^3/6), the lattice form (the noise's own formula evaluated in rAA
+ * shared symbols, tight on small cells; for Perlin's and sparse noise near a tenth of the feature size
+ * also the second-order form, the Hessian at the centre plus a bound of the third derivatives times
+ * r^3/6), the lattice form (the noise's own formula evaluated in rAA
  * on each lattice cell the region touches, then joined: the tightest on cells near the feature size),
  * or the Lipschitz form (the centre value +- L r) and the global range, whichever is narrower, on large
  * cells.  A fractal sum stops at the first octave whose detail is finer than the region can resolve
@@ -155,9 +156,10 @@ void isf_noise_counters(uint64_t *evaluated, uint64_t *skipped);
 void isf_noise_counters_reset(void);
 /* Octave skipping in isf_raa_fractal, on by default; off, every octave is evaluated (to compare). */
 void isf_noise_set_octave_skipping(int on);
-/* The second-order remainder of Perlin's mean-value form (isf_raa_perlin and the fractal sums: the
- * Hessian at the centre and a bound of the third derivatives; up to 1.7 times narrower near a tenth of
- * the feature size), on by default; off, the plain form (to compare).  Both are sound. */
+/* The second-order forms of Perlin's and sparse noise's mean-value forms (isf_raa_perlin, isf_raa_sparse,
+ * the fractal sums: the Hessian at the centre and a bound of the third derivatives; up to 1.7 times
+ * narrower near a tenth of the feature size, and the fractal sums' octaves stop at radius 0.25 instead
+ * of B/L), on by default; off, the plain forms (to compare).  All are sound.  Process-wide. */
 void isf_noise_set_refinement(int on);
 
 #ifdef __cplusplus
