@@ -321,24 +321,16 @@ int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), c
 
 /* ---- the noises (runtime/noise.c): Perlin's as vector loops, the others lane by lane ---- */
 
-/* Perlin's noise over a batch: its mean-value form (noise.c's perlin_raa, which the rule always takes)
- * with the point function at the centres as one vector loop, the Hessians too where a lane's region is
- * in the second-order form's range; a lane whose coordinates are not all affine gets the global bound,
- * as in the rule, and one whose centre lies 2^31 cells out or more the point function of the rule. */
-ALWAYS void perlin_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int seed) {
-    double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES], hs[6][ISF_LANES];
-    unsigned char ok[ISF_LANES], far[ISF_LANES];
-    int so = isf__second_order(), some = 0, any_far = 0;
-    for (int i = 0; i < n; i++) {
-        isf_raa qs[3] = {get(x, i), get(y, i), get(w, i)};
-        ok[i] = (unsigned char)(affine_ok(&qs[0]) & affine_ok(&qs[1]) & affine_ok(&qs[2]));
-        rq[i] = region_radius(qs);
-        some |= second_order_helps(rq[i]);
-    }
-    so &= some;
+/* Perlin's point function at the centres (cx, cy, cz) of a batch, as isf_perlin gives it: value v, gradient g
+ * and, when so, the Hessian hs (the cells' coordinates in 32 bits; a lane among `want` whose centre lies
+ * 2^31 cells out or more takes isf_perlin itself, or isf_perlin_hessian). */
+ALWAYS void perlin_centres(int n, const double *cx, const double *cy, const double *cz, int seed, int so,
+                           const unsigned char *want, double *v, double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
     uint32_t sd = perlin_seed(seed);
+    unsigned char far[ISF_LANES];
+    int any_far = 0;
     for (int i = 0; i < n; i++) {
-        double p[3] = {x->c[i], y->c[i], w->c[i]}, fl[3], t[3], gi[3], hi[6];
+        double p[3] = {cx[i], cy[i], cz[i]}, fl[3], t[3], gi[3], hi[6];
         perlin_cell_of(p, fl, t);
         int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
         uint32_t h[8];
@@ -348,18 +340,36 @@ ALWAYS void perlin_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int se
         g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
         if (so)
             for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
-        far[i] = (unsigned char)((!near) & ok[i]);
+        far[i] = (unsigned char)((!near) & want[i]);
         any_far |= far[i];
     }
     if (any_far)
         for (int i = 0; i < n; i++)
             if (far[i]) {
-                double p[3] = {x->c[i], y->c[i], w->c[i]}, gi[3], hi[6];
+                double p[3] = {cx[i], cy[i], cz[i]}, gi[3], hi[6];
                 v[i] = so ? isf_perlin_hessian(p, seed, gi, hi) : isf_perlin(p, seed, gi);
                 g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
                 if (so)
                     for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
             }
+}
+
+/* Perlin's noise over a batch: its mean-value form (noise.c's perlin_raa, which the rule always takes)
+ * with the point function at the centres as one vector loop, the Hessians too where a lane's region is
+ * in the second-order form's range; a lane whose coordinates are not all affine gets the global bound,
+ * as in the rule, and one whose centre lies 2^31 cells out or more the point function of the rule. */
+ALWAYS void perlin_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int seed) {
+    double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES], hs[6][ISF_LANES];
+    unsigned char ok[ISF_LANES];
+    int so = isf__second_order(), some = 0;
+    for (int i = 0; i < n; i++) {
+        isf_raa qs[3] = {get(x, i), get(y, i), get(w, i)};
+        ok[i] = (unsigned char)(affine_ok(&qs[0]) & affine_ok(&qs[1]) & affine_ok(&qs[2]));
+        rq[i] = region_radius(qs);
+        some |= second_order_helps(rq[i]);
+    }
+    so &= some;
+    perlin_centres(n, x->c, y->c, w->c, seed, so, ok, v, g, hs);
     for (int i = 0; i < n; i++) {
         isf_raa qs[3] = {get(x, i), get(y, i), get(w, i)}, nn, gl, r;
         double gi[3] = {g[0][i], g[1][i], g[2][i]}, hi[6];
@@ -439,41 +449,17 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
             put(&q[2], i, &qc);
         }
         if (!any) break;
-        /* Perlin's point function at the centres (isf_perlin), its cells' coordinates in 32 bits; a lane
-         * whose centre lies 2^31 cells out or more takes isf_perlin itself */
-        uint32_t sd = perlin_seed(seed + o);
-        /* the Hessians where a lane's region is in the second-order form's range (every lane's else) */
+        /* Perlin's point function at the centres, the Hessians where a lane's region is in the second-order
+         * form's range (every lane's else) */
         int so = want_so;
         if (so) {
             int some = 0;
             for (int i = 0; i < n; i++) some |= second_order_helps(rq[i]);
             so = some;
         }
-        unsigned char far[ISF_LANES];
-        int any_far = 0;
-        for (int i = 0; i < n; i++) {
-            double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, fl[3], t[3], gi[3], hi[6];
-            perlin_cell_of(p, fl, t);
-            int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
-            uint32_t h[8];
-            perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
-                          (uint32_t)(int32_t)(near ? fl[2] : 0.0), sd, h);
-            v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
-            g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-            if (so)
-                for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
-            far[i] = (unsigned char)((!near) & (stop[i] > o) & ok[i]);
-            any_far |= far[i];
-        }
-        if (any_far)
-            for (int i = 0; i < n; i++)
-                if (far[i]) {
-                    double p[3] = {q[0].c[i], q[1].c[i], q[2].c[i]}, gi[3], hi[6];
-                    v[i] = so ? isf_perlin_hessian(p, seed + o, gi, hi) : isf_perlin(p, seed + o, gi);
-                    g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-                    if (so)
-                        for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
-                }
+        unsigned char live[ISF_LANES];
+        for (int i = 0; i < n; i++) live[i] = (unsigned char)((stop[i] > o) & ok[i]);
+        perlin_centres(n, q[0].c, q[1].c, q[2].c, seed + o, so, live, v, g, hs);
         for (int i = 0; i < n; i++) {
             isf_raa qs[3] = {get(&q[0], i), get(&q[1], i), get(&q[2], i)}, nn, wt, acc, s = get(&sum, i), r;
             double gi[3] = {g[0][i], g[1][i], g[2][i]}, hi[6];
