@@ -104,31 +104,27 @@ void isf_perlin_cell_gradients(int64_t X, int64_t Y, int64_t Z, int seed, double
     for (int c = 0; c < 8; c++) memcpy(g[c], GRAD[h[c]], 3 * sizeof(double));
 }
 
-double isf_perlin(const double p[3], int seed, double grad[3]) {
+/* isf_perlin and isf_perlin_hessian: the gradient into grad and the Hessian into hess where not NULL (the
+ * Hessian needs the gradient). */
+static double perlin_eval(const double p[3], int seed, double grad[3], double hess[6]) {
     if (!finite3(p)) {
-        if (grad) grad[0] = grad[1] = grad[2] = NAN;
+        for (int k = 0; grad && k < 3; k++) grad[k] = NAN;
+        for (int k = 0; hess && k < 6; k++) hess[k] = NAN;
         return NAN;
     }
     double fl[3], t[3], g[3];
     perlin_cell_of(p, fl, t);
     uint32_t h[8];
     perlin_hashes((uint32_t)lattice(fl[0]), (uint32_t)lattice(fl[1]), (uint32_t)lattice(fl[2]), perlin_seed(seed), h);
-    double n = perlin_point(t, h, grad ? g : NULL);
+    double n = perlin_point_hess(t, h, grad ? g : NULL, hess);
     if (grad) grad[0] = g[0], grad[1] = g[1], grad[2] = g[2];
     return n;
 }
 
+double isf_perlin(const double p[3], int seed, double grad[3]) { return perlin_eval(p, seed, grad, NULL); }
+
 double isf_perlin_hessian(const double p[3], int seed, double grad[3], double hess[6]) {
-    if (!finite3(p)) {
-        for (int k = 0; k < 3; k++) grad[k] = NAN;
-        for (int k = 0; k < 6; k++) hess[k] = NAN;
-        return NAN;
-    }
-    double fl[3], t[3];
-    perlin_cell_of(p, fl, t);
-    uint32_t h[8];
-    perlin_hashes((uint32_t)lattice(fl[0]), (uint32_t)lattice(fl[1]), (uint32_t)lattice(fl[2]), perlin_seed(seed), h);
-    return perlin_point_hess(t, h, grad, hess);
+    return perlin_eval(p, seed, grad, hess);
 }
 
 /* fade over an rAA value: 10 t^3 - 15 t^4 + 6 t^5 */

@@ -354,6 +354,22 @@ ALWAYS void perlin_centres(int n, const double *cx, const double *cy, const doub
             }
 }
 
+/* Whether some lane's region (radius rq) is in the second-order form's range: then the batch computes the
+ * Hessians at its centres. */
+ALWAYS int some_second_order(int n, const double *rq) {
+    int some = 0;
+    for (int i = 0; i < n; i++) some |= second_order_helps(rq[i]);
+    return some;
+}
+
+/* Perlin's mean-value form of lane i over its region qs, from perlin_centres' values (so: with Hessians). */
+ALWAYS void lane_mean_value(isf_raa *z, const isf_raa qs[3], int i, const double *rq, const double *v,
+                            const double g[3][ISF_LANES], const double hs[6][ISF_LANES], int so) {
+    double gi[3] = {g[0][i], g[1][i], g[2][i]}, hi[6];
+    for (int k = 0; k < 6; k++) hi[k] = so ? hs[k][i] : 0.0;
+    perlin_mean_value(z, qs, rq[i], v[i], gi, so ? hi : NULL);
+}
+
 /* Perlin's noise over a batch: its mean-value form (noise.c's perlin_raa, which the rule always takes)
  * with the point function at the centres as one vector loop, the Hessians too where a lane's region is
  * in the second-order form's range; a lane whose coordinates are not all affine gets the global bound,
@@ -361,20 +377,16 @@ ALWAYS void perlin_centres(int n, const double *cx, const double *cy, const doub
 ALWAYS void perlin_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int seed) {
     double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES], hs[6][ISF_LANES];
     unsigned char ok[ISF_LANES];
-    int so = isf__second_order(), some = 0;
     for (int i = 0; i < n; i++) {
         isf_raa qs[3] = {get(x, i), get(y, i), get(w, i)};
         ok[i] = (unsigned char)(affine_ok(&qs[0]) & affine_ok(&qs[1]) & affine_ok(&qs[2]));
         rq[i] = region_radius(qs);
-        some |= second_order_helps(rq[i]);
     }
-    so &= some;
+    int so = isf__second_order() && some_second_order(n, rq);
     perlin_centres(n, x->c, y->c, w->c, seed, so, ok, v, g, hs);
     for (int i = 0; i < n; i++) {
         isf_raa qs[3] = {get(x, i), get(y, i), get(w, i)}, nn, gl, r;
-        double gi[3] = {g[0][i], g[1][i], g[2][i]}, hi[6];
-        for (int k = 0; k < 6; k++) hi[k] = so ? hs[k][i] : 0.0;
-        perlin_mean_value(&nn, qs, rq[i], v[i], gi, so ? hi : NULL);
+        lane_mean_value(&nn, qs, i, rq, v, g, hs, so);
         perlin_global(&gl);
         select_raa(&r, ok[i], &nn, &gl);
         put(z, i, &r);
@@ -451,20 +463,13 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         if (!any) break;
         /* Perlin's point function at the centres, the Hessians where a lane's region is in the second-order
          * form's range (every lane's else) */
-        int so = want_so;
-        if (so) {
-            int some = 0;
-            for (int i = 0; i < n; i++) some |= second_order_helps(rq[i]);
-            so = some;
-        }
+        int so = want_so && some_second_order(n, rq);
         unsigned char live[ISF_LANES];
         for (int i = 0; i < n; i++) live[i] = (unsigned char)((stop[i] > o) & ok[i]);
         perlin_centres(n, q[0].c, q[1].c, q[2].c, seed + o, so, live, v, g, hs);
         for (int i = 0; i < n; i++) {
             isf_raa qs[3] = {get(&q[0], i), get(&q[1], i), get(&q[2], i)}, nn, wt, acc, s = get(&sum, i), r;
-            double gi[3] = {g[0][i], g[1][i], g[2][i]}, hi[6];
-            for (int k = 0; k < 6; k++) hi[k] = so ? hs[k][i] : 0.0;
-            perlin_mean_value(&nn, qs, rq[i], v[i], gi, so ? hi : NULL);
+            lane_mean_value(&nn, qs, i, rq, v, g, hs, so);
             /* the term: n, |n| (turbulence) or (1 - |n|)^2 (ridged) */
             isf_raa an, one, d, term = nn;
             int fine = 1;

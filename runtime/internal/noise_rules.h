@@ -16,8 +16,8 @@
 /* The point functions' own error (value and gradient), which every form covers. */
 #define POINT_ERR 1e-13
 #define GRAD_ERR 1e-12
-/* and per entry of the Hessian (perlin_point): 8 corners' terms of at most 16 in magnitude, each about
- * 10 operations, so within 8 * 16 * 16 * 2^-53 of the exact, far below this */
+/* and per entry of the Hessian (perlin_point_hess): bilinear interpolations of edge terms of at most 16 in
+ * magnitude, each about 10 operations, so within 16 * 16 * 16 * 2^-53 of the exact, far below this */
 #define HESS_ERR 1e-11
 
 /* ---- Perlin's improved noise: the point function's arithmetic, for one point and for a batch ---- */
@@ -144,9 +144,6 @@ ALWAYS_INLINE double perlin_point_hess(const double t[3], const uint32_t h[8], d
         }
     }
     return n;
-}
-ALWAYS_INLINE double perlin_point(const double t[3], const uint32_t h[8], double *grad) {
-    return perlin_point_hess(t, h, grad, NULL);
 }
 
 /* ---- the rAA forms' helpers ---- */
@@ -303,7 +300,7 @@ ALWAYS_INLINE void perlin_mean_value(isf_raa *z, const isf_raa q[3], double r, d
  * than its amplitude times the global bound, without being evaluated.  Past B/L octave radii the
  * Lipschitz form and the plain mean-value form are wider than the global bound, and every finer octave's
  * too (their radii only grow); the second-order form is narrower up to about 0.45 (SECOND_ORDER_TO), and
- * measured (BENCHMARKS.md, "Noise: the second-order form"), stopping at 0.25 evaluates 25 % fewer cells
+ * measured (BENCHMARKS.md, "Noise: the second-order forms"), stopping at 0.25 evaluates 25 % fewer cells
  * on the fBm scenes than at B/L, for about as many octaves. */
 #define OCTAVE_STOP_SECOND_ORDER 0.25
 ALWAYS_INLINE int octave_stops(int skip, double r, double freq, int so) {
@@ -325,7 +322,8 @@ int isf__lod_keeps_all(double top, double flo, double fhi);
 void isf__fractal_tail_lod(isf_raa *sum, int kind, int from, int octaves, double amp, double freq, double lacunarity,
                            double gain, double flo, double fhi);
 int isf__octave_skipping(void);
-/* Whether Perlin's rAA forms use the second-order remainder (isf_noise_set_refinement, on by default). */
+/* Whether Perlin's and sparse noise's rAA forms use the second-order remainder (isf_noise_set_refinement, on
+ * by default). */
 int isf__second_order(void);
 void isf__count_octaves(uint64_t evaluated, uint64_t skipped);
 
