@@ -43,9 +43,10 @@ void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level = 2);
 constexpr size_t kFastCodegenNodes = 2000;
 // The specialised kernels have a branch for every run of prunable nodes: their backend time grows
 // sooner (the colonnade's 823 nodes: 1.5 s of 2.4 s at O2 with the optimising backend).  The JIT
-// compiles them in modules of their own: the rAA kernel's time is in its rules, not its own code, so it
-// is always optimised at O1 without backend optimisation; the point and value kernels too past this
-// size.
+// compiles them in modules of their own: the rAA kernels' time is in their rules, not their own code
+// (calls on stack slots), so they are not optimised at all (O0, the backend too: on the colonnade O1
+// took 1.3 s of the 2.2 s compile and its renders were no faster); the point and value kernels are
+// compiled at O1 without backend optimisation past this size.
 constexpr size_t kFastCodegenSpecNodes = 400;
 
 // Machine code for the module, as an object file in memory.  Returns false with err on failure.

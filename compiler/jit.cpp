@@ -133,8 +133,8 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         }
     }
     // Three modules: the plain kernels; the specialised point and value kernels; the specialised rAA
-    // kernel, whose time is in its rules, not its own code, and whose branches make the backend slow:
-    // compiled at O1 without backend optimisation (codegen.hpp, kFastCodegenSpecNodes).
+    // kernels, whose time is in their rules, not their own code, and whose branches make the optimiser
+    // and the backend slow: not optimised (codegen.hpp, kFastCodegenSpecNodes).
     auto ctx = std::make_unique<llvm::LLVMContext>();
     KernelNames plain = names, spec_pv, spec_raa;
     plain.point_spec.clear(), plain.raa_spec.clear(), plain.value_spec.clear(), plain.raa_batch_spec.clear();
@@ -175,7 +175,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     bool spec_fast = g.size() > kFastCodegenSpecNodes;
     bool ok = add(*m, g.size() > kFastCodegenNodes, opt.opt_level) &&
               (!mpv || add(*mpv, spec_fast, spec_fast ? std::min(opt.opt_level, 1) : opt.opt_level)) &&
-              (!mraa || add(*mraa, true, std::min(opt.opt_level, 1)));
+              (!mraa || add(*mraa, true, 0));
     if (timings) timings->optimize_ms = opt_ms, timings->codegen_ms = codegen_ms;
     if (!ok) {
         if (auto e = rt->remove()) llvm::consumeError(std::move(e));

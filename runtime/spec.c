@@ -23,10 +23,19 @@ typedef struct entry {
     uint32_t nlive;
 } entry;
 
+/* A refinement already made: parent and the decisions (choice index * 4 + byte, in choice order) give
+ * child.  Direct-mapped on a hash of the key; a slot is overwritten by the next key that maps there. */
+#define MEMO_PAIRS 15
+typedef struct memo_slot {
+    uint32_t parent, child, n;
+    uint32_t pair[MEMO_PAIRS];
+} memo_slot;
+
 struct isf_specs {
     isf_prune_info info; /* its arrays owned here */
     uint32_t *args;
     isf_choice *choices;
+    int32_t *choice_of; /* per node: its choice's index, or -1 */
     uint32_t *seg_guard;
     entry ***top; /* chunks of EPC entry pointers */
     size_t ntop;
@@ -34,6 +43,9 @@ struct isf_specs {
     uint32_t *index; /* id + 1, 0 = empty */
     size_t index_cap;
     size_t bytes, max_bytes, refused;
+    memo_slot *memo; /* recent refinements (isf_specs_refine), memo_mask + 1 slots; NULL: none */
+    size_t memo_mask;
+    int memo_tried;
     uint8_t *merged; /* nchoices bytes */
     uint8_t *live;   /* its live nodes */
     uint32_t *segs;  /* and its segments */
@@ -149,6 +161,7 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     s->max_bytes = max_bytes ? max_bytes : DEFAULT_MAX_BYTES;
     s->args = malloc(ISF_NODE_ARGS * (size_t)info->nodes * sizeof *s->args);
     s->choices = malloc(info->nchoices * sizeof *s->choices);
+    s->choice_of = malloc((size_t)info->nodes * sizeof *s->choice_of);
     s->merged = calloc(info->nchoices, 1);
     s->live = malloc(((size_t)info->nodes + 7) / 8);
     s->seg_guard = malloc(((size_t)info->nsegments + 1) * sizeof *s->seg_guard);
@@ -156,17 +169,19 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     /* the most entries the bound allows (each at least its block without segments), and a chunk */
     s->ntop = (s->max_bytes / entry_bytes(s, 0)) / EPC + 2;
     s->top = calloc(s->ntop, sizeof *s->top);
-    if (!s->args || !s->choices || !s->merged || !s->live || !s->seg_guard || !s->segs || !s->top) {
+    if (!s->args || !s->choices || !s->choice_of || !s->merged || !s->live || !s->seg_guard || !s->segs || !s->top) {
         isf_specs_destroy(s);
         return NULL;
     }
     memcpy(s->args, info->args, ISF_NODE_ARGS * (size_t)info->nodes * sizeof *s->args);
     memcpy(s->choices, info->choices, info->nchoices * sizeof *s->choices);
+    for (uint32_t i = 0; i < info->nodes; i++) s->choice_of[i] = -1;
+    for (uint32_t j = 0; j < info->nchoices; j++) s->choice_of[info->choices[j].node] = (int32_t)j;
     if (info->nsegments) memcpy(s->seg_guard, info->segment_guard, info->nsegments * sizeof *s->seg_guard);
     s->info.args = s->args;
     s->info.choices = s->choices;
     s->info.segment_guard = s->seg_guard;
-    s->bytes = sizeof *s + 3 * sizeof(uint32_t) * info->nodes + (sizeof(isf_choice) + 1) * info->nchoices +
+    s->bytes = sizeof *s + 4 * sizeof(uint32_t) * info->nodes + (sizeof(isf_choice) + 1) * info->nchoices +
                s->ntop * sizeof *s->top + 8 * ((size_t)info->nsegments + 1);
     /* the root: every choice undecided */
     uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
@@ -180,6 +195,7 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
 
 void isf_specs_destroy(isf_specs *s) {
     if (!s) return;
+
     for (size_t i = 0; i < s->n; i++) free(E(s, i));
     if (s->top)
         for (size_t t = 0; t < s->ntop; t++) free(s->top[t]);
@@ -187,6 +203,8 @@ void isf_specs_destroy(isf_specs *s) {
     free(s->index);
     free(s->args);
     free(s->choices);
+    free(s->choice_of);
+    free(s->memo);
     free(s->merged);
     free(s->live);
     free(s->seg_guard);
@@ -201,10 +219,54 @@ size_t isf_specs_count(const isf_specs *s) { return s->n; }
 size_t isf_specs_bytes(const isf_specs *s) { return s->bytes; }
 size_t isf_specs_refused(const isf_specs *s) { return s->refused; }
 
-/* The entry for the choices in s->merged (made canonical here), or fallback when the table is full. */
-static uint32_t intern_merged(isf_specs *s, uint32_t fallback) {
+/* isf_prune_live(&s->info, s->merged, s->live, 1) where s->merged refines the choices of entry within
+ * (it keeps every choice within decided): the nodes live under s->merged are live within, so the walk
+ * visits within's live nodes alone, from the top down (a node's operands come before it). */
+static uint32_t live_within(isf_specs *s, uint32_t within) {
+    const isf_prune_info *in = &s->info;
+    const uint8_t *wl = E(s, within)->view.live;
+    uint8_t *live = s->live, *choice = s->merged;
+    size_t nb = live_bytes(s);
+    memset(live, 0, nb);
+    /* a choice dead within is dead here: canonical (a kernel may have decided it from lanes of other
+     * specialisations, isf/kernel.h) */
+    for (uint32_t j = 0; j < in->nchoices; j++) {
+        uint32_t i = in->choices[j].node;
+        if (!(wl[i >> 3] & (1u << (i & 7)))) choice[j] = ISF_CHOICE_BOTH;
+    }
+#define SET(i) (live[(i) >> 3] |= (uint8_t)(1u << ((i) & 7)))
+    SET(in->output);
+    uint32_t nl = 0;
+    for (size_t b = nb; b-- > 0;) {
+        unsigned bits = wl[b];
+        while (bits) {
+            int k = 31 - __builtin_clz(bits);
+            bits &= ~(1u << k);
+            uint32_t i = (uint32_t)(8 * b + (size_t)k);
+            int32_t j = s->choice_of[i];
+            if (!(live[b] & (1u << k))) {
+                if (j >= 0) choice[j] = ISF_CHOICE_BOTH;
+                continue;
+            }
+            nl++;
+            if (j >= 0 && choice[j] != ISF_CHOICE_BOTH) {
+                SET(choice[j] == ISF_CHOICE_LEFT ? in->choices[j].left : in->choices[j].right);
+                continue;
+            }
+            const uint32_t *a = in->args + ISF_NODE_ARGS * (size_t)i;
+            for (int q = 0; q < ISF_NODE_ARGS; q++)
+                if (a[q] != ISF_NO_ARG) SET(a[q]);
+        }
+    }
+#undef SET
+    return nl;
+}
+
+/* The entry for the choices in s->merged (made canonical here), or fallback when the table is full;
+ * within: an entry whose choices s->merged refines, or UINT32_MAX. */
+static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) {
     uint32_t nc = s->info.nchoices;
-    uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
+    uint32_t nl = within != UINT32_MAX ? live_within(s, within) : isf_prune_live(&s->info, s->merged, s->live, 1);
     uint64_t h = hash_bytes(s->merged, nc);
     for (size_t k = (size_t)h & (s->index_cap - 1); s->index[k]; k = (k + 1) & (s->index_cap - 1)) {
         entry *e = E(s, s->index[k] - 1);
@@ -223,15 +285,60 @@ static uint32_t intern_merged(isf_specs *s, uint32_t fallback) {
     return id;
 }
 
+/* The memo of refinements: the largest power of two of slots up to 4096 that takes at most a
+ * sixteenth of the bound (none for a tiny bound), counted in it; made at the first refinement. */
+static void make_memo(isf_specs *s) {
+    size_t slots = 4096;
+    while (slots && slots * sizeof(memo_slot) > s->max_bytes / 16) slots /= 2;
+    s->memo_tried = 1;
+    if (slots < 16 || s->bytes + slots * sizeof(memo_slot) > s->max_bytes) return;
+    s->memo = calloc(slots, sizeof(memo_slot));
+    if (!s->memo) return;
+    for (size_t i = 0; i < slots; i++) s->memo[i].parent = UINT32_MAX; /* (empty) */
+    s->memo_mask = slots - 1;
+    s->bytes += slots * sizeof(memo_slot);
+}
+
 uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
     uint32_t nc = s->info.nchoices;
+    /* The result is a function of parent and the decisions alone (entries never change, and a refused
+     * refinement is not remembered), so a refinement made before gives the same id without the walk
+     * over the graph that interning starts with. */
+    if (!s->memo_tried) make_memo(s);
+    uint32_t pair[MEMO_PAIRS], np = 0;
+    int memo = s->memo != NULL;
+    uint64_t h = 1469598103934665603ull ^ parent;
+    for (uint32_t j = 0; j < nc; j++)
+        if (decided[j] != ISF_CHOICE_BOTH) {
+            if (np == MEMO_PAIRS) {
+                memo = 0;
+                break;
+            }
+            pair[np] = j * 4u + decided[j];
+            h = (h ^ pair[np]) * 1099511628211ull;
+            np++;
+        }
+    memo_slot *slot = NULL;
+    if (memo) {
+        slot = &s->memo[(h ^ (h >> 29)) & s->memo_mask];
+        if (slot->parent == parent && slot->n == np && memcmp(slot->pair, pair, np * sizeof *pair) == 0) {
+            for (uint32_t k = 0; k < np; k++) decided[pair[k] >> 2] = ISF_CHOICE_BOTH;
+            return slot->child;
+        }
+    }
     const uint8_t *pc = E(s, parent)->view.choice;
-    for (uint32_t j = 0; j < nc; j++) s->merged[j] = decided[j] != ISF_CHOICE_BOTH ? decided[j] : pc[j];
+    for (uint32_t j = 0; j < nc; j++) s->merged[j] = pc[j] != ISF_CHOICE_BOTH ? pc[j] : decided[j];
     memset(decided, ISF_CHOICE_BOTH, nc);
-    return intern_merged(s, parent);
+    size_t refused = s->refused;
+    uint32_t id = intern_merged(s, parent, parent);
+    if (slot && s->refused == refused) {
+        slot->parent = parent, slot->child = id, slot->n = np;
+        memcpy(slot->pair, pair, np * sizeof *pair);
+    }
+    return id;
 }
 
 uint32_t isf_specs_intern(isf_specs *s, const uint8_t *choice) {
     memcpy(s->merged, choice, s->info.nchoices);
-    return intern_merged(s, 0);
+    return intern_merged(s, UINT32_MAX, 0);
 }

@@ -149,6 +149,17 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                 pruned_nodes += isf_specs_live(specs.get(), id);
                 all_nodes += isf_specs_live(specs.get(), 0);
                 const isf_spec* s = isf_specs_get(specs.get(), id);
+                // an entry made by refinement (its live nodes found within its parent's) is what the full
+                // walk over the graph gives for its choices, which are canonical
+                auto check_entry = [&](uint32_t eid) {
+                    const isf_spec* es = isf_specs_get(specs.get(), eid);
+                    std::vector<uint8_t> ch(es->choice, es->choice + info.nchoices), lv((info.nodes + 7) / 8);
+                    uint32_t nl = isf_prune_live(&info, ch.data(), lv.data(), 1);
+                    REQUIRE(nl == isf_specs_live(specs.get(), eid));
+                    REQUIRE(std::memcmp(ch.data(), es->choice, info.nchoices) == 0);
+                    REQUIRE(std::memcmp(lv.data(), es->live, lv.size()) == 0);
+                };
+                check_entry(id);
                 {
                     // its segments: in order, and a segment is listed exactly where its nodes are live
                     // (the one-cell rAA kernel computes the listed ones only)
@@ -258,6 +269,7 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                 int n2 = k.raa_spec(sub, params.data(), s, decided.data(), &ps);
                 k.raa(sub, params.data(), &pf);
                 uint32_t id2 = n2 ? isf_specs_refine(specs.get(), id, decided.data()) : id;
+                check_entry(id2);
                 check_points(sub, isf_specs_get(specs.get(), id2));
                 double lo, hi, flo, fhi;
                 isf_raa_range(&ps, &lo, &hi);
@@ -320,6 +332,15 @@ TEST_CASE("specialisations: canonical, shared, and bounded in memory", "[unit][p
     CHECK(keep_b == 2);
     CHECK(isf_specs_live(s.get(), keep_b) < root_live);
     CHECK(isf_specs_live(s.get(), keep_b) > isf_specs_live(s.get(), only_c));
+    CHECK(isf_specs_count(s.get()) == 3);
+    // the same refinements again (remembered): the same entries, decided cleared, nothing added
+    d[0] = ISF_CHOICE_LEFT;
+    CHECK(isf_specs_refine(s.get(), 0, d.data()) == keep_b);
+    CHECK((d[0] == ISF_CHOICE_BOTH && d[1] == ISF_CHOICE_BOTH));
+    d[1] = ISF_CHOICE_RIGHT;
+    CHECK(isf_specs_refine(s.get(), 0, d.data()) == only_c);
+    d[0] = ISF_CHOICE_RIGHT; // a decision against the parent's is not taken: the parent's holds
+    CHECK(isf_specs_refine(s.get(), keep_b, d.data()) == keep_b);
     CHECK(isf_specs_count(s.get()) == 3);
     // a full table keeps the parent's
     std::unique_ptr<isf_specs, void (*)(isf_specs*)> small(isf_specs_create(&info, 1), isf_specs_destroy);
