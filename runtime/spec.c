@@ -3,10 +3,15 @@
  *
  * An entry is one block: its header, the choice bytes, the live bitmap.  Choices are canonical (dead ones
  * are BOTH), so regions that compute the same nodes the same way share an entry.  The index is open
- * addressing on a 64-bit FNV-1a hash of the choices, grown at half load.  Memory: nchoices + nodes / 8
- * bytes an entry, 4 per segment it computes, plus the header and 8 to 16 bytes of index; the bound counts all of it.  The entries'
- * pointers live in chunks of 1024 that never move (a table sized for its bound), so that another
- * thread may read an entry while the owner adds others (isf/spec.h).
+ * addressing on a 64-bit hash of the choices, grown at half load.  Memory: nchoices + nodes / 8 bytes an
+ * entry, 4 per segment it computes, plus the header and 8 to 16 bytes of index, and a memo of recent
+ * refinements; the bound counts all of it.  The entries' pointers live in chunks of 1024 that never
+ * move (a table sized for its bound), so that another thread may read an entry while the owner adds
+ * others (isf/spec.h).
+ *
+ * Refining (the renderer's hot path) costs little: a refinement seen recently is found in the memo
+ * from its parent and decisions; a new one walks only its parent's live nodes, since a refinement
+ * keeps nothing alive that its parent does not.
  */
 #include "isf/spec.h"
 
@@ -25,7 +30,7 @@ typedef struct entry {
 
 /* A refinement already made: parent and the decisions (choice index * 4 + byte, in choice order) give
  * child.  Direct-mapped on a hash of the key; a slot is overwritten by the next key that maps there. */
-#define MEMO_PAIRS 15
+#define MEMO_PAIRS 23
 typedef struct memo_slot {
     uint32_t parent, child, n;
     uint32_t pair[MEMO_PAIRS];
@@ -91,10 +96,20 @@ uint32_t isf_prune_segs(const isf_prune_info *info, const uint8_t *live, uint32_
     return n;
 }
 
+/* A hash of the choices, 8 bytes a step (FNV-1a's constants on words, then a final mix). */
 static uint64_t hash_bytes(const uint8_t *p, size_t n) {
     uint64_t h = 1469598103934665603ull;
-    for (size_t i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ull;
-    return h;
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        uint64_t w;
+        memcpy(&w, p + i, 8);
+        h = (h ^ w) * 1099511628211ull;
+        h ^= h >> 32;
+    }
+    for (; i < n; i++) h = (h ^ p[i]) * 1099511628211ull;
+    h ^= h >> 29;
+    h *= 0xbf58476d1ce4e5b9ull;
+    return h ^ (h >> 32);
 }
 
 static entry *E(const isf_specs *s, size_t id) { return s->top[id >> EPC_BITS][id & (EPC - 1)]; }
