@@ -56,6 +56,20 @@ struct isf_specs {
     uint32_t *segs;  /* and its segments */
 };
 
+/* A live node i, choice j (or -1) of it: marks what it needs in live, its kept operand where its choice
+ * is decided, else its operands. */
+static inline void mark_operands(const isf_prune_info *info, const uint8_t *choice, uint32_t i, int64_t j, uint8_t *live) {
+#define SET(n) (live[(n) >> 3] |= (uint8_t)(1u << ((n) & 7)))
+    if (j >= 0 && choice[j] != ISF_CHOICE_BOTH) {
+        SET(choice[j] == ISF_CHOICE_LEFT ? info->choices[j].left : info->choices[j].right);
+        return;
+    }
+    const uint32_t *a = info->args + ISF_NODE_ARGS * (size_t)i;
+    for (int k = 0; k < ISF_NODE_ARGS; k++)
+        if (a[k] != ISF_NO_ARG) SET(a[k]);
+#undef SET
+}
+
 uint32_t isf_prune_live(const isf_prune_info *info, uint8_t *choice, uint8_t *live, int canon) {
     memset(live, 0, ((size_t)info->nodes + 7) / 8);
     if (info->nodes == 0) return 0;
@@ -74,13 +88,7 @@ uint32_t isf_prune_live(const isf_prune_info *info, uint8_t *choice, uint8_t *li
             continue;
         }
         nl++;
-        if (is_choice && choice[j] != ISF_CHOICE_BOTH) {
-            SET(choice[j] == ISF_CHOICE_LEFT ? info->choices[j].left : info->choices[j].right);
-            continue;
-        }
-        const uint32_t *a = info->args + ISF_NODE_ARGS * (size_t)i;
-        for (int k = 0; k < ISF_NODE_ARGS; k++)
-            if (a[k] != ISF_NO_ARG) SET(a[k]);
+        mark_operands(info, choice, i, is_choice ? j : -1, live);
     }
 #undef LIVE
 #undef SET
@@ -249,8 +257,7 @@ static uint32_t live_within(isf_specs *s, uint32_t within) {
         uint32_t i = in->choices[j].node;
         if (!(wl[i >> 3] & (1u << (i & 7)))) choice[j] = ISF_CHOICE_BOTH;
     }
-#define SET(i) (live[(i) >> 3] |= (uint8_t)(1u << ((i) & 7)))
-    SET(in->output);
+    live[in->output >> 3] |= (uint8_t)(1u << (in->output & 7));
     uint32_t nl = 0;
     for (size_t b = nb; b-- > 0;) {
         unsigned bits = wl[b];
@@ -264,16 +271,9 @@ static uint32_t live_within(isf_specs *s, uint32_t within) {
                 continue;
             }
             nl++;
-            if (j >= 0 && choice[j] != ISF_CHOICE_BOTH) {
-                SET(choice[j] == ISF_CHOICE_LEFT ? in->choices[j].left : in->choices[j].right);
-                continue;
-            }
-            const uint32_t *a = in->args + ISF_NODE_ARGS * (size_t)i;
-            for (int q = 0; q < ISF_NODE_ARGS; q++)
-                if (a[q] != ISF_NO_ARG) SET(a[q]);
+            mark_operands(in, choice, i, j, live);
         }
     }
-#undef SET
     return nl;
 }
 
