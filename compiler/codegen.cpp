@@ -45,9 +45,75 @@ llvm::Value* lod_stretch_ir(llvm::IRBuilder<>& b, const Node& nd, llvm::Value* p
     return b.CreateFMul(s, b.CreateUnaryIntrinsic(llvm::Intrinsic::fabs, p));
 }
 
+// Stack slots for the nodes' values, reused by liveness: node i's slot is (*plan)[i]; a slot is free
+// again once the last node that reads it is done.  Returns how many slots.  The plan also holds for a
+// subset of the nodes computed in order (a specialisation's): a node that is computed reads only
+// values that are, and no later than the whole graph's last reader.
+static size_t slot_plan(const Graph& g, std::vector<uint32_t>* plan) {
+    size_t n = g.size();
+    std::vector<uint32_t> last(n, 0), slot(n, 0), free;
+    for (uint32_t i = 0; i < n; i++)
+        for (int k = 0; k < op_arity(g.nodes[i].op); k++) last[arg(g.nodes[i], k)] = i;
+    if (!g.outputs.empty()) last[g.outputs[0]] = uint32_t(n); // (read at the end)
+    uint32_t count = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        const Node& nd = g.nodes[i];
+        if (free.empty()) free.push_back(count++);
+        slot[i] = free.back();
+        free.pop_back();
+        int ar = op_arity(nd.op);
+        for (int k = 0; k < ar; k++) {
+            uint32_t a = arg(nd, k);
+            bool dup = false;
+            for (int j = 0; j < k; j++) dup |= arg(nd, j) == a;
+            if (!dup && last[a] == i) free.push_back(slot[a]);
+        }
+        if (last[i] == 0 && (g.outputs.empty() || i != g.outputs[0])) free.push_back(slot[i]); // (read by nothing)
+    }
+    if (plan) *plan = std::move(slot);
+    return count;
+}
+
+
+// The loop over a specialisation's segments (segs, nsegs of them) of the specialised kernels: per listed
+// segment a jump (a switch on its number) to its block, which emit(q, first node, end) fills; the
+// segments not listed are not looked at.  Leaves the builder at the exit.
+template <class Emit>
+void segment_loop(llvm::IRBuilder<>& b, llvm::Function* fn, const PruneTable& pt, size_t nodes, llvm::Value* segs,
+                  llvm::Value* nsegs, Emit emit) {
+    llvm::LLVMContext& ctx = fn->getContext();
+    llvm::Type* i32 = b.getInt32Ty();
+    llvm::Value* at = b.CreateAlloca(i32, nullptr, "at");
+    b.CreateStore(b.getInt32(0), at);
+    auto* head = llvm::BasicBlock::Create(ctx, "seg.head", fn);
+    auto* go = llvm::BasicBlock::Create(ctx, "seg.go", fn);
+    auto* latch = llvm::BasicBlock::Create(ctx, "seg.latch", fn);
+    auto* exit = llvm::BasicBlock::Create(ctx, "seg.done", fn);
+    b.CreateBr(head);
+    b.SetInsertPoint(head);
+    llvm::Value* k = b.CreateLoad(i32, at);
+    b.CreateCondBr(b.CreateICmpULT(k, nsegs), go, exit);
+    b.SetInsertPoint(go);
+    llvm::Value* seg = b.CreateLoad(i32, b.CreateInBoundsGEP(i32, segs, k));
+    size_t nseg = pt.seg_start.size();
+    llvm::SwitchInst* sw = b.CreateSwitch(seg, latch, unsigned(nseg));
+    for (size_t q = 0; q < nseg; q++) {
+        auto* body = llvm::BasicBlock::Create(ctx, "seg" + std::to_string(q), fn);
+        sw->addCase(b.getInt32(uint32_t(q)), body);
+        b.SetInsertPoint(body);
+        emit(uint32_t(q), pt.seg_start[q], q + 1 < nseg ? pt.seg_start[q + 1] : uint32_t(nodes));
+        b.CreateBr(latch);
+    }
+    b.SetInsertPoint(latch);
+    b.CreateStore(b.CreateAdd(b.CreateLoad(i32, at), b.getInt32(1)), at);
+    b.CreateBr(head);
+    b.SetInsertPoint(exit);
+}
+
 class PointGen {
   public:
-    PointGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g), deps_(gradient_deps(g)) {}
+    PointGen(llvm::Module& m, const Graph& g, int spec_loop = -1)
+        : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g), deps_(gradient_deps(g)), spec_loop_(spec_loop) {}
 
     // The point kernel (isf_point_fn), or with a table its specialised form (isf_point_spec_fn: the spec
     // is the third argument).
@@ -63,20 +129,16 @@ class PointGen {
         llvm::Value* params = fn_->getArg(1);
         llvm::Value* out = fn_->getArg(pt ? 3 : 2);
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn_));
-        load_spec(pt, pt ? fn_->getArg(2) : nullptr);
-        size_t n = g_.size();
-        val_.assign(n, nullptr);
-        grad_.assign(n, {nullptr, nullptr, nullptr});
-        ngrad_.assign(n, {nullptr, nullptr, nullptr});
-        for (uint32_t i = 0; i < n; i++) emit_node(i, p, params);
-        if (pt_) close_run();
-        uint32_t o = g_.outputs[0];
-        b_.CreateStore(val_[o], b_.CreateConstGEP1_32(dbl, out, 0));
-        for (int k = 0; k < 3; k++) {
-            llvm::Value* d = grad_[o][k] ? grad_[o][k] : c(0.0);
-            b_.CreateStore(d, b_.CreateConstGEP1_32(dbl, out, 1 + k));
-        }
-        b_.CreateRetVoid();
+        slot_ty_ = llvm::ArrayType::get(dbl, 4);
+        body(pt, p, params, [&] {
+            uint32_t o = g_.outputs[0];
+            b_.CreateStore(val_[o], b_.CreateConstGEP1_32(dbl, out, 0));
+            for (int k = 0; k < 3; k++) {
+                llvm::Value* d = grad_[o][k] ? grad_[o][k] : c(0.0);
+                b_.CreateStore(d, b_.CreateConstGEP1_32(dbl, out, 1 + k));
+            }
+            b_.CreateRetVoid();
+        });
     }
 
     // The value kernel: the same code without the gradient (isf_value_fn; with a table isf_value_spec_fn).
@@ -88,17 +150,11 @@ class PointGen {
         fn_->addFnAttr(llvm::Attribute::NoUnwind);
         for (auto& a : fn_->args()) a.addAttr(llvm::Attribute::NoAlias);
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn_));
-        load_spec(pt, pt ? fn_->getArg(2) : nullptr);
-        size_t n = g_.size();
         std::vector<uint8_t> saved = deps_;
-        deps_.assign(n, 0); // no gradient component at all
-        val_.assign(n, nullptr);
-        grad_.assign(n, {nullptr, nullptr, nullptr});
-        ngrad_.assign(n, {nullptr, nullptr, nullptr});
-        for (uint32_t i = 0; i < n; i++) emit_node(i, fn_->getArg(0), fn_->getArg(1));
-        if (pt_) close_run();
+        deps_.assign(g_.size(), 0); // no gradient component at all
+        slot_ty_ = dbl;
+        body(pt, fn_->getArg(0), fn_->getArg(1), [&] { b_.CreateRet(val_[g_.outputs[0]]); });
         deps_ = std::move(saved);
-        b_.CreateRet(val_[g_.outputs[0]]);
     }
 
   private:
@@ -107,6 +163,7 @@ class PointGen {
     llvm::IRBuilder<> b_;
     const Graph& g_;
     std::vector<uint8_t> deps_;
+    int spec_loop_ = -1;
     llvm::Function* fn_ = nullptr;
     std::vector<llvm::Value*> val_;
     std::vector<std::array<llvm::Value*, 3>> grad_;
@@ -114,10 +171,159 @@ class PointGen {
     uint32_t node_index_ = 0;
     const PruneTable* pt_ = nullptr;     // specialised kernel: the graph's choices
     llvm::Value* choice_ = nullptr;      // spec->choice
-    llvm::Value* live_ = nullptr;        // spec->live
+    llvm::Value* live_ = nullptr;        // spec->live (the straight-line form)
 
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
 
+    // The specialised kernels: a loop over the specialisation's segments (spec->segs, in order), a jump
+    // to each (a switch on its number) that computes the segment's nodes, as the one-cell rAA kernel
+    // does; the segments it does not list are not looked at, so the cost follows the live part of the
+    // graph.  A segment's values stay in registers; those that a later segment (or the output) reads go
+    // through stack slots reused by liveness (slot_plan; a slot holds the value and the gradient
+    // components the node has).  Each node is the plain kernel's code, and a decided choice is its kept
+    // operand: the same doubles, and the same gradient, as the full select where it decides.  A decided
+    // choice still reads its other operand's slot, which may hold anything: only the select's
+    // unchosen arm sees it.
+    // The kernel's code from the entry block on, finish() after it (the stores and the return).  With a
+    // table, a specialised form: straight-line code testing each segment (below), or the loop over the
+    // specialisation's segments (build_segments).  The loop costs a jump per segment it lists, the
+    // straight line a test per segment of the graph: a kernel of more than kFastCodegenSpecNodes nodes
+    // (compiled by the backend that does not optimise) is the loop, a smaller one the straight line,
+    // which the optimising backend makes faster.  (Both in one kernel, the loop where few segments are
+    // listed, was measured: the colonnade's compile 0.5 s slower for a render 6 % sooner.  The renderer
+    // instead calls the plain kernel, the same doubles, where a specialisation lists many: cells.c.)
+    template <class Finish> void body(const PruneTable* pt, llvm::Value* p, llvm::Value* params, Finish finish) {
+        auto reset = [&] {
+            size_t n = g_.size();
+            val_.assign(n, nullptr);
+            grad_.assign(n, {nullptr, nullptr, nullptr});
+            ngrad_.assign(n, {nullptr, nullptr, nullptr});
+        };
+        auto straight = [&] {
+            reset();
+            load_spec(pt, pt ? fn_->getArg(2) : nullptr);
+            for (uint32_t i = 0; i < g_.size(); i++) emit_node(i, p, params);
+            if (pt_) close_run();
+            finish();
+        };
+        auto loop = [&] {
+            reset();
+            build_segments(*pt, fn_->getArg(2), p, params);
+            finish();
+        };
+        bool use_loop = pt && (spec_loop_ >= 0 ? spec_loop_ == 1 : g_.size() > kFastCodegenSpecNodes);
+        if (use_loop) return loop();
+        straight();
+    }
+    llvm::Type* slot_ty_ = nullptr;     // [4 x double] (value and gradient), or double (value kernel)
+    std::vector<uint32_t> last_use_;    // per node: its last user (the output: past the end)
+    std::vector<uint32_t> plan_;        // per node: its slot number
+    std::vector<uint32_t> seg_of_;      // per node: its segment
+    std::vector<uint32_t> loaded_in_;   // per node: the segment whose block last loaded it
+    std::vector<llvm::Value*> dslot_, bslot_; // per slot number: the double and the boolean alloca
+    uint32_t cur_seg_ = 0;
+
+    void build_segments(const PruneTable& pt, llvm::Value* spec, llvm::Value* p, llvm::Value* params) {
+        pt_ = &pt;
+        llvm::Type* ptr = b_.getPtrTy();
+        llvm::Type* i32 = b_.getInt32Ty();
+        llvm::StructType* spec_ty = llvm::StructType::get(ctx_, {ptr, ptr, ptr, i32}); // isf_spec
+        choice_ = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_ty, spec, 0), "choice");
+        llvm::Value* segs = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_ty, spec, 2), "segs");
+        llvm::Value* nsegs = b_.CreateLoad(i32, b_.CreateStructGEP(spec_ty, spec, 3), "nsegs");
+        size_t n = g_.size();
+        last_use_.assign(n, 0);
+        for (uint32_t u = 0; u < n; u++)
+            for (int k = 0; k < op_arity(g_.nodes[u].op); k++) last_use_[arg(g_.nodes[u], k)] = u;
+        last_use_[g_.outputs[0]] = uint32_t(n);
+        size_t nslots = slot_plan(g_, &plan_);
+        dslot_.assign(nslots, nullptr);
+        bslot_.assign(nslots, nullptr);
+        size_t nseg = pt.seg_start.size();
+        seg_of_.assign(n, 0);
+        for (size_t q = 0; q < nseg; q++) {
+            uint32_t end = q + 1 < nseg ? pt.seg_start[q + 1] : uint32_t(n);
+            for (uint32_t i = pt.seg_start[q]; i < end; i++) seg_of_[i] = uint32_t(q);
+        }
+        loaded_in_.assign(n, UINT32_MAX);
+        segment_loop(b_, fn_, pt, n, segs, nsegs, [&](uint32_t q, uint32_t begin, uint32_t end) {
+            cur_seg_ = q;
+            for (uint32_t i = begin; i < end; i++) seg_node(i, end, p, params);
+        });
+        cur_seg_ = uint32_t(nseg); // (the exit: every value comes from its slot)
+        avail(g_.outputs[0]);
+    }
+
+    bool is_constant(uint32_t i) const {
+        if (!llvm::isa<llvm::Constant>(val_[i])) return false;
+        for (int k = 0; k < 3; k++)
+            if (grad_[i][k] && !llvm::isa<llvm::Constant>(grad_[i][k])) return false;
+        return true;
+    }
+    llvm::Value* slot(uint32_t i) {
+        bool boolean = val_[i]->getType()->isIntegerTy(1);
+        llvm::Value*& v = (boolean ? bslot_ : dslot_)[plan_[i]];
+        if (!v) {
+            llvm::IRBuilder<> eb(&fn_->getEntryBlock(), fn_->getEntryBlock().begin());
+            v = eb.CreateAlloca(boolean ? b_.getInt1Ty() : slot_ty_, nullptr, "v");
+        }
+        return v;
+    }
+    // Node a's value and gradient usable in the current segment's block: its own, or loaded from its slot.
+    void avail(uint32_t a) {
+        if (seg_of_[a] == cur_seg_ || loaded_in_[a] == cur_seg_ || is_constant(a)) return;
+        llvm::Value* s = slot(a);
+        llvm::Type* t = val_[a]->getType();
+        if (t->isIntegerTy(1) || slot_ty_->isDoubleTy()) {
+            val_[a] = b_.CreateLoad(t, s, true);
+        } else {
+            llvm::Type* dbl = b_.getDoubleTy();
+            val_[a] = b_.CreateLoad(dbl, b_.CreateConstGEP2_32(slot_ty_, s, 0, 0), true);
+            for (int k = 0; k < 3; k++)
+                if (grad_[a][k]) grad_[a][k] = b_.CreateLoad(dbl, b_.CreateConstGEP2_32(slot_ty_, s, 0, unsigned(1 + k)), true);
+        }
+        loaded_in_[a] = cur_seg_;
+    }
+    // Node i of the current segment (which ends before node end), into its slot when read after it.
+    void seg_node(uint32_t i, uint32_t end, llvm::Value* p, llvm::Value* params) {
+        const Node& nd = g_.nodes[i];
+        for (int k = 0; k < op_arity(nd.op); k++) avail(arg(nd, k));
+        node(i, p, params);
+        pick_choice(i);
+        if (last_use_[i] < end || is_constant(i)) return;
+        llvm::Value* s = slot(i);
+        if (val_[i]->getType()->isIntegerTy(1) || slot_ty_->isDoubleTy()) {
+            b_.CreateStore(val_[i], s, true);
+            return;
+        }
+        b_.CreateStore(val_[i], b_.CreateConstGEP2_32(slot_ty_, s, 0, 0), true);
+        for (int k = 0; k < 3; k++)
+            if (grad_[i][k]) b_.CreateStore(grad_[i][k], b_.CreateConstGEP2_32(slot_ty_, s, 0, unsigned(1 + k)), true);
+    }
+
+    // At a choice node i: under the specialisation, its kept operand's value and gradient where it is
+    // decided, else its own.
+    void pick_choice(uint32_t i) {
+        int j = pt_->choice_of[i];
+        if (j < 0) return;
+        const isf_choice& ch = pt_->choices[j];
+        llvm::Value* st = b_.CreateLoad(b_.getInt8Ty(), b_.CreateConstGEP1_32(b_.getInt8Ty(), choice_, j));
+        llvm::Value* is_l = b_.CreateICmpEQ(st, b_.getInt8(ISF_CHOICE_LEFT));
+        llvm::Value* is_r = b_.CreateICmpEQ(st, b_.getInt8(ISF_CHOICE_RIGHT));
+        auto pick = [&](llvm::Value* l, llvm::Value* r, llvm::Value* full) {
+            return b_.CreateSelect(is_l, l, b_.CreateSelect(is_r, r, full));
+        };
+        val_[i] = pick(val_[ch.left], val_[ch.right], val_[i]);
+        for (int k = 0; k < 3; k++) {
+            if (!grad_[i][k]) continue;
+            llvm::Value* gl = grad_[ch.left][k] ? grad_[ch.left][k] : c(0.0);
+            llvm::Value* gr = grad_[ch.right][k] ? grad_[ch.right][k] : c(0.0);
+            grad_[i][k] = pick(gl, gr, grad_[i][k]);
+        }
+    }
+
+    // The straight-line form, for graphs of up to kFastCodegenSpecNodes nodes: the plain kernel's code
+    // with a test of spec->live before every run of prunable nodes.
     void load_spec(const PruneTable* pt, llvm::Value* spec) {
         pt_ = pt;
         if (!pt) return;
@@ -127,6 +333,7 @@ class PointGen {
         last_use_.assign(g_.size(), 0);
         for (uint32_t u = 0; u < g_.size(); u++)
             for (int k = 0; k < op_arity(g_.nodes[u].op); k++) last_use_[arg(g_.nodes[u], k)] = u;
+        last_use_[g_.outputs[0]] = uint32_t(g_.size());
     }
 
     // Node i; in a specialised kernel a prunable node is computed only where spec->live says so (its
@@ -171,7 +378,6 @@ class PointGen {
     }
 
     // (Computing short runs unguarded was measured: slower to compile, BENCHMARKS.md "Pruning".)
-    std::vector<uint32_t> last_use_; // per node: its last user (a run's phis are for the nodes read after it)
 
     void emit_node(uint32_t i, llvm::Value* p, llvm::Value* params) {
         if (!pt_) return node(i, p, params);
@@ -182,23 +388,7 @@ class PointGen {
         }
         node(i, p, params);
         if (g != kNoGuard) guarded_.push_back(i);
-        int j = pt_->choice_of[i];
-        if (j >= 0) {
-            const isf_choice& ch = pt_->choices[j];
-            llvm::Value* st = b_.CreateLoad(b_.getInt8Ty(), b_.CreateConstGEP1_32(b_.getInt8Ty(), choice_, j));
-            llvm::Value* is_l = b_.CreateICmpEQ(st, b_.getInt8(ISF_CHOICE_LEFT));
-            llvm::Value* is_r = b_.CreateICmpEQ(st, b_.getInt8(ISF_CHOICE_RIGHT));
-            auto pick = [&](llvm::Value* l, llvm::Value* r, llvm::Value* full) {
-                return b_.CreateSelect(is_l, l, b_.CreateSelect(is_r, r, full));
-            };
-            val_[i] = pick(val_[ch.left], val_[ch.right], val_[i]);
-            for (int k = 0; k < 3; k++) {
-                if (!grad_[i][k]) continue;
-                llvm::Value* gl = grad_[ch.left][k] ? grad_[ch.left][k] : c(0.0);
-                llvm::Value* gr = grad_[ch.right][k] ? grad_[ch.right][k] : c(0.0);
-                grad_[i][k] = pick(gl, gr, grad_[i][k]);
-            }
-        }
+        pick_choice(i);
     }
 
     llvm::Value* libm(const char* name, llvm::Value* x, llvm::Value* y = nullptr) {
@@ -298,12 +488,13 @@ class PointGen {
         llvm::Type* i32 = b_.getInt32Ty();
         llvm::Type* ptr = b_.getPtrTy();
         llvm::Type* arr = llvm::ArrayType::get(dbl, 3);
-        llvm::Value* p = b_.CreateAlloca(arr);
+        llvm::IRBuilder<> eb(&fn_->getEntryBlock(), fn_->getEntryBlock().begin()); // (static allocas: the
+        llvm::Value* p = eb.CreateAlloca(arr);                                     // specialised kernels loop)
         b_.CreateStore(x, b_.CreateConstGEP1_32(dbl, p, 0));
         b_.CreateStore(y, b_.CreateConstGEP1_32(dbl, p, 1));
         b_.CreateStore(z, b_.CreateConstGEP1_32(dbl, p, 2));
         bool want = deps_[i] != 0;
-        llvm::Value* g = want ? static_cast<llvm::Value*>(b_.CreateAlloca(arr))
+        llvm::Value* g = want ? static_cast<llvm::Value*>(eb.CreateAlloca(arr))
                               : static_cast<llvm::Value*>(llvm::ConstantPointerNull::get(llvm::PointerType::get(ctx_, 0)));
         llvm::Value* seed = b_.getInt32(nd.iarg);
         llvm::Value* r = nullptr;
@@ -434,36 +625,6 @@ class PointGen {
 constexpr int kRaaDoubles = 7;
 static_assert(sizeof(isf_raa) == 8 * kRaaDoubles, "isf_raa is 7 doubles");
 
-// Stack slots for the nodes' values, reused by liveness: node i's slot is (*plan)[i]; a slot is free
-// again once the last node that reads it is done.  Returns how many slots.  The plan also holds for a
-// subset of the nodes computed in order (a specialisation's): a node that is computed reads only
-// values that are, and no later than the whole graph's last reader.
-static size_t slot_plan(const Graph& g, std::vector<uint32_t>* plan) {
-    size_t n = g.size();
-    std::vector<uint32_t> last(n, 0), slot(n, 0), free;
-    for (uint32_t i = 0; i < n; i++)
-        for (int k = 0; k < op_arity(g.nodes[i].op); k++) last[arg(g.nodes[i], k)] = i;
-    if (!g.outputs.empty()) last[g.outputs[0]] = uint32_t(n); // (read at the end)
-    uint32_t count = 0;
-    for (uint32_t i = 0; i < n; i++) {
-        const Node& nd = g.nodes[i];
-        if (free.empty()) free.push_back(count++);
-        slot[i] = free.back();
-        free.pop_back();
-        int ar = op_arity(nd.op);
-        for (int k = 0; k < ar; k++) {
-            uint32_t a = arg(nd, k);
-            bool dup = false;
-            for (int j = 0; j < k; j++) dup |= arg(nd, j) == a;
-            if (!dup && last[a] == i) free.push_back(slot[a]);
-        }
-        if (last[i] == 0 && (g.outputs.empty() || i != g.outputs[0])) free.push_back(slot[i]); // (read by nothing)
-    }
-    if (plan) *plan = std::move(slot);
-    return count;
-}
-
-
 class RaaGen {
   public:
     RaaGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
@@ -514,32 +675,9 @@ class RaaGen {
         decided_ = fn->getArg(3);
         count_ = b_.CreateAlloca(i32, nullptr, "count");
         b_.CreateStore(b_.getInt32(0), count_);
-        llvm::Value* at = b_.CreateAlloca(i32, nullptr, "at");
-        b_.CreateStore(b_.getInt32(0), at);
-        auto* head = llvm::BasicBlock::Create(ctx_, "seg.head", fn);
-        auto* go = llvm::BasicBlock::Create(ctx_, "seg.go", fn);
-        auto* latch = llvm::BasicBlock::Create(ctx_, "seg.latch", fn);
-        auto* exit = llvm::BasicBlock::Create(ctx_, "seg.done", fn);
-        b_.CreateBr(head);
-        b_.SetInsertPoint(head);
-        llvm::Value* k = b_.CreateLoad(i32, at);
-        b_.CreateCondBr(b_.CreateICmpULT(k, nsegs), go, exit);
-        b_.SetInsertPoint(go);
-        llvm::Value* seg = b_.CreateLoad(i32, b_.CreateInBoundsGEP(i32, segs, k));
-        size_t nseg = pt.seg_start.size();
-        llvm::SwitchInst* sw = b_.CreateSwitch(seg, latch, unsigned(nseg));
-        for (size_t q = 0; q < nseg; q++) {
-            auto* body = llvm::BasicBlock::Create(ctx_, "seg" + std::to_string(q), fn);
-            sw->addCase(b_.getInt32(uint32_t(q)), body);
-            b_.SetInsertPoint(body);
-            uint32_t end = q + 1 < nseg ? pt.seg_start[q + 1] : uint32_t(g_.size());
-            for (uint32_t i = pt.seg_start[q]; i < end; i++) emit(i, &pt);
-            b_.CreateBr(latch);
-        }
-        b_.SetInsertPoint(latch);
-        b_.CreateStore(b_.CreateAdd(b_.CreateLoad(i32, at), b_.getInt32(1)), at);
-        b_.CreateBr(head);
-        b_.SetInsertPoint(exit);
+        segment_loop(b_, fn, pt, g_.size(), segs, nsegs, [&](uint32_t, uint32_t begin, uint32_t end) {
+            for (uint32_t i = begin; i < end; i++) emit(i, &pt);
+        });
         b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot_[g_.outputs[0]], llvm::MaybeAlign(8), 8 * kRaaDoubles);
         b_.CreateRet(b_.CreateLoad(i32, count_));
     }
@@ -820,15 +958,15 @@ class RaaBatchGen {
 size_t raa_batch_slots(const Graph& g) { return slot_plan(g, nullptr); }
 
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
-                                            std::string& err, const PruneTable* prune) {
+                                            std::string& err, const PruneTable* prune, int spec_loop) {
     auto m = std::make_unique<llvm::Module>("isf_kernels", ctx);
     if (!names.point.empty()) PointGen(*m, g).build(names.point);
     if (!names.value.empty()) PointGen(*m, g).build_value(names.value);
     if (!names.raa.empty()) RaaGen(*m, g).build(names.raa);
     if (!names.raa_batch.empty()) RaaBatchGen(*m, g).build(names.raa_batch);
     if (prune && !prune->empty()) {
-        if (!names.point_spec.empty()) PointGen(*m, g).build(names.point_spec, prune);
-        if (!names.value_spec.empty()) PointGen(*m, g).build_value(names.value_spec, prune);
+        if (!names.point_spec.empty()) PointGen(*m, g, spec_loop).build(names.point_spec, prune);
+        if (!names.value_spec.empty()) PointGen(*m, g, spec_loop).build_value(names.value_spec, prune);
         if (!names.raa_spec.empty()) RaaGen(*m, g).build(names.raa_spec, prune);
         if (!names.raa_batch_spec.empty()) RaaBatchGen(*m, g).build(names.raa_batch_spec, prune);
     }

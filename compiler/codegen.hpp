@@ -4,6 +4,8 @@
 #include "graph.hpp"
 #include "jit.hpp" // (kMaxBatchSlots, raa_batch_slots)
 
+#include "isf/kernel.h"
+
 #include <llvm/IR/LLVMContext.h>
 #include <llvm/IR/Module.h>
 #include <llvm/Target/TargetMachine.h>
@@ -29,8 +31,12 @@ struct PruneTable;
 // ones when prune has choices and their names are set; the rAA kernels call the rules isf_raa_* of
 // runtime/raa.c.
 // Returns nullptr with err set on failure (an internal error).
+// spec_loop: the form of the specialised point and value kernels (codegen.cpp, PointGen::body): 0
+// straight-line code testing every segment, 1 the loop over the specialisation's segments, -1 (the
+// default) the loop past kFastCodegenSpecNodes nodes, else the straight line.  Both compute the same
+// doubles.
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
-                                            std::string& err, const PruneTable* prune = nullptr);
+                                            std::string& err, const PruneTable* prune = nullptr, int spec_loop = -1);
 
 // Optimises the module for tm (the new pass manager, O2 by default).
 void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level = 2);
@@ -46,8 +52,9 @@ constexpr size_t kFastCodegenNodes = 2000;
 // compiles them in modules of their own: the rAA kernels' time is in their rules, not their own code
 // (calls on stack slots), so they are not optimised at all (O0, the backend too: on the colonnade O1
 // took 1.3 s of the 2.2 s compile and its renders were no faster); the point and value kernels are
-// compiled at O1 without backend optimisation past this size.
-constexpr size_t kFastCodegenSpecNodes = 400;
+// compiled at O1 without backend optimisation past this size, as the loop over the segments
+// (isf/kernel.h, ISF_SPEC_LOOP_NODES: the runtime knows the form from it).
+constexpr size_t kFastCodegenSpecNodes = ISF_SPEC_LOOP_NODES;
 
 // Machine code for the module, as an object file in memory.  Returns false with err on failure.
 bool emit_object(llvm::Module& m, llvm::TargetMachine& tm, llvm::SmallVectorImpl<char>& out, std::string& err);

@@ -146,7 +146,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     if (!m) return false;
     std::unique_ptr<llvm::Module> mpv, mraa;
     if (prune) {
-        mpv = build_kernels(*ctx, g, spec_pv, err, prune.get());
+        mpv = build_kernels(*ctx, g, spec_pv, err, prune.get(), opt.spec_loop);
         if (!mpv) return false;
         mraa = build_kernels(*ctx, g, spec_raa, err, prune.get());
         if (!mraa) return false;

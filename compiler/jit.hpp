@@ -49,6 +49,7 @@ size_t raa_batch_slots(const Graph& g);
 struct JitOptions {
     int opt_level = 2; // 0..3 for the IR optimiser
     bool prune = true; // also the specialised kernels, where the graph has choices
+    int spec_loop = -1; // the specialised point and value kernels' form (build_kernels): for tests
 };
 
 class Jit {

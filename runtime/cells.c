@@ -187,23 +187,37 @@ uint32_t tnode_split(worker *w, const cell *c) {
 /* values along a ray                                                                             */
 
 
+/* The specialisation to evaluate at a point under, or NULL for the plain kernels.  Where spec holds the
+ * specialised point and value kernels give the plain ones' doubles, bit for bit.  A large graph's
+ * specialised kernels loop over the segments spec lists, a jump each (isf/kernel.h,
+ * ISF_SPEC_LOOP_NODES), against the plain kernels' straight-line code compiled by the optimising
+ * backend: from about a tenth of the segments on, the plain kernels are the faster (the colonnade's
+ * point kernel: a leaf's 20 segments 0.38 us, all 823 nodes 0.84 us; BENCHMARKS.md, "Pruning"). */
+static const isf_spec *point_spec(const worker *w, uint32_t spec) {
+    if (spec == PLAIN) return NULL;
+    const isf_spec *sp = isf_specs_get(w->specs, spec);
+    return sp->nsegs < w->r->many_segs ? sp : NULL;
+}
+
 /* The point kernel at x under the specialisation spec (which must hold at x). */
 void point_at(worker *w, uint32_t spec, const double x[3], double out[4]) {
     isf_renderer *r = w->r;
     w->c.point_evals++;
-    if (spec == PLAIN)
+    const isf_spec *sp = point_spec(w, spec);
+    if (!sp)
         r->point(x, r->params, out);
     else
-        r->point_spec(x, r->params, isf_specs_get(w->specs, spec), out);
+        r->point_spec(x, r->params, sp, out);
 }
 
 /* f at o + t d, by the value kernel (or the point kernel's value), under spec. */
 PROFILED double value_at(worker *w, uint32_t spec, const double d[3], double t) {
     isf_renderer *r = w->r;
     double x[3] = {r->cam.o[0] + t * d[0], r->cam.o[1] + t * d[1], r->cam.o[2] + t * d[2]};
-    if (spec != PLAIN) {
+    const isf_spec *sp = point_spec(w, spec);
+    if (sp) {
         w->c.value_evals++;
-        return r->value_spec(x, r->params, isf_specs_get(w->specs, spec));
+        return r->value_spec(x, r->params, sp);
     }
     if (r->value) {
         w->c.value_evals++;

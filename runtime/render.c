@@ -198,6 +198,9 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         r->value_spec = surface->value_spec;
         r->root_spec = 0;
         r->raa_batch_spec = r->raa_batch ? surface->raa_batch_spec : NULL;
+        /* (the straight-line form, of small graphs, is faster than the plain kernels under any
+         * specialisation: it is always used) */
+        r->many_segs = pi->nodes > ISF_SPEC_LOOP_NODES ? pi->nsegments / 10 + 1 : UINT32_MAX;
     }
     pthread_mutex_init(&r->mu, NULL);
     r->locks_made = 1;

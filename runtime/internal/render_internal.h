@@ -147,6 +147,8 @@ struct isf_renderer {
     const isf_prune_info *prune; /* with pruning */
     uint32_t root_spec; /* 0 with pruning, else PLAIN */
     uint32_t root_live; /* the nodes the output uses (for live_nodes without pruning) */
+    uint32_t many_segs; /* a specialisation that lists this many segments or more is evaluated at points
+                           by the plain kernels (cells.c, point_at) */
     double *params;
     double pu_len;     /* |pu|: a pixel's width at depth 1 */
     double light[3];   /* unit, towards the light */

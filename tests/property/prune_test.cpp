@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <iomanip>
 #include <memory>
 
 using namespace isf;
@@ -116,9 +117,14 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
     for (int gi = 0; gi < graphs; gi++) {
         GraphGen gen(rng, 2);
         Graph g = gen.make(uniform_int(rng, 6, 8));
-        for (Jit::Cpu cpu : both_cpus) {
-            INFO(cpu_name(cpu));
-            Kernels k = kernels(g, cpu);
+        // both instruction sets, and both forms of the specialised point and value kernels (straight-line;
+        // the loop over the segments, which graphs of more than 400 nodes get)
+        for (int combo = 0; combo < 4; combo++) {
+            Jit::Cpu cpu = both_cpus[combo % 2];
+            JitOptions jo;
+            jo.spec_loop = combo / 2;
+            INFO(cpu_name(cpu) << ", form " << jo.spec_loop);
+            Kernels k = kernels(g, cpu, jo);
             if (!k.prune) { // a graph without a choice has no specialised kernels
                 CHECK(prune_table(g).empty());
                 jit(cpu).release(k.handle);
@@ -209,6 +215,9 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                     sub[i].u *= 0.25, sub[i].v *= 0.25, sub[i].t *= 0.25, sub[i].k *= 0.25;
                     isf_raa_make(&sub[i], sub[i].c, sub[i].u, sub[i].v, sub[i].t, sub[i].k);
                 }
+                // the kernels see it inflated by the rounding of the samples taken from it (as the cell above)
+                isf_raa subk[3] = {sub[0], sub[1], sub[2]};
+                inflate_for_samples(subk);
                 // the batched specialised kernel, each lane under its own specialisation (s or the root,
                 // mixed): every lane the one-cell kernel's value and, for the choices live in its own
                 // specialisation, its decisions; the others, refined away, give the same specialisation
@@ -266,8 +275,8 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                     REQUIRE(nb >= n1);
                 }
                 isf_raa ps, pf;
-                int n2 = k.raa_spec(sub, params.data(), s, decided.data(), &ps);
-                k.raa(sub, params.data(), &pf);
+                int n2 = k.raa_spec(subk, params.data(), s, decided.data(), &ps);
+                k.raa(subk, params.data(), &pf);
                 uint32_t id2 = n2 ? isf_specs_refine(specs.get(), id, decided.data()) : id;
                 check_entry(id2);
                 check_points(sub, isf_specs_get(specs.get(), id2));
@@ -280,7 +289,7 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                     k.point(p, params.data(), v);
                     if (std::isnan(v[0])) continue;
                     if (!(lo <= v[0] && v[0] <= hi))
-                        FAIL("the specialised rAA range [" << lo << ", " << hi << "] misses " << v[0]);
+                        FAIL("the specialised rAA range [" << std::setprecision(17) << lo << ", " << hi << "] misses " << v[0]);
                 }
                 if (hi - lo > fhi - flo) wider++;
                 if (hi - lo < fhi - flo) narrower++;

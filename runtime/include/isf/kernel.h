@@ -94,6 +94,12 @@ typedef struct isf_prune_info {
     const uint32_t *segment_guard;
 } isf_prune_info;
 
+/* The specialised point and value kernels of a graph of more than this many nodes loop over the
+ * segments their specialisation lists, a jump each (smaller ones are straight-line code that tests
+ * every segment): where a specialisation lists many segments, the plain kernels, which compute the same
+ * doubles, are the faster, and the renderer calls them instead.  isfc's kernels, JIT and ahead of time. */
+#define ISF_SPEC_LOOP_NODES 400
+
 #ifdef __cplusplus
 }
 #endif
