@@ -175,15 +175,6 @@ class PointGen {
 
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
 
-    // The specialised kernels: a loop over the specialisation's segments (spec->segs, in order), a jump
-    // to each (a switch on its number) that computes the segment's nodes, as the one-cell rAA kernel
-    // does; the segments it does not list are not looked at, so the cost follows the live part of the
-    // graph.  A segment's values stay in registers; those that a later segment (or the output) reads go
-    // through stack slots reused by liveness (slot_plan; a slot holds the value and the gradient
-    // components the node has).  Each node is the plain kernel's code, and a decided choice is its kept
-    // operand: the same doubles, and the same gradient, as the full select where it decides.  A decided
-    // choice still reads its other operand's slot, which may hold anything: only the select's
-    // unchosen arm sees it.
     // The kernel's code from the entry block on, finish() after it (the stores and the return).  With a
     // table, a specialised form: straight-line code testing each segment (below), or the loop over the
     // specialisation's segments (build_segments).  The loop costs a jump per segment it lists, the
@@ -215,6 +206,17 @@ class PointGen {
         if (use_loop) return loop();
         straight();
     }
+
+    // The loop form: over the specialisation's segments (spec->segs, in order), a jump to each (a switch
+    // on its number, segment_loop) that computes the segment's nodes, as the one-cell rAA kernel does;
+    // the segments it does not list are not looked at, so the cost follows the live part of the graph.
+    // A segment's values stay in registers; those that a later segment (or the output) reads go through
+    // stack slots reused by liveness (slot_plan; a slot holds the value and the gradient components the
+    // node has), read and written as volatile: promoted to registers, they became values carried around
+    // the loop (the colonnade's kernel: 36 us a call, 10 s to compile).  Each node is the plain kernel's
+    // code, and a decided choice is its kept operand: the same doubles, and the same gradient, as the
+    // full select where it decides.  A decided choice still reads its other operand's slot, which may
+    // hold anything: only the select's unchosen arm sees it.
     llvm::Type* slot_ty_ = nullptr;     // [4 x double] (value and gradient), or double (value kernel)
     std::vector<uint32_t> last_use_;    // per node: its last user (the output: past the end)
     std::vector<uint32_t> plan_;        // per node: its slot number
