@@ -126,7 +126,11 @@ int main(int argc, char** argv) {
                 jit->release(k.handle);
                 if (sink == 12345.678) std::printf(" ");
             }
-            auto col = [&](const std::vector<double>& v) { return v.empty() ? std::string("-") : std::to_string(median(v)).substr(0, std::to_string(median(v)).find('.') + 2); };
+            auto col = [&](const std::vector<double>& v) { // ("-" for a surface without choices)
+                char b[32] = "-";
+                if (!v.empty()) std::snprintf(b, sizeof b, "%.1f", median(v));
+                return std::string(b);
+            };
             std::printf("%-28s %6zu | %9.2f %9.2f %9.2f | %9.1f %9.1f | %9.1f %9s %9s %9s %7.1f %6.1f\n", argv[fi], fr->graph.size(), median(opt_ms),
                         median(jit_ms), median(opt_ms) + median(jit_ms), median(pt_ns), median(raa_ns), median(val_ns),
                         col(spt_ns).c_str(), col(sval_ns).c_str(), col(sraa_ns).c_str(), live, segs);

@@ -75,14 +75,22 @@ static size_t slot_plan(const Graph& g, std::vector<uint32_t>* plan) {
 }
 
 
-// The loop over a specialisation's segments (segs, nsegs of them) of the specialised kernels: per listed
-// segment a jump (a switch on its number) to its block, which emit(q, first node, end) fills; the
-// segments not listed are not looked at.  Leaves the builder at the exit.
+// isf_spec (isf/kernel.h): choice, live, segs, nsegs.
+llvm::StructType* spec_type(llvm::IRBuilder<>& b) {
+    llvm::Type* ptr = b.getPtrTy();
+    return llvm::StructType::get(b.getContext(), {ptr, ptr, ptr, b.getInt32Ty()});
+}
+
+// The loop over the segments the specialisation spec lists (spec->segs) of the specialised kernels: per
+// listed segment a jump (a switch on its number) to its block, which emit(q, first node, end) fills;
+// the segments not listed are not looked at.  Leaves the builder at the exit.
 template <class Emit>
-void segment_loop(llvm::IRBuilder<>& b, llvm::Function* fn, const PruneTable& pt, size_t nodes, llvm::Value* segs,
-                  llvm::Value* nsegs, Emit emit) {
+void segment_loop(llvm::IRBuilder<>& b, llvm::Function* fn, const PruneTable& pt, size_t nodes, llvm::Value* spec,
+                  Emit emit) {
     llvm::LLVMContext& ctx = fn->getContext();
     llvm::Type* i32 = b.getInt32Ty();
+    llvm::Value* segs = b.CreateLoad(b.getPtrTy(), b.CreateStructGEP(spec_type(b), spec, 2), "segs");
+    llvm::Value* nsegs = b.CreateLoad(i32, b.CreateStructGEP(spec_type(b), spec, 3), "nsegs");
     llvm::Value* at = b.CreateAlloca(i32, nullptr, "at");
     b.CreateStore(b.getInt32(0), at);
     auto* head = llvm::BasicBlock::Create(ctx, "seg.head", fn);
@@ -227,17 +235,9 @@ class PointGen {
 
     void build_segments(const PruneTable& pt, llvm::Value* spec, llvm::Value* p, llvm::Value* params) {
         pt_ = &pt;
-        llvm::Type* ptr = b_.getPtrTy();
-        llvm::Type* i32 = b_.getInt32Ty();
-        llvm::StructType* spec_ty = llvm::StructType::get(ctx_, {ptr, ptr, ptr, i32}); // isf_spec
-        choice_ = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_ty, spec, 0), "choice");
-        llvm::Value* segs = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_ty, spec, 2), "segs");
-        llvm::Value* nsegs = b_.CreateLoad(i32, b_.CreateStructGEP(spec_ty, spec, 3), "nsegs");
+        choice_ = b_.CreateLoad(b_.getPtrTy(), b_.CreateStructGEP(spec_type(b_), spec, 0), "choice");
         size_t n = g_.size();
-        last_use_.assign(n, 0);
-        for (uint32_t u = 0; u < n; u++)
-            for (int k = 0; k < op_arity(g_.nodes[u].op); k++) last_use_[arg(g_.nodes[u], k)] = u;
-        last_use_[g_.outputs[0]] = uint32_t(n);
+        find_last_uses();
         size_t nslots = slot_plan(g_, &plan_);
         dslot_.assign(nslots, nullptr);
         bslot_.assign(nslots, nullptr);
@@ -248,7 +248,7 @@ class PointGen {
             for (uint32_t i = pt.seg_start[q]; i < end; i++) seg_of_[i] = uint32_t(q);
         }
         loaded_in_.assign(n, UINT32_MAX);
-        segment_loop(b_, fn_, pt, n, segs, nsegs, [&](uint32_t q, uint32_t begin, uint32_t end) {
+        segment_loop(b_, fn_, pt, n, spec, [&](uint32_t q, uint32_t begin, uint32_t end) {
             cur_seg_ = q;
             for (uint32_t i = begin; i < end; i++) seg_node(i, end, p, params);
         });
@@ -332,6 +332,10 @@ class PointGen {
         llvm::Type* ptr = b_.getPtrTy();
         choice_ = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, spec, 0), "choice");
         live_ = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, spec, 1), "live");
+        find_last_uses();
+    }
+    // last_use_: per node its last user, the output's past the end (both forms)
+    void find_last_uses() {
         last_use_.assign(g_.size(), 0);
         for (uint32_t u = 0; u < g_.size(); u++)
             for (int k = 0; k < op_arity(g_.nodes[u].op); k++) last_use_[arg(g_.nodes[u], k)] = u;
@@ -667,17 +671,13 @@ class RaaGen {
     // (a switch on its number) that computes the segment's nodes; the segments it does not list are
     // not looked at.  The same code for a node as the plain kernel's, so the same doubles.
     void build_spec(llvm::Function* fn, const PruneTable& pt, llvm::Value* out) {
-        llvm::Type* ptr = b_.getPtrTy();
         llvm::Type* i32 = b_.getInt32Ty();
-        llvm::StructType* spec_ty = llvm::StructType::get(ctx_, {ptr, ptr, ptr, i32}); // isf_spec
         llvm::Value* spec = fn->getArg(2);
-        choice_ = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_ty, spec, 0), "choice");
-        llvm::Value* segs = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_ty, spec, 2), "segs");
-        llvm::Value* nsegs = b_.CreateLoad(i32, b_.CreateStructGEP(spec_ty, spec, 3), "nsegs");
+        choice_ = b_.CreateLoad(b_.getPtrTy(), b_.CreateStructGEP(spec_type(b_), spec, 0), "choice");
         decided_ = fn->getArg(3);
         count_ = b_.CreateAlloca(i32, nullptr, "count");
         b_.CreateStore(b_.getInt32(0), count_);
-        segment_loop(b_, fn, pt, g_.size(), segs, nsegs, [&](uint32_t, uint32_t begin, uint32_t end) {
+        segment_loop(b_, fn, pt, g_.size(), spec, [&](uint32_t, uint32_t begin, uint32_t end) {
             for (uint32_t i = begin; i < end; i++) emit(i, &pt);
         });
         b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot_[g_.outputs[0]], llvm::MaybeAlign(8), 8 * kRaaDoubles);

@@ -50,7 +50,6 @@ struct isf_specs {
     size_t bytes, max_bytes, refused;
     memo_slot *memo; /* recent refinements (isf_specs_refine), memo_mask + 1 slots; NULL: none */
     size_t memo_mask;
-    int memo_tried;
     uint8_t *merged; /* nchoices bytes */
     uint8_t *live;   /* its live nodes */
     uint32_t *segs;  /* and its segments */
@@ -176,6 +175,19 @@ static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *li
     return id;
 }
 
+/* The memo of refinements: the largest power of two of slots up to 4096 that takes at most a
+ * sixteenth of the bound (none for a tiny bound), counted in it. */
+static void make_memo(isf_specs *s) {
+    size_t slots = 4096;
+    while (slots && slots * sizeof(memo_slot) > s->max_bytes / 16) slots /= 2;
+    if (slots < 16 || s->bytes + slots * sizeof(memo_slot) > s->max_bytes) return;
+    s->memo = calloc(slots, sizeof(memo_slot));
+    if (!s->memo) return;
+    for (size_t i = 0; i < slots; i++) s->memo[i].parent = UINT32_MAX; /* (empty) */
+    s->memo_mask = slots - 1;
+    s->bytes += slots * sizeof(memo_slot);
+}
+
 isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     if (!info || info->nchoices == 0 || info->nodes == 0) return NULL;
     isf_specs *s = calloc(1, sizeof *s);
@@ -213,6 +225,7 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
         isf_specs_destroy(s);
         return NULL;
     }
+    make_memo(s); /* (none when out of memory: refinements then intern every time) */
     return s;
 }
 
@@ -300,26 +313,11 @@ static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) 
     return id;
 }
 
-/* The memo of refinements: the largest power of two of slots up to 4096 that takes at most a
- * sixteenth of the bound (none for a tiny bound), counted in it; made at the first refinement. */
-static void make_memo(isf_specs *s) {
-    size_t slots = 4096;
-    while (slots && slots * sizeof(memo_slot) > s->max_bytes / 16) slots /= 2;
-    s->memo_tried = 1;
-    if (slots < 16 || s->bytes + slots * sizeof(memo_slot) > s->max_bytes) return;
-    s->memo = calloc(slots, sizeof(memo_slot));
-    if (!s->memo) return;
-    for (size_t i = 0; i < slots; i++) s->memo[i].parent = UINT32_MAX; /* (empty) */
-    s->memo_mask = slots - 1;
-    s->bytes += slots * sizeof(memo_slot);
-}
-
 uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
     uint32_t nc = s->info.nchoices;
     /* The result is a function of parent and the decisions alone (entries never change, and a refused
      * refinement is not remembered), so a refinement made before gives the same id without the walk
      * over the graph that interning starts with. */
-    if (!s->memo_tried) make_memo(s);
     uint32_t pair[MEMO_PAIRS], np = 0;
     int memo = s->memo != NULL;
     uint64_t h = 1469598103934665603ull ^ parent;
