@@ -9,6 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define U 0x1p-53 /* the unit roundoff */
+
 
 /* What a test under spec found, f: sets *var = <f>, counts, and with refined sets *refined to spec
  * refined by the decisions in w->decided (when decided) where f may hold 0, else spec; clears
@@ -29,30 +31,83 @@ static int take_result(worker *w, uint32_t spec, const isf_raa *f, int decided, 
     return 0;
 }
 
+/* Whether the range f of a box that may hold the surface shows it as a thin sheet across the box
+ * (docs/renderer.md, "Band leaves"): along the ray through a point (eu, ev) of its image rectangle, f's
+ * affine form holds 0 only in the band of et where |m + t et| <= k (m = c + u eu + v ev), of depth
+ * 2 k / |t| of the box's half-depth; that depth is at most leaf_depth pixel footprints (a leaf's), the
+ * band lies inside the box for at least BAND_INSIDE of its pixel centres (of an 8 x 8 grid of points
+ * when it has more than 64), and the box covers at most BAND_MAX_PIXELS pixels (an iteration's work
+ * stays small). */
+int band_of(const isf_renderer *r, const isf_raa *f, double ua, double ub, double va, double vb, double ta, double tb) {
+    if (!r->band_leaves || !isf_raa_affine_ok(f) || (ub - ua) * (vb - va) > BAND_MAX_PIXELS) return 0;
+    double t = fabs(f->t) * (1 - 8 * U), k = (f->k + 4 * U * (fabs(f->c) + fabs(f->u) + fabs(f->v))) * (1 + 8 * U);
+    if (!(k < t)) return 0;
+    double u0 = 0.5 * (ua + ub), v0 = 0.5 * (va + vb), t0 = 0.5 * (ta + tb), d0[3];
+    for (int i = 0; i < 3; i++) d0[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
+    double wt = 0.5 * (tb - ta) * norm3(d0), foot = r->opt.leaf_depth * t0 * r->pu_len;
+    if (ub - ua <= 1 && vb - va <= 1 && 2 * wt <= foot) return 0; /* a leaf (accept) */
+    if (!(2 * k / t * wt <= foot)) return 0; /* the band's depth along the central ray */
+    /* |m| < t - k: everywhere, nowhere, or on how much of the grid */
+    double in = t - k, mc = fabs(f->c), muv = fabs(f->u) + fabs(f->v);
+    if (mc + muv < in) return 1;
+    if (mc - muv >= in) return 0;
+    /* the pixel centres themselves when there are at most 64, else an 8 x 8 grid */
+    int i0, i1, j0, j1, ni = 8, nj = 8, inside = 0;
+    pixel_span(ua, ub, r->cam.width, &i0, &i1);
+    pixel_span(va, vb, r->cam.height, &j0, &j1);
+    double ue = 0.5 * (ub - ua), ve = 0.5 * (vb - va), x0 = -7 / 8.0, y0 = -7 / 8.0, dx = 0.25, dy = 0.25;
+    if ((i1 - i0) * (j1 - j0) <= 64) {
+        ni = i1 - i0, nj = j1 - j0;
+        x0 = (i0 + 0.5 - u0) / ue, y0 = (j0 + 0.5 - v0) / ve, dx = 1 / ue, dy = 1 / ve;
+        if (ni <= 0 || nj <= 0) return 0;
+    }
+    for (int j = 0; j < nj; j++) {
+        double m = f->c + f->v * (y0 + j * dy) + f->u * x0, du = f->u * dx;
+        for (int i = 0; i < ni; i++, m += du) inside += fabs(m) < in;
+    }
+    return inside >= BAND_INSIDE * ni * nj;
+}
+
+/* The rAA kernel over the box: f, and the decisions it made (in w->decided) when it returns 1. */
+static int eval_box(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb,
+                    isf_raa *f) {
+    isf_renderer *r = w->r;
+    isf_raa xyz[3];
+    isf_cell_coords(&r->cam, ua, ub, va, vb, ta, tb, xyz);
+    if (spec == PLAIN) {
+        r->raa(xyz, r->params, f);
+        w->c.live_nodes += r->root_live;
+        return 0;
+    }
+    w->c.live_nodes += isf_specs_live(w->specs, spec);
+    return r->raa_spec(xyz, r->params, isf_specs_get(w->specs, spec), w->decided, f);
+}
+
+void raa_over(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, isf_raa *f) {
+    w->c.raa_evals++;
+    if (eval_box(w, spec, ua, ub, va, vb, ta, tb, f)) memset(w->decided, ISF_CHOICE_BOTH, isf_specs_nchoices(w->specs));
+}
+
 /* Evaluates the rAA kernel over a cell under the specialisation spec (which must hold over it); returns
  * 1 when 0 may lie in the range; *var = <f>.  With refined, *refined = spec refined by what this test
- * decided when it returns 1 (it holds over this cell; a cell that is excluded needs none), else spec. */
+ * decided when it returns 1 (it holds over this cell; a cell that is excluded needs none), else spec.
+ * With band, *band = band_of the range (0 when it returns 0). */
 PROFILED int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb,
-                       float *var, uint32_t *refined) {
-    isf_renderer *r = w->r;
-    isf_raa xyz[3], f;
-    isf_cell_coords(&r->cam, ua, ub, va, vb, ta, tb, xyz);
-    int decided = 0;
-    if (spec == PLAIN) {
-        r->raa(xyz, r->params, &f);
-        w->c.live_nodes += r->root_live;
-    } else {
-        decided = r->raa_spec(xyz, r->params, isf_specs_get(w->specs, spec), w->decided, &f);
-        w->c.live_nodes += isf_specs_live(w->specs, spec);
-    }
-    return take_result(w, spec, &f, decided, var, refined);
+                       float *var, uint32_t *refined, uint8_t *band) {
+    isf_raa f;
+    int decided = eval_box(w, spec, ua, ub, va, vb, ta, tb, &f);
+    int hit = take_result(w, spec, &f, decided, var, refined);
+    if (band) *band = hit && band_of(w->r, &f, ua, ub, va, vb, ta, tb);
+    return hit;
 }
 
 /* Tests c under its spec (its parent's), which it refines; a cell that reaches t_far has its column's. */
 int test_child(worker *w, cell *c) {
     double ta, tb;
     cell_t(w->r, c->level, c->index, &ta, &tb);
-    int hit = test_cell(w, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &c->var, &c->spec);
+    uint8_t band;
+    int hit = test_cell(w, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &c->var, &c->spec, &band);
+    c->band = band;
     if (reaches_far(c)) c->col = c->spec;
     return hit;
 }
@@ -100,6 +155,7 @@ static void test_lanes(worker *w, box_test *b, const int *idx, int m) {
                 any |= d != ISF_CHOICE_BOTH;
             }
         bi->hit = take_result(w, bi->spec, &f, any, &bi->var, &bi->spec);
+        bi->band = bi->hit && band_of(r, &f, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb);
     }
     if (decided) memset(w->dec_lanes, ISF_CHOICE_BOTH, nch * ISF_LANES); /* (ISF_CHOICE_BOTH between calls) */
 }
@@ -126,7 +182,8 @@ PROFILED void test_boxes(worker *w, box_test *b, int n) {
         if (!batched) {
             for (int l = 0; l < m; l++) {
                 box_test *bi = &b[idx[l]];
-                bi->hit = test_cell(w, bi->spec, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb, &bi->var, &bi->spec);
+                bi->hit = test_cell(w, bi->spec, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb, &bi->var, &bi->spec,
+                                    &bi->band);
             }
             continue;
         }
@@ -148,6 +205,7 @@ PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
         hit[i] = b[i].hit;
         c[i]->var = b[i].var;
         c[i]->spec = b[i].spec;
+        c[i]->band = b[i].band;
         if (reaches_far(c[i])) c[i]->col = c[i]->spec;
     }
 }

@@ -96,6 +96,7 @@ static void march_take(worker *w, march_state *m, int hit, const cell *t) {
             c->index = jj;
             c->var = t->var;
             c->spec = t->spec;
+            c->band = t->band;
             c->col = m->col;
             m->result = 1;
             return;
@@ -117,7 +118,9 @@ PROFILED int march(worker *w, cell *c) {
     while (march_next(w, &m, &t)) {
         double ta, tb;
         cell_t(w->r, t.level, t.index, &ta, &tb);
-        int hit = test_cell(w, t.spec, c->ua, c->ub, c->va, c->vb, ta, tb, &t.var, &t.spec);
+        uint8_t band;
+        int hit = test_cell(w, t.spec, c->ua, c->ub, c->va, c->vb, ta, tb, &t.var, &t.spec, &band);
+        t.band = band;
         march_take(w, &m, hit, &t);
     }
     return m.result;

@@ -44,6 +44,89 @@ static void finish_leaves(worker *w) {
     for (int q = 0; q < n; q++) leaf_found(w, &w->pend[q]);
 }
 
+/* The pixel of c at (u0, v0) (ray direction d), everything in front of ta excluded: decided by the ray
+ * caster's test from ta on, under c's column's specialisation; shaded at the first root, or
+ * background.  In a batch (w->defer) the search waits for its end and runs beside the others
+ * (finish_leaves). */
+static void search_behind(worker *w, const cell *c, double u0, double v0, const double d[3], double ta) {
+    leaf_search one, *ls = &one;
+    if (w->defer) {
+        if (w->npend == LEAF_PENDING) finish_leaves(w);
+        ls = &w->pend[w->npend++];
+    }
+    ls->c = *c;
+    root_begin(&ls->s, w->r, c->col, u0, v0, ROOT_LEAF, d, ta);
+    if (ls == &one) {
+        first_roots_one(w, &one.s);
+        leaf_found(w, &one);
+    }
+}
+
+/* A band leaf (docs/renderer.md, "Band leaves"): c passed its test with a range f = c + u eu + v ev +
+ * t et + k ek that shows a thin sheet across it (band_of).  Along the ray through a pixel centre at
+ * (eu, ev), f's affine form holds 0 only for et in the band [(-m - k) / t, (-m + k) / t] (m = c + u eu
+ * + v ev), at most a leaf deep, and in front of c everything was excluded: so the first root of the
+ * pixel's ray lies in the part of the band inside c, or behind c.  The value kernel brackets it at the
+ * ends of that part and regula falsi refines it, as in a leaf, and the pixel is shaded there, with a
+ * record of its own.  Where the doubles show no sign change there (the band leaves c, or rounding), the
+ * ray caster's test from the bracket's front decides, as for a leaf.  Every pixel centre of c is
+ * finished: c is not queued.  Returns 0 (nothing done) when c's range under its refined specialisation
+ * does not show the sheet. */
+static int band_leaf(worker *w, const cell *c) {
+    isf_renderer *r = w->r;
+    int i0, i1, j0, j1;
+    pixel_span(c->ua, c->ub, r->cam.width, &i0, &i1);
+    pixel_span(c->va, c->vb, r->cam.height, &j0, &j1);
+    double ta, tb;
+    cell_t(r, c->level, c->index, &ta, &tb);
+    isf_raa f;
+    raa_over(w, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &f);
+    if (!band_of(r, &f, c->ua, c->ub, c->va, c->vb, ta, tb)) return 0;
+    w->c.band_leaves++;
+    double u0 = 0.5 * ((double)c->ua + c->ub), ue = 0.5 * ((double)c->ub - c->ua);
+    double v0 = 0.5 * ((double)c->va + c->vb), ve = 0.5 * ((double)c->vb - c->va);
+    double t0 = 0.5 * (ta + tb), te = 0.5 * (tb - ta);
+    /* k and the rounding of m and of the band's ends, a few ulps of the magnitudes */
+    double k = f.k + 0x1p-49 * (fabs(f.c) + fabs(f.u) + fabs(f.v) + fabs(f.t) + f.k);
+    for (int j = j0; j < j1; j++)
+        for (int i = i0; i < i1; i++) {
+            double pu = i + 0.5, pv = j + 0.5, d[3];
+            ray_dir(r, pu, pv, d);
+            double m = f.c + f.u * ((pu - u0) / ue) + f.v * ((pv - v0) / ve);
+            double e0 = (-m - k) / f.t, e1 = (-m + k) / f.t;
+            if (e0 > e1) {
+                double x = e0;
+                e0 = e1, e1 = x;
+            }
+            /* the bracket: the band, a little wider (where the form shows f's sign), within c */
+            double pad = 1e-6 * (e1 - e0) + 1e-12;
+            e0 -= pad, e1 += pad;
+            double a = e0 > -1 ? t0 + te * e0 : ta, b = e1 < 1 ? t0 + te * e1 : tb;
+            if (!(a >= ta)) a = ta;
+            if (!(b <= tb)) b = tb;
+            cell px = *c;
+            px.ua = (float)i, px.ub = (float)(i + 1), px.va = (float)j, px.vb = (float)(j + 1);
+            double fa = NAN, fb = NAN;
+            if (a < b) {
+                fa = value_at(w, c->spec, d, a);
+                fb = value_at(w, c->spec, d, b);
+            }
+            if (isnan(fa) || isnan(fb) || (fa < 0) == (fb < 0)) {
+                /* (no root in c in front of a: f's form has one sign there) */
+                w->c.band_searches++;
+                search_behind(w, &px, pu, pv, d, a < b ? a : ta);
+                continue;
+            }
+            double t = refine_root(w, c->spec, d, a, b, fa, fb, 1e-3 * (b - a), 8), x[3];
+            for (int q = 0; q < 3; q++) x[q] = r->cam.o[q] + t * d[q];
+            /* its variance: the radius of f's form over the pixel's part of c, in the band (the <f>
+             * of such a box, as a leaf's is of its own) */
+            double var = fabs(f.u) * (0.5 / ue) + fabs(f.v) * (0.5 / ve) + fabs(f.t) * 0.5 * (e1 - e0) + f.k;
+            shade_cell_at(w, &px, c->spec, x, var);
+        }
+    return 1;
+}
+
 static void render_cell(worker *w, const cell *c, int leaf) {
     isf_renderer *r = w->r;
     int i0, i1, j0, j1;
@@ -86,17 +169,7 @@ static void render_cell(worker *w, const cell *c, int leaf) {
              * so that the finished image covers what the ray caster's does.  It runs where the leaves
              * miss the surface: at silhouettes, and where it has detail finer than a pixel.  In a
              * batch (w->defer) the searches wait for its end and run side by side (finish_leaves). */
-            leaf_search one, *ls = &one;
-            if (w->defer) {
-                if (w->npend == LEAF_PENDING) finish_leaves(w);
-                ls = &w->pend[w->npend++];
-            }
-            ls->c = *c;
-            root_begin(&ls->s, r, c->col, u0, v0, ROOT_LEAF, d, ta);
-            if (ls == &one) {
-                first_roots_one(w, &one.s);
-                leaf_found(w, &one);
-            }
+            search_behind(w, c, u0, v0, d, ta);
             return;
         }
         if (!(t0 >= ta && t0 <= tb)) spec = c->col; /* behind the leaf: its column's */
@@ -107,8 +180,18 @@ static void render_cell(worker *w, const cell *c, int leaf) {
 }
 
 /* A child that passed its test, or that marching found: render it, then queue it unless it is a leaf. */
+/* Whether c's image rectangle holds a pixel centre: a cell without one shows nothing, nor does any
+ * cell inside it. */
+static int shows_a_pixel(const isf_renderer *r, const cell *c) {
+    int i0, i1, j0, j1;
+    pixel_span(c->ua, c->ub, r->cam.width, &i0, &i1);
+    pixel_span(c->va, c->vb, r->cam.height, &j0, &j1);
+    return i0 < i1 && j0 < j1;
+}
+
 static void accept(worker *w, cell *c) {
     isf_renderer *r = w->r;
+
     /* its k-d level: the widths are the image's halved an exact number of times */
     uint32_t depth = c->level + (uint32_t)ilogb((double)r->cam.width / ((double)c->ub - c->ua)) +
                      (uint32_t)ilogb((double)r->cam.height / ((double)c->vb - c->va));
@@ -119,6 +202,10 @@ static void accept(worker *w, cell *c) {
     int uv_leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f;
     int t_leaf = r->opt.leaf_depth <= 0 || 2 * wt <= r->opt.leaf_depth * foot || c->level >= MAX_LEVEL;
     int leaf = uv_leaf && t_leaf;
+    if (!leaf && c->band && band_leaf(w, c)) {
+        w->c.leaves++;
+        return;
+    }
     render_cell(w, c, leaf);
     if (leaf)
         w->c.leaves++;
@@ -144,13 +231,18 @@ static void halve(const cell *c, int along_u, cell *a, cell *b) {
         b->va = m;
     }
 }
+/* A half: tested, then accepted or marched behind; dropped untested without a pixel centre (nothing
+ * in it shows). */
+static void process_half(worker *w, cell *h) {
+    if (!shows_a_pixel(w->r, h)) return;
+    if (test_child(w, h)) accept(w, h);
+    else reject(w, h);
+}
 static void split_in_plane(worker *w, const cell *c, int along_u) {
     cell a, b;
     halve(c, along_u, &a, &b);
-    if (test_child(w, &a)) accept(w, &a);
-    else reject(w, &a);
-    if (test_child(w, &b)) accept(w, &b);
-    else reject(w, &b);
+    process_half(w, &a);
+    process_half(w, &b);
 }
 
 /* A cell whose march was cut (march returned 2) at c->index, everything in front excluded: one that
@@ -248,7 +340,7 @@ void iterate(worker *w, cell c) {
  * interned).  Without a batched specialised kernel, a specialised cell is iterated alone. */
 void iterate_batch(worker *w, cell *c, int n) {
     cell kids[2 * BATCH_CELLS];
-    int along[BATCH_CELLS], hit[2 * BATCH_CELLS];
+    int along[BATCH_CELLS], hit[2 * BATCH_CELLS], shown[2 * BATCH_CELLS];
     cell *test[2 * BATCH_CELLS];
     int ntest = 0;
     for (int i = 0; i < n; i++) {
@@ -262,8 +354,10 @@ void iterate_batch(worker *w, cell *c, int n) {
         cell *a = &kids[2 * i], *b = &kids[2 * i + 1];
         if (along[i] == 'u' || along[i] == 'v') {
             halve(&c[i], along[i] == 'u', a, b);
-            test[ntest++] = a;
-            test[ntest++] = b;
+            shown[2 * i] = shows_a_pixel(w->r, a);
+            shown[2 * i + 1] = shows_a_pixel(w->r, b);
+            if (shown[2 * i]) test[ntest++] = a;
+            if (shown[2 * i + 1]) test[ntest++] = b;
         } else if (along[i] == 't') {
             split_in_t(w, &c[i], a, b);
             test[ntest++] = a;
@@ -283,8 +377,8 @@ void iterate_batch(worker *w, cell *c, int n) {
     cell *marching[2 * BATCH_CELLS];
     for (int i = 0; i < n; i++) {
         if (along[i] == 'u' || along[i] == 'v') {
-            if (!hit[2 * i]) marching[nm++] = &kids[2 * i];
-            if (!hit[2 * i + 1]) marching[nm++] = &kids[2 * i + 1];
+            if (shown[2 * i] && !hit[2 * i]) marching[nm++] = &kids[2 * i];
+            if (shown[2 * i + 1] && !hit[2 * i + 1]) marching[nm++] = &kids[2 * i + 1];
         } else if (along[i] == 't' && !hit[2 * i] && !hit[2 * i + 1]) {
             marching[nm++] = &kids[2 * i + 1];
         }
@@ -297,10 +391,14 @@ void iterate_batch(worker *w, cell *c, int n) {
     for (int i = 0; i < n; i++) {
         cell *a = &kids[2 * i], *b = &kids[2 * i + 1];
         if (along[i] == 'u' || along[i] == 'v') {
-            if (hit[2 * i]) accept(w, a);
-            else after_march(w, a, found[2 * i]);
-            if (hit[2 * i + 1]) accept(w, b);
-            else after_march(w, b, found[2 * i + 1]);
+            if (shown[2 * i]) {
+                if (hit[2 * i]) accept(w, a);
+                else after_march(w, a, found[2 * i]);
+            }
+            if (shown[2 * i + 1]) {
+                if (hit[2 * i + 1]) accept(w, b);
+                else after_march(w, b, found[2 * i + 1]);
+            }
         } else if (along[i] == 't') {
             if (hit[2 * i]) accept(w, a);
             else if (hit[2 * i + 1]) accept(w, b);

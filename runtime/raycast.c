@@ -82,7 +82,7 @@ static void root_take(worker *w, root_search *s, const box_test *b) {
 void first_roots_one(worker *w, root_search *s) {
     box_test b;
     while (root_next(s, &b)) {
-        b.hit = test_cell(w, b.spec, b.ua, b.ub, b.va, b.vb, b.ta, b.tb, &b.var, &b.spec);
+        b.hit = test_cell(w, b.spec, b.ua, b.ub, b.va, b.vb, b.ta, b.tb, &b.var, &b.spec, NULL);
         root_take(w, s, &b);
     }
 }

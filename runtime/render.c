@@ -93,7 +93,7 @@ static void planes_from_slices(isf_renderer *r, const isf_view *view) {
             for (int a = 0; a < n; a++)
                 for (int b = 0; b < n; b++) {
                     float var;
-                    if (test_cell(&r->w[0], PLAIN, W * a / n, W * (a + 1) / n, H * b / n, H * (b + 1) / n, ta, tb, &var, NULL))
+                    if (test_cell(&r->w[0], PLAIN, W * a / n, W * (a + 1) / n, H * b / n, H * (b + 1) / n, ta, tb, &var, NULL, NULL))
                         any = 1;
                 }
             if (!any) break;      /* every tile excludes 0: empty */
@@ -181,6 +181,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     r->raa = surface->raa;
     r->raa_batch = o.no_batch ? NULL : surface->raa_batch;
     r->value = surface->value;
+    r->band_leaves = !o.no_band_leaves && o.method == ISF_METHOD_PROGRESSIVE && o.refine_leaves >= 1 && o.leaf_depth > 0;
     r->root_spec = PLAIN;
     const isf_prune_info *pi = surface->prune;
     int can_prune = pi && pi->nchoices > 0 && pi->nodes > 0 && pi->nsegments > 0 && surface->raa_spec && surface->point_spec && surface->value_spec;
@@ -348,6 +349,8 @@ static void merge_counters(isf_renderer *r) {
         st->records += c->records;
         st->queue_dropped += c->queue_dropped;
         st->marches_cut += c->marches_cut;
+        st->band_leaves += c->band_leaves;
+        st->band_searches += c->band_searches;
         st->live_nodes += c->live_nodes;
         st->steals += c->steals;
         st->cells_stolen += c->cells_stolen;

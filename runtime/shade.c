@@ -49,6 +49,6 @@ PROFILED uint32_t shade_point(worker *w, const double x[3], const double g[3], d
     shade_color(r, x, g, rec->rgb, rec->normal);
     double to_eye[3] = {r->cam.o[0] - x[0], r->cam.o[1] - x[1], r->cam.o[2] - x[2]};
     rec->depth = (float)norm3(to_eye);
-    rec->variance = isfinite(variance) ? (float)variance : FLT_MAX;
+    rec->variance = variance < FLT_MAX ? (float)variance : FLT_MAX; /* (inf, NaN and beyond a float too) */
     return idx;
 }

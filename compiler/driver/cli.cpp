@@ -51,7 +51,7 @@ static const OptionSpec kOptions[] = {
     {"--quiet", nullptr},         {"--samples", "a number of samples per pixel side"},
     {"--json", "a JSON file"},    {"--max-nodes", "a number of operations"}, {"--compile-time-limit", "seconds"},
     {"--max-queue-mb", "a number of MiB"}, {"--preview-file", "an image path"}, {"--terminal", nullptr},
-    {"--refresh", "milliseconds"}, {"--window", nullptr}, {"--no-preview", nullptr}, {"--max-snapshots", "a number of files"},    {"--refine-leaves", "0, 1 or 2"}, {"--color", nullptr},   {"--no-color", nullptr}, {"--no-prune", nullptr}, {"--no-batch", nullptr},
+    {"--refresh", "milliseconds"}, {"--window", nullptr}, {"--no-preview", nullptr}, {"--max-snapshots", "a number of files"},    {"--refine-leaves", "0, 1 or 2"}, {"--color", nullptr},   {"--no-color", nullptr}, {"--no-prune", nullptr}, {"--no-batch", nullptr}, {"--no-band-leaves", nullptr},
     {"--threads", "a number of threads"}, {"--lod", "a number of pixel footprints"},
     {"--name", "a C identifier"}, {"--cpu", "generic or host"},
 };

@@ -92,6 +92,8 @@ render options:
                           specialisation of min, max and select; to compare: the image is the same)
   --no-batch              test one cell or ray interval a kernel call (no batches of cells or
                           rays; to compare: the image and the counters are the same)
+  --no-band-leaves        refine every cell down to a pixel (no cell whose range shows a thin
+                          sheet across it is finished pixel by pixel at once; to compare)
   --threads N             refine on N threads (1 to 64; default: one a core); the finished image
                           is the same for any N
   --lod E                 a level of detail: drop the octaves of fractal noise (fbm, turbulence,

@@ -117,6 +117,8 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"max_level\": " + u(s.max_level) + ",\n";
     j += "  \"max_t_level\": " + u(s.max_t_level) + ",\n";
     j += "  \"marches_cut\": " + u(s.marches_cut) + ",\n";
+    j += "  \"band_leaves\": " + u(s.band_leaves) + ",\n";
+    j += "  \"band_searches\": " + u(s.band_searches) + ",\n";
     j += "  \"graph_nodes\": " + u(s.graph_nodes) + ",\n";
     j += "  \"live_nodes\": " + u(s.live_nodes) + ",\n";
     j += "  \"specs\": " + u(s.specs) + ",\n";
@@ -142,7 +144,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
 int cmd_render(const Args& a) {
     a.only({"-o", "--width", "--height", "--method", "--max-iterations", "--time-limit", "--aov", "--snapshots", "--every",
             "--at", "--stats", "--variance-every", "--leaf-depth", "--ray-tolerance", "--param", "-q", "--quiet",
-            "--all-octaves", "--no-refine", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune", "--no-batch", "--threads", "--lod"});
+            "--all-octaves", "--no-refine", "--samples", "--refine-leaves", "--max-queue-mb", "--max-snapshots", "--no-prune", "--no-batch", "--no-band-leaves", "--threads", "--lod"});
     if (a.positional.size() != 1) usage_error("'render' takes one FILE.isf");
     if (!a.has("-o")) usage_error("'render' needs -o FILE, the image to write");
     const std::string input = a.positional[0];
@@ -290,6 +292,7 @@ int cmd_render(const Args& a) {
     ro.no_prune = a.has("--no-prune");
     ro.lod = lod;
     ro.no_batch = a.has("--no-batch");
+    ro.no_band_leaves = a.has("--no-band-leaves");
     ro.threads = int(threads);
     if (a.has("--max-queue-mb")) ro.max_queue = UINT64_MAX; // the bytes alone bound it
     // through the C API, as an embedding program renders (scene_render.hpp)

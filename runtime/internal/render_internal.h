@@ -61,9 +61,15 @@ typedef struct cell {
     float var;
     uint32_t spec, col;  /* specialisations (PLAIN: the plain kernels) */
     uint32_t tnode;      /* its t-ancestry (below) */
-    uint64_t index : 56; /* < 2^52 */
+    uint64_t index : 52; /* < 2^52 */
     uint64_t level : 8;  /* <= 52 */
+    uint64_t band : 1;   /* its last test showed a thin sheet across it (band_of in cells.c) */
 } cell;
+
+/* A band leaf (progressive.c) covers at most this many pixels, and its band lies inside it for at
+ * least this fraction of its image (the other pixels are searched by the ray caster's test). */
+#define BAND_MAX_PIXELS 4096.0
+#define BAND_INSIDE 0.75
 
 /* The queue's chunks of cells (queue.c). */
 #define QUEUE_BUCKETS 1024
@@ -97,7 +103,7 @@ typedef struct record {
 /* The counters of a step that each refiner keeps for itself; render.c adds them into the stats. */
 typedef struct counters {
     uint64_t iterations, cells_pushed, cells_discarded, leaves, march_steps, raa_evals, point_evals, value_evals;
-    uint64_t records, queue_dropped, marches_cut, live_nodes, steals, cells_stolen;
+    uint64_t records, queue_dropped, marches_cut, band_leaves, band_searches, live_nodes, steals, cells_stolen;
     uint32_t max_level, max_t_level;
 } counters;
 
@@ -147,6 +153,8 @@ struct isf_renderer {
     const isf_prune_info *prune; /* with pruning */
     uint32_t root_spec; /* 0 with pruning, else PLAIN */
     uint32_t root_live; /* the nodes the output uses (for live_nodes without pruning) */
+    int band_leaves;    /* a cell whose range shows a thin sheet across it is finished pixel by pixel
+                           (progressive.c, band_leaf; docs/renderer.md, "Band leaves") */
     uint32_t many_segs; /* a specialisation that lists this many segments or more is evaluated at points
                            by the plain kernels (cells.c, point_at) */
     double *params;
@@ -265,7 +273,12 @@ static inline void cell_t(const struct isf_renderer *r, uint32_t level, uint64_t
     *tb = (index + 1 == (1ull << level)) ? r->t_far : r->t_near + (double)(index + 1) * h;
 }
 int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, float *var,
-              uint32_t *refined);
+              uint32_t *refined, uint8_t *band);
+/* The rAA kernel over the box under spec (which must hold over it), f its range; counted as an
+ * evaluation, and nothing else is (decisions dropped). */
+void raa_over(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, isf_raa *f);
+int band_of(const struct isf_renderer *r, const isf_raa *f, double ua, double ub, double va, double vb, double ta,
+            double tb);
 int test_child(worker *w, cell *c);
 void test_children(worker *w, cell *const *c, int n, int *hit); /* test_child of n <= 2 BATCH_CELLS cells, batched */
 /* A box of the frustum to test (test_cell's arguments and results), for test_boxes. */
@@ -274,6 +287,7 @@ typedef struct box_test {
     uint32_t spec; /* holds over the box; on return, refined by the test where it hit */
     float var;     /* on return: <f> */
     int hit;       /* on return: whether 0 may lie in the range */
+    uint8_t band;  /* on return: whether it showed a thin sheet across the box (band_of) */
 } box_test;
 void test_boxes(worker *w, box_test *b, int n); /* test_cell of n <= 2 BATCH_CELLS boxes, batched */
 static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }

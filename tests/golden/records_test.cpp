@@ -36,11 +36,13 @@ TEST_CASE("record compaction: bounded records, the same image", "[golden][render
 }
 
 TEST_CASE("record compaction: the default keeps about two records a pixel", "[golden][render][memory]") {
-    // thin leaves (1/50 of a footprint deep) make many records a pixel
+    // thin leaves (1/50 of a footprint deep) make many records a pixel (without band leaves, which
+    // finish most of the sphere's pixels with one record each)
     std::string src = read_text(source_path("examples/sphere.isf"));
     isf_render_options o;
     isf_render_options_default(&o);
     o.leaf_depth = 0.02;
+    o.no_band_leaves = 1;
     Rendered r = render(src, 400, 300, ISF_METHOD_PROGRESSIVE, &o);
     o.max_records = UINT64_MAX;
     Rendered plain = render(src, 400, 300, ISF_METHOD_PROGRESSIVE, &o);

@@ -195,6 +195,9 @@ typedef struct isf_render_options {
     double lod;                /* a level of detail: the octaves of fractal sums finer than lod pixel
                                   footprints at the point's depth are dropped for their mean (0: off, the
                                   exact surface; docs/renderer.md, "Level of detail") */
+    int no_band_leaves;        /* progressive: finish no cell larger than a pixel at once (where its range
+                                  shows a thin sheet across it, each pixel's root is then found in its
+                                  band; docs/renderer.md, "Band leaves"); to compare */
 } isf_render_options;
 void isf_render_options_default(isf_render_options *o);
 
@@ -238,6 +241,8 @@ typedef struct isf_stats {
      * t-tree level alone (at most 52). */
     uint32_t max_level, max_t_level;
     uint64_t marches_cut;     /* progressive: depth marches cut at their bound of tests (docs/renderer.md) */
+    uint64_t band_leaves;     /* progressive: cells finished pixel by pixel in their band (among leaves) */
+    uint64_t band_searches;   /* progressive: pixels of band leaves decided by the ray caster's test */
     /* Pruning (docs/renderer.md): the specialisations made, their memory, the refinements
      * refused because it was full, and the graph nodes computed over all rAA evaluations (divide by
      * raa_evals for the mean; the whole graph's nodes when nothing is pruned). */
