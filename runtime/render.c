@@ -181,7 +181,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     r->raa = surface->raa;
     r->raa_batch = o.no_batch ? NULL : surface->raa_batch;
     r->value = surface->value;
-    r->band_leaves = !o.no_band_leaves && o.method == ISF_METHOD_PROGRESSIVE && o.refine_leaves >= 1 && o.leaf_depth > 0;
+    r->band_leaves = !o.no_band_leaves && o.method == ISF_METHOD_PROGRESSIVE && o.refine_leaves >= 2 && o.leaf_depth > 0;
     r->root_spec = PLAIN;
     const isf_prune_info *pi = surface->prune;
     int can_prune = pi && pi->nchoices > 0 && pi->nodes > 0 && pi->nsegments > 0 && surface->raa_spec && surface->point_spec && surface->value_spec;

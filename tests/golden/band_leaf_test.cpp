@@ -101,8 +101,10 @@ TEST_CASE("Band leaves: off for the paper's rules, and the same image on any num
     o.leaf_depth = 0; // the paper's leaves: no depth bound, so no band is thin enough by definition
     CHECK(render(src, 160, 120, ISF_METHOD_PROGRESSIVE, &o).stats.band_leaves == 0);
     isf_render_options_default(&o);
-    o.refine_leaves = 0; // leaves shaded at their centre
-    CHECK(render(src, 160, 120, ISF_METHOD_PROGRESSIVE, &o).stats.band_leaves == 0);
+    for (int refine : {0, 1}) { // leaves shaded at their centre, or without the ray test
+        o.refine_leaves = refine;
+        CHECK(render(src, 160, 120, ISF_METHOD_PROGRESSIVE, &o).stats.band_leaves == 0);
+    }
     Rendered one, three;
     isf_render_options_default(&o);
     o.threads = 1;

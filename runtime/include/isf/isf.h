@@ -195,9 +195,10 @@ typedef struct isf_render_options {
     double lod;                /* a level of detail: the octaves of fractal sums finer than lod pixel
                                   footprints at the point's depth are dropped for their mean (0: off, the
                                   exact surface; docs/renderer.md, "Level of detail") */
-    int no_band_leaves;        /* progressive: finish no cell larger than a pixel at once (where its range
-                                  shows a thin sheet across it, each pixel's root is then found in its
-                                  band; docs/renderer.md, "Band leaves"); to compare */
+    int no_band_leaves;        /* progressive: finish no cell larger than a pixel at once (by default,
+                                  with refine_leaves 2 and leaf_depth > 0, a cell whose range shows a
+                                  thin sheet across it is finished pixel by pixel, each pixel's root
+                                  found in its band; docs/renderer.md, "Band leaves"); to compare */
 } isf_render_options;
 void isf_render_options_default(isf_render_options *o);
 
