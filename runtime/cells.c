@@ -34,10 +34,10 @@ static int take_result(worker *w, uint32_t spec, const isf_raa *f, int decided, 
 /* Whether the range f of a box that may hold the surface shows it as a thin sheet across the box
  * (docs/renderer.md, "Band leaves"): along the ray through a point (eu, ev) of its image rectangle, f's
  * affine form holds 0 only in the band of et where |m + t et| <= k (m = c + u eu + v ev), of depth
- * 2 k / |t| of the box's half-depth; that depth is at most leaf_depth pixel footprints (a leaf's), the
- * band lies inside the box for at least BAND_INSIDE of its pixel centres (of an 8 x 8 grid of points
- * when it has more than 64), and the box covers at most BAND_MAX_PIXELS pixels (an iteration's work
- * stays small). */
+ * 2 k / |t| of the box's half-depth; that depth is at most BAND_DEPTH leaf depths along the central
+ * ray, the band meets the box (|m| < |t| + k) at no fewer than BAND_INSIDE of its pixel centres (of an
+ * 8 x 8 grid of points when it has more than 64), the box covers at most BAND_MAX_PIXELS pixels (an
+ * iteration's work stays small), and it is not a leaf already. */
 int band_of(const isf_renderer *r, const isf_raa *f, double ua, double ub, double va, double vb, double ta, double tb) {
     if (!r->band_leaves || !isf_raa_affine_ok(f) || (ub - ua) * (vb - va) > BAND_MAX_PIXELS) return 0;
     double t = fabs(f->t) * (1 - 8 * U), k = (f->k + 4 * U * (fabs(f->c) + fabs(f->u) + fabs(f->v))) * (1 + 8 * U);
@@ -46,9 +46,9 @@ int band_of(const isf_renderer *r, const isf_raa *f, double ua, double ub, doubl
     for (int i = 0; i < 3; i++) d0[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
     double wt = 0.5 * (tb - ta) * norm3(d0), foot = r->opt.leaf_depth * t0 * r->pu_len;
     if (ub - ua <= 1 && vb - va <= 1 && 2 * wt <= foot) return 0; /* a leaf (accept) */
-    if (!(2 * k / t * wt <= foot)) return 0; /* the band's depth along the central ray */
-    /* |m| < t - k: everywhere, nowhere, or on how much of the grid */
-    double in = t - k, mc = fabs(f->c), muv = fabs(f->u) + fabs(f->v);
+    if (!(2 * k / t * wt <= BAND_DEPTH * foot)) return 0; /* the band's depth along the central ray */
+    /* |m| < t + k: everywhere, nowhere, or at how many pixel centres */
+    double in = t + k, mc = fabs(f->c), muv = fabs(f->u) + fabs(f->v);
     if (mc + muv < in) return 1;
     if (mc - muv >= in) return 0;
     /* the pixel centres themselves when there are at most 64, else an 8 x 8 grid */

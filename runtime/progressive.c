@@ -65,13 +65,14 @@ static void search_behind(worker *w, const cell *c, double u0, double v0, const 
 /* A band leaf (docs/renderer.md, "Band leaves"): c passed its test with a range f = c + u eu + v ev +
  * t et + k ek that shows a thin sheet across it (band_of).  Along the ray through a pixel centre at
  * (eu, ev), f's affine form holds 0 only for et in the band [(-m - k) / t, (-m + k) / t] (m = c + u eu
- * + v ev), at most a leaf deep, and in front of c everything was excluded: so the first root of the
- * pixel's ray lies in the part of the band inside c, or behind c.  The value kernel brackets it at the
- * ends of that part and regula falsi refines it, as in a leaf, and the pixel is shaded there, with a
- * record of its own.  Where the doubles show no sign change there (the band leaves c, or rounding), the
- * ray caster's test from the bracket's front decides, as for a leaf.  Every pixel centre of c is
- * finished: c is not queued.  Returns 0 (nothing done) when c's range under its refined specialisation
- * does not show the sheet. */
+ * + v ev), and everything in front of c was excluded: so in c the pixel's first root lies in the
+ * band, and none lies in front of the band's front a (or of c's front, or of its back where the band
+ * lies behind c).  From a to the band's end (at most BAND_DEPTH + 1 leaf depths; behind c under its
+ * column's specialisation) the value kernel looks for the first sign change a leaf depth a step, as
+ * a leaf looks behind itself, and regula falsi refines the root, as in a leaf; the pixel is shaded
+ * there, with a record of its own.  Without a sign change the ray caster's test from a decides, as for
+ * a leaf.  Every pixel centre of c is finished: c is not queued.  Returns 0 (nothing done) when c's
+ * range under its refined specialisation does not show the sheet. */
 static int band_leaf(worker *w, const cell *c) {
     isf_renderer *r = w->r;
     int i0, i1, j0, j1;
@@ -88,6 +89,9 @@ static int band_leaf(worker *w, const cell *c) {
     double t0 = 0.5 * (ta + tb), te = 0.5 * (tb - ta);
     /* k and the rounding of m and of the band's ends, a few ulps of the magnitudes */
     double k = f.k + 0x1p-49 * (fabs(f.c) + fabs(f.u) + fabs(f.v) + fabs(f.t) + f.k);
+    double d0[3];
+    ray_dir(r, u0, v0, d0);
+    double step = r->opt.leaf_depth * t0 * r->pu_len / norm3(d0); /* a leaf depth, in t */
     for (int j = j0; j < j1; j++)
         for (int i = i0; i < i1; i++) {
             double pu = i + 0.5, pv = j + 0.5, d[3];
@@ -98,31 +102,43 @@ static int band_leaf(worker *w, const cell *c) {
                 double x = e0;
                 e0 = e1, e1 = x;
             }
-            /* the bracket: the band, a little wider (where the form shows f's sign), within c */
+            /* the band, a little wider (where the form shows f's sign), from within c */
             double pad = 1e-6 * (e1 - e0) + 1e-12;
             e0 -= pad, e1 += pad;
-            double a = e0 > -1 ? t0 + te * e0 : ta, b = e1 < 1 ? t0 + te * e1 : tb;
+            double a = e0 > -1 ? t0 + te * e0 : ta, b = t0 + te * e1;
             if (!(a >= ta)) a = ta;
-            if (!(b <= tb)) b = tb;
+            if (!(a <= tb)) a = tb; /* (the band behind c: the form says nothing there) */
+            if (!(b <= a + (BAND_DEPTH + 1) * step)) b = a + (BAND_DEPTH + 1) * step;
+            if (!(b <= r->t_far)) b = r->t_far;
             cell px = *c;
             px.ua = (float)i, px.ub = (float)(i + 1), px.va = (float)j, px.vb = (float)(j + 1);
-            double fa = NAN, fb = NAN;
+            /* the first sign change, a leaf depth (or less) a step */
+            double fa = NAN, fb = NAN, a0 = a < b ? a : ta;
             if (a < b) {
-                fa = value_at(w, c->spec, d, a);
-                fb = value_at(w, c->spec, d, b);
+                int n = (int)ceil((b - a) / step);
+                if (n < 1) n = 1;
+                double end = b, h = (b - a) / n;
+                fa = value_at(w, a <= tb ? c->spec : c->col, d, a);
+                for (int q = 1; q <= n && !isnan(fa); q++) {
+                    b = q == n ? end : a + h;
+                    fb = value_at(w, b <= tb ? c->spec : c->col, d, b);
+                    if (isnan(fb) || (fa < 0) != (fb < 0)) break;
+                    a = b, fa = fb;
+                }
             }
             if (isnan(fa) || isnan(fb) || (fa < 0) == (fb < 0)) {
-                /* (no root in c in front of a: f's form has one sign there) */
+                /* (no root in front of a0: f's form has one sign there in c) */
                 w->c.band_searches++;
-                search_behind(w, &px, pu, pv, d, a < b ? a : ta);
+                search_behind(w, &px, pu, pv, d, a0);
                 continue;
             }
-            double t = refine_root(w, c->spec, d, a, b, fa, fb, 1e-3 * (b - a), 8), x[3];
+            uint32_t spec_ab = b <= tb ? c->spec : c->col; /* holds on [a, b] */
+            double t = refine_root(w, spec_ab, d, a, b, fa, fb, 1e-3 * (b - a), 8), x[3];
             for (int q = 0; q < 3; q++) x[q] = r->cam.o[q] + t * d[q];
             /* its variance: the radius of f's form over the pixel's part of c, in the band (the <f>
              * of such a box, as a leaf's is of its own) */
             double var = fabs(f.u) * (0.5 / ue) + fabs(f.v) * (0.5 / ve) + fabs(f.t) * 0.5 * (e1 - e0) + f.k;
-            shade_cell_at(w, &px, c->spec, x, var);
+            shade_cell_at(w, &px, t <= tb ? c->spec : c->col, x, var);
         }
     return 1;
 }

@@ -70,6 +70,8 @@ typedef struct cell {
  * least this fraction of its image (the other pixels are searched by the ray caster's test). */
 #define BAND_MAX_PIXELS 4096.0
 #define BAND_INSIDE 0.75
+/* and its band is at most this many leaf depths deep (searched a leaf depth a step) */
+#define BAND_DEPTH 4
 
 /* The queue's chunks of cells (queue.c). */
 #define QUEUE_BUCKETS 1024
