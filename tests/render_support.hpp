@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <vector>
 
 namespace isf::test {
@@ -31,6 +32,15 @@ inline void take(isf_renderer* r, Rendered& out) {
     isf_image img{out.rgb.data(), out.depth.data(), out.normal.data(), out.variance.data(), out.coverage.data()};
     isf_renderer_snapshot(r, &img);
     isf_renderer_stats(r, &out.stats);
+}
+
+// Every example's path, sorted.
+inline std::vector<std::string> example_files() {
+    std::vector<std::string> out;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("examples")))
+        if (e.path().extension() == ".isf") out.push_back(e.path().string());
+    std::sort(out.begin(), out.end());
+    return out;
 }
 
 // The pixels a render covers.

@@ -6,20 +6,10 @@
 
 #include <catch2/catch.hpp>
 
-#include <filesystem>
-
 using namespace isf;
 using namespace isf::test;
 
 namespace {
-
-std::vector<std::string> examples() {
-    std::vector<std::string> out;
-    for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("examples")))
-        if (e.path().extension() == ".isf") out.push_back(e.path().string());
-    std::sort(out.begin(), out.end());
-    return out;
-}
 
 isf_render_options without_bands() {
     isf_render_options o;
@@ -66,7 +56,7 @@ TEST_CASE("Band leaves: the sphere as exact as with leaves of a pixel, for fewer
 TEST_CASE("Band leaves: every example renders what it renders without them", "[golden][band]") {
     isf_render_options nb = without_bands();
     long total_bands = 0;
-    for (const std::string& f : examples()) {
+    for (const std::string& f : example_files()) {
         std::string src = read_text(f);
         Rendered band = render(src, 200, 150), plain = render(src, 200, 150, ISF_METHOD_PROGRESSIVE, &nb);
         total_bands += long(band.stats.band_leaves);

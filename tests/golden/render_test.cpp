@@ -19,14 +19,6 @@ using namespace isf::test;
 
 namespace {
 
-std::vector<std::string> example_files() {
-    std::vector<std::string> out;
-    for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("examples")))
-        if (e.path().extension() == ".isf") out.push_back(e.path().string());
-    std::sort(out.begin(), out.end());
-    return out;
-}
-
 // Pixels where a and b differ in coverage, and those of them farther than `near` pixels from any
 // pixel where b's coverage changes (its silhouettes); *only_b counts pixels that b covers and a not.
 void coverage_diff(const Rendered& a, const Rendered& b, int near, long& diff, long& far_from_edge, long* only_b = nullptr) {
