@@ -88,28 +88,67 @@ void raa_over(worker *w, uint32_t spec, double ua, double ub, double va, double 
     if (eval_box(w, spec, ua, ub, va, vb, ta, tb, f)) memset(w->decided, ISF_CHOICE_BOTH, isf_specs_nchoices(w->specs));
 }
 
-/* Evaluates the rAA kernel over a cell under the specialisation spec (which must hold over it); returns
- * 1 when 0 may lie in the range; *var = <f>.  With refined, *refined = spec refined by what this test
- * decided when it returns 1 (it holds over this cell; a cell that is excluded needs none), else spec.
- * With band, *band = band_of the range (0 when it returns 0). */
-PROFILED int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb,
-                       float *var, uint32_t *refined, uint8_t *band) {
-    isf_raa f;
-    int decided = eval_box(w, spec, ua, ub, va, vb, ta, tb, &f);
-    int hit = take_result(w, spec, &f, decided, var, refined);
-    if (band) *band = hit && band_of(w->r, &f, ua, ub, va, vb, ta, tb);
-    return hit;
+/* The halves of the split along axis ('u', 'v', 't') of a box with range f that f's affine form
+ * excludes (docs/renderer.md, "The refinement loop"): 1 the first (lower u, v or t), 2 the second.  Over
+ * a half the form's symbol along the axis spans [-1, 0] or [0, 1], so its range there is
+ * c -+ a / 2 +- (R - |a| / 2) with a the axis's coefficient and R = |u| + |v| + |t| + k; the half is
+ * excluded when that range lies on one side of 0 (with the rounding of these sums). */
+static int halves_empty(const isf_raa *f, int axis) {
+    if (!axis || !isf_raa_affine_ok(f)) return 0;
+    double a = axis == 't' ? f->t : axis == 'u' ? f->u : f->v;
+    double rest = (fabs(f->u) + fabs(f->v) + fabs(f->t) - 0.5 * fabs(a) + f->k) * (1 + 8 * U) +
+                  8 * U * (fabs(f->c) + fabs(a));
+    return (fabs(f->c - 0.5 * a) > rest ? 1 : 0) | (fabs(f->c + 0.5 * a) > rest ? 2 : 0);
 }
 
-/* Tests c under its spec (its parent's), which it refines; a cell that reaches t_far has its column's. */
-int test_child(worker *w, cell *c) {
-    double ta, tb;
-    cell_t(w->r, c->level, c->index, &ta, &tb);
-    uint8_t band;
-    int hit = test_cell(w, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &c->var, &c->spec, &band);
-    c->band = band;
+/* What a test of b found, f: b's hit, var and refined spec (take_result), and for a cell's box its band
+ * and the halves its form excludes. */
+static void take_box(worker *w, box_test *b, const isf_raa *f, int decided) {
+    uint32_t spec = b->spec;
+    b->hit = take_result(w, spec, f, decided, &b->var, &b->spec);
+    b->band = b->axis && b->hit && band_of(w->r, f, b->ua, b->ub, b->va, b->vb, b->ta, b->tb);
+    b->empty = b->hit ? (uint8_t)halves_empty(f, b->axis) : 0;
+}
+
+/* Evaluates the rAA kernel over a cell under the specialisation spec (which must hold over it); returns
+ * 1 when 0 may lie in the range; *var = <f>.  With refined, *refined = spec refined by what this test
+ * decided when it returns 1 (it holds over this cell; a cell that is excluded needs none), else spec. */
+PROFILED int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb,
+                       float *var, uint32_t *refined) {
+    isf_raa f;
+    int decided = eval_box(w, spec, ua, ub, va, vb, ta, tb, &f);
+    return take_result(w, spec, &f, decided, var, refined);
+}
+
+void test_box(worker *w, box_test *b) {
+    isf_raa f;
+    int decided = eval_box(w, b->spec, b->ua, b->ub, b->va, b->vb, b->ta, b->tb, &f);
+    take_box(w, b, &f, decided);
+}
+
+/* c's box to test, under its spec, for its split (split_axis), and what the test found, back into c
+ * (a cell that reaches t_far has its column's specialisation). */
+void box_of_cell(const isf_renderer *r, const cell *c, box_test *b) {
+    cell_t(r, c->level, c->index, &b->ta, &b->tb);
+    b->ua = c->ua, b->ub = c->ub, b->va = c->va, b->vb = c->vb;
+    b->spec = c->spec;
+    b->axis = (uint8_t)split_axis(r, c);
+}
+void cell_took(cell *c, const box_test *b) {
+    c->var = b->var;
+    c->spec = b->spec;
+    c->band = b->band;
+    c->empty = b->empty;
     if (reaches_far(c)) c->col = c->spec;
-    return hit;
+}
+
+/* Tests c under its spec (its parent's), which it refines. */
+int test_child(worker *w, cell *c) {
+    box_test b;
+    box_of_cell(w->r, c, &b);
+    test_box(w, &b);
+    cell_took(c, &b);
+    return b.hit;
 }
 
 /* test_cell of the m <= ISF_LANES boxes b[idx[0..m-1]], of one specialisation, in one call of a
@@ -154,8 +193,7 @@ static void test_lanes(worker *w, box_test *b, const int *idx, int m) {
                 w->decided[j] = d;
                 any |= d != ISF_CHOICE_BOTH;
             }
-        bi->hit = take_result(w, bi->spec, &f, any, &bi->var, &bi->spec);
-        bi->band = bi->hit && band_of(r, &f, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb);
+        take_box(w, bi, &f, any);
     }
     if (decided) memset(w->dec_lanes, ISF_CHOICE_BOTH, nch * ISF_LANES); /* (ISF_CHOICE_BOTH between calls) */
 }
@@ -180,11 +218,7 @@ PROFILED void test_boxes(worker *w, box_test *b, int n) {
         }
         int batched = spec == PLAIN ? w->r->raa_batch != NULL : w->r->raa_batch_spec != NULL && m > SCALAR_GROUP;
         if (!batched) {
-            for (int l = 0; l < m; l++) {
-                box_test *bi = &b[idx[l]];
-                bi->hit = test_cell(w, bi->spec, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb, &bi->var, &bi->spec,
-                                    &bi->band);
-            }
+            for (int l = 0; l < m; l++) test_box(w, &b[idx[l]]);
             continue;
         }
         for (int l = 0; l < m; l += ISF_LANES) test_lanes(w, b, idx + l, m - l < ISF_LANES ? m - l : ISF_LANES);
@@ -195,18 +229,11 @@ PROFILED void test_boxes(worker *w, box_test *b, int n) {
  * hit[i] as test_child returns, with the same <f>, refined specialisations and counters. */
 PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
     box_test b[2 * BATCH_CELLS];
-    for (int i = 0; i < n; i++) {
-        cell_t(w->r, c[i]->level, c[i]->index, &b[i].ta, &b[i].tb);
-        b[i].ua = c[i]->ua, b[i].ub = c[i]->ub, b[i].va = c[i]->va, b[i].vb = c[i]->vb;
-        b[i].spec = c[i]->spec;
-    }
+    for (int i = 0; i < n; i++) box_of_cell(w->r, c[i], &b[i]);
     test_boxes(w, b, n);
     for (int i = 0; i < n; i++) {
         hit[i] = b[i].hit;
-        c[i]->var = b[i].var;
-        c[i]->spec = b[i].spec;
-        c[i]->band = b[i].band;
-        if (reaches_far(c[i])) c[i]->col = c[i]->spec;
+        cell_took(c[i], &b[i]);
     }
 }
 

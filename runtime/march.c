@@ -97,6 +97,7 @@ static void march_take(worker *w, march_state *m, int hit, const cell *t) {
             c->var = t->var;
             c->spec = t->spec;
             c->band = t->band;
+            c->empty = t->empty;
             c->col = m->col;
             m->result = 1;
             return;
@@ -116,12 +117,11 @@ PROFILED int march(worker *w, cell *c) {
     march_begin(&m, c);
     cell t;
     while (march_next(w, &m, &t)) {
-        double ta, tb;
-        cell_t(w->r, t.level, t.index, &ta, &tb);
-        uint8_t band;
-        int hit = test_cell(w, t.spec, c->ua, c->ub, c->va, c->vb, ta, tb, &t.var, &t.spec, &band);
-        t.band = band;
-        march_take(w, &m, hit, &t);
+        box_test b;
+        box_of_cell(w->r, &t, &b);
+        test_box(w, &b);
+        cell_took(&t, &b);
+        march_take(w, &m, b.hit, &t);
     }
     return m.result;
 }

@@ -135,9 +135,9 @@ static int band_leaf(worker *w, const cell *c) {
             uint32_t spec_ab = b <= tb ? c->spec : c->col; /* holds on [a, b] */
             double t = refine_root(w, spec_ab, d, a, b, fa, fb, 1e-3 * (b - a), 8), x[3];
             for (int q = 0; q < 3; q++) x[q] = r->cam.o[q] + t * d[q];
-            /* its variance: the radius of f's form over the pixel's part of c, in the band (the <f>
-             * of such a box, as a leaf's is of its own) */
-            double var = fabs(f.u) * (0.5 / ue) + fabs(f.v) * (0.5 / ve) + fabs(f.t) * 0.5 * (e1 - e0) + f.k;
+            /* its variance: the radius of f's form over the pixel's part of c, in the bracket of its
+             * root (the <f> of such a box, as a leaf's is of its own) */
+            double var = fabs(f.u) * (0.5 / ue) + fabs(f.v) * (0.5 / ve) + fabs(f.t) * 0.5 * ((b - a) / te) + f.k;
             shade_cell_at(w, &px, t <= tb ? c->spec : c->col, x, var);
         }
     return 1;
@@ -237,6 +237,7 @@ static void reject(worker *w, cell *c) { after_march(w, c, march(w, c)); }
  * passes its test is accepted, each that fails is marched behind. */
 static void halve(const cell *c, int along_u, cell *a, cell *b) {
     *a = *b = *c;
+    a->band = b->band = 0, a->empty = b->empty = 0; /* (untested) */
     if (along_u) {
         float m = 0.5f * (c->ua + c->ub);
         a->ub = m;
@@ -247,18 +248,26 @@ static void halve(const cell *c, int along_u, cell *a, cell *b) {
         b->va = m;
     }
 }
-/* A half: tested, then accepted or marched behind; dropped untested without a pixel centre (nothing
- * in it shows). */
-static void process_half(worker *w, cell *h) {
+/* test_child of h, unless its parent's form excluded it (excluded: 0 returned, untested). */
+static int test_unless(worker *w, cell *h, int excluded) {
+    if (!excluded) return test_child(w, h);
+    w->c.halves_excluded++;
+    return 0;
+}
+
+/* A half: tested, then accepted or marched behind; marched behind untested when its parent's form
+ * excluded it (excluded); dropped untested without a pixel centre (nothing in it shows). */
+static void process_half(worker *w, cell *h, int excluded) {
     if (!shows_a_pixel(w->r, h)) return;
-    if (test_child(w, h)) accept(w, h);
+    if (test_unless(w, h, excluded)) accept(w, h);
     else reject(w, h);
 }
-static void split_in_plane(worker *w, const cell *c, int along_u) {
+/* c halved along u (else v); empty: the halves c's form excludes (cell.empty, for this split). */
+static void split_in_plane(worker *w, const cell *c, int along_u, int empty) {
     cell a, b;
     halve(c, along_u, &a, &b);
-    process_half(w, &a);
-    process_half(w, &b);
+    process_half(w, &a, empty & 1);
+    process_half(w, &b, empty & 2);
 }
 
 /* A cell whose march was cut (march returned 2) at c->index, everything in front excluded: one that
@@ -286,7 +295,7 @@ static void march_cut(worker *w, cell *c) {
         }
         return;
     }
-    split_in_plane(w, c, (c->ub - c->ua) >= (c->vb - c->va));
+    split_in_plane(w, c, (c->ub - c->ua) >= (c->vb - c->va), 0);
 }
 
 /* What follows a march behind c that returned found. */
@@ -302,29 +311,15 @@ static void after_march(worker *w, cell *c, int found) {
 /* How an iteration splits c (eq. 9): 'u' or 'v' in the image plane, 't' in depth; 0 for a cell at the
  * level cap that covers at most a pixel (a leaf: counted, nothing to do). */
 static int split_of(worker *w, const cell *c) {
-    isf_renderer *r = w->r;
-    double wu, wv, wt, foot;
-    cell_extents(r, c, &wu, &wv, &wt, &foot);
-    int uv_leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f;
-    if (uv_leaf || c->level >= MAX_LEVEL) {
-        /* queued only for its depth (or at the level cap): split in t, or in the image plane when the
-         * tree is at its deepest */
-        if (c->level >= MAX_LEVEL) {
-            if (uv_leaf) {
-                w->c.leaves++;
-                return 0;
-            }
-            return wu >= wv ? 'u' : 'v';
-        }
-        return 't';
-    }
-    if (wt >= wu && wt >= wv) return 't';
-    return wu >= wv ? 'u' : 'v';
+    int along = split_axis(w->r, c);
+    if (!along) w->c.leaves++;
+    return along;
 }
 
 /* The two children of a t-split of c: the front occludes the back. */
 static void split_in_t(worker *w, const cell *c, cell *front, cell *back) {
     *front = *back = *c;
+    front->band = back->band = 0, front->empty = back->empty = 0; /* (untested) */
     front->tnode = back->tnode = tnode_split(w, c);
     front->level = back->level = c->level + 1;
     front->index = 2 * c->index;
@@ -337,13 +332,13 @@ void iterate(worker *w, cell c) {
     int along = split_of(w, &c);
     if (!along) return;
     if (along != 't') {
-        split_in_plane(w, &c, along == 'u');
+        split_in_plane(w, &c, along == 'u', c.empty);
     } else {
         cell front, back;
         split_in_t(w, &c, &front, &back);
-        /* the back is looked at only when the front is empty */
-        if (test_child(w, &front)) accept(w, &front);
-        else if (test_child(w, &back)) accept(w, &back);
+        /* the back is looked at only when the front is empty; a half c's form excludes is not tested */
+        if (test_unless(w, &front, c.empty & 1)) accept(w, &front);
+        else if (test_unless(w, &back, c.empty & 2)) accept(w, &back);
         else reject(w, &back);
     }
 }
@@ -372,11 +367,17 @@ void iterate_batch(worker *w, cell *c, int n) {
             halve(&c[i], along[i] == 'u', a, b);
             shown[2 * i] = shows_a_pixel(w->r, a);
             shown[2 * i + 1] = shows_a_pixel(w->r, b);
-            if (shown[2 * i]) test[ntest++] = a;
-            if (shown[2 * i + 1]) test[ntest++] = b;
+            for (int h = 0; h < 2; h++) {
+                hit[2 * i + h] = 0;
+                if (!shown[2 * i + h]) continue;
+                if (c[i].empty & (1 << h)) w->c.halves_excluded++; /* (marched behind, untested) */
+                else test[ntest++] = &kids[2 * i + h];
+            }
         } else if (along[i] == 't') {
             split_in_t(w, &c[i], a, b);
-            test[ntest++] = a;
+            hit[2 * i] = hit[2 * i + 1] = 0;
+            if (c[i].empty & 1) w->c.halves_excluded++;
+            else test[ntest++] = a;
         }
     }
     int got[2 * BATCH_CELLS];
@@ -385,7 +386,10 @@ void iterate_batch(worker *w, cell *c, int n) {
     /* the backs of the empty fronts */
     ntest = 0;
     for (int i = 0; i < n; i++)
-        if (along[i] == 't' && !hit[2 * i]) test[ntest++] = &kids[2 * i + 1];
+        if (along[i] == 't' && !hit[2 * i]) {
+            if (c[i].empty & 2) w->c.halves_excluded++;
+            else test[ntest++] = &kids[2 * i + 1];
+        }
     if (ntest) test_children(w, test, ntest, got);
     for (int j = 0; j < ntest; j++) hit[test[j] - kids] = got[j];
     /* the marches behind the children that failed, side by side */

@@ -45,6 +45,7 @@ static int root_next(root_search *s, box_test *b) {
     b->ta = s->stack[s->sp].a;
     b->tb = s->stack[s->sp].b;
     b->spec = s->stack[s->sp].spec;
+    b->axis = 0; /* (a ray's interval: no band, no halves) */
     return 1;
 }
 
@@ -82,7 +83,7 @@ static void root_take(worker *w, root_search *s, const box_test *b) {
 void first_roots_one(worker *w, root_search *s) {
     box_test b;
     while (root_next(s, &b)) {
-        b.hit = test_cell(w, b.spec, b.ua, b.ub, b.va, b.vb, b.ta, b.tb, &b.var, &b.spec, NULL);
+        b.hit = test_cell(w, b.spec, b.ua, b.ub, b.va, b.vb, b.ta, b.tb, &b.var, &b.spec);
         root_take(w, s, &b);
     }
 }

@@ -93,7 +93,7 @@ static void planes_from_slices(isf_renderer *r, const isf_view *view) {
             for (int a = 0; a < n; a++)
                 for (int b = 0; b < n; b++) {
                     float var;
-                    if (test_cell(&r->w[0], PLAIN, W * a / n, W * (a + 1) / n, H * b / n, H * (b + 1) / n, ta, tb, &var, NULL, NULL))
+                    if (test_cell(&r->w[0], PLAIN, W * a / n, W * (a + 1) / n, H * b / n, H * (b + 1) / n, ta, tb, &var, NULL))
                         any = 1;
                 }
             if (!any) break;      /* every tile excludes 0: empty */
@@ -351,6 +351,7 @@ static void merge_counters(isf_renderer *r) {
         st->marches_cut += c->marches_cut;
         st->band_leaves += c->band_leaves;
         st->band_searches += c->band_searches;
+        st->halves_excluded += c->halves_excluded;
         st->live_nodes += c->live_nodes;
         st->steals += c->steals;
         st->cells_stolen += c->cells_stolen;

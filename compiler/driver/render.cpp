@@ -119,6 +119,7 @@ std::string stats_json(const isf_stats& s, const std::string& scene, double comp
     j += "  \"marches_cut\": " + u(s.marches_cut) + ",\n";
     j += "  \"band_leaves\": " + u(s.band_leaves) + ",\n";
     j += "  \"band_searches\": " + u(s.band_searches) + ",\n";
+    j += "  \"halves_excluded\": " + u(s.halves_excluded) + ",\n";
     j += "  \"graph_nodes\": " + u(s.graph_nodes) + ",\n";
     j += "  \"live_nodes\": " + u(s.live_nodes) + ",\n";
     j += "  \"specs\": " + u(s.specs) + ",\n";

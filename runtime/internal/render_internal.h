@@ -64,6 +64,8 @@ typedef struct cell {
     uint64_t index : 52; /* < 2^52 */
     uint64_t level : 8;  /* <= 52 */
     uint64_t band : 1;   /* its last test showed a thin sheet across it (band_of in cells.c) */
+    uint64_t empty : 2;  /* the halves of its split (split_axis) that its last test's affine form
+                            excludes: 1 the first (front, or lower u or v), 2 the second (halves_empty) */
 } cell;
 
 /* A band leaf (progressive.c) covers at most this many pixels, and its band lies inside it for at
@@ -105,7 +107,7 @@ typedef struct record {
 /* The counters of a step that each refiner keeps for itself; render.c adds them into the stats. */
 typedef struct counters {
     uint64_t iterations, cells_pushed, cells_discarded, leaves, march_steps, raa_evals, point_evals, value_evals;
-    uint64_t records, queue_dropped, marches_cut, band_leaves, band_searches, live_nodes, steals, cells_stolen;
+    uint64_t records, queue_dropped, marches_cut, band_leaves, band_searches, halves_excluded, live_nodes, steals, cells_stolen;
     uint32_t max_level, max_t_level;
 } counters;
 
@@ -275,7 +277,8 @@ static inline void cell_t(const struct isf_renderer *r, uint32_t level, uint64_t
     *tb = (index + 1 == (1ull << level)) ? r->t_far : r->t_near + (double)(index + 1) * h;
 }
 int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, float *var,
-              uint32_t *refined, uint8_t *band);
+              uint32_t *refined);
+
 /* The rAA kernel over the box under spec (which must hold over it), f its range; counted as an
  * evaluation, and nothing else is (decisions dropped). */
 void raa_over(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, isf_raa *f);
@@ -289,9 +292,14 @@ typedef struct box_test {
     uint32_t spec; /* holds over the box; on return, refined by the test where it hit */
     float var;     /* on return: <f> */
     int hit;       /* on return: whether 0 may lie in the range */
+    uint8_t axis;  /* a cell's split_axis ('u', 'v', 't'; band and empty are then computed), else 0 */
     uint8_t band;  /* on return: whether it showed a thin sheet across the box (band_of) */
+    uint8_t empty; /* on return: the halves along axis its affine form excludes (halves_empty) */
 } box_test;
-void test_boxes(worker *w, box_test *b, int n); /* test_cell of n <= 2 BATCH_CELLS boxes, batched */
+void test_box(worker *w, box_test *b); /* test_cell of b, with band and empty where b->axis */
+void test_boxes(worker *w, box_test *b, int n); /* test_box of n <= 2 BATCH_CELLS boxes, batched */
+void box_of_cell(const struct isf_renderer *r, const cell *c, box_test *b);
+void cell_took(cell *c, const box_test *b);
 static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
 uint32_t tnode_split(worker *w, const cell *c);
@@ -308,6 +316,21 @@ static inline void cell_extents(const struct isf_renderer *r, const cell *c, dou
     *wv = t0 * 0.5 * ((double)c->vb - c->va) * r->pu_len; /* |pv| = |pu| */
     *wt = te * norm3(d0);
     *foot = t0 * r->pu_len;
+}
+/* How an iteration splits c (eq. 9): 'u' or 'v' in the image plane, 't' in depth; 0 for a cell at the
+ * level cap that covers at most a pixel (a leaf: nothing to do). */
+static inline int split_axis(const struct isf_renderer *r, const cell *c) {
+    double wu, wv, wt, foot;
+    cell_extents(r, c, &wu, &wv, &wt, &foot);
+    int uv_leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f;
+    if (uv_leaf || c->level >= MAX_LEVEL) {
+        /* queued only for its depth (or at the level cap): split in t, or in the image plane when the
+         * tree is at its deepest */
+        if (c->level >= MAX_LEVEL) return uv_leaf ? 0 : wu >= wv ? 'u' : 'v';
+        return 't';
+    }
+    if (wt >= wu && wt >= wv) return 't';
+    return wu >= wv ? 'u' : 'v';
 }
 void point_at(worker *w, uint32_t spec, const double x[3], double out[4]);
 double value_at(worker *w, uint32_t spec, const double d[3], double t);

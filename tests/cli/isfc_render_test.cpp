@@ -141,16 +141,17 @@ TEST_CASE("isfc render: early stops write the current estimate", "[cli][render]"
 TEST_CASE("isfc render: snapshots every N iterations and at listed iterations", "[cli][render]") {
     std::string d = fresh_dir("snaps");
     Run r = isfc({"render", kSphere, "-o", d + "/final.png", "--width", "200", "--height", "150", "--snapshots", d,
-                  "--every", "10000", "--stats", d + "/s.json", "--variance-every", "500"});
+                  "--every", "2000", "--stats", d + "/s.json", "--variance-every", "500"});
     REQUIRE(r.status == 0);
     std::string j = isf::test::read_text(d + "/s.json");
     long iters = std::stol(json_value(j, "iterations"));
     auto files = listing(d);
     long snaps = 0;
     for (const std::string& f : files) snaps += f.rfind("snapshot_", 0) == 0;
-    // one every 10000 iterations, and the final one
-    CHECK(snaps == iters / 10000 + 1);
-    CHECK(exists(d + "/snapshot_000010000.png"));
+    // one every 2000 iterations, and the final one
+    CHECK(iters > 2000);
+    CHECK(snaps == iters / 2000 + 1);
+    CHECK(exists(d + "/snapshot_000002000.png"));
     CHECK(json_value(j, "variance_every") == "500");
     CHECK(j.find("\"variance_curve\": [") != std::string::npos);
 

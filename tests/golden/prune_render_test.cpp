@@ -54,9 +54,18 @@ std::vector<Rendered> renders(const std::string& src, int w, int h, const std::v
 }
 
 // Every buffer, bit for bit (the renders are deterministic: the same cells in the same order).
+// The same image, bit for bit, from nearly the same work.  A specialised range is at least as narrow
+// as the plain one, and its width now decides more than whether a cell is excluded: a cell's test also
+// excludes halves of its split and takes band leaves (docs/renderer.md).  So where a specialised range
+// is narrower, the pruned render may skip a test that the unpruned one makes (transforms.isf at 96 x
+// 72: one half, 10188 evaluations against 10189), and never changes a pixel by it on these scenes.
 void require_same(const Rendered& a, const Rendered& b) {
     require_same_buffers(a, b);
-    require_same_evaluations(a, b); // the same cells were tested and shaded
+    auto close = [](uint64_t x, uint64_t y) { return (x > y ? x - y : y - x) <= 2 + (x + y) / 2000; };
+    CHECK(close(a.stats.iterations, b.stats.iterations));
+    CHECK(close(a.stats.raa_evals, b.stats.raa_evals));
+    CHECK(close(a.stats.point_evals, b.stats.point_evals));
+    CHECK(close(a.stats.value_evals, b.stats.value_evals));
 }
 
 double mean_live(const Rendered& r) { return double(r.stats.live_nodes) / double(r.stats.raa_evals); }

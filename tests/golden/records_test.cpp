@@ -17,7 +17,7 @@ TEST_CASE("record compaction: bounded records, the same image", "[golden][render
         isf_render_options_default(&o);
         o.max_records = UINT64_MAX; // never compacted
         Rendered plain = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o);
-        o.max_records = 2000; // compacted many times
+        o.max_records = 1000; // compacted many times
         Rendered packed = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o);
         INFO(file << ": " << plain.stats.records << " records written, " << packed.stats.compactions << " compactions");
         REQUIRE(plain.stats.done);

@@ -380,9 +380,15 @@ TEST_CASE("The variance maps of figs. 7 and 8: defined on the surface, and showi
     // the ranges are wider, so the cells that wrote the pixels there have more variance.  The point of
     // each pixel is taken on its centre ray at its depth; its crease distance is F2 - F1 of 4 p.
     // (Measured at 160x120: 0.0250 at creases against 0.0181 away, 1.38 times; the variance also
-    // grows with depth and at grazing angles, which both sets share.)
+    // grows with depth and at grazing angles, which both sets share.)  The paper's map: leaves of a
+    // pixel.  A band leaf's pixels report the bound of its own, larger cell's form over their bracket,
+    // whose nonlinear part is the cell's (docs/renderer.md, "Band leaves"): away from the creases,
+    // where the band leaves are, 0.0215 instead of 0.0181.
     {
-        Rendered im = render(read_text(source_path("examples/paper/fig8_cellular.isf")), 160, 120);
+        isf_render_options paper;
+        isf_render_options_default(&paper);
+        paper.no_band_leaves = 1;
+        Rendered im = render(read_text(source_path("examples/paper/fig8_cellular.isf")), 160, 120, ISF_METHOD_PROGRESSIVE, &paper);
         const isf_camera& c = im.cam;
         double near_sum = 0, far_sum = 0;
         long near_n = 0, far_n = 0;

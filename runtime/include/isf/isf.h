@@ -244,6 +244,7 @@ typedef struct isf_stats {
     uint64_t marches_cut;     /* progressive: depth marches cut at their bound of tests (docs/renderer.md) */
     uint64_t band_leaves;     /* progressive: cells finished pixel by pixel in their band (among leaves) */
     uint64_t band_searches;   /* progressive: pixels of band leaves decided by the ray caster's test */
+    uint64_t halves_excluded; /* progressive: halves of a split that their parent's form excludes, not tested */
     /* Pruning (docs/renderer.md): the specialisations made, their memory, the refinements
      * refused because it was full, and the graph nodes computed over all rAA evaluations (divide by
      * raa_evals for the mean; the whole graph's nodes when nothing is pruned). */
