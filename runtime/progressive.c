@@ -195,7 +195,6 @@ static void render_cell(worker *w, const cell *c, int leaf) {
     shade_cell_at(w, c, spec, x, c->var);
 }
 
-/* A child that passed its test, or that marching found: render it, then queue it unless it is a leaf. */
 /* Whether c's image rectangle holds a pixel centre: a cell without one shows nothing, nor does any
  * cell inside it. */
 static int shows_a_pixel(const isf_renderer *r, const cell *c) {
@@ -205,9 +204,10 @@ static int shows_a_pixel(const isf_renderer *r, const cell *c) {
     return i0 < i1 && j0 < j1;
 }
 
+/* A child that passed its test, or that marching found: render it (a band leaf: finish its pixels),
+ * then queue it unless it is a leaf. */
 static void accept(worker *w, cell *c) {
     isf_renderer *r = w->r;
-
     /* its k-d level: the widths are the image's halved an exact number of times */
     uint32_t depth = c->level + (uint32_t)ilogb((double)r->cam.width / ((double)c->ub - c->ua)) +
                      (uint32_t)ilogb((double)r->cam.height / ((double)c->vb - c->va));
@@ -308,8 +308,7 @@ static void after_march(worker *w, cell *c, int found) {
         fill_pixels(w->r, c->ua, c->ub, c->va, c->vb, 0);
 }
 
-/* How an iteration splits c (eq. 9): 'u' or 'v' in the image plane, 't' in depth; 0 for a cell at the
- * level cap that covers at most a pixel (a leaf: counted, nothing to do). */
+/* split_axis of c, a leaf at the level cap counted. */
 static int split_of(worker *w, const cell *c) {
     int along = split_axis(w->r, c);
     if (!along) w->c.leaves++;

@@ -68,8 +68,8 @@ typedef struct cell {
                             excludes: 1 the first (front, or lower u or v), 2 the second (halves_empty) */
 } cell;
 
-/* A band leaf (progressive.c) covers at most this many pixels, and its band lies inside it for at
- * least this fraction of its image (the other pixels are searched by the ray caster's test). */
+/* A band leaf (progressive.c) covers at most this many pixels, and its band meets it at no fewer than
+ * this fraction of its pixel centres (band_of in cells.c) */
 #define BAND_MAX_PIXELS 4096.0
 #define BAND_INSIDE 0.75
 /* and its band is at most this many leaf depths deep (searched a leaf depth a step) */
