@@ -743,15 +743,13 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
  * select keeps x on ties), ISF_CHOICE_RIGHT when it is y's (y < x strictly: a tie would keep x, whose zero
  * sign or gradient may differ), else ISF_CHOICE_BOTH.  The ranges enclose the point kernel's doubles, so
  * the decisions hold for them too. */
-static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
-    /* (minmax_lane, for batches, computes the same without the branches: the decided cases, and the
-     * straddling one of plain operands from the lane forms these rules start with) */
+int isf__raa_minmax_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     double lx, hx, ly, hy;
     int plain = neutral(x) && neutral(y) && !top_in(x) && !top_in(y);
+    bounds(x, &lx, &hx); /* (before z is written: z may be x or y) */
+    bounds(y, &ly, &hy);
     if (!plain) {
         /* disjoint ranges decide at once (the hulls may decide where the affine difference cannot) */
-        bounds(x, &lx, &hx);
-        bounds(y, &ly, &hy);
         if (hx <= ly) { /* x <= y everywhere */
             *z = is_max ? *y : *x;
             return is_max ? (hx < ly ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
@@ -787,10 +785,56 @@ static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
         isf_raa_sub(&r, &s, &ad);
     isf_raa_scale(z, &r, 0.5);
     /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
-    if (plain) {
-        bounds(x, &lx, &hx);
-        bounds(y, &ly, &hy);
+    set_hull(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
+    return ISF_CHOICE_BOTH;
+}
+
+/* minmax: the rule as isf__raa_minmax_rule states it, the rules it is made of inline (their lane forms,
+ * wherever those hold, then the rule itself); the same doubles.  (minmax_lane, for batches, computes the
+ * same without the branches.) */
+static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
+    if (top_in(x) || top_in(y)) return isf__raa_minmax_rule(z, x, y, is_max);
+    double lx, hx, ly, hy;
+    int plain = neutral(x) && neutral(y);
+    bounds(x, &lx, &hx); /* (before z is written: z may be x or y) */
+    bounds(y, &ly, &hy);
+    if (!plain) {
+        if (hx <= ly) { /* x <= y everywhere */
+            *z = is_max ? *y : *x;
+            return is_max ? (hx < ly ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
+        }
+        if (hy <= lx) { /* x >= y everywhere */
+            *z = is_max ? *x : *y;
+            return is_max ? ISF_CHOICE_LEFT : (hy < lx ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
+        }
     }
+    isf_raa d;
+    if (plain)
+        sub_affine(&d, x, y);
+    else if (!sub_lane(&d, x, y))
+        isf_raa_sub(&d, x, y);
+    double a, b;
+    bounds(&d, &a, &b);
+    if (b <= 0.0) {
+        *z = is_max ? *y : *x;
+        return is_max ? (b < 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
+    }
+    if (a >= 0.0) {
+        *z = is_max ? *x : *y;
+        return is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
+    }
+    isf_raa s, ad, r;
+    if (plain)
+        add_affine(&s, x, y);
+    else if (!add_lane(&s, x, y))
+        isf_raa_add(&s, x, y);
+    if (!abs_lane(&ad, &d)) isf_raa_abs(&ad, &d);
+    if (is_max) {
+        if (!add_lane(&r, &s, &ad)) isf_raa_add(&r, &s, &ad);
+    } else {
+        if (!sub_lane(&r, &s, &ad)) isf_raa_sub(&r, &s, &ad);
+    }
+    if (!scale_lane(z, &r, 0.5)) isf_raa_scale(z, &r, 0.5);
     set_hull(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
     return ISF_CHOICE_BOTH;
 }

@@ -199,6 +199,9 @@ ALWAYS_INLINE int hull_lane(isf_raa *z, double lo, double hi, int intersect) {
     return ok;
 }
 void isf__raa_store_hull_rare(isf_raa *z, double lo, double hi);
+/* min (is_max 0) or max as the rule states it, one case at a time (raa.c; minmax and minmax_lane compute
+ * the same) */
+int isf__raa_minmax_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max);
 ALWAYS_INLINE void store_hull(isf_raa *z, double lo, double hi, int intersect) {
     if (!hull_lane(z, lo, hi, intersect)) isf__raa_store_hull_rare(z, lo, hi);
 }
@@ -600,29 +603,36 @@ ALWAYS_INLINE int abs_lane(isf_raa *r, const isf_raa *x) {
     return pos | (negv & neg_ok) | ((!pos) & (!negv) & (!top_in(x)) & s_ok);
 }
 
-/* min (is_max = 0) or max of two neutral finite operands (raa.c, minmax, says what *choice means). */
+/* min (is_max = 0) or max of two operands that are not top (raa.c, minmax, says what *choice means):
+ * the same doubles as minmax, without its branches, wherever the lane forms it is made of hold (the
+ * return value).  An operand with a hull (not neutral) is decided first by the disjoint ranges, as
+ * minmax does, then by the affine difference; neutral operands by the difference alone. */
 ALWAYS_INLINE int minmax_lane(isf_raa *r, const isf_raa *x, const isf_raa *y, int is_max, int *choice) {
     isf_raa d, s, ad, t, h;
-    sub_affine(&d, x, y); /* (isf_raa_sub of plain operands) */
-    double a, b;
-    bounds_lane(&d, &a, &b);
-    int le = b <= 0.0, ge = a >= 0.0; /* x <= y everywhere; x >= y everywhere */
-    /* min = (x + y)/2 - |x - y|/2, max = (x + y)/2 + |x - y|/2 */
-    add_affine(&s, x, y);
-    int ok = abs_lane(&ad, &d);
-    ok &= is_max ? add_lane(&t, &s, &ad) : sub_lane(&t, &s, &ad);
-    ok &= scale_lane(&h, &t, 0.5);
-    /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
+    int plain = plain_pair(x, y);
     double lx, hx, ly, hy;
     bounds_lane(x, &lx, &hx);
     bounds_lane(y, &ly, &hy);
-    ok &= hull_lane(&h, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy), 1);
+    int hle = (!plain) & (hx <= ly), hge = (!plain) & (!hle) & (hy <= lx); /* the ranges decide */
+    int ok = sub_lane(&d, x, y); /* (isf_raa_sub, wherever it holds) */
+    double a, b;
+    bounds_lane(&d, &a, &b);
+    int dle = (!hle) & (!hge) & (b <= 0.0), dge = (!hle) & (!hge) & (!dle) & (a >= 0.0);
+    int le = hle | dle, ge = hge | dge; /* x <= y everywhere; x >= y everywhere */
+    int strict = hle ? hx < ly : hge ? hy < lx : dle ? b < 0.0 : a > 0.0;
+    /* min = (x + y)/2 - |x - y|/2, max = (x + y)/2 + |x - y|/2 */
+    int sok = add_lane(&s, x, y);
+    sok &= abs_lane(&ad, &d);
+    sok &= is_max ? add_lane(&t, &s, &ad) : sub_lane(&t, &s, &ad);
+    sok &= scale_lane(&h, &t, 0.5);
+    /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
+    sok &= hull_lane(&h, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy), 1);
     const isf_raa *lo_side = is_max ? y : x, *hi_side = is_max ? x : y;
     select_raa(r, le, lo_side, ge ? hi_side : &h);
-    int c_le = is_max ? (b < 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
-    int c_ge = is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
+    int c_le = is_max ? (strict ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
+    int c_ge = is_max ? ISF_CHOICE_LEFT : (strict ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
     *choice = le ? c_le : ge ? c_ge : ISF_CHOICE_BOTH;
-    return plain_pair(x, y) & (!top_in(&d)) & (le | ge | ok);
+    return (!top_in(x)) & (!top_in(y)) & ok & (!top_in(&d)) & (le | ge | sok);
 }
 
 #endif

@@ -427,3 +427,135 @@ TEST_CASE("rAA batches: fractal sums under a level of detail, every lane the rul
     else
         WARN("this CPU has no AVX2: only the baseline code is tested here");
 }
+
+extern "C" int isf__raa_minmax_rule(isf_raa* z, const isf_raa* x, const isf_raa* y, int is_max);
+
+namespace {
+
+// Pairs for min and max where hulls matter: operands with hulls (from square, sqrt, abs, max, exp) that
+// are disjoint, that touch, whose hulls decide where their affine difference cannot, and that straddle;
+// and the same value shifted a little (shared symbols: the difference decides).
+void minmax_pair(Gen& g, isf_raa& x, isf_raa& y) {
+    x = g.value();
+    isf_raa c, t;
+    switch (g.pick(4)) {
+    case 0: y = g.value(); return;
+    case 1: // x shifted by a constant: decided or straddling by a hair
+        isf_raa_const(&c, g.pick(3) == 0 ? 0.0 : g.uni(-0.3, 0.3));
+        isf_raa_add(&y, &x, &c);
+        return;
+    case 2: { // another hull-bearing value of the same symbols
+        isf_raa a = g.affine(1, 0.5);
+        isf_raa_square(&x, &a);
+        isf_raa_const(&c, g.uni(-0.5, 0.5));
+        isf_raa_add(&t, &a, &c);
+        isf_raa_abs(&y, &t);
+        return;
+    }
+    default: // a hull that is tighter than the affine range, against a constant near its ends
+        isf_raa_sqrt(&t, &x);
+        x = t;
+        isf_raa_const(&y, g.uni(-0.5, 2.5));
+        if (g.pick(2)) std::swap(x, y);
+        return;
+    }
+}
+
+bool neutral_value(const isf_raa& x) {
+    // the hull says no more than the affine range (isf/raa.h): the infinite hull of a plain value
+    return !(x.lo > -INFINITY) && !(x.hi < INFINITY);
+}
+
+} // namespace
+
+TEST_CASE("rAA min and max: the inline rule and every batch lane are the rule as stated, hulls included",
+          "[property][raa][lanes]") {
+    Gen g(4242);
+    int hull_decided = 0, hull_straddles = 0, diff_decided = 0;
+    for (int isa : {ISF_LANES_BASELINE, ISF_LANES_AVX2}) {
+        if (isf_raa_lanes_use(isa) != isa) {
+            WARN("this CPU has no AVX2: only the baseline code is tested here");
+            continue;
+        }
+        for (int round = 0; round < 4000; round++) {
+            int is_max = round & 1;
+            std::vector<isf_raa> in[3];
+            std::vector<int> want_choice;
+            std::vector<isf_raa> want;
+            for (int i = 0; i < ISF_LANES; i++) {
+                isf_raa x, y, w;
+                minmax_pair(g, x, y);
+                in[0].push_back(x);
+                in[1].push_back(y);
+                in[2].push_back(x);
+                int c = isf__raa_minmax_rule(&w, &x, &y, is_max);
+                want.push_back(w);
+                want_choice.push_back(c);
+                bool plain = neutral_value(x) && neutral_value(y);
+                if (!plain && !isf_raa_is_top(&x) && !isf_raa_is_top(&y)) {
+                    double lx, hx, ly, hy;
+                    isf_raa_range(&x, &lx, &hx);
+                    isf_raa_range(&y, &ly, &hy);
+                    if (hx <= ly || hy <= lx) hull_decided++;
+                    else if (c == ISF_CHOICE_BOTH && !same_raa(w, x) && !same_raa(w, y)) hull_straddles++;
+                    else diff_decided++;
+                }
+                // the inline rule, alone and in place (z the same as x)
+                isf_raa z;
+                int cz = is_max ? isf_raa_max_choice(&z, &x, &y) : isf_raa_min_choice(&z, &x, &y);
+                INFO((is_max ? "max" : "min") << " of " << text(x) << " and " << text(y));
+                INFO("the rule " << text(w) << ", inline " << text(z));
+                REQUIRE(same_raa(z, w));
+                REQUIRE(cz == c);
+                isf_raa xa = x;
+                if (is_max)
+                    isf_raa_max(&xa, &xa, &y);
+                else
+                    isf_raa_min(&xa, &xa, &y);
+                REQUIRE(same_raa(xa, w));
+                // the specialised form, undecided: the rule's decision
+                uint8_t st = ISF_CHOICE_BOTH, dec = 7;
+                int n = is_max ? isf_raa_max_spec(&z, &x, &y, &st, &dec) : isf_raa_min_spec(&z, &x, &y, &st, &dec);
+                REQUIRE(same_raa(z, w));
+                REQUIRE(n == (c != ISF_CHOICE_BOTH));
+                REQUIRE(int(dec) == (c != ISF_CHOICE_BOTH ? c : 7));
+            }
+            int n = 1 + g.pick(ISF_LANES);
+            isf_raa_lanes bx, by, z, zs;
+            fill(bx, in[0]);
+            fill(by, in[1]);
+            canary(z, n);
+            canary(zs, n);
+            std::vector<uint8_t> st(ISF_LANES, ISF_CHOICE_BOTH), dec(ISF_LANES, 7);
+            int count;
+            if (is_max) {
+                isf_raa_max_n(n, &z, &bx, &by);
+                count = isf_raa_max_spec_n(n, &zs, &bx, &by, st.data(), dec.data());
+            } else {
+                isf_raa_min_n(n, &z, &bx, &by);
+                count = isf_raa_min_spec_n(n, &zs, &bx, &by, st.data(), dec.data());
+            }
+            int want_count = 0;
+            for (int i = 0; i < n; i++) {
+                isf_raa got, gots;
+                isf_raa_lane_get(&z, i, &got);
+                isf_raa_lane_get(&zs, i, &gots);
+                INFO("isa " << isa << ", lane " << i << " of " << n);
+                require_same_lane(i, want[size_t(i)], got, in);
+                require_same_lane(i, want[size_t(i)], gots, in);
+                int c = want_choice[size_t(i)];
+                REQUIRE(int(dec[size_t(i)]) == (c != ISF_CHOICE_BOTH ? c : 7));
+                want_count += c != ISF_CHOICE_BOTH;
+            }
+            REQUIRE(count == want_count);
+            REQUIRE(canary_intact(z, n));
+            REQUIRE(canary_intact(zs, n));
+        }
+    }
+    // every case of the rule with a hull was met
+    INFO(hull_decided << " decided by the ranges, " << diff_decided << " by the difference, " << hull_straddles
+                      << " straddling");
+    CHECK(hull_decided > 1000);
+    CHECK(diff_decided > 1000);
+    CHECK(hull_straddles > 1000);
+}
