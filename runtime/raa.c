@@ -775,15 +775,8 @@ int isf__raa_minmax_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_
         *z = is_max ? *x : *y;
         return is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
     }
-    /* min = (x + y)/2 - |x - y|/2, max = (x + y)/2 + |x - y|/2 */
-    isf_raa s, ad, r;
-    isf_raa_add(&s, x, y);
-    isf_raa_abs(&ad, &d);
-    if (is_max)
-        isf_raa_add(&r, &s, &ad);
-    else
-        isf_raa_sub(&r, &s, &ad);
-    isf_raa_scale(z, &r, 0.5);
+    /* straddling: the blend of x and y (raa_rules.h) */
+    minmax_blend(z, x, y, a, b, is_max);
     /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
     set_hull(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
     return ISF_CHOICE_BOTH;
@@ -823,18 +816,7 @@ static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
         *z = is_max ? *x : *y;
         return is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
     }
-    isf_raa s, ad, r;
-    if (plain)
-        add_affine(&s, x, y);
-    else if (!add_lane(&s, x, y))
-        isf_raa_add(&s, x, y);
-    if (!abs_lane(&ad, &d)) isf_raa_abs(&ad, &d);
-    if (is_max) {
-        if (!add_lane(&r, &s, &ad)) isf_raa_add(&r, &s, &ad);
-    } else {
-        if (!sub_lane(&r, &s, &ad)) isf_raa_sub(&r, &s, &ad);
-    }
-    if (!scale_lane(z, &r, 0.5)) isf_raa_scale(z, &r, 0.5);
+    minmax_blend(z, x, y, a, b, is_max);
     set_hull(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
     return ISF_CHOICE_BOTH;
 }

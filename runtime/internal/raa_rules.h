@@ -603,12 +603,61 @@ ALWAYS_INLINE int abs_lane(isf_raa *r, const isf_raa *x) {
     return pos | (negv & neg_ok) | ((!pos) & (!negv) & (!top_in(x)) & s_ok);
 }
 
+/* min (is_max = 0) or max of x and y, neither top, where their difference d = x - y straddles zero: d's
+ * range [a, b], a < 0 < b (it holds the real x - y at every point of the cell).  With a slope alpha in
+ * [-1, 1], |d| = alpha d + e(d), and e is convex, 0 at d = 0 and largest at an end, so 0 <= e <= E =
+ * max(e(a), e(b)) = max(-a (1 + alpha), b (1 - alpha)).  Then min(x, y) = (x + y - |d|)/2 = p x + q y -
+ * e/2, for p = (1 - alpha)/2 and q = (1 + alpha)/2 (max: p x + q y + e/2, p = (1 + alpha)/2): one affine
+ * combination of the operands, its centre moved by E/4 and its private radius p kx + q ky + E/4.
+ * (Computing it as (x + y)/2 - |x - y|/2 rule by rule took five rules, and their radii added up to
+ * max(p, q) (kx + ky) + E/4, no tighter.)  p and q are doubles with p + q = 1 exactly: the one of them
+ * in [1/2, 1] is rounded, the other is 1 minus it (exact, Sterbenz), and alpha = q - p is then exact
+ * too (2q - 1, or 1 - 2p).  Each coefficient is two products and a sum (the centre one more): their
+ * roundings are within 4U of the magnitudes of their parts, which the radius takes (cancellation
+ * included); up() covers the sum that forms it.  The hull is left neutral (the caller intersects it). */
+ALWAYS_INLINE void minmax_blend(isf_raa *r, const isf_raa *x, const isf_raa *y, double a, double b, int is_max) {
+    double alpha = (a + b) / (b - a);
+    alpha = alpha > 1.0 ? 1.0 : alpha < -1.0 ? -1.0 : alpha; /* (any slope is sound; NaN cannot be: a < 0 < b) */
+    /* the weight of the operand that is larger at the range's wider end */
+    double wide = 0.5 * (1.0 + fabs(alpha)), narrow = 1.0 - wide; /* wide in [1/2, 1]: narrow exact */
+    /* min: x weighs (1 - alpha)/2, the narrow weight where alpha >= 0; max: x weighs (1 + alpha)/2 */
+    int x_wide = is_max ? alpha >= 0.0 : alpha < 0.0;
+    double p = x_wide ? wide : narrow, q = x_wide ? narrow : wide;
+    double al = is_max ? p - q : q - p; /* exact: the slope these weights make */
+    double E = dmax(-a * (1.0 + al), b * (1.0 - al)); /* 1 + al and 1 - al are exact (2q, 2p) */
+    E = up(E);
+    double e4 = 0.25 * E, sgn = is_max ? 1.0 : -1.0;
+    double pc = p * x->c, qc = q * y->c;
+    double pu = p * x->u, qu = q * y->u, pv = p * x->v, qv = q * y->v, pt = p * x->t, qt = q * y->t;
+    r->c = pc + qc + sgn * e4;
+    r->u = pu + qu;
+    r->v = pv + qv;
+    r->t = pt + qt;
+    double kk = p * x->k + q * y->k + e4;
+    double mag = fabs(pc) + fabs(qc) + e4 + fabs(pu) + fabs(qu) + fabs(pv) + fabs(qv) + fabs(pt) + fabs(qt) + kk;
+    r->k = up(kk + 4 * U * mag);
+    set_neutral(r);
+    int bad = !(fabs(r->c) + rad(r) < INFINITY); /* (affine top) */
+    r->c = bad ? NAN : r->c;
+    r->u = bad ? 0.0 : r->u;
+    r->v = bad ? 0.0 : r->v;
+    r->t = bad ? 0.0 : r->t;
+    r->k = bad ? INFINITY : r->k;
+    /* (an unbounded d, x - y overflowing: nothing affine is known; the caller's hull is the range) */
+    int unbounded = !(a > -INFINITY && b < INFINITY);
+    r->c = unbounded ? NAN : r->c;
+    r->u = unbounded ? 0.0 : r->u;
+    r->v = unbounded ? 0.0 : r->v;
+    r->t = unbounded ? 0.0 : r->t;
+    r->k = unbounded ? INFINITY : r->k;
+}
+
 /* min (is_max = 0) or max of two operands that are not top (raa.c, minmax, says what *choice means):
  * the same doubles as minmax, without its branches, wherever the lane forms it is made of hold (the
  * return value).  An operand with a hull (not neutral) is decided first by the disjoint ranges, as
  * minmax does, then by the affine difference; neutral operands by the difference alone. */
 ALWAYS_INLINE int minmax_lane(isf_raa *r, const isf_raa *x, const isf_raa *y, int is_max, int *choice) {
-    isf_raa d, s, ad, t, h;
+    isf_raa d, h;
     int plain = plain_pair(x, y);
     double lx, hx, ly, hy;
     bounds_lane(x, &lx, &hx);
@@ -620,13 +669,10 @@ ALWAYS_INLINE int minmax_lane(isf_raa *r, const isf_raa *x, const isf_raa *y, in
     int dle = (!hle) & (!hge) & (b <= 0.0), dge = (!hle) & (!hge) & (!dle) & (a >= 0.0);
     int le = hle | dle, ge = hge | dge; /* x <= y everywhere; x >= y everywhere */
     int strict = hle ? hx < ly : hge ? hy < lx : dle ? b < 0.0 : a > 0.0;
-    /* min = (x + y)/2 - |x - y|/2, max = (x + y)/2 + |x - y|/2 */
-    int sok = add_lane(&s, x, y);
-    sok &= abs_lane(&ad, &d);
-    sok &= is_max ? add_lane(&t, &s, &ad) : sub_lane(&t, &s, &ad);
-    sok &= scale_lane(&h, &t, 0.5);
+    /* straddling: the blend of x and y (a and b finite where it is used) */
+    minmax_blend(&h, x, y, a, b, is_max);
     /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
-    sok &= hull_lane(&h, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy), 1);
+    int sok = hull_lane(&h, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy), 1);
     const isf_raa *lo_side = is_max ? y : x, *hi_side = is_max ? x : y;
     select_raa(r, le, lo_side, ge ? hi_side : &h);
     int c_le = is_max ? (strict ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
