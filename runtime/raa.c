@@ -775,10 +775,13 @@ int isf__raa_minmax_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_
         *z = is_max ? *x : *y;
         return is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
     }
-    /* straddling: the blend of x and y (raa_rules.h) */
-    minmax_blend(z, x, y, a, b, is_max);
-    /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
-    set_hull(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
+    /* straddling: the blend of x and y, and its interval image (raa_rules.h) */
+    isf_raa r;
+    minmax_blend(&r, x, y, a, b, is_max);
+    double il, ih;
+    minmax_image(x, y, lx, hx, ly, hy, a, b, is_max, &il, &ih);
+    set_hull(&r, il, ih);
+    *z = r;
     return ISF_CHOICE_BOTH;
 }
 
@@ -816,8 +819,13 @@ static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
         *z = is_max ? *x : *y;
         return is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
     }
-    minmax_blend(z, x, y, a, b, is_max);
-    set_hull(z, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy));
+    /* straddling: the blend of x and y, and its interval image (raa_rules.h) */
+    isf_raa r;
+    minmax_blend(&r, x, y, a, b, is_max);
+    double il, ih;
+    minmax_image(x, y, lx, hx, ly, hy, a, b, is_max, &il, &ih);
+    set_hull(&r, il, ih);
+    *z = r;
     return ISF_CHOICE_BOTH;
 }
 

@@ -652,6 +652,30 @@ ALWAYS_INLINE void minmax_blend(isf_raa *r, const isf_raa *x, const isf_raa *y, 
     r->k = unbounded ? INFINITY : r->k;
 }
 
+/* The interval image of a straddling min (is_max = 0) or max of x and y, whose ranges are [lx, hx] and
+ * [ly, hy] and whose difference's is [a, b] (finite, a < 0 < b): [min(lx, ly), min(hx, hy)] (max:
+ * [max(lx, ly), max(hx, hy)]; min and max round nothing), narrowed by the sum's range: min = (x + y)/2 -
+ * |x - y|/2 lies in [(lo(x + y) - max(-a, b))/2, hi(x + y)/2], max in [lo(x + y)/2, (hi(x + y) + max(-a,
+ * b))/2].  x + y has shared symbols: its affine range may be narrower than [lx + ly, hx + hy], and the
+ * blend's affine part does not keep it where alpha is not 0.  The ends are rounded outward. */
+ALWAYS_INLINE void minmax_image(const isf_raa *x, const isf_raa *y, double lx, double hx, double ly, double hy,
+                                double a, double b, int is_max, double *lo, double *hi) {
+    isf_raa s;
+    add_affine(&s, x, y);
+    double sl, sh;
+    affine_bounds(&s, &sl, &sh); /* (x, y not affine top: s is finite or, overflowing, infinite or NaN) */
+    double il = hdn(lx + ly), ih = hup(hx + hy); /* (one rounding each, outward) */
+    sl = sl > il ? sl : il;
+    sh = sh < ih ? sh : ih;
+    double m = dmax(-a, b);
+    /* (one rounding each, outward: halving is exact, and hdn and hup cover one below DBL_MIN too) */
+    double l = hdn(is_max ? 0.5 * sl : 0.5 * (sl - m)), h = hup(is_max ? 0.5 * (sh + m) : 0.5 * sh);
+    double l0 = is_max ? dmax(lx, ly) : dmin(lx, ly), h0 = is_max ? dmax(hx, hy) : dmin(hx, hy);
+    int usable = l == l && h == h; /* (NaN from an overflow: the plain image alone) */
+    *lo = usable && l > l0 ? l : l0;
+    *hi = usable && h < h0 ? h : h0;
+}
+
 /* min (is_max = 0) or max of two operands that are not top (raa.c, minmax, says what *choice means):
  * the same doubles as minmax, without its branches, wherever the lane forms it is made of hold (the
  * return value).  An operand with a hull (not neutral) is decided first by the disjoint ranges, as
@@ -672,7 +696,9 @@ ALWAYS_INLINE int minmax_lane(isf_raa *r, const isf_raa *x, const isf_raa *y, in
     /* straddling: the blend of x and y (a and b finite where it is used) */
     minmax_blend(&h, x, y, a, b, is_max);
     /* the interval image [min(lo), min(hi)] (or max): min and max round nothing */
-    int sok = hull_lane(&h, is_max ? dmax(lx, ly) : dmin(lx, ly), is_max ? dmax(hx, hy) : dmin(hx, hy), 1);
+    double il, ih;
+    minmax_image(x, y, lx, hx, ly, hy, a, b, is_max, &il, &ih);
+    int sok = hull_lane(&h, il, ih, 1);
     const isf_raa *lo_side = is_max ? y : x, *hi_side = is_max ? x : y;
     select_raa(r, le, lo_side, ge ? hi_side : &h);
     int c_le = is_max ? (strict ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;

@@ -559,3 +559,54 @@ TEST_CASE("rAA min and max: the inline rule and every batch lane are the rule as
     CHECK(diff_decided > 1000);
     CHECK(hull_straddles > 1000);
 }
+
+TEST_CASE("rAA min and max: the blend is no wider than (x + y)/2 -+ |x - y|/2 rule by rule", "[property][raa]") {
+    // the rule the blend replaced, from the public rules; where x - y straddles zero both are affine
+    // forms with the same coefficients up to rounding, and the blend's private radius is the smaller
+    Gen g(99);
+    int compared = 0;
+    for (int round = 0; round < 200000; round++) {
+        isf_raa x, y;
+        minmax_pair(g, x, y);
+        if (isf_raa_is_top(&x) || isf_raa_is_top(&y) || !isf_raa_affine_ok(&x) || !isf_raa_affine_ok(&y)) continue;
+        isf_raa d, s, ad, r, old, blend;
+        isf_raa_sub(&d, &x, &y);
+        double a, b;
+        isf_raa_range(&d, &a, &b);
+        if (!(a < 0.0 && b > 0.0 && std::isfinite(a) && std::isfinite(b))) continue;
+        for (int is_max = 0; is_max < 2; is_max++) {
+            isf_raa_add(&s, &x, &y);
+            isf_raa_abs(&ad, &d);
+            if (is_max)
+                isf_raa_add(&r, &s, &ad);
+            else
+                isf_raa_sub(&r, &s, &ad);
+            isf_raa_scale(&old, &r, 0.5);
+            int c = is_max ? isf_raa_max_choice(&blend, &x, &y) : isf_raa_min_choice(&blend, &x, &y);
+            if (c != ISF_CHOICE_BOTH || !isf_raa_affine_ok(&old) || !isf_raa_affine_ok(&blend)) continue;
+            double lx, hx, ly, hy;
+            isf_raa_range(&x, &lx, &hx);
+            isf_raa_range(&y, &ly, &hy);
+            if (hx <= ly || hy <= lx) continue; // (decided by the ranges)
+            INFO((is_max ? "max" : "min") << " of " << text(x) << " and " << text(y));
+            INFO("rule by rule " << text(old) << ", the blend " << text(blend));
+            double scale = std::fabs(x.c) + std::fabs(y.c) + std::fabs(x.u) + std::fabs(y.u) + std::fabs(x.v) +
+                           std::fabs(y.v) + std::fabs(x.t) + std::fabs(y.t) + x.k + y.k;
+            double tol = 1e-12 * scale + 1e-300;
+            // the same slope's coefficients (the blend's slope may differ from abs's by rounding)
+            CHECK(std::fabs(blend.u - old.u) <= tol + 1e-9 * std::fabs(old.u));
+            CHECK(std::fabs(blend.v - old.v) <= tol + 1e-9 * std::fabs(old.v));
+            CHECK(std::fabs(blend.t - old.t) <= tol + 1e-9 * std::fabs(old.t));
+            CHECK(blend.k <= old.k * (1 + 1e-9) + tol);
+            // and its range within the old one's, up to the same rounding
+            double bl, bh, ol, oh;
+            isf_raa_range(&blend, &bl, &bh);
+            isf_raa_range(&old, &ol, &oh);
+            CHECK(bl >= ol - tol - 1e-9 * std::fabs(ol));
+            CHECK(bh <= oh + tol + 1e-9 * std::fabs(oh));
+            compared++;
+        }
+    }
+    INFO(compared << " straddling pairs compared");
+    CHECK(compared > 20000);
+}
