@@ -248,12 +248,14 @@ static void halve(const cell *c, int along_u, cell *a, cell *b) {
         b->va = m;
     }
 }
-/* test_child of h, unless its parent's form excluded it (excluded: 0 returned, untested). */
-static int test_unless(worker *w, cell *h, int excluded) {
-    if (!excluded) return test_child(w, h);
-    w->c.halves_excluded++;
-    return 0;
+/* Whether a half's parent excluded it (excluded, cell.empty's bit for it), counted: the half is then
+ * not tested (it holds no root). */
+static int excluded_half(worker *w, int excluded) {
+    if (excluded) w->c.halves_excluded++;
+    return excluded != 0;
 }
+/* test_child of h, unless its parent's form excluded it (excluded: 0 returned, untested). */
+static int test_unless(worker *w, cell *h, int excluded) { return excluded_half(w, excluded) ? 0 : test_child(w, h); }
 
 /* A half: tested, then accepted or marched behind; marched behind untested when its parent's form
  * excluded it (excluded); dropped untested without a pixel centre (nothing in it shows). */
@@ -369,14 +371,12 @@ void iterate_batch(worker *w, cell *c, int n) {
             for (int h = 0; h < 2; h++) {
                 hit[2 * i + h] = 0;
                 if (!shown[2 * i + h]) continue;
-                if (c[i].empty & (1 << h)) w->c.halves_excluded++; /* (marched behind, untested) */
-                else test[ntest++] = &kids[2 * i + h];
+                if (!excluded_half(w, c[i].empty & (1 << h))) test[ntest++] = &kids[2 * i + h]; /* (else marched behind) */
             }
         } else if (along[i] == 't') {
             split_in_t(w, &c[i], a, b);
             hit[2 * i] = hit[2 * i + 1] = 0;
-            if (c[i].empty & 1) w->c.halves_excluded++;
-            else test[ntest++] = a;
+            if (!excluded_half(w, c[i].empty & 1)) test[ntest++] = a;
         }
     }
     int got[2 * BATCH_CELLS];
@@ -386,8 +386,7 @@ void iterate_batch(worker *w, cell *c, int n) {
     ntest = 0;
     for (int i = 0; i < n; i++)
         if (along[i] == 't' && !hit[2 * i]) {
-            if (c[i].empty & 2) w->c.halves_excluded++;
-            else test[ntest++] = &kids[2 * i + 1];
+            if (!excluded_half(w, c[i].empty & 2)) test[ntest++] = &kids[2 * i + 1];
         }
     if (ntest) test_children(w, test, ntest, got);
     for (int j = 0; j < ntest; j++) hit[test[j] - kids] = got[j];

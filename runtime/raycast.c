@@ -17,7 +17,7 @@
  * precision.
  *
  * A search is a state that asks for one interval test at a time (root_next) and takes its result
- * (root_take): first_root runs one with test_cell, first_roots runs several side by side, their tests
+ * (root_take): first_root runs one with test_box, first_roots runs several side by side, their tests
  * batched (test_boxes), for the ray caster's and the reference's rays. */
 void root_begin(root_search *s, const isf_renderer *r, uint32_t spec, double u, double v, int mode, const double d[3],
                 double t_start) {
@@ -83,7 +83,7 @@ static void root_take(worker *w, root_search *s, const box_test *b) {
 void first_roots_one(worker *w, root_search *s) {
     box_test b;
     while (root_next(s, &b)) {
-        b.hit = test_cell(w, b.spec, b.ua, b.ub, b.va, b.vb, b.ta, b.tb, &b.var, &b.spec);
+        test_box(w, &b); /* (a ray's interval: axis 0, no band, no halves) */
         root_take(w, s, &b);
     }
 }
