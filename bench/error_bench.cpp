@@ -7,7 +7,9 @@
 //
 // Timing: every point is the median over --runs renders (the kernels compiled anew each run, and the
 // compile time reported apart); a render's time runs from the renderer's creation (which derives the
-// depth planes) through its steps, snapshots and error measurement excluded.  The renders are
+// depth planes) through its steps and the snapshot at each point (which renders the queued cells not
+// shown yet: the progressive renderer shades its inner cells when an image needs them), the error
+// measurement excluded.  The renders are
 // deterministic (one thread), so the error of a point is the same in every run.
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
@@ -173,6 +175,9 @@ std::vector<Point> measure(const SceneSource& sc, const Options& o, const isf_re
             isf_renderer_stats(r, &st);
             iters = st.iterations;
             if (!done && target && iters < target) continue;
+            auto t2 = Clock::now();
+            Image im = snapshot(r, w, h); // (every run: the image at this point is part of the work)
+            elapsed += secs(t2, Clock::now());
             if (stop >= times.size()) times.emplace_back();
             times[stop].push_back(elapsed);
             if (run == 0) {
@@ -180,7 +185,6 @@ std::vector<Point> measure(const SceneSource& sc, const Options& o, const isf_re
                 p.method = method;
                 p.setting = done ? setting + (setting.empty() ? "" : " ") + "complete" : setting;
                 p.iterations = iters;
-                Image im = snapshot(r, w, h);
                 isf_compare_images(w, h, im.rgb.data(), im.depth.data(), ref.rgb.data(), ref.depth.data(), pixel_angle, &p.m);
                 pts.push_back(p);
             }

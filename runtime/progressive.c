@@ -222,11 +222,27 @@ static void accept(worker *w, cell *c) {
         w->c.leaves++;
         return;
     }
-    render_cell(w, c, leaf);
-    if (leaf)
+    if (leaf) {
+        render_cell(w, c, 1);
         w->c.leaves++;
-    else
-        queue_push(w, c);
+        return;
+    }
+    /* Queued, it is rendered when a snapshot needs its pixels (show_queued), if it is still queued
+     * then: its children render their own, and a render that no one looks at before it ends never
+     * shades its inner cells (half of the sphere's point evaluations). */
+    c->shown = 0;
+    if (!queue_push(w, c)) render_cell(w, c, 0); /* (full: it stays as it is) */
+}
+
+/* The snapshot's part of accept: a queued cell not shown yet is rendered, as accept would have. */
+static void show_cell(worker *w, cell *c) {
+    if (c->shown) return;
+    render_cell(w, c, 0);
+    c->shown = 1;
+}
+void show_queued(isf_renderer *r) {
+    if (r->opt.method != ISF_METHOD_PROGRESSIVE) return;
+    for (int i = 0; i < r->nworkers; i++) queue_each(&r->w[i], show_cell);
 }
 
 static void after_march(worker *w, cell *c, int found);
@@ -331,7 +347,10 @@ static void split_in_t(worker *w, const cell *c, cell *front, cell *back) {
 void iterate(worker *w, cell c) {
     w->c.iterations++;
     int along = split_of(w, &c);
-    if (!along) return;
+    if (!along) { /* a leaf at the level cap: rendered as it is */
+        if (!c.shown) render_cell(w, &c, 0);
+        return;
+    }
     if (along != 't') {
         split_in_plane(w, &c, along == 'u', c.empty);
     } else {
@@ -363,6 +382,7 @@ void iterate_batch(worker *w, cell *c, int n) {
         }
         w->c.iterations++;
         along[i] = split_of(w, &c[i]);
+        if (!along[i] && !c[i].shown) render_cell(w, &c[i], 0); /* (a leaf at the level cap, as iterate) */
         cell *a = &kids[2 * i], *b = &kids[2 * i + 1];
         if (along[i] == 'u' || along[i] == 'v') {
             halve(&c[i], along[i] == 'u', a, b);

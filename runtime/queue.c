@@ -103,7 +103,7 @@ static int pop_locked(worker *w, cell *out) {
     return 1;
 }
 
-PROFILED void queue_push(worker *w, const cell *c) {
+PROFILED int queue_push(worker *w, const cell *c) {
     int many = w->r->nworkers > 1;
     if (many) pthread_mutex_lock(&w->mu);
     int ok = push_locked(w, c);
@@ -114,7 +114,15 @@ PROFILED void queue_push(worker *w, const cell *c) {
     if (ok)
         w->c.cells_pushed++;
     else
-        w->c.queue_dropped++; /* full: the cell stays as it was rendered, at its coarser level */
+        w->c.queue_dropped++; /* full: the cell stays as it is rendered, at its coarser level */
+    return ok;
+}
+
+/* Calls fn on every cell in w's queue, in place (between steps: nothing else touches the queue). */
+void queue_each(worker *w, void (*fn)(worker *, cell *)) {
+    for (int b = 0; b < QUEUE_BUCKETS; b++)
+        for (qchunk *h = w->bucket[b]; h; h = h->next)
+            for (uint32_t i = h->lo; i < h->n; i++) fn(w, &h->c[i]);
 }
 
 /* Takes a cell of the largest <f> (to within its bucket) from w's queue into *out; 0 when empty. */

@@ -2,8 +2,9 @@
  * Shading records and the pixel buffer.  Each pixel holds the index of a shading record (4 bytes a
  * pixel); a record is written once, for every cell that is rendered (its shade, depth, normal and
  * variance at its centre), and record 0 is the background.  Rendering a cell writes its record's index
- * into the pixels whose centres lie in its projection, so children overwrite their parent and the
- * buffer always holds the best image so far; a snapshot resolves indices into the AOVs.  Records live
+ * into the pixels whose centres lie in its projection, so children overwrite their parent; queued
+ * cells are rendered when a snapshot first needs them (show_queued), so the snapshot, which then
+ * resolves indices into the AOVs, is always the best image so far.  Records live
  * in chunks that never move during a step; each refiner takes indices in blocks, so that it writes
  * its records while the others write theirs.
  */

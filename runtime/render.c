@@ -447,6 +447,8 @@ const float *isf_renderer_variance_curve(isf_renderer *r, size_t *n) {
 
 void isf_renderer_snapshot(isf_renderer *r, const isf_image *out) {
     pthread_mutex_lock(&r->mu);
+    show_queued(r); /* (the queued cells' pixels: rendered when first looked at) */
+    merge_counters(r);
     size_t npix = (size_t)r->cam.width * r->cam.height;
     for (size_t p = 0; p < npix; p++) {
         uint32_t idx = r->pix[p];

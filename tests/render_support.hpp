@@ -122,6 +122,14 @@ struct SceneRenderer {
         take(r, out);
         return out;
     }
+    // Steps of `every` iterations with a snapshot after each, as a preview takes them (a snapshot
+    // renders the queued cells not shown yet: it writes records), to the end.
+    Rendered finish_previewed(uint64_t every) {
+        Rendered out;
+        while (!isf_renderer_step(r, every, 0)) take(r, out);
+        take(r, out);
+        return out;
+    }
 };
 
 inline Rendered render(const std::string& source, int w, int h, int method = ISF_METHOD_PROGRESSIVE,

@@ -66,6 +66,8 @@ typedef struct cell {
     uint64_t band : 1;   /* its last test showed a thin sheet across it (band_of in cells.c) */
     uint64_t empty : 2;  /* the halves of its split (split_axis) that its last test's affine form
                             excludes: 1 the first (front, or lower u or v), 2 the second (halves_empty) */
+    uint64_t shown : 1;  /* a queued cell: its pixels show its record (it was rendered); else they are
+                            rendered when a snapshot needs them (show_queued, progressive.c) */
 } cell;
 
 /* A band leaf (progressive.c) covers at most this many pixels, and its band meets it at no fewer than
@@ -348,10 +350,12 @@ uint32_t shade_point(worker *w, const double x[3], const double g[3], double var
  * specialisations reset to the root's), returns how many */
 #define queue_top isf__queue_top
 #define queue_free isf__queue_free
-void queue_push(worker *w, const cell *c);
+#define queue_each isf__queue_each
+int queue_push(worker *w, const cell *c); /* 0 when full (counted) */
 int queue_pop(worker *w, cell *out);
 float queue_top(const worker *w); /* the top cell's <f>, 0 when empty */
 void queue_free(worker *w);
+void queue_each(worker *w, void (*fn)(worker *, cell *)); /* every queued cell, in place */
 size_t steal_from(worker *thief, worker *victim);
 
 /* march.c: 1 with c moved to the first cell behind it that may hold the surface, 2 when the march was
@@ -362,6 +366,8 @@ void march_batch(worker *w, cell *const *c, int n, int *result); /* march on eac
 /* progressive.c */
 void start_progressive(worker *w); /* the root cell */
 void iterate(worker *w, cell c);   /* one iteration on a cell taken from the queue */
+#define show_queued isf__show_queued
+void show_queued(isf_renderer *r); /* renders the queued cells not shown yet (a snapshot, between steps) */
 #define BATCH_CELLS ISF_LANES /* cells taken from the queue together, with a batched kernel */
 #ifndef SCALAR_GROUP
 #define SCALAR_GROUP 2 /* a batch of at most this many specialised cells is tested one a call */

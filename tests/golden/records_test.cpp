@@ -1,5 +1,8 @@
 // The shading records' memory is bounded: records no pixel shows any more are dropped (compacted)
 // once there are max_records of them, and the image is bit for bit the image without compaction.
+// The renders here are previewed (a snapshot every few hundred iterations, one thread): a render
+// that no one looks at shades only its leaves, one record a pixel or so, and the records pile up
+// where snapshots show the inner cells.
 #include <catch2/catch.hpp>
 
 #include "render_support.hpp"
@@ -15,10 +18,11 @@ TEST_CASE("record compaction: bounded records, the same image", "[golden][render
         std::string src = read_text(source_path(file));
         isf_render_options o;
         isf_render_options_default(&o);
+        o.threads = 1;
         o.max_records = UINT64_MAX; // never compacted
-        Rendered plain = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o);
+        Rendered plain = SceneRenderer(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o).finish_previewed(100);
         o.max_records = 1000; // compacted many times
-        Rendered packed = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o);
+        Rendered packed = SceneRenderer(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o).finish_previewed(100);
         INFO(file << ": " << plain.stats.records << " records written, " << packed.stats.compactions << " compactions");
         REQUIRE(plain.stats.done);
         REQUIRE(packed.stats.done);
@@ -43,9 +47,10 @@ TEST_CASE("record compaction: the default keeps about two records a pixel", "[go
     isf_render_options_default(&o);
     o.leaf_depth = 0.02;
     o.no_band_leaves = 1;
-    Rendered r = render(src, 400, 300, ISF_METHOD_PROGRESSIVE, &o);
+    o.threads = 1;
+    Rendered r = SceneRenderer(src, 400, 300, ISF_METHOD_PROGRESSIVE, &o).finish_previewed(1000);
     o.max_records = UINT64_MAX;
-    Rendered plain = render(src, 400, 300, ISF_METHOD_PROGRESSIVE, &o);
+    Rendered plain = SceneRenderer(src, 400, 300, ISF_METHOD_PROGRESSIVE, &o).finish_previewed(1000);
     size_t npix = 400 * 300;
     INFO(r.stats.records << " records written, " << r.stats.records_live << " live, " << r.stats.compactions
                          << " compactions; memory " << r.stats.memory_bytes << " against " << plain.stats.memory_bytes);

@@ -143,6 +143,53 @@ TEST_CASE("Snapshots refine: coverage error against the final image never grows"
     }
 }
 
+TEST_CASE("Snapshots show the queued cells: the same image whenever they are rendered, over-covering the end",
+          "[golden][progressive]") {
+    // A queued cell is rendered when a snapshot first needs its pixels (docs/renderer.md, "The
+    // refinement loop"): a snapshot after k iterations is the same image bit for bit whether the
+    // render took snapshots before it or not, and every pixel the finished image covers is covered in
+    // every snapshot (a cell that may hold the surface shows it in all its pixels).
+    for (const char* name : {"examples/sphere.isf", "examples/csg.isf", "examples/gyroid.isf"}) {
+        isf_render_options o;
+        isf_render_options_default(&o);
+        o.threads = 1;
+        std::string src = read_text(source_path(name));
+        SceneRenderer often(src, 160, 120, ISF_METHOD_PROGRESSIVE, &o);
+        std::vector<Rendered> shots;
+        bool done = false;
+        while (!done) {
+            done = isf_renderer_step(often.r, 300, 0);
+            shots.emplace_back();
+            take(often.r, shots.back());
+        }
+        REQUIRE(shots.size() >= 4);
+        const Rendered& fin = shots.back();
+        for (size_t k : {size_t(1), shots.size() / 2, shots.size() - 2}) {
+            INFO(name << ": snapshot " << k << " of " << shots.size() << ", after " << shots[k].stats.iterations << " iterations");
+            SceneRenderer once(src, 160, 120, ISF_METHOD_PROGRESSIVE, &o);
+            // (the same steps: a batch of cells never spans two, so where steps end is part of the
+            // order of the work)
+            while (true) {
+                isf_stats st;
+                isf_renderer_stats(once.r, &st);
+                if (st.iterations >= shots[k].stats.iterations) break;
+                isf_renderer_step(once.r, 300, 0);
+            }
+            Rendered im;
+            take(once.r, im);
+            REQUIRE(im.stats.iterations == shots[k].stats.iterations);
+            require_same_buffers(im, shots[k]);
+            CHECK(im.stats.point_evals < shots[k].stats.point_evals); // (the earlier snapshots' shading)
+        }
+        for (size_t k = 0; k < shots.size(); k++) {
+            long missing = 0;
+            for (size_t p = 0; p < fin.coverage.size(); p++) missing += fin.coverage[p] > 0 && !(shots[k].coverage[p] > 0);
+            INFO(name << ": snapshot " << k << " misses " << missing << " pixels of the finished image");
+            CHECK(missing == 0);
+        }
+    }
+}
+
 TEST_CASE("Golden images: every example at 160x120 against the stored reference", "[golden][images]") {
     // Compared with a tolerance (never exact pixels): RMSE of the shaded image and the share of pixels
     // off by more than 0.1.  ISF_UPDATE_GOLDEN=1 rewrites the references (an explicit request only).

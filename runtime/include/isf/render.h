@@ -130,7 +130,10 @@ const isf_camera *isf_renderer_camera(const isf_renderer *r);
 const float *isf_renderer_variance_curve(isf_renderer *r, size_t *n);
 
 /* A snapshot of the buffers, resolved per pixel (row-major, row 0 at the top).  Every array is the
- * caller's, width*height (rgb and normal: 3 floats a pixel) or NULL to skip it.
+ * caller's, width*height (rgb and normal: 3 floats a pixel) or NULL to skip it.  The progressive
+ * renderer first renders the queued cells no snapshot has shown yet (a point evaluation each, counted
+ * in the stats: a render that takes snapshots makes more point evaluations and records than one that
+ * does not, the same images).
  *   rgb:      the shaded image (linear, 0..1)
  *   depth:    Euclidean distance from the eye to the centre of the cell that last wrote the pixel
  *             (the ray caster: to the hit); +inf for background
