@@ -7,9 +7,9 @@
 //
 // Timing: every point is the median over --runs renders (the kernels compiled anew each run, and the
 // compile time reported apart); a render's time runs from the renderer's creation (which derives the
-// depth planes) through its steps and the snapshot at each point (which renders the queued cells not
-// shown yet: the progressive renderer shades its inner cells when an image needs them), the error
-// measurement excluded.  The renders are
+// depth planes) through its steps and, at each point, the rendering of the queued cells that no
+// snapshot has shown yet (the progressive renderer shades its inner cells when an image needs them);
+// resolving the image into buffers and measuring its error are excluded.  The renders are
 // deterministic (one thread), so the error of a point is the same in every run.
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
@@ -175,12 +175,17 @@ std::vector<Point> measure(const SceneSource& sc, const Options& o, const isf_re
             isf_renderer_stats(r, &st);
             iters = st.iterations;
             if (!done && target && iters < target) continue;
+            // the image at this point is part of the work: a snapshot renders the queued cells not
+            // shown yet (timed, every run; one with no buffers does that alone), then the image is
+            // resolved into buffers for the measurement (not timed, as before)
             auto t2 = Clock::now();
-            Image im = snapshot(r, w, h); // (every run: the image at this point is part of the work)
+            isf_image none{nullptr, nullptr, nullptr, nullptr, nullptr};
+            isf_renderer_snapshot(r, &none);
             elapsed += secs(t2, Clock::now());
             if (stop >= times.size()) times.emplace_back();
             times[stop].push_back(elapsed);
             if (run == 0) {
+                Image im = snapshot(r, w, h);
                 Point p;
                 p.method = method;
                 p.setting = done ? setting + (setting.empty() ? "" : " ") + "complete" : setting;
