@@ -743,7 +743,8 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
  * select keeps x on ties), ISF_CHOICE_RIGHT when it is y's (y < x strictly: a tie would keep x, whose zero
  * sign or gradient may differ), else ISF_CHOICE_BOTH.  The ranges enclose the point kernel's doubles, so
  * the decisions hold for them too. */
-int isf__raa_minmax_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
+static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
+    /* (minmax_lane, for batches, computes the same without the branches) */
     double lx, hx, ly, hy;
     int plain = neutral(x) && neutral(y) && !top_in(x) && !top_in(y);
     bounds(x, &lx, &hx); /* (before z is written: z may be x or y) */
@@ -763,8 +764,11 @@ int isf__raa_minmax_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_
             return ISF_CHOICE_BOTH;
         }
     }
-    isf_raa d;
-    isf_raa_sub(&d, x, y);
+    isf_raa d; /* isf_raa_sub(&d, x, y), its cases inline */
+    if (plain)
+        sub_affine(&d, x, y);
+    else if (!sub_lane(&d, x, y))
+        isf_raa_sub(&d, x, y);
     double a, b;
     bounds(&d, &a, &b);
     if (b <= 0.0) { /* x <= y everywhere */
@@ -772,50 +776,6 @@ int isf__raa_minmax_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_
         return is_max ? (b < 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
     }
     if (a >= 0.0) { /* x >= y everywhere */
-        *z = is_max ? *x : *y;
-        return is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
-    }
-    /* straddling: the blend of x and y, and its interval image (raa_rules.h) */
-    isf_raa r;
-    minmax_blend(&r, x, y, a, b, is_max);
-    double il, ih;
-    minmax_image(x, y, lx, hx, ly, hy, a, b, is_max, &il, &ih);
-    set_hull(&r, il, ih);
-    *z = r;
-    return ISF_CHOICE_BOTH;
-}
-
-/* minmax: the rule as isf__raa_minmax_rule states it, the rules it is made of inline (their lane forms,
- * wherever those hold, then the rule itself); the same doubles.  (minmax_lane, for batches, computes the
- * same without the branches.) */
-static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
-    if (top_in(x) || top_in(y)) return isf__raa_minmax_rule(z, x, y, is_max);
-    double lx, hx, ly, hy;
-    int plain = neutral(x) && neutral(y);
-    bounds(x, &lx, &hx); /* (before z is written: z may be x or y) */
-    bounds(y, &ly, &hy);
-    if (!plain) {
-        if (hx <= ly) { /* x <= y everywhere */
-            *z = is_max ? *y : *x;
-            return is_max ? (hx < ly ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
-        }
-        if (hy <= lx) { /* x >= y everywhere */
-            *z = is_max ? *x : *y;
-            return is_max ? ISF_CHOICE_LEFT : (hy < lx ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
-        }
-    }
-    isf_raa d;
-    if (plain)
-        sub_affine(&d, x, y);
-    else if (!sub_lane(&d, x, y))
-        isf_raa_sub(&d, x, y);
-    double a, b;
-    bounds(&d, &a, &b);
-    if (b <= 0.0) {
-        *z = is_max ? *y : *x;
-        return is_max ? (b < 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH) : ISF_CHOICE_LEFT;
-    }
-    if (a >= 0.0) {
         *z = is_max ? *x : *y;
         return is_max ? ISF_CHOICE_LEFT : (a > 0.0 ? ISF_CHOICE_RIGHT : ISF_CHOICE_BOTH);
     }

@@ -199,9 +199,6 @@ ALWAYS_INLINE int hull_lane(isf_raa *z, double lo, double hi, int intersect) {
     return ok;
 }
 void isf__raa_store_hull_rare(isf_raa *z, double lo, double hi);
-/* min (is_max 0) or max as the rule states it, one case at a time (raa.c; minmax and minmax_lane compute
- * the same) */
-int isf__raa_minmax_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max);
 ALWAYS_INLINE void store_hull(isf_raa *z, double lo, double hi, int intersect) {
     if (!hull_lane(z, lo, hi, intersect)) isf__raa_store_hull_rare(z, lo, hi);
 }

@@ -428,8 +428,6 @@ TEST_CASE("rAA batches: fractal sums under a level of detail, every lane the rul
         WARN("this CPU has no AVX2: only the baseline code is tested here");
 }
 
-extern "C" int isf__raa_minmax_rule(isf_raa* z, const isf_raa* x, const isf_raa* y, int is_max);
-
 namespace {
 
 // Pairs for min and max where hulls matter: operands with hulls (from square, sqrt, abs, max, exp) that
@@ -468,7 +466,7 @@ bool neutral_value(const isf_raa& x) {
 
 } // namespace
 
-TEST_CASE("rAA min and max: the inline rule and every batch lane are the rule as stated, hulls included",
+TEST_CASE("rAA min and max: every batch lane, in place too, is the rule alone, hulls included",
           "[property][raa][lanes]") {
     Gen g(4242);
     int hull_decided = 0, hull_straddles = 0, diff_decided = 0;
@@ -488,7 +486,7 @@ TEST_CASE("rAA min and max: the inline rule and every batch lane are the rule as
                 in[0].push_back(x);
                 in[1].push_back(y);
                 in[2].push_back(x);
-                int c = isf__raa_minmax_rule(&w, &x, &y, is_max);
+                int c = is_max ? isf_raa_max_choice(&w, &x, &y) : isf_raa_min_choice(&w, &x, &y);
                 want.push_back(w);
                 want_choice.push_back(c);
                 bool plain = neutral_value(x) && neutral_value(y);
@@ -500,13 +498,9 @@ TEST_CASE("rAA min and max: the inline rule and every batch lane are the rule as
                     else if (c == ISF_CHOICE_BOTH && !same_raa(w, x) && !same_raa(w, y)) hull_straddles++;
                     else diff_decided++;
                 }
-                // the inline rule, alone and in place (z the same as x)
+                // the rule in place (z the same as x)
                 isf_raa z;
-                int cz = is_max ? isf_raa_max_choice(&z, &x, &y) : isf_raa_min_choice(&z, &x, &y);
                 INFO((is_max ? "max" : "min") << " of " << text(x) << " and " << text(y));
-                INFO("the rule " << text(w) << ", inline " << text(z));
-                REQUIRE(same_raa(z, w));
-                REQUIRE(cz == c);
                 isf_raa xa = x;
                 if (is_max)
                     isf_raa_max(&xa, &xa, &y);
