@@ -326,10 +326,15 @@ static void after_march(worker *w, cell *c, int found) {
         fill_pixels(w->r, c->ua, c->ub, c->va, c->vb, 0);
 }
 
-/* split_axis of c, a leaf at the level cap counted. */
+/* How an iteration splits c (split_axis, eq. 9): 'u' or 'v' in the image plane, 't' in depth; 0 for a
+ * cell at the level cap that covers at most a pixel: a leaf, counted, and rendered as it is unless a
+ * snapshot has shown it. */
 static int split_of(worker *w, const cell *c) {
     int along = split_axis(w->r, c);
-    if (!along) w->c.leaves++;
+    if (!along) {
+        w->c.leaves++;
+        if (!c->shown) render_cell(w, c, 0);
+    }
     return along;
 }
 
@@ -347,10 +352,7 @@ static void split_in_t(worker *w, const cell *c, cell *front, cell *back) {
 void iterate(worker *w, cell c) {
     w->c.iterations++;
     int along = split_of(w, &c);
-    if (!along) { /* a leaf at the level cap: rendered as it is */
-        if (!c.shown) render_cell(w, &c, 0);
-        return;
-    }
+    if (!along) return;
     if (along != 't') {
         split_in_plane(w, &c, along == 'u', c.empty);
     } else {
@@ -382,7 +384,6 @@ void iterate_batch(worker *w, cell *c, int n) {
         }
         w->c.iterations++;
         along[i] = split_of(w, &c[i]);
-        if (!along[i] && !c[i].shown) render_cell(w, &c[i], 0); /* (a leaf at the level cap, as iterate) */
         cell *a = &kids[2 * i], *b = &kids[2 * i + 1];
         if (along[i] == 'u' || along[i] == 'v') {
             halve(&c[i], along[i] == 'u', a, b);

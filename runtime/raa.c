@@ -764,7 +764,7 @@ static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
             return ISF_CHOICE_BOTH;
         }
     }
-    isf_raa d; /* isf_raa_sub(&d, x, y), its cases inline */
+    isf_raa d; /* isf_raa_sub(&d, x, y), its cases inline (sub_rule, which calls it for operands with hulls, made the colonnade 8 % slower) */
     if (plain)
         sub_affine(&d, x, y);
     else if (!sub_lane(&d, x, y))

@@ -75,16 +75,24 @@ inline void require_same_evaluations(const Rendered& a, const Rendered& b) {
 // the same way (the queues never full).  (live_nodes is not compared: the specialisation a march starts
 // from depends on the order of the work, with batches as across threads, e.g. csg at 96 x 72 one cell
 // a call: 1070366 on one thread, 1062049 on two.)
-inline void require_same_work(const Rendered& a, const Rendered& b) {
+// The same tests of cells and rays, whatever was shaded: all of require_same_work but the point
+// evaluations and records (a snapshot makes its own: it renders the queued cells it is the first to show).
+inline void require_same_tests(const Rendered& a, const Rendered& b) {
     require_same_buffers(a, b);
-    require_same_evaluations(a, b);
+    CHECK(a.stats.iterations == b.stats.iterations);
+    CHECK(a.stats.raa_evals == b.stats.raa_evals);
+    CHECK(a.stats.value_evals == b.stats.value_evals);
     CHECK(a.stats.cells_pushed == b.stats.cells_pushed);
     CHECK(a.stats.cells_discarded == b.stats.cells_discarded);
     CHECK(a.stats.leaves == b.stats.leaves);
     CHECK(a.stats.march_steps == b.stats.march_steps);
-    CHECK(a.stats.records == b.stats.records);
     CHECK(a.stats.queue_dropped == 0);
     CHECK(b.stats.queue_dropped == 0);
+}
+inline void require_same_work(const Rendered& a, const Rendered& b) {
+    require_same_tests(a, b);
+    CHECK(a.stats.point_evals == b.stats.point_evals);
+    CHECK(a.stats.records == b.stats.records);
 }
 
 // A renderer for a compiled scene (the caller destroys it); view, method and options may be overridden.

@@ -208,16 +208,20 @@ ALWAYS_INLINE void set_image(isf_raa *z, double lo, double hi) { store_hull(z, l
 /* z->c, u, v, t are set; kk >= 0 is the private part plus explicit error terms; rel (in units of U)
  * is added over the magnitude of every coefficient.  The hull is left neutral: a rule with more to say
  * sets it after. */
-ALWAYS_INLINE void finish(isf_raa *z, double kk, double rel) {
-    double mag = fabs(z->c) + fabs(z->u) + fabs(z->v) + fabs(z->t) + kk;
-    z->k = up(kk + rel * U * mag);
-    set_neutral(z);
-    int bad = !(fabs(z->c) + rad(z) < INFINITY); /* (affine top) */
+/* z's affine part made affine top where bad, or where it overflowed (without a branch) */
+ALWAYS_INLINE void affine_top_unless_finite(isf_raa *z, int bad) {
+    bad |= !(fabs(z->c) + rad(z) < INFINITY);
     z->c = bad ? NAN : z->c;
     z->u = bad ? 0.0 : z->u;
     z->v = bad ? 0.0 : z->v;
     z->t = bad ? 0.0 : z->t;
     z->k = bad ? INFINITY : z->k;
+}
+ALWAYS_INLINE void finish(isf_raa *z, double kk, double rel) {
+    double mag = fabs(z->c) + fabs(z->u) + fabs(z->v) + fabs(z->t) + kk;
+    z->k = up(kk + rel * U * mag);
+    set_neutral(z);
+    affine_top_unless_finite(z, 0);
 }
 
 /* Hull images of the linear operations, from the operands' ranges; an end that is NaN (inf - inf)
@@ -634,19 +638,8 @@ ALWAYS_INLINE void minmax_blend(isf_raa *r, const isf_raa *x, const isf_raa *y, 
     double mag = fabs(pc) + fabs(qc) + e4 + fabs(pu) + fabs(qu) + fabs(pv) + fabs(qv) + fabs(pt) + fabs(qt) + kk;
     r->k = up(kk + 4 * U * mag);
     set_neutral(r);
-    int bad = !(fabs(r->c) + rad(r) < INFINITY); /* (affine top) */
-    r->c = bad ? NAN : r->c;
-    r->u = bad ? 0.0 : r->u;
-    r->v = bad ? 0.0 : r->v;
-    r->t = bad ? 0.0 : r->t;
-    r->k = bad ? INFINITY : r->k;
     /* (an unbounded d, x - y overflowing: nothing affine is known; the caller's hull is the range) */
-    int unbounded = !(a > -INFINITY && b < INFINITY);
-    r->c = unbounded ? NAN : r->c;
-    r->u = unbounded ? 0.0 : r->u;
-    r->v = unbounded ? 0.0 : r->v;
-    r->t = unbounded ? 0.0 : r->t;
-    r->k = unbounded ? INFINITY : r->k;
+    affine_top_unless_finite(r, !(a > -INFINITY && b < INFINITY));
 }
 
 /* The interval image of a straddling min (is_max = 0) or max of x and y, whose ranges are [lx, hx] and

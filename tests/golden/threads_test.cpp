@@ -123,13 +123,7 @@ TEST_CASE("threads: a step's iteration budget holds across threads, and each ste
         Rendered one = render(src, 120, 90, method, &o1);
         // the same work but for the snapshots' own: each rendered the queued cells it was the
         // first to show (a point evaluation and a record each), which one, without snapshots, never did
-        require_same_buffers(one, last);
-        CHECK(one.stats.iterations == last.stats.iterations);
-        CHECK(one.stats.raa_evals == last.stats.raa_evals);
-        CHECK(one.stats.value_evals == last.stats.value_evals);
-        CHECK(one.stats.cells_pushed == last.stats.cells_pushed);
-        CHECK(one.stats.leaves == last.stats.leaves);
-        CHECK(one.stats.march_steps == last.stats.march_steps);
+        require_same_tests(one, last);
         CHECK(last.stats.point_evals - one.stats.point_evals == last.stats.records - one.stats.records);
         if (method == ISF_METHOD_PROGRESSIVE) CHECK(last.stats.point_evals > one.stats.point_evals);
         else CHECK(last.stats.point_evals == one.stats.point_evals);
