@@ -340,6 +340,9 @@ TEST_CASE("Render statistics are consistent", "[golden][stats]") {
     isf_render_options o;
     isf_render_options_default(&o);
     o.variance_every = 1000;
+    // one refiner: with several, a curve sample is the largest of their tops at that moment, which
+    // depends on the schedule (the last one failed the fig. 5 check below once in CI, under load)
+    o.threads = 1;
     SceneRenderer sr(read_text(source_path("examples/sphere.isf")), 200, 150, ISF_METHOD_PROGRESSIVE, &o);
     Rendered im = sr.finish();
     const isf_stats& s = im.stats;
