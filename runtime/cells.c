@@ -247,24 +247,30 @@ uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t ind
     return 0;
 }
 
-/* A node for the t-split of c (its children's); c's own when the ancestry is full. */
-uint32_t tnode_split(worker *w, const cell *c) {
-    if (!w->tnodes || c->spec == PLAIN) return c->tnode;
+/* A new node under parent for the t-block (level, index) with a specialisation that holds over it and
+ * over the image rectangle of every cell that will carry the node; parent when the ancestry is full. */
+uint32_t tnode_push(worker *w, uint32_t parent, uint32_t level, uint64_t index, uint32_t spec) {
     if (w->ntnodes == w->tnodes_cap) {
-        if (w->tnodes_cap >= w->max_tnodes) return c->tnode;
+        if (w->tnodes_cap >= w->max_tnodes) return parent;
         size_t cap = w->tnodes_cap * 2;
         if (cap > w->max_tnodes) cap = w->max_tnodes;
         tnode *t = realloc(w->tnodes, cap * sizeof *t);
-        if (!t) return c->tnode;
+        if (!t) return parent;
         w->tnodes = t;
         w->tnodes_cap = cap;
     }
     tnode *t = &w->tnodes[w->ntnodes];
-    t->index = c->index;
-    t->level = c->level;
-    t->spec = c->spec;
-    t->parent = c->tnode;
+    t->index = index;
+    t->level = level;
+    t->spec = spec;
+    t->parent = parent;
     return (uint32_t)w->ntnodes++;
+}
+
+/* A node for the t-split of c (its children's); c's own when the ancestry is full. */
+uint32_t tnode_split(worker *w, const cell *c) {
+    if (!w->tnodes || c->spec == PLAIN) return c->tnode;
+    return tnode_push(w, c->tnode, c->level, c->index, c->spec);
 }
 
 

@@ -92,7 +92,17 @@ static void march_take(worker *w, march_state *m, int hit, const cell *t) {
         m->pass_valid[l] = 1, m->pass_index[l] = jj, m->pass_spec[l] = t->spec;
         if (jj + 1 == (1ull << l)) m->col = t->spec; /* a block that reaches t_far: its column's */
         if (l == m->k) {
-            if (w->tnodes) c->tnode = tnode_holding(w, c->tnode, m->k, jj);
+            if (w->tnodes) {
+                /* the blocks that passed on the way down, inside the deepest t-ancestor holding the cell
+                 * found: their specialisations hold over c's image rectangle, so over every cell inside
+                 * it behind which a later march or ray test goes */
+                uint32_t h = tnode_holding(w, c->tnode, m->k, jj);
+                int hl = h ? (int)w->tnodes[h].level : -1;
+                for (uint32_t n = (uint32_t)(hl + 1); n < m->k; n++)
+                    if (m->pass_valid[n] && m->pass_index[n] == jj >> (m->k - n) && m->pass_spec[n] != PLAIN)
+                        h = tnode_push(w, h, n, m->pass_index[n], m->pass_spec[n]);
+                c->tnode = h;
+            }
             c->index = jj;
             c->var = t->var;
             c->spec = t->spec;

@@ -305,6 +305,7 @@ void cell_took(cell *c, const box_test *b);
 static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
 uint32_t tnode_split(worker *w, const cell *c);
+uint32_t tnode_push(worker *w, uint32_t parent, uint32_t level, uint64_t index, uint32_t spec);
 /* The extents of eq. 9 (without the factors of 2), and the pixel footprint at the cell's depth. */
 static inline void cell_extents(const struct isf_renderer *r, const cell *c, double *wu, double *wv, double *wt,
                                 double *foot) {
