@@ -55,7 +55,7 @@ static void search_behind(worker *w, const cell *c, double u0, double v0, const 
         ls = &w->pend[w->npend++];
     }
     ls->c = *c;
-    root_begin(&ls->s, w->r, c->col, u0, v0, ROOT_LEAF, d, ta);
+    root_begin_leaf(&ls->s, w->r, c, u0, v0, d, ta);
     if (ls == &one) {
         first_roots_one(w, &one.s);
         leaf_found(w, &one);

@@ -30,11 +30,48 @@ void root_begin(root_search *s, const isf_renderer *r, uint32_t spec, double u, 
     s->tol_px = mode == ROOT_RAY ? r->opt.ray_tolerance : mode == ROOT_LEAF ? 1.0 / 16 : 0x1p-16;
     s->exact = mode == ROOT_EXACT;
     s->result = -1;
+    s->next = s->end = 0;
+    s->leaf = 0;
+    s->lk = 0, s->col = spec, s->tnode = 0;
+}
+
+/* The search from t_start (in c) on along the ray through (u, v), in c's pixel: first the rest of c,
+ * under c's specialisation, then block by block behind it, as a march goes (march.c): at each step
+ * the largest block of the t-tree that starts there, at most c's size, under the specialisation of
+ * c's deepest t-ancestor that holds it (which may be a block that an earlier march passed), else c's
+ * column's.  The first root lies near the leaf far more often than not, and the blocks there are
+ * tested under specialisations that prune more than the column's. */
+void root_begin_leaf(root_search *s, const isf_renderer *r, const cell *c, double u, double v, const double d[3],
+                     double t_start) {
+    double ta, tb;
+    cell_t(r, c->level, c->index, &ta, &tb);
+    root_begin(s, r, c->spec, u, v, ROOT_LEAF, d, t_start);
+    s->stack[0].b = tb;
+    if (!(t_start < tb)) s->sp = 0; /* (nothing of c left: the blocks behind it alone) */
+    s->leaf = 1;
+    s->lk = c->level;
+    s->next = c->index + 1;
+    s->end = 1ull << c->level;
+    s->col = c->col;
+    s->tnode = c->tnode;
 }
 
 /* The next interval of s to test, into *b; 0 when s is finished (s->result). */
-static int root_next(root_search *s, box_test *b) {
+static int root_next(const worker *w, root_search *s, box_test *b) {
     if (s->result >= 0) return 0;
+    if (s->sp == 0 && s->next < s->end) { /* a leaf's search: the next block behind it */
+        uint32_t l = s->lk;
+        uint64_t jj = s->next;
+        while (l > 0 && (jj & 1) == 0) {
+            jj >>= 1;
+            l--;
+        }
+        uint32_t anc = w->tnodes ? tnode_holding(w, s->tnode, l, jj) : 0;
+        cell_t(w->r, l, jj, &s->stack[0].a, &s->stack[0].b);
+        s->stack[0].spec = anc ? w->tnodes[anc].spec : s->col;
+        s->sp = 1;
+        s->next = (jj + 1) << (s->lk - l);
+    }
     if (s->sp == 0) {
         s->result = 0;
         return 0;
@@ -62,6 +99,21 @@ static void root_take(worker *w, root_search *s, const box_test *b) {
     if (tb - ta <= tol || last) {
         double fa = value_at(w, held, s->d, ta), fb = value_at(w, held, s->d, tb);
         int change = (fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb);
+        if (!change && s->leaf && !last && !isnan(fb)) {
+            /* A leaf's search: an interval that passes without a sign change most often lies just in
+             * front of the surface (its range is conservative; and a block of the search ends at the
+             * leaf's back, where the surface tends to lie just behind).  A sign change within one more
+             * interval's length behind it is taken for the root, under the column's specialisation,
+             * which holds there: the depth is then the root's (within that length where the interval
+             * held a grazing root), not the interval's middle. */
+            double tc = tb + (tb - ta), fc = tc <= r->t_far ? value_at(w, s->col, s->d, tc) : NAN;
+            if (!isnan(fc) && (fb < 0) != (fc < 0)) {
+                s->t = refine_root(w, s->col, s->d, tb, tc, fb, fc, 0x1p-50 * tc, 200);
+                s->var = b->var;
+                s->result = 1;
+                return;
+            }
+        }
         if (change || !s->exact || last) {
             s->t = change ? refine_root(w, held, s->d, ta, tb, fa, fb, 0x1p-50 * tb, 200) : mid;
             s->var = b->var;
@@ -82,7 +134,7 @@ static void root_take(worker *w, root_search *s, const box_test *b) {
 /* Runs the search s (begun) to its end, a test at a time. */
 void first_roots_one(worker *w, root_search *s) {
     box_test b;
-    while (root_next(s, &b)) {
+    while (root_next(w, s, &b)) {
         test_box(w, &b); /* (a ray's interval: axis 0, no band, no halves) */
         root_take(w, s, &b);
     }
@@ -107,7 +159,7 @@ void first_roots(worker *w, root_search *const *s, int n) {
     while (1) {
         int nb = 0;
         for (int i = 0; i < n; i++)
-            if (root_next(s[i], &b[nb])) who[nb++] = i;
+            if (root_next(w, s[i], &b[nb])) who[nb++] = i;
         if (!nb) break;
         test_boxes(w, b, nb);
         for (int q = 0; q < nb; q++) root_take(w, s[who[q]], &b[q]);

@@ -395,9 +395,16 @@ typedef struct root_search {
     int sp, exact, result; /* result: -1 while searching, then 1 (a root at t) or 0 */
     double u, v, d[3], tol_px, t;
     float var; /* with a root: the variance of its interval */
+    /* a leaf's search (root_begin_leaf): the blocks of the t-tree behind the leaf, at its level lk, from
+     * next to end, each under its own specialisation (its deepest t-ancestor's, else col) */
+    uint64_t next, end;
+    uint32_t lk, col, tnode;
+    int leaf;
 } root_search;
 void root_begin(root_search *s, const struct isf_renderer *r, uint32_t spec, double u, double v, int mode,
                 const double d[3], double t_start);
+void root_begin_leaf(root_search *s, const struct isf_renderer *r, const cell *c, double u, double v, const double d[3],
+                     double t_start);
 void first_roots(worker *w, root_search *const *s, int n); /* n <= RAY_BATCH searches side by side (test_boxes) */
 void first_roots_one(worker *w, root_search *s);    /* one search to its end, a test at a time */
 void cast_rays(worker *w, uint64_t p, int n);    /* pixels p .. p + n - 1 (n <= RAY_BATCH) */
