@@ -240,7 +240,7 @@ PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
 /* The deepest ancestor at or above node n whose block holds the block (level, index). */
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index) {
     while (n != UINT32_MAX) {
-        const tnode *t = &w->tnodes[n];
+        const tnode *t = tnode_at(w, n);
         if (t->level <= level && (index >> (level - t->level)) == t->index) return n;
         n = t->parent;
     }
@@ -250,16 +250,13 @@ uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t ind
 /* A new node under parent for the t-block (level, index) with a specialisation that holds over it and
  * over the image rectangle of every cell that will carry the node; parent when the ancestry is full. */
 uint32_t tnode_push(worker *w, uint32_t parent, uint32_t level, uint64_t index, uint32_t spec) {
-    if (w->ntnodes == w->tnodes_cap) {
-        if (w->tnodes_cap >= w->max_tnodes) return parent;
-        size_t cap = w->tnodes_cap * 2;
-        if (cap > w->max_tnodes) cap = w->max_tnodes;
-        tnode *t = realloc(w->tnodes, cap * sizeof *t);
-        if (!t) return parent;
-        w->tnodes = t;
-        w->tnodes_cap = cap;
+    if (w->ntnodes >= w->max_tnodes) return parent;
+    size_t ch = w->ntnodes >> TNODE_CHUNK_BITS;
+    if (ch == w->ntchunks) {
+        if (!(w->tchunks[ch] = malloc(TNODE_CHUNK * sizeof(tnode)))) return parent;
+        w->ntchunks++;
     }
-    tnode *t = &w->tnodes[w->ntnodes];
+    tnode *t = &w->tchunks[ch][w->ntnodes & (TNODE_CHUNK - 1)];
     t->index = index;
     t->level = level;
     t->spec = spec;
@@ -269,7 +266,7 @@ uint32_t tnode_push(worker *w, uint32_t parent, uint32_t level, uint64_t index, 
 
 /* A node for the t-split of c (its children's); c's own when the ancestry is full. */
 uint32_t tnode_split(worker *w, const cell *c) {
-    if (!w->tnodes || c->spec == PLAIN) return c->tnode;
+    if (!w->tchunks || c->spec == PLAIN) return c->tnode;
     return tnode_push(w, c->tnode, c->level, c->index, c->spec);
 }
 

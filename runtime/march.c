@@ -66,9 +66,9 @@ static int march_next(worker *w, march_state *m, cell *t) {
     /* behind c: its column's, or its deepest t-ancestor's that holds the block; refined inside each
      * block that passes */
     uint32_t spec = c->col;
-    uint32_t anc = w->tnodes ? tnode_holding(w, c->tnode, l, jj) : 0;
-    int anc_level = anc ? (int)w->tnodes[anc].level : -1;
-    if (anc) spec = w->tnodes[anc].spec;
+    uint32_t anc = w->tchunks ? tnode_holding(w, c->tnode, l, jj) : 0;
+    int anc_level = anc ? (int)tnode_at(w, anc)->level : -1;
+    if (anc) spec = tnode_at(w, anc)->spec;
     for (uint32_t n = l; n-- > 0 && (int)n > anc_level;)
         if (m->pass_valid[n] && m->pass_index[n] == jj >> (l - n)) {
             spec = m->pass_spec[n];
@@ -92,12 +92,12 @@ static void march_take(worker *w, march_state *m, int hit, const cell *t) {
         m->pass_valid[l] = 1, m->pass_index[l] = jj, m->pass_spec[l] = t->spec;
         if (jj + 1 == (1ull << l)) m->col = t->spec; /* a block that reaches t_far: its column's */
         if (l == m->k) {
-            if (w->tnodes) {
+            if (w->tchunks) {
                 /* the blocks that passed on the way down, inside the deepest t-ancestor holding the cell
                  * found: their specialisations hold over c's image rectangle, so over every cell inside
                  * it behind which a later march or ray test goes */
                 uint32_t h = tnode_holding(w, c->tnode, m->k, jj);
-                int hl = h ? (int)w->tnodes[h].level : -1;
+                int hl = h ? (int)tnode_at(w, h)->level : -1;
                 for (uint32_t n = (uint32_t)(hl + 1); n < m->k; n++)
                     if (m->pass_valid[n] && m->pass_index[n] == jj >> (m->k - n) && m->pass_spec[n] != PLAIN)
                         h = tnode_push(w, h, n, m->pass_index[n], m->pass_spec[n]);

@@ -143,6 +143,50 @@ void queue_free(worker *w) {
     for (qchunk *h = w->spare, *n; h; h = n) n = h->next, free(h);
 }
 
+/* What a steal has made again in thief's tables: victim's specialisations and t-ancestry nodes, each
+ * a direct-mapped cache (a miss makes the entry again: the same result). */
+typedef struct {
+    struct {
+        uint32_t from, to;
+    } spec[256], node[1024];
+} steal_maps;
+
+static uint32_t steal_spec(worker *thief, const worker *victim, steal_maps *m, uint32_t id) {
+    if (id == 0 || id == PLAIN) return id;
+    uint32_t slot = (id * 2654435761u) >> 24;
+    if (m->spec[slot].from != id) {
+        m->spec[slot].from = id;
+        m->spec[slot].to = isf_specs_intern(thief->specs, isf_specs_get(victim->specs, id)->choice);
+    }
+    return m->spec[slot].to;
+}
+
+/* Victim's node n and its ancestors as nodes of thief's (a chain holds at most one node a level);
+ * where thief's ancestry is full, the deepest ancestor made, as tnode_push gives. */
+static uint32_t steal_tnode(worker *thief, const worker *victim, steal_maps *m, uint32_t n) {
+    uint32_t path[MAX_LEVEL + 2];
+    int np = 0;
+    uint32_t to = 0;
+    while (n != 0 && n != UINT32_MAX) {
+        uint32_t slot = (n * 2654435761u) >> 22;
+        if (m->node[slot].from == n) {
+            to = m->node[slot].to;
+            break;
+        }
+        if (np == (int)(sizeof path / sizeof path[0])) break; /* (cannot be: levels increase down a chain) */
+        path[np++] = n;
+        n = tnode_at(victim, n)->parent;
+    }
+    while (np-- > 0) {
+        const tnode *t = tnode_at(victim, path[np]);
+        to = tnode_push(thief, to, t->level, t->index, steal_spec(thief, victim, m, t->spec));
+        uint32_t slot = (path[np] * 2654435761u) >> 22;
+        m->node[slot].from = path[np], m->node[slot].to = to;
+    }
+    return to;
+}
+
+
 /* Moves every second cell of victim's queue, in its order (a share of every priority: the top stays
  * with victim), or its only cell, into thief's.  Their specialisations are victim's: each is interned
  * again in thief's table (the root's when it is full); their t-ancestry starts again at the root.
@@ -171,28 +215,19 @@ size_t steal_from(worker *thief, worker *victim) {
     free(all);
     if (!taken) return 0;
     size_t moved = 0;
-    /* their specialisations, made again in thief's table (victim's entries never move, and these were
-     * made before victim queued the cells); a small cache, as many cells share one */
-    struct {
-        uint32_t from, to;
-    } memo[256];
-    memset(memo, 0xff, sizeof memo);
+    /* their specialisations and t-ancestries, made again in thief's tables (victim's entries and nodes
+     * never move, and these were made before victim queued the cells); small caches, as many cells
+     * share them */
+    steal_maps maps;
+    memset(&maps, 0xff, sizeof maps);
     for (size_t i = 0; i < k && thief->specs; i++) {
-        uint32_t *ids[2] = {&taken[i].spec, &taken[i].col};
-        for (int j = 0; j < 2; j++) {
-            uint32_t id = *ids[j], slot = (id * 2654435761u) >> 24;
-            if (id == 0 || id == PLAIN) continue;
-            if (memo[slot].from != id) {
-                memo[slot].from = id;
-                memo[slot].to = isf_specs_intern(thief->specs, isf_specs_get(victim->specs, id)->choice);
-            }
-            *ids[j] = memo[slot].to;
-        }
+        taken[i].spec = steal_spec(thief, victim, &maps, taken[i].spec);
+        taken[i].col = steal_spec(thief, victim, &maps, taken[i].col);
+        taken[i].tnode = steal_tnode(thief, victim, &maps, taken[i].tnode);
     }
     pthread_mutex_lock(&thief->mu);
     for (size_t i = 0; i < k; i++) {
         cell c = taken[i];
-        c.tnode = 0; /* (the t-ancestry is victim's: marching behind c starts from its col) */
         if (push_locked(thief, &c))
             moved++;
         else

@@ -66,9 +66,9 @@ static int root_next(const worker *w, root_search *s, box_test *b) {
             jj >>= 1;
             l--;
         }
-        uint32_t anc = w->tnodes ? tnode_holding(w, s->tnode, l, jj) : 0;
+        uint32_t anc = w->tchunks ? tnode_holding(w, s->tnode, l, jj) : 0;
         cell_t(w->r, l, jj, &s->stack[0].a, &s->stack[0].b);
-        s->stack[0].spec = anc ? w->tnodes[anc].spec : s->col;
+        s->stack[0].spec = anc ? tnode_at(w, anc)->spec : s->col;
         s->sp = 1;
         s->next = (jj + 1) << (s->lk - l);
     }

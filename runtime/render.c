@@ -404,7 +404,7 @@ int isf_renderer_step(isf_renderer *r, uint64_t max_iterations, double max_secon
         worker *w = &r->w[i];
         if (queue_top(w) > top) top = queue_top(w);
         queue_bytes += w->nchunks * sizeof(qchunk);
-        tnode_bytes += w->tnodes_cap * sizeof(tnode);
+        tnode_bytes += w->ntchunks * TNODE_CHUNK * sizeof(tnode);
         if (w->specs) {
             r->st.specs += isf_specs_count(w->specs);
             r->st.spec_bytes += isf_specs_bytes(w->specs);

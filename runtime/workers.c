@@ -40,13 +40,13 @@ int worker_init(isf_renderer *r, worker *w, int id) {
         w->specs = isf_specs_create(r->prune, bytes);
         w->decided = calloc(r->prune->nchoices, 1); /* ISF_CHOICE_BOTH */
         if (r->raa_batch_spec && !(w->dec_lanes = calloc((size_t)r->prune->nchoices * ISF_LANES, 1))) return -1;
-        w->tnodes_cap = 1024;
-        w->tnodes = malloc(w->tnodes_cap * sizeof *w->tnodes);
         w->max_tnodes = bytes / sizeof(tnode);
         if (w->max_tnodes < 1) w->max_tnodes = 1;
-        if (!w->specs || !w->decided || !w->tnodes) return -1;
-        w->tnodes[0] = (tnode){0, 0, 0, UINT32_MAX};
-        w->ntnodes = 1;
+        if (w->max_tnodes > UINT32_MAX - 1) w->max_tnodes = UINT32_MAX - 1;
+        w->tchunks = calloc((w->max_tnodes + TNODE_CHUNK - 1) / TNODE_CHUNK, sizeof *w->tchunks);
+        if (!w->specs || !w->decided || !w->tchunks) return -1;
+        tnode_push(w, UINT32_MAX, 0, 0, 0); /* node 0: the root's block, no ancestor */
+        if (w->ntnodes != 1) return -1;
     }
     return 0;
 }
@@ -57,7 +57,8 @@ void worker_free(worker *w) {
     free(w->decided);
     free(w->dec_lanes);
     free(w->pend);
-    free(w->tnodes);
+    for (size_t i = 0; i < w->ntchunks; i++) free(w->tchunks[i]);
+    free(w->tchunks);
     pthread_mutex_destroy(&w->mu);
 }
 

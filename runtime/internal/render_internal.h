@@ -98,6 +98,8 @@ typedef struct tnode {
 } tnode;
 
 #define PLAIN UINT32_MAX /* no specialisation: the plain kernels */
+#define TNODE_CHUNK_BITS 12
+#define TNODE_CHUNK ((size_t)1 << TNODE_CHUNK_BITS)
 
 typedef struct record {
     float rgb[3];
@@ -131,8 +133,10 @@ typedef struct worker {
     isf_specs *specs;  /* NULL: no pruning */
     uint8_t *decided;  /* the rAA kernel's decisions, ISF_CHOICE_BOTH between tests */
     uint8_t *dec_lanes; /* the batched kernel's: choice j of lane i at [j * ISF_LANES + i]; BOTH between calls */
-    tnode *tnodes;
-    size_t ntnodes, tnodes_cap, max_tnodes;
+    /* the t-ancestry's nodes, in chunks of TNODE_CHUNK that never move (a thief copies the chains of
+     * the cells it takes while their owner adds nodes); NULL: no pruning */
+    tnode **tchunks;
+    size_t ntnodes, max_tnodes, ntchunks;
     /* its block of record indices [rec_next, rec_end) (records.c), and of the step's iterations */
     uint32_t rec_next, rec_end;
     uint64_t iterations_left;
@@ -306,6 +310,9 @@ static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
 uint32_t tnode_split(worker *w, const cell *c);
 uint32_t tnode_push(worker *w, uint32_t parent, uint32_t level, uint64_t index, uint32_t spec);
+static inline const tnode *tnode_at(const worker *w, uint32_t n) {
+    return &w->tchunks[n >> TNODE_CHUNK_BITS][n & (TNODE_CHUNK - 1)];
+}
 /* The extents of eq. 9 (without the factors of 2), and the pixel footprint at the cell's depth. */
 static inline void cell_extents(const struct isf_renderer *r, const cell *c, double *wu, double *wv, double *wt,
                                 double *foot) {
