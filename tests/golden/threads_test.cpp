@@ -79,6 +79,10 @@ TEST_CASE("threads: the refiners share the work of a large render, to the same i
         // the others started with empty queues: all they refined, they took from refiner 0's
         CHECK(b.stats.steals > 0);
         CHECK(b.stats.cells_stolen >= b.stats.steals);
+        // a taken cell keeps its specialisations and its t-ancestry (made again in the thief's
+        // tables), so every test computes the nodes it computes on one thread (a cell that dropped
+        // its t-ancestry would march and test its rays under its column's specialisation)
+        if (prune) CHECK(a.stats.live_nodes == b.stats.live_nodes);
     }
 }
 
