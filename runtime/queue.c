@@ -186,11 +186,10 @@ static uint32_t steal_tnode(worker *thief, const worker *victim, steal_maps *m, 
     return to;
 }
 
-
 /* Moves every second cell of victim's queue, in its order (a share of every priority: the top stays
  * with victim), or its only cell, into thief's.  Their specialisations are victim's: each is interned
- * again in thief's table (the root's when it is full); their t-ancestry starts again at the root.
- * Returns the number moved. */
+ * again in thief's table (the root's when it is full), and their t-ancestry is copied into thief's
+ * (steal_tnode).  Returns the number moved. */
 size_t steal_from(worker *thief, worker *victim) {
     /* thief's room (its published size: only thief adds to its queue, others may only take from it) */
     size_t mine = atomic_load(&thief->queued);
