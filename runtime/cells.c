@@ -247,6 +247,15 @@ uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t ind
     return 0;
 }
 
+/* Behind a cell whose t-ancestry is the chain from tnode and whose column's specialisation is col: the
+ * specialisation that holds over the block (level, index), its deepest t-ancestor's that holds it, else
+ * col; *held_level is that ancestor's level, -1 for col. */
+uint32_t spec_behind(const worker *w, uint32_t tnode, uint32_t col, uint32_t level, uint64_t index, int *held_level) {
+    uint32_t anc = w->tchunks ? tnode_holding(w, tnode, level, index) : 0;
+    *held_level = anc ? (int)tnode_at(w, anc)->level : -1;
+    return anc ? tnode_at(w, anc)->spec : col;
+}
+
 /* A new node under parent for the t-block (level, index) with a specialisation that holds over it and
  * over the image rectangle of every cell that will carry the node; parent when the ancestry is full. */
 uint32_t tnode_push(worker *w, uint32_t parent, uint32_t level, uint64_t index, uint32_t spec) {

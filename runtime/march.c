@@ -54,21 +54,14 @@ static int march_next(worker *w, march_state *m, cell *t) {
             m->result = 2;
             return 0;
         }
-        m->l = m->k;
-        m->jj = m->j;
-        while (m->l > 0 && (m->jj & 1) == 0) {
-            m->jj >>= 1;
-            m->l--;
-        }
+        block_from(m->k, m->j, &m->l, &m->jj);
     }
     uint32_t l = m->l;
     uint64_t jj = m->jj;
     /* behind c: its column's, or its deepest t-ancestor's that holds the block; refined inside each
      * block that passes */
-    uint32_t spec = c->col;
-    uint32_t anc = w->tchunks ? tnode_holding(w, c->tnode, l, jj) : 0;
-    int anc_level = anc ? (int)tnode_at(w, anc)->level : -1;
-    if (anc) spec = tnode_at(w, anc)->spec;
+    int anc_level;
+    uint32_t spec = spec_behind(w, c->tnode, c->col, l, jj, &anc_level);
     for (uint32_t n = l; n-- > 0 && (int)n > anc_level;)
         if (m->pass_valid[n] && m->pass_index[n] == jj >> (l - n)) {
             spec = m->pass_spec[n];

@@ -30,8 +30,7 @@ void root_begin(root_search *s, const isf_renderer *r, uint32_t spec, double u, 
     s->tol_px = mode == ROOT_RAY ? r->opt.ray_tolerance : mode == ROOT_LEAF ? 1.0 / 16 : 0x1p-16;
     s->exact = mode == ROOT_EXACT;
     s->result = -1;
-    s->next = s->end = 0;
-    s->leaf = 0;
+    s->next = s->end = 0; /* (not a leaf's search) */
     s->lk = 0, s->col = spec, s->tnode = 0;
 }
 
@@ -48,7 +47,6 @@ void root_begin_leaf(root_search *s, const isf_renderer *r, const cell *c, doubl
     root_begin(s, r, c->spec, u, v, ROOT_LEAF, d, t_start);
     s->stack[0].b = tb;
     if (!(t_start < tb)) s->sp = 0; /* (nothing of c left: the blocks behind it alone) */
-    s->leaf = 1;
     s->lk = c->level;
     s->next = c->index + 1;
     s->end = 1ull << c->level;
@@ -60,15 +58,12 @@ void root_begin_leaf(root_search *s, const isf_renderer *r, const cell *c, doubl
 static int root_next(const worker *w, root_search *s, box_test *b) {
     if (s->result >= 0) return 0;
     if (s->sp == 0 && s->next < s->end) { /* a leaf's search: the next block behind it */
-        uint32_t l = s->lk;
-        uint64_t jj = s->next;
-        while (l > 0 && (jj & 1) == 0) {
-            jj >>= 1;
-            l--;
-        }
-        uint32_t anc = w->tchunks ? tnode_holding(w, s->tnode, l, jj) : 0;
+        uint32_t l;
+        uint64_t jj;
+        int held_level;
+        block_from(s->lk, s->next, &l, &jj);
         cell_t(w->r, l, jj, &s->stack[0].a, &s->stack[0].b);
-        s->stack[0].spec = anc ? tnode_at(w, anc)->spec : s->col;
+        s->stack[0].spec = spec_behind(w, s->tnode, s->col, l, jj, &held_level);
         s->sp = 1;
         s->next = (jj + 1) << (s->lk - l);
     }
@@ -99,7 +94,7 @@ static void root_take(worker *w, root_search *s, const box_test *b) {
     if (tb - ta <= tol || last) {
         double fa = value_at(w, held, s->d, ta), fb = value_at(w, held, s->d, tb);
         int change = (fa < 0) != (fb < 0) && !isnan(fa) && !isnan(fb);
-        if (!change && s->leaf && !last && !isnan(fb)) {
+        if (!change && s->end && !last && !isnan(fb)) {
             /* A leaf's search: an interval that passes without a sign change most often lies just in
              * front of the surface (its range is conservative; and a block of the search ends at the
              * leaf's back, where the surface tends to lie just behind).  A sign change within one more

@@ -71,12 +71,10 @@ inline void require_same_evaluations(const Rendered& a, const Rendered& b) {
     CHECK(a.stats.value_evals == b.stats.value_evals);
 }
 
-// The same work: the same buffers and evaluations, and cells pushed, discarded, marched and records made
-// the same way (the queues never full).  (live_nodes is not compared: the specialisation a march starts
-// from depends on the order of the work, with batches as across threads, e.g. csg at 96 x 72 one cell
-// a call: 1070366 on one thread, 1062049 on two.)
 // The same tests of cells and rays, whatever was shaded: all of require_same_work but the point
 // evaluations and records (a snapshot makes its own: it renders the queued cells it is the first to show).
+// (live_nodes is not compared here: it differs where a specialisation table or t-ancestry fills up, which
+// depends on the order of the work; threads_test checks it where they do not.)
 inline void require_same_tests(const Rendered& a, const Rendered& b) {
     require_same_buffers(a, b);
     CHECK(a.stats.iterations == b.stats.iterations);
@@ -89,6 +87,8 @@ inline void require_same_tests(const Rendered& a, const Rendered& b) {
     CHECK(a.stats.queue_dropped == 0);
     CHECK(b.stats.queue_dropped == 0);
 }
+// The same work: the same buffers and evaluations, and cells pushed, discarded, marched and records made
+// the same way (the queues never full).
 inline void require_same_work(const Rendered& a, const Rendered& b) {
     require_same_tests(a, b);
     CHECK(a.stats.point_evals == b.stats.point_evals);

@@ -308,6 +308,16 @@ void box_of_cell(const struct isf_renderer *r, const cell *c, box_test *b);
 void cell_took(cell *c, const box_test *b);
 static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
+uint32_t spec_behind(const worker *w, uint32_t tnode, uint32_t col, uint32_t level, uint64_t index, int *held_level);
+/* The largest block of the t-tree that starts at block j of level k (at most that block's level):
+ * where a march, or a leaf's ray test, goes on from j. */
+static inline void block_from(uint32_t k, uint64_t j, uint32_t *level, uint64_t *index) {
+    while (k > 0 && (j & 1) == 0) {
+        j >>= 1;
+        k--;
+    }
+    *level = k, *index = j;
+}
 uint32_t tnode_split(worker *w, const cell *c);
 uint32_t tnode_push(worker *w, uint32_t parent, uint32_t level, uint64_t index, uint32_t spec);
 static inline const tnode *tnode_at(const worker *w, uint32_t n) {
@@ -402,11 +412,10 @@ typedef struct root_search {
     int sp, exact, result; /* result: -1 while searching, then 1 (a root at t) or 0 */
     double u, v, d[3], tol_px, t;
     float var; /* with a root: the variance of its interval */
-    /* a leaf's search (root_begin_leaf): the blocks of the t-tree behind the leaf, at its level lk, from
-     * next to end, each under its own specialisation (its deepest t-ancestor's, else col) */
+    /* a leaf's search (root_begin_leaf; end > 0): the blocks of the t-tree behind the leaf, at its level
+     * lk, from next to end, each under its own specialisation (its deepest t-ancestor's, else col) */
     uint64_t next, end;
     uint32_t lk, col, tnode;
-    int leaf;
 } root_search;
 void root_begin(root_search *s, const struct isf_renderer *r, uint32_t spec, double u, double v, int mode,
                 const double d[3], double t_start);
