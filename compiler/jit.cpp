@@ -18,6 +18,10 @@
 #include <chrono>
 #include <map>
 #include <mutex>
+#include <optional>
+#include <thread>
+#include <vector>
+#include <atomic>
 
 namespace isf {
 
@@ -29,12 +33,43 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 struct Jit::Impl {
     std::unique_ptr<llvm::orc::LLJIT> jit;
-    std::unique_ptr<llvm::TargetMachine> tm;      // optimising backend
-    std::unique_ptr<llvm::TargetMachine> tm_fast; // non-optimising backend, for big kernels
+    std::optional<llvm::orc::JITTargetMachineBuilder> jtmb; // makes the target machines of compile threads
+    // A target machine pair per compile thread (a TargetMachine is not shared between threads while
+    // it emits code); [0] also serves emit_llvm and cpu().
+    struct Machines {
+        std::unique_ptr<llvm::TargetMachine> tm;      // optimising backend
+        std::unique_ptr<llvm::TargetMachine> tm_fast; // non-optimising backend, for big kernels
+    };
+    std::vector<Machines> machines;
     std::mutex mu;
     uint64_t next = 1;
     std::map<uint64_t, llvm::orc::ResourceTrackerSP> trackers;
+
+    // machines[i], made when first needed (under mu).
+    Machines* machine(size_t i, std::string& err);
 };
+
+namespace {
+llvm::Expected<std::unique_ptr<llvm::TargetMachine>> make_tm(llvm::orc::JITTargetMachineBuilder jtmb,
+                                                              llvm::CodeGenOptLevel level) {
+    jtmb.setCodeGenOptLevel(level);
+    return jtmb.createTargetMachine();
+}
+} // namespace
+
+Jit::Impl::Machines* Jit::Impl::machine(size_t i, std::string& err) {
+    while (machines.size() <= i) {
+        auto tm_fast = make_tm(*jtmb, llvm::CodeGenOptLevel::None);
+        auto tm = make_tm(*jtmb, llvm::CodeGenOptLevel::Default);
+        if (!tm || !tm_fast) {
+            err = "cannot create a target machine: " + llvm::toString(tm ? tm_fast.takeError() : tm.takeError());
+            if (!tm_fast) llvm::consumeError(tm_fast.takeError()); // (both failed: the second's too)
+            return nullptr;
+        }
+        machines.push_back({std::move(*tm), std::move(*tm_fast)});
+    }
+    return &machines[i];
+}
 
 Jit::Jit() : impl_(std::make_unique<Impl>()) {}
 Jit::~Jit() = default;
@@ -54,14 +89,7 @@ std::unique_ptr<Jit> Jit::create(std::string& err, Cpu cpu) {
         jtmb->setCPU(jtmb->getTargetTriple().getArch() == llvm::Triple::x86_64 ? "x86-64" : "generic");
         jtmb->setFeatures("");
     }
-    jtmb->setCodeGenOptLevel(llvm::CodeGenOptLevel::None);
-    auto tm_fast = jtmb->createTargetMachine();
     jtmb->setCodeGenOptLevel(llvm::CodeGenOptLevel::Default);
-    auto tm = jtmb->createTargetMachine();
-    if (!tm || !tm_fast) {
-        err = "cannot create a target machine: " + llvm::toString(tm ? tm_fast.takeError() : tm.takeError());
-        return nullptr;
-    }
     auto jit = llvm::orc::LLJITBuilder().setJITTargetMachineBuilder(*jtmb).create();
     if (!jit) {
         err = "cannot create the JIT: " + llvm::toString(jit.takeError());
@@ -107,12 +135,54 @@ std::unique_ptr<Jit> Jit::create(std::string& err, Cpu cpu) {
     }
     std::unique_ptr<Jit> j(new Jit());
     j->impl_->jit = std::move(*jit);
-    j->impl_->tm = std::move(*tm);
-    j->impl_->tm_fast = std::move(*tm_fast);
+    j->impl_->jtmb = std::move(*jtmb);
+    if (!j->impl_->machine(0, err)) return nullptr;
     return j;
 }
 
-std::string Jit::cpu() const { return impl_->tm->getTargetCPU().str(); }
+std::string Jit::cpu() const { return impl_->machines[0].tm->getTargetCPU().str(); }
+
+namespace {
+// A module of its own: some kernels of the graph, built, optimised and compiled to an object file on a
+// compile thread (each in its own LLVMContext).
+struct Unit {
+    KernelNames names;
+    const PruneTable* prune = nullptr;
+    int spec_loop = -1;
+    bool fast = false; // the non-optimising backend
+    int level = 2;     // the IR optimiser's
+    // results
+    bool ok = false;
+    std::string err;
+    llvm::SmallVector<char, 0> obj;
+    double build_ms = 0, optimize_ms = 0, codegen_ms = 0;
+};
+
+// KernelNames naming no kernel (the default names cleared).
+KernelNames no_kernels() {
+    KernelNames n;
+    n.point.clear(), n.raa.clear(), n.value.clear();
+    return n;
+}
+
+void run_unit(Unit& u, const Graph& g, llvm::TargetMachine& tm, llvm::TargetMachine& tm_fast,
+              const llvm::DataLayout& dl, const std::string& triple) {
+    auto t0 = std::chrono::steady_clock::now();
+    llvm::LLVMContext ctx;
+    auto m = build_kernels(ctx, g, u.names, u.err, u.prune, u.spec_loop);
+    if (!m) return;
+    m->setDataLayout(dl);
+    m->setTargetTriple(triple);
+    u.build_ms = ms_since(t0);
+    auto t1 = std::chrono::steady_clock::now();
+    optimize_module(*m, tm, u.level);
+    u.optimize_ms = ms_since(t1);
+    auto t2 = std::chrono::steady_clock::now();
+    if (!emit_object(*m, u.fast ? tm_fast : tm, u.obj, u.err)) return;
+    u.codegen_ms = ms_since(t2);
+    u.ok = true;
+}
+} // namespace
 
 bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* timings, const JitOptions& opt) {
     std::lock_guard<std::mutex> lock(impl_->mu);
@@ -132,54 +202,73 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
             if (!names.raa_batch.empty()) names.raa_batch_spec = "isf_kernel_raa_batch_spec_" + std::to_string(id);
         }
     }
-    // Three modules: the plain kernels; the specialised point and value kernels; the specialised rAA
-    // kernels, whose time is in their rules, not their own code, and whose branches make the optimiser
-    // and the backend slow: not optimised (codegen.hpp, kFastCodegenSpecNodes).
-    auto ctx = std::make_unique<llvm::LLVMContext>();
-    KernelNames plain = names, spec_pv, spec_raa;
-    plain.point_spec.clear(), plain.raa_spec.clear(), plain.value_spec.clear(), plain.raa_batch_spec.clear();
-    spec_pv.point.clear(), spec_pv.raa.clear(), spec_pv.value.clear(), spec_pv.raa_batch.clear();
-    spec_raa = spec_pv;
-    spec_pv.point_spec = names.point_spec, spec_pv.value_spec = names.value_spec;
-    spec_raa.raa_spec = names.raa_spec, spec_raa.raa_batch_spec = names.raa_batch_spec;
-    auto m = build_kernels(*ctx, g, plain, err);
-    if (!m) return false;
-    std::unique_ptr<llvm::Module> mpv, mraa;
-    if (prune) {
-        mpv = build_kernels(*ctx, g, spec_pv, err, prune.get(), opt.spec_loop);
-        if (!mpv) return false;
-        mraa = build_kernels(*ctx, g, spec_raa, err, prune.get());
-        if (!mraa) return false;
-    }
-    if (timings) timings->build_ms = ms_since(t0);
-    auto& jd = impl_->jit->getMainJITDylib();
-    auto rt = jd.createResourceTracker();
-    double opt_ms = 0, codegen_ms = 0;
-    auto add = [&](llvm::Module& mod, bool fast, int level) {
-        mod.setDataLayout(impl_->jit->getDataLayout());
-        mod.setTargetTriple(impl_->tm->getTargetTriple().str());
-        auto t1 = std::chrono::steady_clock::now();
-        optimize_module(mod, *impl_->tm, level);
-        opt_ms += ms_since(t1);
-        auto t2 = std::chrono::steady_clock::now();
-        llvm::SmallVector<char, 0> obj;
-        if (!emit_object(mod, fast ? *impl_->tm_fast : *impl_->tm, obj, err)) return false;
-        auto buf = std::make_unique<llvm::SmallVectorMemoryBuffer>(std::move(obj), mod.getName().str() + ".o", false);
-        if (auto e = impl_->jit->addObjectFile(rt, std::move(buf))) {
-            err = "JIT: " + llvm::toString(std::move(e));
+    // A module per kernel, compiled side by side on up to opt.threads threads: the plain kernels; the
+    // specialised point and value kernels; the specialised rAA kernels, whose time is in their rules,
+    // not their own code, and whose branches make the optimiser and the backend slow: not optimised
+    // (codegen.hpp, kFastCodegenSpecNodes).  Each module's code is the same whatever the thread count.
+    std::vector<Unit> units;
+    auto unit = [&](auto set, const PruneTable* pt, bool fast, int level) {
+        Unit u;
+        u.names = no_kernels();
+        set(u.names);
+        u.prune = pt;
+        u.spec_loop = opt.spec_loop;
+        u.fast = fast;
+        u.level = level;
+        units.push_back(std::move(u));
+    };
+    bool plain_fast = g.size() > kFastCodegenNodes, spec_fast = g.size() > kFastCodegenSpecNodes;
+    int spec_level = spec_fast ? std::min(opt.opt_level, 1) : opt.opt_level;
+    // (the longest first: the point kernels, with their gradients)
+    unit([&](KernelNames& n) { n.point = names.point; }, nullptr, plain_fast, opt.opt_level);
+    if (prune) unit([&](KernelNames& n) { n.point_spec = names.point_spec; }, prune.get(), spec_fast, spec_level);
+    unit([&](KernelNames& n) { n.value = names.value; }, nullptr, plain_fast, opt.opt_level);
+    if (prune) unit([&](KernelNames& n) { n.value_spec = names.value_spec; }, prune.get(), spec_fast, spec_level);
+    unit([&](KernelNames& n) { n.raa = names.raa; }, nullptr, plain_fast, opt.opt_level);
+    if (!names.raa_batch.empty()) unit([&](KernelNames& n) { n.raa_batch = names.raa_batch; }, nullptr, plain_fast, opt.opt_level);
+    if (prune) unit([&](KernelNames& n) { n.raa_spec = names.raa_spec; }, prune.get(), true, 0);
+    if (prune && !names.raa_batch_spec.empty())
+        unit([&](KernelNames& n) { n.raa_batch_spec = names.raa_batch_spec; }, prune.get(), true, 0);
+
+    size_t nthreads = opt.threads > 0 ? size_t(opt.threads) : std::max(1u, std::thread::hardware_concurrency());
+    nthreads = std::min(nthreads, units.size());
+    for (size_t i = 0; i < nthreads; i++)
+        if (!impl_->machine(i, err)) return false;
+    const llvm::DataLayout dl = impl_->jit->getDataLayout();
+    const std::string triple = impl_->machines[0].tm->getTargetTriple().str();
+    std::atomic<size_t> take{0};
+    auto work = [&](size_t slot) {
+        auto& mc = impl_->machines[slot];
+        for (size_t i; (i = take.fetch_add(1)) < units.size();) run_unit(units[i], g, *mc.tm, *mc.tm_fast, dl, triple);
+    };
+    std::vector<std::thread> pool;
+    for (size_t i = 1; i < nthreads; i++) pool.emplace_back(work, i);
+    work(0);
+    for (auto& t : pool) t.join();
+    double build_ms = 0, opt_ms = 0, codegen_ms = 0;
+    for (const Unit& u : units) {
+        if (!u.ok) {
+            err = u.err;
             return false;
         }
-        codegen_ms += ms_since(t2);
-        return true;
-    };
-    bool spec_fast = g.size() > kFastCodegenSpecNodes;
-    bool ok = add(*m, g.size() > kFastCodegenNodes, opt.opt_level) &&
-              (!mpv || add(*mpv, spec_fast, spec_fast ? std::min(opt.opt_level, 1) : opt.opt_level)) &&
-              (!mraa || add(*mraa, true, 0));
-    if (timings) timings->optimize_ms = opt_ms, timings->codegen_ms = codegen_ms;
-    if (!ok) {
-        if (auto e = rt->remove()) llvm::consumeError(std::move(e));
-        return false;
+        build_ms += u.build_ms, opt_ms += u.optimize_ms, codegen_ms += u.codegen_ms;
+    }
+    auto& jd = impl_->jit->getMainJITDylib();
+    auto rt = jd.createResourceTracker();
+    auto tl = std::chrono::steady_clock::now();
+    for (Unit& u : units) {
+        auto buf = std::make_unique<llvm::SmallVectorMemoryBuffer>(std::move(u.obj), "isf_kernels.o", false);
+        if (auto e = impl_->jit->addObjectFile(rt, std::move(buf))) {
+            err = "JIT: " + llvm::toString(std::move(e));
+            if (auto e2 = rt->remove()) llvm::consumeError(std::move(e2));
+            return false;
+        }
+    }
+    codegen_ms += ms_since(tl);
+    if (timings) {
+        timings->build_ms = build_ms, timings->optimize_ms = opt_ms, timings->codegen_ms = codegen_ms;
+        timings->threads = int(nthreads);
+        timings->wall_ms = ms_since(t0);
     }
     auto p = impl_->jit->lookup(names.point);
     if (!p) {
@@ -254,8 +343,8 @@ bool Jit::emit_llvm(const Graph& g, std::string& ir, std::string& err, const Jit
     auto m = build_kernels(ctx, g, names, err, &prune);
     if (!m) return false;
     m->setDataLayout(impl_->jit->getDataLayout());
-    m->setTargetTriple(impl_->tm->getTargetTriple().str());
-    optimize_module(*m, *impl_->tm, opt.opt_level);
+    m->setTargetTriple(impl_->machines[0].tm->getTargetTriple().str());
+    optimize_module(*m, *impl_->machines[0].tm, opt.opt_level);
     llvm::raw_string_ostream os(ir);
     m->print(os, nullptr);
     return true;

@@ -10,10 +10,14 @@
 
 namespace isf {
 
+// The kernels are built and compiled a module each, side by side on JitOptions::threads threads: the
+// phases' times are summed over the modules (the time spent on all threads), wall_ms is the compile's.
 struct JitTimings {
     double build_ms = 0;    // IR construction
     double optimize_ms = 0; // the new pass manager
     double codegen_ms = 0;  // machine code and linking in the JIT
+    double wall_ms = 0;     // the whole of Jit::compile
+    int threads = 1;        // the threads it ran on
 };
 
 struct PruneTable;
@@ -50,6 +54,8 @@ struct JitOptions {
     int opt_level = 2; // 0..3 for the IR optimiser
     bool prune = true; // also the specialised kernels, where the graph has choices
     int spec_loop = -1; // the specialised point and value kernels' form (build_kernels): for tests
+    int threads = 0;    // the threads that compile the kernels' modules side by side (0: every core);
+                        // the code is the same for any count
 };
 
 class Jit {

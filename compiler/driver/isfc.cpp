@@ -11,6 +11,8 @@
 #include "interp.hpp"
 #include "jit.hpp"
 
+#include "isf/render.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -54,7 +56,9 @@ commands:
                                     params, scene), to link with libisf_runtime alone (no LLVM at run
                                     time); NAME defaults to the file's base name; --cpu generic (the
                                     default) runs on any x86-64, host uses this machine's CPU
-  check FILE.isf [--timings]        check a file and compile both kernels (exit 0, or 1 with diagnostics)
+  check FILE.isf [--timings] [--threads N]
+                                    check a file and compile its kernels (exit 0, or 1 with diagnostics);
+                                    the kernels compile on N threads (default: every core)
   emit-ir FILE.isf [--after-each]   print the optimised expression graph (or the graph after every pass)
   emit-llvm FILE.isf [-O N]         print the optimised LLVM IR of the point and rAA kernels
   eval FILE.isf X Y Z [--radius R] [--param NAME=VALUE]...
@@ -116,8 +120,11 @@ exit status: 0 success, 1 errors in the input (or a failed write), 2 a wrong com
 )";
 
 int cmd_check(const Args& a) {
-    a.only({"--timings"});
+    a.only({"--timings", "--threads"});
     if (a.positional.size() > 1) usage_error("'check' takes one FILE");
+    uint64_t threads = a.count("--threads", 0, ISF_MAX_THREADS);
+    if (a.has("--threads") && threads == 0)
+        usage_error("'--threads' is 1 to " + std::to_string(ISF_MAX_THREADS) + " (without it: one a core)");
     auto t0 = std::chrono::steady_clock::now();
     auto r = front(a);
     if (!r) return 1;
@@ -129,7 +136,9 @@ int cmd_check(const Args& a) {
     }
     Kernels k;
     JitTimings jt;
-    if (!jit->compile(r->graph, k, err, &jt)) {
+    JitOptions jo;
+    jo.threads = int(threads);
+    if (!jit->compile(r->graph, k, err, &jt, jo)) {
         std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
         return 1;
     }
@@ -143,7 +152,9 @@ int cmd_check(const Args& a) {
         std::printf("  passes    %8.3f ms\n", t.passes_ms);
         std::printf("  ir build  %8.3f ms\n", jt.build_ms);
         std::printf("  optimise  %8.3f ms   (LLVM O2, %s)\n", jt.optimize_ms, jit->cpu().c_str());
-        std::printf("  jit       %8.3f ms   (codegen and link of both kernels)\n", jt.codegen_ms);
+        std::printf("  jit       %8.3f ms   (codegen and link of the kernels)\n", jt.codegen_ms);
+        std::printf("  compile   %8.3f ms   (the three above, a module per kernel on %d thread%s)\n", jt.wall_ms,
+                    jt.threads, jt.threads == 1 ? "" : "s");
         std::printf("  total     %8.3f ms\n", total);
     }
     return 0;

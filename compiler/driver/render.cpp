@@ -264,7 +264,9 @@ int cmd_render(const Args& a) {
     std::string err;
     auto jit = Jit::create(err);
     Kernels k;
-    if (!jit || !jit->compile(fr->graph, k, err)) {
+    JitOptions jo;
+    jo.threads = int(threads); // (0: every core, as the render)
+    if (!jit || !jit->compile(fr->graph, k, err, nullptr, jo)) {
         std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
         return 1;
     }
