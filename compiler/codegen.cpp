@@ -233,8 +233,10 @@ class PointGen {
     std::vector<llvm::Value*> dslot_, bslot_; // per slot number: the double and the boolean alloca
     uint32_t cur_seg_ = 0;
 
+    llvm::Value* spec_arg_ = nullptr;   // the loop form: the specialisation (pick_choice)
     void build_segments(const PruneTable& pt, llvm::Value* spec, llvm::Value* p, llvm::Value* params) {
         pt_ = &pt;
+        spec_arg_ = spec;
         choice_ = b_.CreateLoad(b_.getPtrTy(), b_.CreateStructGEP(spec_type(b_), spec, 0), "choice");
         size_t n = g_.size();
         find_last_uses();
@@ -309,7 +311,12 @@ class PointGen {
         int j = pt_->choice_of[i];
         if (j < 0) return;
         const isf_choice& ch = pt_->choices[j];
-        llvm::Value* st = b_.CreateLoad(b_.getInt8Ty(), b_.CreateConstGEP1_32(b_.getInt8Ty(), choice_, j));
+        // (The loop form reads spec->choice again in the segment, volatile: the address of every choice
+        // byte is loop-invariant, and LICM hoisted them all into the loop's preheader, where the backend
+        // that does not optimise spilled each to the stack on every call, 338 of them on the colonnade:
+        // most of a call's time under a leaf's specialisation.)
+        llvm::Value* base = spec_arg_ ? b_.CreateLoad(b_.getPtrTy(), b_.CreateStructGEP(spec_type(b_), spec_arg_, 0), true) : choice_;
+        llvm::Value* st = b_.CreateLoad(b_.getInt8Ty(), b_.CreateConstGEP1_32(b_.getInt8Ty(), base, j));
         llvm::Value* is_l = b_.CreateICmpEQ(st, b_.getInt8(ISF_CHOICE_LEFT));
         llvm::Value* is_r = b_.CreateICmpEQ(st, b_.getInt8(ISF_CHOICE_RIGHT));
         auto pick = [&](llvm::Value* l, llvm::Value* r, llvm::Value* full) {
