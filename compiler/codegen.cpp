@@ -22,6 +22,7 @@
 #include <llvm/IR/LegacyPassManager.h>
 #include <llvm/IR/Verifier.h>
 #include <llvm/Passes/PassBuilder.h>
+#include <llvm/Transforms/InstCombine/InstCombine.h>
 #include <llvm/Support/MemoryBuffer.h>
 #include <llvm/Support/raw_ostream.h>
 
@@ -1016,6 +1017,14 @@ void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level) {
                                  : level == 1 ? llvm::OptimizationLevel::O1
                                  : level == 2 ? llvm::OptimizationLevel::O2
                                               : llvm::OptimizationLevel::O3;
+    if (level == kOptCombineOnly) {
+        llvm::FunctionPassManager fpm;
+        fpm.addPass(llvm::InstCombinePass());
+        llvm::ModulePassManager mpm;
+        mpm.addPass(llvm::createModuleToFunctionPassAdaptor(std::move(fpm)));
+        mpm.run(m, mam);
+        return;
+    }
     llvm::ModulePassManager mpm = level <= 0 ? pb.buildO0DefaultPipeline(ol) : pb.buildPerModuleDefaultPipeline(ol);
     mpm.run(m, mam);
 }

@@ -38,8 +38,15 @@ struct PruneTable;
 std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph& g, const KernelNames& names,
                                             std::string& err, const PruneTable* prune = nullptr, int spec_loop = -1);
 
-// Optimises the module for tm (the new pass manager, O2 by default).
+// Optimises the module for tm (the new pass manager, O2 by default; 0: the O0 pipeline; or
+// kOptCombineOnly: instcombine alone).
 void optimize_module(llvm::Module& m, llvm::TargetMachine& tm, int level = 2);
+// The loop form of the specialised point and value kernels (graphs of more than kFastCodegenSpecNodes
+// nodes, compiled by the backend that does not optimise) gets instcombine alone: on the colonnade it
+// compiles in 0.9 s of CPU against 1.25 s with the O1 pipeline, and its kernels are faster too (under a
+// leaf's specialisation: point 400 against 440 ns, value 265 against 295 ns; jit_bench), since O1's loop
+// passes hoist the segments' invariants into the loop's preheader, where the backend spills them.
+constexpr int kOptCombineOnly = -1;
 
 // The backend's time grows faster than linearly with the size of a kernel's one basic block (measured:
 // 6800 nodes, 1.9 s at the default level against 0.15 s without optimisation), while on small kernels

@@ -218,7 +218,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         units.push_back(std::move(u));
     };
     bool plain_fast = g.size() > kFastCodegenNodes, spec_fast = g.size() > kFastCodegenSpecNodes;
-    int spec_level = spec_fast ? std::min(opt.opt_level, 1) : opt.opt_level;
+    int spec_level = spec_fast ? (opt.opt_level > 0 ? kOptCombineOnly : 0) : opt.opt_level;
     // (the longest first: the point kernels, with their gradients)
     unit([&](KernelNames& n) { n.point = names.point; }, nullptr, plain_fast, opt.opt_level);
     if (prune) unit([&](KernelNames& n) { n.point_spec = names.point_spec; }, prune.get(), spec_fast, spec_level);
