@@ -15,13 +15,14 @@
 #include <llvm/Support/TargetSelect.h>
 #include <llvm/Support/raw_ostream.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <thread>
 #include <vector>
-#include <atomic>
 
 namespace isf {
 
@@ -151,6 +152,8 @@ struct Unit {
     int spec_loop = -1;
     bool fast = false; // the non-optimising backend
     int level = 2;     // the IR optimiser's
+    double weight = 1; // its compile time, roughly, relative to the plain value kernel's
+    int thread = 0;    // the compile thread pack gave it to (its grouping only)
     // results
     bool ok = false;
     std::string err;
@@ -163,6 +166,40 @@ KernelNames no_kernels() {
     KernelNames n;
     n.point.clear(), n.raa.clear(), n.value.clear();
     return n;
+}
+
+// The kernels of b added to a's (each unit names its own).
+void add_names(KernelNames& a, const KernelNames& b) {
+    for (auto [x, y] : {std::pair{&a.point, &b.point}, {&a.raa, &b.raa}, {&a.value, &b.value}, {&a.point_spec, &b.point_spec},
+                        {&a.raa_spec, &b.raa_spec}, {&a.value_spec, &b.value_spec}, {&a.raa_batch, &b.raa_batch},
+                        {&a.raa_batch_spec, &b.raa_batch_spec}})
+        if (!y->empty()) *x = *y;
+}
+
+// The kernels shared out among nthreads compile threads, a thread's kernels of the same settings in
+// one module: the largest first, each to the thread with the least work so far (by the weights: a
+// module has a fixed cost of a few ms, so a kernel a module would cost small graphs more than the
+// threads save).  The grouping depends on nthreads alone, never on timing; each kernel's code is the
+// same in any grouping.
+std::vector<Unit> pack(std::vector<Unit> kernels, size_t nthreads) {
+    std::stable_sort(kernels.begin(), kernels.end(), [](const Unit& a, const Unit& b) { return a.weight > b.weight; });
+    std::vector<double> load(nthreads, 0);
+    std::vector<Unit> modules;
+    for (Unit& k : kernels) {
+        int t = int(std::min_element(load.begin(), load.end()) - load.begin());
+        load[size_t(t)] += k.weight;
+        auto same = std::find_if(modules.begin(), modules.end(), [&](const Unit& m) {
+            return m.thread == t && m.prune == k.prune && m.fast == k.fast && m.level == k.level;
+        });
+        if (same != modules.end()) {
+            add_names(same->names, k.names);
+            same->weight += k.weight;
+        } else {
+            k.thread = t;
+            modules.push_back(std::move(k));
+        }
+    }
+    return modules;
 }
 
 void run_unit(Unit& u, const Graph& g, llvm::TargetMachine& tm, llvm::TargetMachine& tm_fast,
@@ -202,12 +239,13 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
             if (!names.raa_batch.empty()) names.raa_batch_spec = "isf_kernel_raa_batch_spec_" + std::to_string(id);
         }
     }
-    // A module per kernel, compiled side by side on up to opt.threads threads: the plain kernels; the
-    // specialised point and value kernels; the specialised rAA kernels, whose time is in their rules,
-    // not their own code, and whose branches make the optimiser and the backend slow: not optimised
-    // (codegen.hpp, kFastCodegenSpecNodes).  Each module's code is the same whatever the thread count.
-    std::vector<Unit> units;
-    auto unit = [&](auto set, const PruneTable* pt, bool fast, int level) {
+    // The kernels compiled side by side on up to opt.threads threads, in modules of their own (pack):
+    // the plain kernels; the specialised point and value kernels; the specialised rAA kernels, whose
+    // time is in their rules, not their own code, and whose branches make the optimiser and the
+    // backend slow: not optimised (codegen.hpp, kFastCodegenSpecNodes).  Each kernel's code is the
+    // same whatever the thread count.
+    std::vector<Unit> kernels;
+    auto kernel = [&](auto set, const PruneTable* pt, bool fast, int level, double weight) {
         Unit u;
         u.names = no_kernels();
         set(u.names);
@@ -215,27 +253,33 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         u.spec_loop = opt.spec_loop;
         u.fast = fast;
         u.level = level;
-        units.push_back(std::move(u));
+        u.weight = weight;
+        kernels.push_back(std::move(u));
     };
     bool plain_fast = g.size() > kFastCodegenNodes, spec_fast = g.size() > kFastCodegenSpecNodes;
     int spec_level = spec_fast ? (opt.opt_level > 0 ? kOptCombineOnly : 0) : opt.opt_level;
-    // (the longest first: the point kernels, with their gradients)
-    unit([&](KernelNames& n) { n.point = names.point; }, nullptr, plain_fast, opt.opt_level);
-    if (prune) unit([&](KernelNames& n) { n.point_spec = names.point_spec; }, prune.get(), spec_fast, spec_level);
-    unit([&](KernelNames& n) { n.value = names.value; }, nullptr, plain_fast, opt.opt_level);
-    if (prune) unit([&](KernelNames& n) { n.value_spec = names.value_spec; }, prune.get(), spec_fast, spec_level);
-    unit([&](KernelNames& n) { n.raa = names.raa; }, nullptr, plain_fast, opt.opt_level);
-    if (!names.raa_batch.empty()) unit([&](KernelNames& n) { n.raa_batch = names.raa_batch; }, nullptr, plain_fast, opt.opt_level);
-    if (prune) unit([&](KernelNames& n) { n.raa_spec = names.raa_spec; }, prune.get(), true, 0);
-    if (prune && !names.raa_batch_spec.empty())
-        unit([&](KernelNames& n) { n.raa_batch_spec = names.raa_batch_spec; }, prune.get(), true, 0);
-
+    // (weights: the compile times measured on the colonnade and csg, relative to the plain value kernel's)
+    kernel([&](KernelNames& n) { n.point = names.point; }, nullptr, plain_fast, opt.opt_level, 2.5);
+    kernel([&](KernelNames& n) { n.value = names.value; }, nullptr, plain_fast, opt.opt_level, 1);
+    kernel([&](KernelNames& n) { n.raa = names.raa; }, nullptr, plain_fast, opt.opt_level, 1);
+    if (!names.raa_batch.empty())
+        kernel([&](KernelNames& n) { n.raa_batch = names.raa_batch; }, nullptr, plain_fast, opt.opt_level, 1.2);
+    if (prune) {
+        kernel([&](KernelNames& n) { n.point_spec = names.point_spec; }, prune.get(), spec_fast, spec_level, 3);
+        kernel([&](KernelNames& n) { n.value_spec = names.value_spec; }, prune.get(), spec_fast, spec_level, 1.5);
+        kernel([&](KernelNames& n) { n.raa_spec = names.raa_spec; }, prune.get(), true, 0, 0.5);
+        if (!names.raa_batch_spec.empty())
+            kernel([&](KernelNames& n) { n.raa_batch_spec = names.raa_batch_spec; }, prune.get(), true, 0, 1);
+    }
     size_t nthreads = opt.threads > 0 ? size_t(opt.threads) : std::max(1u, std::thread::hardware_concurrency());
-    nthreads = std::min(nthreads, units.size());
+    nthreads = std::min(nthreads, kernels.size());
+    std::vector<Unit> units = pack(std::move(kernels), nthreads);
     for (size_t i = 0; i < nthreads; i++)
         if (!impl_->machine(i, err)) return false;
     const llvm::DataLayout dl = impl_->jit->getDataLayout();
     const std::string triple = impl_->machines[0].tm->getTargetTriple().str();
+    // (the modules taken in turn, the largest first: the weights are rough)
+    std::stable_sort(units.begin(), units.end(), [](const Unit& a, const Unit& b) { return a.weight > b.weight; });
     std::atomic<size_t> take{0};
     auto work = [&](size_t slot) {
         auto& mc = impl_->machines[slot];
