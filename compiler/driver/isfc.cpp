@@ -153,7 +153,7 @@ int cmd_check(const Args& a) {
         std::printf("  ir build  %8.3f ms\n", jt.build_ms);
         std::printf("  optimise  %8.3f ms   (LLVM O2, %s)\n", jt.optimize_ms, jit->cpu().c_str());
         std::printf("  jit       %8.3f ms   (codegen and link of the kernels)\n", jt.codegen_ms);
-        std::printf("  compile   %8.3f ms   (the three above, a module per kernel on %d thread%s)\n", jt.wall_ms,
+        std::printf("  compile   %8.3f ms   (the three above, on %d compile thread%s)\n", jt.wall_ms,
                     jt.threads, jt.threads == 1 ? "" : "s");
         std::printf("  total     %8.3f ms\n", total);
     }

@@ -81,6 +81,22 @@ TEST_CASE("isfc check", "[cli]") {
     CHECK(count_lines_starting(t.out, "  ") >= 7);
     CHECK(has(t.out, " ms"));
 
+    // the kernels compile on N threads: one, or several (the wall time's line says how many)
+    Run t1 = isfc({"check", "--timings", "--threads", "1", kSphere});
+    CHECK(t1.status == 0);
+    CHECK(count_lines_starting(t1.out, "  compile ") == 1);
+    CHECK(has(t1.out, "on 1 compile thread)"));
+    Run t3 = isfc({"check", "--timings", "--threads", "3", kSphere});
+    CHECK(t3.status == 0);
+    CHECK(has(t3.out, "on 3 compile threads)"));
+    for (const char* n : {"0", "65", "-1", "two"}) {
+        INFO(n);
+        Run b = isfc({"check", "--threads", n, kSphere});
+        CHECK(b.status == 2);
+        CHECK(has(b.err, "'--threads'"));
+        CHECK(b.out.empty());
+    }
+
     std::string bad = write_file("bad.isf", "let radius = 1;\nsurface = length(p) - radus;\n");
     Run e = isfc({"check", bad});
     CHECK(e.status == 1);
