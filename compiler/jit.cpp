@@ -21,6 +21,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -286,7 +287,13 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         for (size_t i; (i = take.fetch_add(1)) < units.size();) run_unit(units[i], g, *mc.tm, *mc.tm_fast, dl, triple);
     };
     std::vector<std::thread> pool;
-    for (size_t i = 1; i < nthreads; i++) pool.emplace_back(work, i);
+    for (size_t i = 1; i < nthreads; i++) {
+        try {
+            pool.emplace_back(work, i);
+        } catch (const std::system_error&) { // (no thread to be had: the others take its modules)
+            break;
+        }
+    }
     work(0);
     for (auto& t : pool) t.join();
     double build_ms = 0, opt_ms = 0, codegen_ms = 0;
@@ -311,7 +318,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     codegen_ms += ms_since(tl);
     if (timings) {
         timings->build_ms = build_ms, timings->optimize_ms = opt_ms, timings->codegen_ms = codegen_ms;
-        timings->threads = int(nthreads);
+        timings->threads = int(pool.size() + 1);
         timings->wall_ms = ms_since(t0);
     }
     auto p = impl_->jit->lookup(names.point);
