@@ -63,6 +63,12 @@ inline bool same_double(double a, double b) {
     return std::memcmp(&a, &b, sizeof a) == 0;
 }
 
+// The same rAA value: its seven doubles (affine part and hull) bit for bit, NaN as NaN.
+inline bool same_raa_bits(const isf_raa& a, const isf_raa& b) {
+    return same_double(a.c, b.c) && same_double(a.u, b.u) && same_double(a.v, b.v) && same_double(a.t, b.t) &&
+           same_double(a.k, b.k) && same_double(a.lo, b.lo) && same_double(a.hi, b.hi);
+}
+
 inline std::string read_text(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error("cannot read " + path);

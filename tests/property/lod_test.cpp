@@ -21,10 +21,6 @@ double kind_mean(int kind) {
     return kind == ISF_FRACTAL_TURBULENCE ? ISF_PERLIN_MEAN_ABS : kind == ISF_FRACTAL_RIDGED ? ISF_PERLIN_MEAN_RIDGED : 0.0;
 }
 
-bool same_raa(const isf_raa& a, const isf_raa& b) {
-    return same_double(a.c, b.c) && same_double(a.u, b.u) && same_double(a.v, b.v) && same_double(a.t, b.t) &&
-           same_double(a.k, b.k) && same_double(a.lo, b.lo) && same_double(a.hi, b.hi);
-}
 
 } // namespace
 
@@ -67,7 +63,7 @@ TEST_CASE("Level of detail: without a cut, the exact sums' doubles", "[property]
         if (round % 3 == 0) isf_raa_const(&f, 0.0);
         isf_raa_fractal(&a, &cell[0], &cell[1], &cell[2], kind, octaves, lac, gain, 3);
         isf_raa_fractal_lod(&b, &cell[0], &cell[1], &cell[2], &f, kind, octaves, lac, gain, 3);
-        REQUIRE(same_raa(a, b));
+        REQUIRE(same_raa_bits(a, b));
         checked++;
     }
     CHECK(checked == 3000);

@@ -23,13 +23,6 @@ using namespace isf::test;
 
 namespace {
 
-bool same_raa(const isf_raa& a, const isf_raa& b) {
-    const double* x = &a.c;
-    const double* y = &b.c;
-    for (int i = 0; i < 7; i++)
-        if (!same_double(x[i], y[i])) return false;
-    return true;
-}
 
 // A random affine value: shared symbols u, v, t, a private part, and sometimes a narrower hull.
 isf_raa random_value(Rng& rng) {
@@ -73,9 +66,9 @@ TEST_CASE("min, max and select decide only where every value agrees", "[property
             isf_raa w;
             if (is_max) isf_raa_max(&w, &x, &y);
             else isf_raa_min(&w, &x, &y);
-            REQUIRE(same_raa(z, w));
+            REQUIRE(same_raa_bits(z, w));
             if (c == ISF_CHOICE_BOTH) continue;
-            REQUIRE(same_raa(z, c == ISF_CHOICE_LEFT ? x : y));
+            REQUIRE(same_raa_bits(z, c == ISF_CHOICE_LEFT ? x : y));
             for (int s = 0; s < 32; s++) {
                 double e[3] = {uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1)};
                 if (s < 8)
@@ -102,9 +95,9 @@ TEST_CASE("min, max and select decide only where every value agrees", "[property
     isf_raa_const(&t, 1.0);
     isf_raa_const(&f, 0.0);
     CHECK(isf_raa_select_choice(&z, &t, &a, &b) == ISF_CHOICE_LEFT);
-    CHECK(same_raa(z, a));
+    CHECK(same_raa_bits(z, a));
     CHECK(isf_raa_select_choice(&z, &f, &a, &b) == ISF_CHOICE_RIGHT);
-    CHECK(same_raa(z, b));
+    CHECK(same_raa_bits(z, b));
     isf_raa u;
     isf_raa_make(&u, 0.5, 0.5, 0, 0, 0); // [0, 1]: undecided
     CHECK(isf_raa_select_choice(&z, &u, &a, &b) == ISF_CHOICE_BOTH);
@@ -148,7 +141,7 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                 int n = k.raa_spec(cell, params.data(), isf_specs_get(specs.get(), 0), decided.data(), &spec);
                 cells++;
                 INFO("graph:\n" << print_graph(g));
-                REQUIRE(same_raa(plain, spec));
+                REQUIRE(same_raa_bits(plain, spec));
                 uint32_t id = n ? isf_specs_refine(specs.get(), 0, decided.data()) : 0;
                 for (uint8_t d : decided) REQUIRE(d == ISF_CHOICE_BOTH); // (refine clears it)
                 if (n) decided_cells++;
@@ -257,7 +250,7 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                         std::fill(d1.begin(), d1.end(), uint8_t(ISF_CHOICE_BOTH));
                         n1 += k.raa_spec(lanes[size_t(l)].data(), params.data(), ls, d1.data(), &want);
                         isf_raa_lane_get(&out, l, &got);
-                        REQUIRE(same_raa(want, got));
+                        REQUIRE(same_raa_bits(want, got));
                         REQUIRE(same_double(want.lo, got.lo));
                         REQUIRE(same_double(want.hi, got.hi));
                         int any = 0;

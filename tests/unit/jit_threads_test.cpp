@@ -19,14 +19,6 @@ using namespace isf::test;
 
 namespace {
 
-bool same_raa(const isf_raa& a, const isf_raa& b) {
-    const double* x = &a.c;
-    const double* y = &b.c;
-    for (int i = 0; i < 7; i++)
-        if (!same_double(x[i], y[i])) return false;
-    return true;
-}
-
 Kernels compiled(const Graph& g, Jit::Cpu cpu, int threads, JitTimings* t = nullptr) {
     JitOptions jo;
     jo.threads = threads;
@@ -82,7 +74,7 @@ TEST_CASE("JIT: kernels compiled on 1 and 4 threads compute the same doubles", "
                 isf_raa ra, rb;
                 a.raa(cell, params.data(), &ra);
                 b.raa(cell, params.data(), &rb);
-                REQUIRE(same_raa(ra, rb));
+                REQUIRE(same_raa_bits(ra, rb));
                 if (a.raa_batch) {
                     isf_raa_lanes xyz[3], la, lb;
                     int n = 1 + i % ISF_LANES;
@@ -97,7 +89,7 @@ TEST_CASE("JIT: kernels compiled on 1 and 4 threads compute the same doubles", "
                         isf_raa x, y;
                         isf_raa_lane_get(&la, l, &x);
                         isf_raa_lane_get(&lb, l, &y);
-                        REQUIRE(same_raa(x, y));
+                        REQUIRE(same_raa_bits(x, y));
                     }
                 }
                 if (a.prune) {
@@ -109,7 +101,7 @@ TEST_CASE("JIT: kernels compiled on 1 and 4 threads compute the same doubles", "
                     int na = a.raa_spec(cell, params.data(), root, da.data(), &ra);
                     int nb = b.raa_spec(cell, params.data(), root, db.data(), &rb);
                     REQUIRE(na == nb);
-                    REQUIRE(same_raa(ra, rb));
+                    REQUIRE(same_raa_bits(ra, rb));
                     REQUIRE(da == db);
                     std::fill(da.begin(), da.end(), uint8_t(ISF_CHOICE_BOTH));
                     std::fill(db.begin(), db.end(), uint8_t(ISF_CHOICE_BOTH));

@@ -37,10 +37,6 @@ std::vector<double> footprints(const Graph& g, const double p[3], const double l
     return out;
 }
 
-bool same_raa(const isf_raa& a, const isf_raa& b) {
-    return same_double(a.c, b.c) && same_double(a.u, b.u) && same_double(a.v, b.v) && same_double(a.t, b.t) &&
-           same_double(a.k, b.k) && same_double(a.lo, b.lo) && same_double(a.hi, b.hi);
-}
 
 } // namespace
 
@@ -142,8 +138,8 @@ TEST_CASE("Level of detail: the JIT's kernels and the interpreter agree, both CP
                     isf_raa one, lane, ref = interp.raa(cells[size_t(i)].data(), params.data());
                     k.raa(cells[size_t(i)].data(), params.data(), &one);
                     isf_raa_lane_get(&z, i, &lane);
-                    REQUIRE(same_raa(one, lane));
-                    REQUIRE(same_raa(one, ref));
+                    REQUIRE(same_raa_bits(one, lane));
+                    REQUIRE(same_raa_bits(one, ref));
                 }
                 // the point's value lies in the range of a cell around it
                 isf_raa c[3];
