@@ -10,8 +10,9 @@
 
 namespace isf {
 
-// The kernels are built and compiled a module each, side by side on JitOptions::threads threads: the
-// phases' times are summed over the modules (the time spent on all threads), wall_ms is the compile's.
+// The kernels are built and compiled side by side on JitOptions::threads threads, in modules packed per
+// thread: the phases' times are summed over the modules (the time spent on all threads), wall_ms is
+// the compile's.
 struct JitTimings {
     double build_ms = 0;    // IR construction
     double optimize_ms = 0; // the new pass manager
