@@ -179,7 +179,7 @@ class PointGen {
     std::vector<std::array<llvm::Value*, 3>> ngrad_; // a noise node's gradient with respect to its arguments
     uint32_t node_index_ = 0;
     const PruneTable* pt_ = nullptr;     // specialised kernel: the graph's choices
-    llvm::Value* choice_ = nullptr;      // spec->choice
+    llvm::Value* choice_ = nullptr;      // spec->choice (the straight-line form)
     llvm::Value* live_ = nullptr;        // spec->live (the straight-line form)
 
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
@@ -237,8 +237,7 @@ class PointGen {
     llvm::Value* spec_arg_ = nullptr;   // the loop form: the specialisation (pick_choice)
     void build_segments(const PruneTable& pt, llvm::Value* spec, llvm::Value* p, llvm::Value* params) {
         pt_ = &pt;
-        spec_arg_ = spec;
-        choice_ = b_.CreateLoad(b_.getPtrTy(), b_.CreateStructGEP(spec_type(b_), spec, 0), "choice");
+        spec_arg_ = spec; // (choice_ stays null: pick_choice loads spec->choice in each segment)
         size_t n = g_.size();
         find_last_uses();
         size_t nslots = slot_plan(g_, &plan_);

@@ -154,7 +154,6 @@ struct Unit {
     bool fast = false; // the non-optimising backend
     int level = 2;     // the IR optimiser's
     double weight = 1; // its compile time, roughly, relative to the plain value kernel's
-    int thread = 0;    // the compile thread pack gave it to (its grouping only)
     // results
     bool ok = false;
     std::string err;
@@ -162,19 +161,23 @@ struct Unit {
     double build_ms = 0, optimize_ms = 0, codegen_ms = 0;
 };
 
+// Every kernel's name in KernelNames.
+constexpr std::string KernelNames::*kKernelFields[] = {&KernelNames::point,      &KernelNames::raa,
+                                                       &KernelNames::value,      &KernelNames::point_spec,
+                                                       &KernelNames::raa_spec,   &KernelNames::value_spec,
+                                                       &KernelNames::raa_batch,  &KernelNames::raa_batch_spec};
+
 // KernelNames naming no kernel (the default names cleared).
 KernelNames no_kernels() {
     KernelNames n;
-    n.point.clear(), n.raa.clear(), n.value.clear();
+    for (auto f : kKernelFields) (n.*f).clear();
     return n;
 }
 
 // The kernels of b added to a's (each unit names its own).
 void add_names(KernelNames& a, const KernelNames& b) {
-    for (auto [x, y] : {std::pair{&a.point, &b.point}, {&a.raa, &b.raa}, {&a.value, &b.value}, {&a.point_spec, &b.point_spec},
-                        {&a.raa_spec, &b.raa_spec}, {&a.value_spec, &b.value_spec}, {&a.raa_batch, &b.raa_batch},
-                        {&a.raa_batch_spec, &b.raa_batch_spec}})
-        if (!y->empty()) *x = *y;
+    for (auto f : kKernelFields)
+        if (!(b.*f).empty()) a.*f = b.*f;
 }
 
 // The kernels shared out among nthreads compile threads, a thread's kernels of the same settings in
@@ -186,17 +189,19 @@ std::vector<Unit> pack(std::vector<Unit> kernels, size_t nthreads) {
     std::stable_sort(kernels.begin(), kernels.end(), [](const Unit& a, const Unit& b) { return a.weight > b.weight; });
     std::vector<double> load(nthreads, 0);
     std::vector<Unit> modules;
+    std::vector<size_t> owner; // per module, the thread it was packed for
     for (Unit& k : kernels) {
-        int t = int(std::min_element(load.begin(), load.end()) - load.begin());
-        load[size_t(t)] += k.weight;
-        auto same = std::find_if(modules.begin(), modules.end(), [&](const Unit& m) {
-            return m.thread == t && m.prune == k.prune && m.fast == k.fast && m.level == k.level;
-        });
-        if (same != modules.end()) {
-            add_names(same->names, k.names);
-            same->weight += k.weight;
+        size_t t = size_t(std::min_element(load.begin(), load.end()) - load.begin());
+        load[t] += k.weight;
+        size_t m = 0;
+        while (m < modules.size() && !(owner[m] == t && modules[m].prune == k.prune && modules[m].fast == k.fast &&
+                                       modules[m].level == k.level))
+            m++;
+        if (m < modules.size()) {
+            add_names(modules[m].names, k.names);
+            modules[m].weight += k.weight;
         } else {
-            k.thread = t;
+            owner.push_back(t);
             modules.push_back(std::move(k));
         }
     }
@@ -246,10 +251,11 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     // backend slow: not optimised (codegen.hpp, kFastCodegenSpecNodes).  Each kernel's code is the
     // same whatever the thread count.
     std::vector<Unit> kernels;
-    auto kernel = [&](auto set, const PruneTable* pt, bool fast, int level, double weight) {
+    auto kernel = [&](std::string KernelNames::*field, const PruneTable* pt, bool fast, int level, double weight) {
+        if ((names.*field).empty()) return; // (not made for this graph)
         Unit u;
         u.names = no_kernels();
-        set(u.names);
+        u.names.*field = names.*field;
         u.prune = pt;
         u.spec_loop = opt.spec_loop;
         u.fast = fast;
@@ -260,18 +266,14 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     bool plain_fast = g.size() > kFastCodegenNodes, spec_fast = g.size() > kFastCodegenSpecNodes;
     int spec_level = spec_fast ? (opt.opt_level > 0 ? kOptCombineOnly : 0) : opt.opt_level;
     // (weights: the compile times measured on the colonnade and csg, relative to the plain value kernel's)
-    kernel([&](KernelNames& n) { n.point = names.point; }, nullptr, plain_fast, opt.opt_level, 2.5);
-    kernel([&](KernelNames& n) { n.value = names.value; }, nullptr, plain_fast, opt.opt_level, 1);
-    kernel([&](KernelNames& n) { n.raa = names.raa; }, nullptr, plain_fast, opt.opt_level, 1);
-    if (!names.raa_batch.empty())
-        kernel([&](KernelNames& n) { n.raa_batch = names.raa_batch; }, nullptr, plain_fast, opt.opt_level, 1.2);
-    if (prune) {
-        kernel([&](KernelNames& n) { n.point_spec = names.point_spec; }, prune.get(), spec_fast, spec_level, 3);
-        kernel([&](KernelNames& n) { n.value_spec = names.value_spec; }, prune.get(), spec_fast, spec_level, 1.5);
-        kernel([&](KernelNames& n) { n.raa_spec = names.raa_spec; }, prune.get(), true, 0, 0.5);
-        if (!names.raa_batch_spec.empty())
-            kernel([&](KernelNames& n) { n.raa_batch_spec = names.raa_batch_spec; }, prune.get(), true, 0, 1);
-    }
+    kernel(&KernelNames::point, nullptr, plain_fast, opt.opt_level, 2.5);
+    kernel(&KernelNames::value, nullptr, plain_fast, opt.opt_level, 1);
+    kernel(&KernelNames::raa, nullptr, plain_fast, opt.opt_level, 1);
+    kernel(&KernelNames::raa_batch, nullptr, plain_fast, opt.opt_level, 1.2);
+    kernel(&KernelNames::point_spec, prune.get(), spec_fast, spec_level, 3);
+    kernel(&KernelNames::value_spec, prune.get(), spec_fast, spec_level, 1.5);
+    kernel(&KernelNames::raa_spec, prune.get(), true, 0, 0.5);
+    kernel(&KernelNames::raa_batch_spec, prune.get(), true, 0, 1);
     size_t nthreads = opt.threads > 0 ? size_t(opt.threads) : std::max(1u, std::thread::hardware_concurrency());
     nthreads = std::min(nthreads, kernels.size());
     std::vector<Unit> units = pack(std::move(kernels), nthreads);

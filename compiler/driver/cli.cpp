@@ -2,6 +2,8 @@
 
 #include "lang/vm.hpp"
 
+#include "isf/render.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -101,6 +103,13 @@ uint64_t Args::count(const std::string& name, uint64_t def, uint64_t max) const 
     uint64_t v;
     if (!parse_uint(s, max, v)) usage_error("'" + name + "' needs a whole number from 0 to " + std::to_string(max) + ", not '" + s + "'");
     return v;
+}
+
+int Args::threads() const {
+    uint64_t n = count("--threads", 0, ISF_MAX_THREADS);
+    if (has("--threads") && n == 0)
+        usage_error("'--threads' is 1 to " + std::to_string(ISF_MAX_THREADS) + " (without it: one a core)");
+    return int(n);
 }
 
 Args parse_args(int argc, char** argv) {

@@ -35,6 +35,8 @@ struct Args {
     void only(std::initializer_list<const char*> allowed) const;
     double number(const std::string& name, double def, double lo, double hi) const;
     uint64_t count(const std::string& name, uint64_t def, uint64_t max) const;
+    // --threads N: 1 to ISF_MAX_THREADS, or 0 (one a core) without it; a usage error otherwise.
+    int threads() const;
 };
 
 Args parse_args(int argc, char** argv);

@@ -11,8 +11,6 @@
 #include "interp.hpp"
 #include "jit.hpp"
 
-#include "isf/render.h"
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -122,9 +120,7 @@ exit status: 0 success, 1 errors in the input (or a failed write), 2 a wrong com
 int cmd_check(const Args& a) {
     a.only({"--timings", "--threads"});
     if (a.positional.size() > 1) usage_error("'check' takes one FILE");
-    uint64_t threads = a.count("--threads", 0, ISF_MAX_THREADS);
-    if (a.has("--threads") && threads == 0)
-        usage_error("'--threads' is 1 to " + std::to_string(ISF_MAX_THREADS) + " (without it: one a core)");
+    int threads = a.threads();
     auto t0 = std::chrono::steady_clock::now();
     auto r = front(a);
     if (!r) return 1;
@@ -137,7 +133,7 @@ int cmd_check(const Args& a) {
     Kernels k;
     JitTimings jt;
     JitOptions jo;
-    jo.threads = int(threads);
+    jo.threads = threads;
     if (!jit->compile(r->graph, k, err, &jt, jo)) {
         std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
         return 1;

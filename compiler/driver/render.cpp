@@ -154,9 +154,7 @@ int cmd_render(const Args& a) {
     if (method != "progressive" && method != "raycast" && method != "reference")
         usage_error("'--method' is progressive, raycast or reference, not '" + method + "'");
     uint64_t samples = a.count("--samples", 1, ISF_MAX_SAMPLES);
-    uint64_t threads = a.count("--threads", 0, ISF_MAX_THREADS);
-    if (a.has("--threads") && threads == 0)
-        usage_error("'--threads' is 1 to " + std::to_string(ISF_MAX_THREADS) + " (without it: one a core)");
+    int threads = a.threads();
     if (a.has("--samples") && (samples == 0 || method != "reference"))
         usage_error(samples == 0 ? "'--samples' needs 1 to " + std::to_string(ISF_MAX_SAMPLES) + " samples per pixel side"
                                  : "'--samples' is for '--method reference'");
@@ -265,7 +263,7 @@ int cmd_render(const Args& a) {
     auto jit = Jit::create(err);
     Kernels k;
     JitOptions jo;
-    jo.threads = int(threads); // (0: every core, as the render)
+    jo.threads = threads; // (0: every core, as the render)
     if (!jit || !jit->compile(fr->graph, k, err, nullptr, jo)) {
         std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
         return 1;
@@ -296,7 +294,7 @@ int cmd_render(const Args& a) {
     ro.lod = lod;
     ro.no_batch = a.has("--no-batch");
     ro.no_band_leaves = a.has("--no-band-leaves");
-    ro.threads = int(threads);
+    ro.threads = threads;
     if (a.has("--max-queue-mb")) ro.max_queue = UINT64_MAX; // the bytes alone bound it
     // through the C API, as an embedding program renders (scene_render.hpp)
     isf_renderer* r = api_renderer(k, fr->graph, params, scene_c(fr->scene, int(width), int(height)), &ro, err);
