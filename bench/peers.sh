@@ -1,5 +1,5 @@
-# Shared by the benchmark scripts that time isf beside Fidget (bench/threads/run.sh, bench/batch/run.sh);
-# sourced, with $fidget (fidget-cli) and $tmp (a scratch folder) set by the caller.
+# Shared by the benchmark scripts (bench/threads/run.sh, bench/batch/run.sh time isf beside Fidget;
+# bench/compile_threads/run.sh uses median); sourced, with $fidget (fidget-cli) and $tmp (a scratch folder) set by the callers of fidget_ms.
 # median V...: the median of the numbers; secs STATS.json: the render's "seconds" (JIT apart); view
 # MODEL: Fidget's view flags for the model (../shared/models/README.md); fidget_ms MODEL THREADS:
 # Fidget's mean ms per frame at 800 x 600 (`render3d --mode shaded -e jit -N 5`).

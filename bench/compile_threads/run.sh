@@ -13,7 +13,8 @@ import subprocess, sys, time
 t = time.perf_counter()
 subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)
 print(time.perf_counter() - t)" "$@"; }
-median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
+# shellcheck source=bench/peers.sh
+. "$(dirname "${BASH_SOURCE[0]}")/../peers.sh" # (median)
 printf '| file | old s | new, 1 thread s | new, every core s | new 1 thread / old | new every core / old |\n'
 printf '|---|---:|---:|---:|---:|---:|\n'
 for f in "$@"; do
