@@ -49,10 +49,11 @@ inline std::string compile_errors(const std::string& source, const std::string& 
     return r->ok ? std::string() : r->messages();
 }
 
-inline Kernels kernels(const Graph& g, Jit::Cpu cpu = Jit::Cpu::Host, const JitOptions& opt = {}) {
+inline Kernels kernels(const Graph& g, Jit::Cpu cpu = Jit::Cpu::Host, const JitOptions& opt = {},
+                       JitTimings* timings = nullptr) {
     Kernels k;
     std::string err;
-    if (!jit(cpu).compile(g, k, err, nullptr, opt)) throw std::runtime_error("JIT: " + err);
+    if (!jit(cpu).compile(g, k, err, timings, opt)) throw std::runtime_error("JIT: " + err);
     return k;
 }
 

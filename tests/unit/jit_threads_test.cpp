@@ -1,7 +1,8 @@
-// The JIT compiles a module per kernel, side by side on JitOptions::threads threads (compiler/jit.cpp):
-// the kernels must compute the same doubles whatever the thread count.  Every kernel (plain, batched,
-// specialised) of surfaces with every kind of operation, noise and choices, compiled on 1 and on 4
-// threads, on both instruction sets, compared bit for bit at random points and cells.
+// The JIT compiles the kernels side by side on JitOptions::threads threads, in modules packed per thread
+// (compiler/jit.cpp): the kernels must compute the same doubles whatever the thread count.  Every
+// kernel (plain, batched, specialised) of surfaces with every kind of operation, noise and choices,
+// compiled on 1 and on 4 threads, on both instruction sets, compared bit for bit at random points and
+// cells.
 #include "random_graph.hpp"
 #include "support.hpp"
 
@@ -22,10 +23,7 @@ namespace {
 Kernels compiled(const Graph& g, Jit::Cpu cpu, int threads, JitTimings* t = nullptr) {
     JitOptions jo;
     jo.threads = threads;
-    Kernels k;
-    std::string err;
-    if (!jit(cpu).compile(g, k, err, t, jo)) throw std::runtime_error("JIT: " + err);
-    return k;
+    return kernels(g, cpu, jo, t);
 }
 
 } // namespace
@@ -44,7 +42,7 @@ TEST_CASE("JIT: kernels compiled on 1 and 4 threads compute the same doubles", "
             JitTimings t1, t4;
             Kernels a = compiled(g, cpu, 1, &t1), b = compiled(g, cpu, 4, &t4);
             CHECK(t1.threads == 1);
-            CHECK(t4.threads > 1); // (a module per kernel: more than one to share out)
+            CHECK(t4.threads > 1); // (at least four kernels: more than one thread to share them)
             REQUIRE(a.point);
             REQUIRE(b.point);
             REQUIRE(bool(a.raa_batch) == bool(b.raa_batch));
