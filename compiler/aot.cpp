@@ -146,7 +146,7 @@ DescriptorTypes descriptor_types(llvm::LLVMContext& ctx) {
                                              i32,                 // lod
                                          },
                                          "struct.isf_aot_surface");
-    t.prune = llvm::StructType::create(ctx, {i32, i32, i32, ptr, ptr, i32, ptr}, "struct.isf_prune_info");
+    t.prune = llvm::StructType::create(ctx, {i32, i32, i32, ptr, ptr, i32, ptr, ptr}, "struct.isf_prune_info");
     t.choice = llvm::StructType::create(ctx, {i32, i32, i32}, "struct.isf_choice");
     return t;
 }
@@ -176,6 +176,7 @@ std::string check_layout(const llvm::DataLayout& dl, const DescriptorTypes& t) {
         offsetof(isf_prune_info, nodes),    offsetof(isf_prune_info, output), offsetof(isf_prune_info, nchoices),
         offsetof(isf_prune_info, args),     offsetof(isf_prune_info, choices),
         offsetof(isf_prune_info, nsegments), offsetof(isf_prune_info, segment_guard),
+        offsetof(isf_prune_info, segment_start),
     };
     const size_t choice_offsets[] = {offsetof(isf_choice, node), offsetof(isf_choice, left), offsetof(isf_choice, right)};
     auto check = [&](llvm::StructType* ty, const size_t* offsets, size_t n, size_t size, const char* what) -> std::string {
@@ -262,9 +263,12 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
         std::vector<llvm::Constant*> segs;
         for (uint32_t g : prune.seg_guard) segs.push_back(u32(g));
         llvm::Constant* segs_array = private_array(i32, segs, ".prune_segments");
+        std::vector<llvm::Constant*> starts;
+        for (uint32_t a : prune.seg_start) starts.push_back(u32(a));
+        llvm::Constant* starts_array = private_array(i32, starts, ".prune_segment_starts");
         llvm::Constant* info = llvm::ConstantStruct::get(
             t.prune, {u32(prune.choice_of.size()), u32(prune.output), u32(prune.choices.size()), args_array, choices_array,
-                      u32(uint32_t(prune.seg_guard.size())), segs_array});
+                      u32(uint32_t(prune.seg_guard.size())), segs_array, starts_array});
         auto* gv = new llvm::GlobalVariable(m, t.prune, true, llvm::GlobalValue::PrivateLinkage, info,
                                             "isf_aot_" + opt.name + ".prune");
         gv->setAlignment(llvm::Align(8));

@@ -26,7 +26,9 @@
 #include <llvm/Support/MemoryBuffer.h>
 #include <llvm/Support/raw_ostream.h>
 
+#include <algorithm>
 #include <array>
+#include <map>
 #include <cfloat>
 #include <cmath>
 
@@ -75,12 +77,39 @@ static size_t slot_plan(const Graph& g, std::vector<uint32_t>* plan) {
     return count;
 }
 
+// The nodes that may stand in for the output under a specialisation (isf_spec.out): the operands of the
+// output where it is a choice, theirs where they are, and so on.  Each ends its segment (its guard is
+// itself, as an operand of a choice, and a node's guard is never an earlier node: prune.cpp), so a
+// loop form that stops after its segment (isf_prune_cut) finds it in its slot: a later segment reads
+// it, and no node after it in its own segment takes the slot.
+static std::vector<uint32_t> standins(const Graph& g, const PruneTable& pt) {
+    std::vector<uint32_t> out;
+    if (g.outputs.empty()) return out;
+    std::vector<uint8_t> seen(g.size(), 0);
+    std::vector<uint32_t> todo{g.outputs[0]};
+    seen[g.outputs[0]] = 1;
+    while (!todo.empty()) {
+        uint32_t i = todo.back();
+        todo.pop_back();
+        int j = pt.choice_of[i];
+        if (j < 0) continue;
+        for (uint32_t o : {pt.choices[size_t(j)].left, pt.choices[size_t(j)].right})
+            if (!seen[o]) {
+                seen[o] = 1;
+                out.push_back(o);
+                todo.push_back(o);
+            }
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
 
-// isf_spec (isf/kernel.h): choice, live, segs, nsegs.
+// isf_spec (isf/kernel.h): choice, live, segs, nsegs, out.
 llvm::StructType* spec_type(llvm::IRBuilder<>& b) {
     llvm::Type* ptr = b.getPtrTy();
-    return llvm::StructType::get(b.getContext(), {ptr, ptr, ptr, b.getInt32Ty()});
+    return llvm::StructType::get(b.getContext(), {ptr, ptr, ptr, b.getInt32Ty(), b.getInt32Ty()});
 }
+constexpr unsigned kSpecOut = 4; // spec_type's field out
 
 // The loop over the segments the specialisation spec lists (spec->segs) of the specialised kernels: per
 // listed segment a jump (a switch on its number) to its block, which emit(q, first node, end) fills;
@@ -240,6 +269,7 @@ class PointGen {
         spec_arg_ = spec; // (choice_ stays null: pick_choice loads spec->choice in each segment)
         size_t n = g_.size();
         find_last_uses();
+        std::vector<uint32_t> ins = standins(g_, pt);
         size_t nslots = slot_plan(g_, &plan_);
         dslot_.assign(nslots, nullptr);
         bslot_.assign(nslots, nullptr);
@@ -255,7 +285,62 @@ class PointGen {
             for (uint32_t i = begin; i < end; i++) seg_node(i, end, p, params);
         });
         cur_seg_ = uint32_t(nseg); // (the exit: every value comes from its slot)
-        avail(g_.outputs[0]);
+        read_standin(spec, ins);
+    }
+
+    // The exit of the loop form: the surface's value and gradient from the slot of spec->out (a switch
+    // on it, a case per stand-in), into the output's val_ and grad_.
+    void read_standin(llvm::Value* spec, const std::vector<uint32_t>& ins) {
+        uint32_t o = g_.outputs[0];
+        llvm::Type* dbl = b_.getDoubleTy();
+        llvm::Value* at = b_.CreateLoad(b_.getInt32Ty(), b_.CreateStructGEP(spec_type(b_), spec, kSpecOut), "out");
+        auto* done = llvm::BasicBlock::Create(ctx_, "out.done", fn_);
+        auto* dflt = llvm::BasicBlock::Create(ctx_, "out.output", fn_);
+        llvm::SwitchInst* sw = b_.CreateSwitch(at, dflt, unsigned(ins.size()));
+        bool grads = !slot_ty_->isDoubleTy();
+        std::vector<std::pair<llvm::BasicBlock*, std::array<llvm::Value*, 4>>> in; // the switch's cases
+        auto component = [&](uint32_t a, int k, llvm::Value* s) -> llvm::Value* {
+            if (!grad_[a][k]) return c(0.0);
+            return llvm::isa<llvm::Constant>(grad_[a][k]) ? grad_[a][k]
+                                                           : b_.CreateLoad(dbl, b_.CreateConstGEP2_32(slot_ty_, s, 0, unsigned(1 + k)), true);
+        };
+        std::map<std::pair<uint32_t, int>, llvm::BasicBlock*> by_slot; // (slot, gradient mask) -> its case
+        for (uint32_t a : ins) {
+            if (!val_[a] || !val_[a]->getType()->isDoubleTy()) continue; // (cannot be: the output is a double)
+            int mask = 0;
+            for (int k = 0; k < 3; k++) mask |= grad_[a][k] ? 1 << k : 0;
+            bool constant = is_constant(a);
+            llvm::BasicBlock*& bb = by_slot[{constant ? UINT32_MAX - a : plan_[a], constant ? -1 : mask}];
+            if (!bb) {
+                bb = llvm::BasicBlock::Create(ctx_, "out.slot", fn_);
+                b_.SetInsertPoint(bb);
+                std::array<llvm::Value*, 4> v{};
+                llvm::Value* s = constant ? nullptr : slot(a);
+                if (constant) v[0] = val_[a];
+                else v[0] = grads ? b_.CreateLoad(dbl, b_.CreateConstGEP2_32(slot_ty_, s, 0, 0), true) : b_.CreateLoad(dbl, s, true);
+                for (int k = 0; k < 3 && grads; k++) v[size_t(1 + k)] = constant ? (grad_[a][k] ? grad_[a][k] : c(0.0)) : component(a, k, s);
+                b_.CreateBr(done);
+                in.push_back({bb, v});
+            }
+            sw->addCase(b_.getInt32(a), bb);
+        }
+        b_.SetInsertPoint(dflt);
+        avail(o);
+        {
+            std::array<llvm::Value*, 4> v{val_[o]};
+            for (int k = 0; k < 3 && grads; k++) v[size_t(1 + k)] = grad_[o][k] ? grad_[o][k] : c(0.0);
+            b_.CreateBr(done);
+            in.push_back({b_.GetInsertBlock(), v});
+        }
+        b_.SetInsertPoint(done);
+        auto merge = [&](size_t q) {
+            llvm::PHINode* phi = b_.CreatePHI(dbl, unsigned(in.size()));
+            for (auto& [bb, v] : in) phi->addIncoming(v[q], bb);
+            return phi;
+        };
+        val_[o] = merge(0);
+        for (int k = 0; k < 3 && grads; k++)
+            if (grad_[o][k]) grad_[o][k] = merge(size_t(1 + k)); // (a stand-in has no component the output lacks)
     }
 
     bool is_constant(uint32_t i) const {
@@ -660,6 +745,7 @@ class RaaGen {
         // (the slots reused by liveness: the colonnade's 823 values would span 46 KiB of stack, more than
         // the L1 cache, where its largest live set needs a few KiB)
         std::vector<uint32_t> plan;
+        if (pt) standins_ = standins(g_, *pt);
         std::vector<llvm::Value*> slots(slot_plan(g_, &plan));
         for (auto& v : slots) v = b_.CreateAlloca(raa_ty_, nullptr, "s");
         slot_.assign(n, nullptr);
@@ -687,9 +773,31 @@ class RaaGen {
         segment_loop(b_, fn, pt, g_.size(), spec, [&](uint32_t, uint32_t begin, uint32_t end) {
             for (uint32_t i = begin; i < end; i++) emit(i, &pt);
         });
-        b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot_[g_.outputs[0]], llvm::MaybeAlign(8), 8 * kRaaDoubles);
+        // the surface: the slot of spec->out (a switch on it, a case per slot that a stand-in has)
+        llvm::Value* at = b_.CreateLoad(i32, b_.CreateStructGEP(spec_type(b_), spec, kSpecOut), "out");
+        auto* done = llvm::BasicBlock::Create(ctx_, "out.done", fn);
+        auto* dflt = llvm::BasicBlock::Create(ctx_, "out.output", fn);
+        llvm::SwitchInst* sw = b_.CreateSwitch(at, dflt, unsigned(standins_.size()));
+        std::map<llvm::Value*, llvm::BasicBlock*> by_slot;
+        auto copy_from = [&](llvm::Value* slot) {
+            b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot, llvm::MaybeAlign(8), 8 * kRaaDoubles);
+            b_.CreateBr(done);
+        };
+        for (uint32_t o : standins_) {
+            llvm::BasicBlock*& bb = by_slot[slot_[o]];
+            if (!bb) {
+                bb = llvm::BasicBlock::Create(ctx_, "out.slot", fn);
+                b_.SetInsertPoint(bb);
+                copy_from(slot_[o]);
+            }
+            sw->addCase(b_.getInt32(o), bb);
+        }
+        b_.SetInsertPoint(dflt);
+        copy_from(slot_[g_.outputs[0]]);
+        b_.SetInsertPoint(done);
         b_.CreateRet(b_.CreateLoad(i32, count_));
     }
+    std::vector<uint32_t> standins_; // the nodes that may stand in for the output (isf_spec.out)
 
     // Node i into its slot; with a table, a choice node under the specialisation's choice.
     void emit(uint32_t i, const PruneTable* pt) {

@@ -33,7 +33,8 @@ struct PruneTable {
     // A view for the runtime (valid while the table lives).
     isf_prune_info info() const {
         return isf_prune_info{uint32_t(choice_of.size()), output,      uint32_t(choices.size()), args.data(),
-                              choices.data(),           uint32_t(seg_guard.size()), seg_guard.data()};
+                              choices.data(),           uint32_t(seg_guard.size()), seg_guard.data(),
+                              seg_start.data()};
     }
 };
 

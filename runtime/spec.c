@@ -41,7 +41,7 @@ struct isf_specs {
     uint32_t *args;
     isf_choice *choices;
     int32_t *choice_of; /* per node: its choice's index, or -1 */
-    uint32_t *seg_guard;
+    uint32_t *seg_guard, *seg_start;
     entry ***top; /* chunks of EPC entry pointers */
     size_t ntop;
     size_t n;
@@ -103,6 +103,31 @@ uint32_t isf_prune_segs(const isf_prune_info *info, const uint8_t *live, uint32_
     return n;
 }
 
+uint32_t isf_prune_standin(const isf_prune_info *info, const uint8_t *choice) {
+    /* the choices are in node order, and a kept operand comes before its choice: one walk downwards */
+    uint32_t o = info->output;
+    for (int64_t j = (int64_t)info->nchoices - 1; j >= 0; j--) {
+        if (info->choices[j].node > o) continue;
+        if (info->choices[j].node < o || choice[j] == ISF_CHOICE_BOTH) break;
+        o = choice[j] == ISF_CHOICE_LEFT ? info->choices[j].left : info->choices[j].right;
+    }
+    return o;
+}
+
+uint32_t isf_prune_cut(const isf_prune_info *info, uint32_t node, const uint32_t *segs, uint32_t nsegs) {
+    if (!info->segment_start || !info->nsegments) return nsegs;
+    /* node's segment: the last whose first node is at most node */
+    uint32_t lo = 0, hi = info->nsegments; /* segment_start[lo] <= node < segment_start[hi] */
+    while (hi - lo > 1) {
+        uint32_t m = lo + (hi - lo) / 2;
+        if (info->segment_start[m] <= node) lo = m;
+        else hi = m;
+    }
+    uint32_t n = 0;
+    while (n < nsegs && segs[n] <= lo) n++;
+    return n;
+}
+
 /* A hash of the choices, 8 bytes a step (FNV-1a's constants on words, then a final mix). */
 static uint64_t hash_bytes(const uint8_t *p, size_t n) {
     uint64_t h = 1469598103934665603ull;
@@ -133,7 +158,7 @@ static size_t entry_bytes(const isf_specs *s, uint32_t nsegs) { return block_byt
 /* Adds an entry for choice (canonical) with its live nodes (nlive of them); returns its id, or UINT32_MAX
  * when memory is out. */
 static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *live, uint32_t nlive, const uint32_t *segs,
-                          uint32_t nsegs, uint64_t h) {
+                          uint32_t nsegs, uint32_t out, uint64_t h) {
     if (s->n >= 0xFFFFFFF0u) return UINT32_MAX;
     size_t t = s->n >> EPC_BITS;
     if (t >= s->ntop) return UINT32_MAX;
@@ -164,6 +189,7 @@ static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *li
     e->view.live = l;
     e->view.segs = sg;
     e->view.nsegs = nsegs;
+    e->view.out = out;
     e->hash = h;
     e->nlive = nlive;
     uint32_t id = (uint32_t)s->n++;
@@ -201,10 +227,12 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     s->live = malloc(((size_t)info->nodes + 7) / 8);
     s->seg_guard = malloc(((size_t)info->nsegments + 1) * sizeof *s->seg_guard);
     s->segs = malloc(((size_t)info->nsegments + 1) * sizeof *s->segs);
+    s->seg_start = info->segment_start ? malloc(((size_t)info->nsegments + 1) * sizeof *s->seg_start) : NULL;
     /* the most entries the bound allows (each at least its block without segments), and a chunk */
     s->ntop = (s->max_bytes / entry_bytes(s, 0)) / EPC + 2;
     s->top = calloc(s->ntop, sizeof *s->top);
-    if (!s->args || !s->choices || !s->choice_of || !s->merged || !s->live || !s->seg_guard || !s->segs || !s->top) {
+    if (!s->args || !s->choices || !s->choice_of || !s->merged || !s->live || !s->seg_guard || !s->segs || !s->top ||
+        (info->segment_start && !s->seg_start)) {
         isf_specs_destroy(s);
         return NULL;
     }
@@ -213,15 +241,18 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     for (uint32_t i = 0; i < info->nodes; i++) s->choice_of[i] = -1;
     for (uint32_t j = 0; j < info->nchoices; j++) s->choice_of[info->choices[j].node] = (int32_t)j;
     if (info->nsegments) memcpy(s->seg_guard, info->segment_guard, info->nsegments * sizeof *s->seg_guard);
+    if (info->nsegments && s->seg_start) memcpy(s->seg_start, info->segment_start, info->nsegments * sizeof *s->seg_start);
+    s->info.segment_start = s->seg_start;
     s->info.args = s->args;
     s->info.choices = s->choices;
     s->info.segment_guard = s->seg_guard;
     s->bytes = sizeof *s + 4 * sizeof(uint32_t) * info->nodes + (sizeof(isf_choice) + 1) * info->nchoices +
-               s->ntop * sizeof *s->top + 8 * ((size_t)info->nsegments + 1);
+               s->ntop * sizeof *s->top + 12 * ((size_t)info->nsegments + 1);
     /* the root: every choice undecided */
     uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
-    uint32_t ns = isf_prune_segs(&s->info, s->live, s->segs);
-    if (add_entry(s, s->merged, s->live, nl, s->segs, ns, hash_bytes(s->merged, info->nchoices)) != 0) {
+    uint32_t out = isf_prune_standin(&s->info, s->merged);
+    uint32_t ns = isf_prune_cut(&s->info, out, s->segs, isf_prune_segs(&s->info, s->live, s->segs));
+    if (add_entry(s, s->merged, s->live, nl, s->segs, ns, out, hash_bytes(s->merged, info->nchoices)) != 0) {
         isf_specs_destroy(s);
         return NULL;
     }
@@ -244,6 +275,7 @@ void isf_specs_destroy(isf_specs *s) {
     free(s->merged);
     free(s->live);
     free(s->seg_guard);
+    free(s->seg_start);
     free(s->segs);
     free(s);
 }
@@ -300,12 +332,13 @@ static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) 
         entry *e = E(s, s->index[k] - 1);
         if (e->hash == h && memcmp(e->view.choice, s->merged, nc) == 0) return s->index[k] - 1;
     }
-    uint32_t ns = isf_prune_segs(&s->info, s->live, s->segs);
+    uint32_t out = isf_prune_standin(&s->info, s->merged);
+    uint32_t ns = isf_prune_cut(&s->info, out, s->segs, isf_prune_segs(&s->info, s->live, s->segs));
     if (s->bytes + entry_bytes(s, ns) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof(uint32_t) : 0) > s->max_bytes) {
         s->refused++;
         return fallback;
     }
-    uint32_t id = add_entry(s, s->merged, s->live, nl, s->segs, ns, h);
+    uint32_t id = add_entry(s, s->merged, s->live, nl, s->segs, ns, out, h);
     if (id == UINT32_MAX) {
         s->refused++;
         return fallback;

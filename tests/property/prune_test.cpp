@@ -11,8 +11,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
-
 #include <cmath>
 #include <cstring>
 #include <iomanip>
@@ -105,7 +105,8 @@ TEST_CASE("min, max and select decide only where every value agrees", "[property
 
 TEST_CASE("specialised kernels compute what the plain ones do, where the choices hold", "[property][prune]") {
     Rng rng(4242);
-    long cells = 0, decided_cells = 0, samples = 0, pruned_nodes = 0, all_nodes = 0, wider = 0, narrower = 0;
+    long cells = 0, decided_cells = 0, samples = 0, pruned_nodes = 0, all_nodes = 0, wider = 0, narrower = 0,
+         stood_in = 0;
     int graphs = 30 * property_scale();
     for (int gi = 0; gi < graphs; gi++) {
         GraphGen gen(rng, 2);
@@ -160,9 +161,25 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                 };
                 check_entry(id);
                 {
-                    // its segments: in order, and a segment is listed exactly where its nodes are live
-                    // (the one-cell rAA kernel computes the listed ones only)
+                    // its stand-in for the output: down from the output while the node is a decided
+                    // choice, to its kept operand (walked here node by node, not as spec.c does)
                     const PruneTable& t = *k.prune;
+                    uint32_t want = t.output;
+                    while (t.choice_of[want] >= 0 && s->choice[t.choice_of[want]] != ISF_CHOICE_BOTH) {
+                        const isf_choice& ch = t.choices[size_t(t.choice_of[want])];
+                        want = s->choice[t.choice_of[want]] == ISF_CHOICE_LEFT ? ch.left : ch.right;
+                    }
+                    REQUIRE(s->out == want);
+                    REQUIRE(isf_prune_standin(&info, s->choice) == want);
+                    if (want != t.output) {
+                        stood_in++;
+                        // it ends its segment (codegen.cpp's loop forms read it from its slot there)
+                        auto next = std::upper_bound(t.seg_start.begin(), t.seg_start.end(), want);
+                        REQUIRE((next == t.seg_start.end() ? info.nodes : *next) == want + 1);
+                    }
+                    // its segments: in order, and a segment is listed exactly where its nodes are live, up
+                    // to the stand-in's segment (the loop forms compute the listed ones only, and read the
+                    // surface at the stand-in)
                     REQUIRE(info.nsegments == t.seg_start.size());
                     REQUIRE(s->nsegs <= info.nsegments);
                     std::vector<uint8_t> listed(info.nsegments, 0);
@@ -173,6 +190,17 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                     }
                     for (uint32_t q = 0; q < info.nsegments; q++) {
                         uint32_t end = q + 1 < info.nsegments ? t.seg_start[q + 1] : info.nodes;
+                        bool before = t.seg_start[q] <= want; // (the stand-in's segment, or one in front)
+                        if (!before) {
+                            REQUIRE(!listed[q]);
+                            // behind it only the chain of decided choices is live
+                            for (uint32_t i = t.seg_start[q]; i < end; i++)
+                                if (s->live[i / 8] & (1u << (i % 8))) {
+                                    REQUIRE(t.choice_of[i] >= 0);
+                                    REQUIRE(s->choice[t.choice_of[i]] != ISF_CHOICE_BOTH);
+                                }
+                            continue;
+                        }
                         for (uint32_t i = t.seg_start[q]; i < end; i++) {
                             bool live = s->live[i / 8] & (1u << (i % 8));
                             if (info.segment_guard[q] == ISF_NO_ARG) REQUIRE(listed[q]);
@@ -290,11 +318,13 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
             jit(cpu).release(k.handle);
         }
     }
-    INFO("cells " << cells << " (" << decided_cells << " decided something), samples " << samples << ", live nodes "
+    INFO("cells " << cells << " (" << decided_cells << " decided something, " << stood_in
+                  << " read at a stand-in), samples " << samples << ", live nodes "
                   << pruned_nodes << " of " << all_nodes << "; inner cells whose specialised range is wider "
                   << wider << ", narrower " << narrower);
     CHECK(decided_cells > cells / 10);
     CHECK(pruned_nodes < all_nodes);
+    CHECK(stood_in > cells / 20); // (specialisations whose surface is read at a stand-in, not the output)
     CHECK(samples > 100000);
     // A decided choice is its kept operand's value, which is what the plain rule returns wherever it
     // decides the same way again; on these cells it always did (rAA is not inclusion-monotone in

@@ -44,8 +44,14 @@ typedef struct isf_spec {
     const uint8_t *live;   /* one bit per graph node, node i at bit i % 8 of live[i / 8]: set where it is
                               computed (isf_prune_live) */
     const uint32_t *segs;  /* the segments it computes (isf_prune_info.segment_guard), in increasing
-                              order: those whose guard is live, and every unguarded one (isf_prune_segs) */
+                              order: those whose guard is live, and every unguarded one (isf_prune_segs),
+                              up to out's (isf_prune_cut) */
     uint32_t nsegs;
+    /* The node whose value (and gradient, and rAA range) is the surface's under these choices: the
+     * output, or where the output is a decided choice, its kept operand, and so on down a chain of
+     * decided choices (isf_prune_standin).  The loop forms compute segs and read the surface there, so
+     * that the chain, copies all, is not run (the straight-line forms compute it: the same doubles). */
+    uint32_t out;
 } isf_spec;
 
 /* rAA under a specialisation.  Every undecided choice that it computes and finds decided over the region
@@ -92,6 +98,7 @@ typedef struct isf_prune_info {
      * computes the segments its segs lists, one jump each, and skips the others without a test. */
     uint32_t nsegments;
     const uint32_t *segment_guard;
+    const uint32_t *segment_start; /* per segment its first node (NULL: not known; nothing is cut) */
 } isf_prune_info;
 
 /* The specialised point and value kernels of a graph of more than this many nodes loop over the

@@ -32,6 +32,16 @@ uint32_t isf_prune_live(const isf_prune_info *info, uint8_t *choice, uint8_t *li
  * for info->nsegments); returns how many: every unguarded segment and those whose guard is live. */
 uint32_t isf_prune_segs(const isf_prune_info *info, const uint8_t *live, uint32_t *segs);
 
+/* The node that stands in for the output under the choices choice (isf_spec.out): from the output down,
+ * while the node is a decided choice, its kept operand. */
+uint32_t isf_prune_standin(const isf_prune_info *info, const uint8_t *choice);
+
+/* How many of the segments segs[0 .. nsegs - 1] (increasing) come no later than node's segment: the
+ * prefix a kernel reading the surface at node (isf_spec.out) computes.  Nothing after node's segment is
+ * needed there: every live node after it is on the chain of decided choices above it.  nsegs when
+ * info->segment_start is NULL. */
+uint32_t isf_prune_cut(const isf_prune_info *info, uint32_t node, const uint32_t *segs, uint32_t nsegs);
+
 typedef struct isf_specs isf_specs;
 
 /* A table for the graph of info (copied), holding at most max_bytes of specialisations (0: a default of
