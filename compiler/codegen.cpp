@@ -299,10 +299,11 @@ class PointGen {
         llvm::SwitchInst* sw = b_.CreateSwitch(at, dflt, unsigned(ins.size()));
         bool grads = !slot_ty_->isDoubleTy();
         std::vector<std::pair<llvm::BasicBlock*, std::array<llvm::Value*, 4>>> in; // the switch's cases
+        // (a component is read from the slot even where it is a constant, as avail does: the stand-ins
+        // that share a case share its loads)
         auto component = [&](uint32_t a, int k, llvm::Value* s) -> llvm::Value* {
             if (!grad_[a][k]) return c(0.0);
-            return llvm::isa<llvm::Constant>(grad_[a][k]) ? grad_[a][k]
-                                                           : b_.CreateLoad(dbl, b_.CreateConstGEP2_32(slot_ty_, s, 0, unsigned(1 + k)), true);
+            return b_.CreateLoad(dbl, b_.CreateConstGEP2_32(slot_ty_, s, 0, unsigned(1 + k)), true);
         };
         std::map<std::pair<uint32_t, int>, llvm::BasicBlock*> by_slot; // (slot, gradient mask) -> its case
         for (uint32_t a : ins) {
