@@ -181,21 +181,33 @@ static void test_lanes(worker *w, box_test *b, const int *idx, int m) {
 #pragma GCC diagnostic pop
     size_t nch = spec == PLAIN ? 0 : isf_specs_nchoices(w->specs);
     uint64_t live = spec == PLAIN ? r->root_live : isf_specs_live(w->specs, spec);
+    /* the choices some lane decided: one look at each choice's ISF_LANES bytes (ISF_CHOICE_BOTH is 0) */
+    uint32_t *which = w->dec_which, nw = 0;
+    if (decided)
+        for (size_t j = 0; j < nch; j++) {
+            uint64_t q[ISF_LANES / 8];
+            memcpy(q, w->dec_lanes + j * ISF_LANES, sizeof q);
+            uint64_t o = 0;
+            for (int k = 0; k < ISF_LANES / 8; k++) o |= q[k];
+            if (o) which[nw++] = (uint32_t)j;
+        }
     for (int l = 0; l < m; l++) {
         box_test *bi = &b[idx[l]];
         isf_raa f;
         isf_raa_lane_get(&out, l, &f);
         w->c.live_nodes += live;
         int any = 0;
-        if (decided && isf_raa_may_contain_zero(&f)) /* this lane's decisions, as test_cell refines with them */
-            for (size_t j = 0; j < nch; j++) {
-                uint8_t d = w->dec_lanes[j * ISF_LANES + (size_t)l];
-                w->decided[j] = d;
+        if (nw && isf_raa_may_contain_zero(&f)) /* this lane's decisions, as test_cell refines with them */
+            for (uint32_t q = 0; q < nw; q++) {
+                uint8_t d = w->dec_lanes[(size_t)which[q] * ISF_LANES + (size_t)l];
+                w->decided[which[q]] = d;
                 any |= d != ISF_CHOICE_BOTH;
             }
         take_box(w, bi, &f, any);
+        /* (w->decided is all ISF_CHOICE_BOTH again: take_box refines with it, which clears it, or leaves
+         * it untouched where no byte was set) */
     }
-    if (decided) memset(w->dec_lanes, ISF_CHOICE_BOTH, nch * ISF_LANES); /* (ISF_CHOICE_BOTH between calls) */
+    for (uint32_t q = 0; q < nw; q++) memset(w->dec_lanes + (size_t)which[q] * ISF_LANES, ISF_CHOICE_BOTH, ISF_LANES);
 }
 
 /* test_cell of n <= 2 BATCH_CELLS boxes: the boxes of each specialisation, and the unspecialised ones,

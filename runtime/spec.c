@@ -4,7 +4,7 @@
  * An entry is one block: its header, the choice bytes, the live bitmap.  Choices are canonical (dead ones
  * are BOTH), so regions that compute the same nodes the same way share an entry.  The index is open
  * addressing on a 64-bit hash of the choices, grown at half load.  Memory: nchoices + nodes / 8 bytes an
- * entry, 4 per segment it computes, plus the header and 8 to 16 bytes of index, and a memo of recent
+ * entry, 4 per segment it computes, plus the header and 16 to 32 bytes of index, and a memo of recent
  * refinements; the bound counts all of it.  The entries' pointers live in chunks of 1024 that never
  * move (a table sized for its bound), so that another thread may read an entry while the owner adds
  * others (isf/spec.h).
@@ -45,7 +45,8 @@ struct isf_specs {
     entry ***top; /* chunks of EPC entry pointers */
     size_t ntop;
     size_t n;
-    uint32_t *index; /* id + 1, 0 = empty */
+    uint64_t *index; /* per slot: the hash's high 32 bits, then id + 1 (0: empty); a probe reads no entry
+                        whose hash differs there */
     size_t index_cap;
     size_t bytes, max_bytes, refused;
     memo_slot *memo; /* recent refinements (isf_specs_refine), memo_mask + 1 slots; NULL: none */
@@ -144,7 +145,10 @@ static uint64_t hash_bytes(const uint8_t *p, size_t n) {
     return h ^ (h >> 32);
 }
 
+_Static_assert(ISF_CHOICE_BOTH == 0, "live_within clears dead choices with a mask");
+
 static entry *E(const isf_specs *s, size_t id) { return s->top[id >> EPC_BITS][id & (EPC - 1)]; }
+static uint64_t index_word(uint64_t hash, uint32_t id) { return (hash >> 32 << 32) | ((uint64_t)id + 1); }
 
 static size_t live_bytes(const isf_specs *s) { return ((size_t)s->info.nodes + 7) / 8; }
 /* An entry's block: its header, the choices, the live bitmap, then its segments (4-byte aligned). */
@@ -165,12 +169,12 @@ static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *li
     if (!s->top[t] && !(s->top[t] = calloc(EPC, sizeof(entry *)))) return UINT32_MAX;
     if (2 * (s->n + 1) > s->index_cap) {
         size_t cap = s->index_cap ? 2 * s->index_cap : 128;
-        uint32_t *ix = calloc(cap, sizeof *ix);
+        uint64_t *ix = calloc(cap, sizeof *ix);
         if (!ix) return UINT32_MAX;
         for (size_t i = 0; i < s->n; i++) {
             size_t k = (size_t)E(s, i)->hash & (cap - 1);
             while (ix[k]) k = (k + 1) & (cap - 1);
-            ix[k] = (uint32_t)i + 1;
+            ix[k] = index_word(E(s, i)->hash, (uint32_t)i);
         }
         s->bytes += (cap - s->index_cap) * sizeof *ix;
         free(s->index);
@@ -196,7 +200,7 @@ static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *li
     s->top[id >> EPC_BITS][id & (EPC - 1)] = e;
     size_t k = (size_t)h & (s->index_cap - 1);
     while (s->index[k]) k = (k + 1) & (s->index_cap - 1);
-    s->index[k] = id + 1;
+    s->index[k] = index_word(h, id);
     s->bytes += entry_bytes(s, nsegs);
     return id;
 }
@@ -298,9 +302,9 @@ static uint32_t live_within(isf_specs *s, uint32_t within) {
     memset(live, 0, nb);
     /* a choice dead within is dead here: canonical (a kernel may have decided it from lanes of other
      * specialisations, isf/kernel.h) */
-    for (uint32_t j = 0; j < in->nchoices; j++) {
+    for (uint32_t j = 0; j < in->nchoices; j++) { /* (without a branch: half of them go either way) */
         uint32_t i = in->choices[j].node;
-        if (!(wl[i >> 3] & (1u << (i & 7)))) choice[j] = ISF_CHOICE_BOTH;
+        choice[j] &= (uint8_t)-(uint8_t)((wl[i >> 3] >> (i & 7)) & 1u); /* (ISF_CHOICE_BOTH is 0) */
     }
     live[in->output >> 3] |= (uint8_t)(1u << (in->output & 7));
     uint32_t nl = 0;
@@ -329,12 +333,14 @@ static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) 
     uint32_t nl = within != UINT32_MAX ? live_within(s, within) : isf_prune_live(&s->info, s->merged, s->live, 1);
     uint64_t h = hash_bytes(s->merged, nc);
     for (size_t k = (size_t)h & (s->index_cap - 1); s->index[k]; k = (k + 1) & (s->index_cap - 1)) {
-        entry *e = E(s, s->index[k] - 1);
-        if (e->hash == h && memcmp(e->view.choice, s->merged, nc) == 0) return s->index[k] - 1;
+        if ((s->index[k] >> 32) != (h >> 32)) continue;
+        uint32_t id = (uint32_t)s->index[k] - 1;
+        entry *e = E(s, id);
+        if (e->hash == h && memcmp(e->view.choice, s->merged, nc) == 0) return id;
     }
     uint32_t out = isf_prune_standin(&s->info, s->merged);
     uint32_t ns = isf_prune_cut(&s->info, out, s->segs, isf_prune_segs(&s->info, s->live, s->segs));
-    if (s->bytes + entry_bytes(s, ns) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof(uint32_t) : 0) > s->max_bytes) {
+    if (s->bytes + entry_bytes(s, ns) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof *s->index : 0) > s->max_bytes) {
         s->refused++;
         return fallback;
     }
@@ -354,16 +360,22 @@ uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
     uint32_t pair[MEMO_PAIRS], np = 0;
     int memo = s->memo != NULL;
     uint64_t h = 1469598103934665603ull ^ parent;
-    for (uint32_t j = 0; j < nc; j++)
-        if (decided[j] != ISF_CHOICE_BOTH) {
-            if (np == MEMO_PAIRS) {
-                memo = 0;
-                break;
+    /* (decisions are few: 8 bytes a look, ISF_CHOICE_BOTH being 0) */
+    for (uint32_t j0 = 0; j0 < nc && memo; j0 += 8) {
+        uint64_t word = 0;
+        memcpy(&word, decided + j0, nc - j0 < 8 ? nc - j0 : 8);
+        if (!word) continue;
+        for (uint32_t j = j0; j < j0 + 8 && j < nc; j++)
+            if (decided[j] != ISF_CHOICE_BOTH) {
+                if (np == MEMO_PAIRS) {
+                    memo = 0;
+                    break;
+                }
+                pair[np] = j * 4u + decided[j];
+                h = (h ^ pair[np]) * 1099511628211ull;
+                np++;
             }
-            pair[np] = j * 4u + decided[j];
-            h = (h ^ pair[np]) * 1099511628211ull;
-            np++;
-        }
+    }
     memo_slot *slot = NULL;
     if (memo) {
         slot = &s->memo[(h ^ (h >> 29)) & s->memo_mask];

@@ -39,7 +39,9 @@ int worker_init(isf_renderer *r, worker *w, int id) {
         if (bytes < 4096) bytes = 4096;
         w->specs = isf_specs_create(r->prune, bytes);
         w->decided = calloc(r->prune->nchoices, 1); /* ISF_CHOICE_BOTH */
-        if (r->raa_batch_spec && !(w->dec_lanes = calloc((size_t)r->prune->nchoices * ISF_LANES, 1))) return -1;
+        if (r->raa_batch_spec && (!(w->dec_lanes = calloc((size_t)r->prune->nchoices * ISF_LANES, 1)) ||
+                                  !(w->dec_which = malloc((size_t)r->prune->nchoices * sizeof *w->dec_which))))
+            return -1;
         w->max_tnodes = bytes / sizeof(tnode);
         if (w->max_tnodes < 1) w->max_tnodes = 1;
         if (w->max_tnodes > UINT32_MAX - 1) w->max_tnodes = UINT32_MAX - 1;
@@ -56,6 +58,7 @@ void worker_free(worker *w) {
     isf_specs_destroy(w->specs);
     free(w->decided);
     free(w->dec_lanes);
+    free(w->dec_which);
     free(w->pend);
     for (size_t i = 0; i < w->ntchunks; i++) free(w->tchunks[i]);
     free(w->tchunks);

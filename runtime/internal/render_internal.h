@@ -133,6 +133,7 @@ typedef struct worker {
     isf_specs *specs;  /* NULL: no pruning */
     uint8_t *decided;  /* the rAA kernel's decisions, ISF_CHOICE_BOTH between tests */
     uint8_t *dec_lanes; /* the batched kernel's: choice j of lane i at [j * ISF_LANES + i]; BOTH between calls */
+    uint32_t *dec_which; /* the choices some lane of a batch decided (cells.c, test_lanes) */
     /* the t-ancestry's nodes, in chunks of TNODE_CHUNK that never move (a thief copies the chains of
      * the cells it takes while their owner adds nodes); NULL: no pruning */
     tnode **tchunks;
