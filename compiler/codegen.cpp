@@ -110,17 +110,27 @@ llvm::StructType* spec_type(llvm::IRBuilder<>& b) {
     return llvm::StructType::get(b.getContext(), {ptr, ptr, ptr, b.getInt32Ty(), b.getInt32Ty()});
 }
 constexpr unsigned kSpecOut = 4; // spec_type's field out
+llvm::Value* spec_segs(llvm::IRBuilder<>& b, llvm::Value* spec) {
+    return b.CreateLoad(b.getPtrTy(), b.CreateStructGEP(spec_type(b), spec, 2), "segs");
+}
+llvm::Value* spec_nsegs(llvm::IRBuilder<>& b, llvm::Value* spec) {
+    return b.CreateLoad(b.getInt32Ty(), b.CreateStructGEP(spec_type(b), spec, 3), "nsegs");
+}
+// isf_spec_lanes (isf/kernel.h): ISF_LANES choice pointers, live, segs, nsegs, out.
+llvm::StructType* spec_lanes_type(llvm::IRBuilder<>& b) {
+    llvm::Type* ptr = b.getPtrTy();
+    return llvm::StructType::get(b.getContext(), {llvm::ArrayType::get(ptr, ISF_LANES), ptr, ptr, b.getInt32Ty(), b.getInt32Ty()});
+}
 
-// The loop over the segments the specialisation spec lists (spec->segs) of the specialised kernels: per
-// listed segment a jump (a switch on its number) to its block, which emit(q, first node, end) fills;
-// the segments not listed are not looked at.  Leaves the builder at the exit.
+// The loop over the segments a specialisation lists (segs[0 .. nsegs - 1]: isf_spec.segs, or
+// isf_spec_lanes.segs) of the specialised kernels: per listed segment a jump (a switch on its number)
+// to its block, which emit(q, first node, end) fills; the segments not listed are not looked at.
+// Leaves the builder at the exit.
 template <class Emit>
-void segment_loop(llvm::IRBuilder<>& b, llvm::Function* fn, const PruneTable& pt, size_t nodes, llvm::Value* spec,
-                  Emit emit) {
+void segment_loop(llvm::IRBuilder<>& b, llvm::Function* fn, const PruneTable& pt, size_t nodes, llvm::Value* segs,
+                  llvm::Value* nsegs, Emit emit) {
     llvm::LLVMContext& ctx = fn->getContext();
     llvm::Type* i32 = b.getInt32Ty();
-    llvm::Value* segs = b.CreateLoad(b.getPtrTy(), b.CreateStructGEP(spec_type(b), spec, 2), "segs");
-    llvm::Value* nsegs = b.CreateLoad(i32, b.CreateStructGEP(spec_type(b), spec, 3), "nsegs");
     llvm::Value* at = b.CreateAlloca(i32, nullptr, "at");
     b.CreateStore(b.getInt32(0), at);
     auto* head = llvm::BasicBlock::Create(ctx, "seg.head", fn);
@@ -280,7 +290,7 @@ class PointGen {
             for (uint32_t i = pt.seg_start[q]; i < end; i++) seg_of_[i] = uint32_t(q);
         }
         loaded_in_.assign(n, UINT32_MAX);
-        segment_loop(b_, fn_, pt, n, spec, [&](uint32_t q, uint32_t begin, uint32_t end) {
+        segment_loop(b_, fn_, pt, n, spec_segs(b_, spec), spec_nsegs(b_, spec), [&](uint32_t q, uint32_t begin, uint32_t end) {
             cur_seg_ = q;
             for (uint32_t i = begin; i < end; i++) seg_node(i, end, p, params);
         });
@@ -771,7 +781,7 @@ class RaaGen {
         decided_ = fn->getArg(3);
         count_ = b_.CreateAlloca(i32, nullptr, "count");
         b_.CreateStore(b_.getInt32(0), count_);
-        segment_loop(b_, fn, pt, g_.size(), spec, [&](uint32_t, uint32_t begin, uint32_t end) {
+        segment_loop(b_, fn, pt, g_.size(), spec_segs(b_, spec), spec_nsegs(b_, spec), [&](uint32_t, uint32_t begin, uint32_t end) {
             for (uint32_t i = begin; i < end; i++) emit(i, &pt);
         });
         // the surface: the slot of spec->out (a switch on it, a case per slot that a stand-in has)
@@ -910,53 +920,88 @@ class RaaGen {
 // node reading it is done (a node never gets the slot of its own operand: the batch forms require it).
 class RaaBatchGen {
   public:
-    RaaBatchGen(llvm::Module& m, const Graph& g) : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g) {}
+    RaaBatchGen(llvm::Module& m, const Graph& g, int spec_loop = -1)
+        : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g), spec_loop_(spec_loop) {}
 
     // The batched kernel (isf_raa_batch_fn), or with a table its specialised form
-    // (isf_raa_batch_spec_fn: a specialisation per lane; the nodes live in any lane are computed).
+    // (isf_raa_batch_spec_fn: a specialisation per lane; the nodes live in any lane are computed).  The
+    // specialised form of a graph of more than kFastCodegenSpecNodes nodes (or with spec_loop 1) loops
+    // over the segments spec->segs lists, a jump each, and reads the surface at spec->out, as the
+    // one-cell kernel does; a smaller graph's is straight-line code testing spec->live once a segment.
     void build(const std::string& name, const PruneTable* pt = nullptr) {
         llvm::Type* ptr = b_.getPtrTy();
         llvm::Type* i8 = b_.getInt8Ty();
         llvm::Type* i32 = b_.getInt32Ty();
-        llvm::Type* dbl = b_.getDoubleTy();
-        lanes_ty_ = llvm::ArrayType::get(dbl, kRaaDoubles * ISF_LANES);
+        lanes_ty_ = llvm::ArrayType::get(b_.getDoubleTy(), kRaaDoubles * ISF_LANES);
         auto* fty = pt ? llvm::FunctionType::get(i32, {i32, ptr, ptr, ptr, ptr, ptr}, false)
                        : llvm::FunctionType::get(b_.getVoidTy(), {i32, ptr, ptr, ptr}, false);
         llvm::Function* fn = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
+        fn_ = fn;
         fn->addFnAttr(llvm::Attribute::NoUnwind);
         for (unsigned k = 1; k < fn->arg_size(); k++) fn->getArg(k)->addAttr(llvm::Attribute::NoAlias);
         n_ = fn->getArg(0);
-        llvm::Value* xyz = fn->getArg(1);
-        llvm::Value* params = fn->getArg(2);
+        xyz_ = fn->getArg(1);
+        params_ = fn->getArg(2);
         llvm::Value* out = fn->getArg(pt ? 5 : 3);
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn));
-        llvm::Value *choice = nullptr, *live = nullptr, *decided = nullptr, *count = nullptr, *state = nullptr;
+        llvm::Value* sl = pt ? fn->getArg(3) : nullptr;
+        llvm::Value* live = nullptr;
         if (pt) {
-            choice = fn->getArg(3); // isf_spec_lanes: ISF_LANES choice pointers, then live
-            live = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, fn->getArg(3), ISF_LANES), "live");
-            decided = fn->getArg(4);
-            count = b_.CreateAlloca(i32, nullptr, "count");
-            b_.CreateStore(b_.getInt32(0), count);
-            state = b_.CreateAlloca(llvm::ArrayType::get(i8, ISF_LANES), nullptr, "state"); // a choice's byte, every lane
+            choice_ = sl; // isf_spec_lanes: ISF_LANES choice pointers first
+            live = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_lanes_type(b_), sl, 1), "live");
+            decided_ = fn->getArg(4);
+            count_ = b_.CreateAlloca(i32, nullptr, "count");
+            b_.CreateStore(b_.getInt32(0), count_);
+            state_ = b_.CreateAlloca(llvm::ArrayType::get(i8, ISF_LANES), nullptr, "state"); // a choice's byte, every lane
         }
-        constexpr uint32_t kNoGuard = 0xFFFFFFFFu;
-        uint32_t open = kNoGuard;
-        llvm::BasicBlock* done = nullptr;
         size_t n = g_.size();
         std::vector<uint32_t> plan;
         size_t nslots = slot_plan(g_, &plan);
-        std::vector<llvm::Value*> slots(nslots, nullptr), slot(n, nullptr);
+        std::vector<llvm::Value*> slots(nslots, nullptr);
+        slot_.assign(n, nullptr);
         {
             llvm::IRBuilder<> eb(&fn->getEntryBlock(), fn->getEntryBlock().begin()); // (the function's slots)
             for (size_t k = 0; k < nslots; k++) slots[k] = eb.CreateAlloca(lanes_ty_, nullptr, "s");
         }
+        for (uint32_t i = 0; i < n; i++) slot_[i] = slots[plan[i]];
+        bool loop = pt && (spec_loop_ >= 0 ? spec_loop_ == 1 : n > kFastCodegenSpecNodes);
+        const size_t bytes = 8 * kRaaDoubles * ISF_LANES;
+        if (loop) {
+            llvm::Value* segs = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_lanes_type(b_), sl, 2), "segs");
+            llvm::Value* nsegs = b_.CreateLoad(i32, b_.CreateStructGEP(spec_lanes_type(b_), sl, 3), "nsegs");
+            segment_loop(b_, fn, *pt, n, segs, nsegs, [&](uint32_t, uint32_t begin, uint32_t end) {
+                for (uint32_t i = begin; i < end; i++) emit(i, pt);
+            });
+            // the surface: the slot of spec->out (a switch on it, a case per slot that a stand-in has)
+            llvm::Value* at = b_.CreateLoad(i32, b_.CreateStructGEP(spec_lanes_type(b_), sl, 4), "out");
+            auto* done = llvm::BasicBlock::Create(ctx_, "out.done", fn);
+            auto* dflt = llvm::BasicBlock::Create(ctx_, "out.output", fn);
+            std::vector<uint32_t> ins = standins(g_, *pt);
+            llvm::SwitchInst* sw = b_.CreateSwitch(at, dflt, unsigned(ins.size()));
+            std::map<llvm::Value*, llvm::BasicBlock*> by_slot;
+            auto copy_from = [&](llvm::Value* from) {
+                b_.CreateMemCpy(out, llvm::MaybeAlign(8), from, llvm::MaybeAlign(8), bytes);
+                b_.CreateBr(done);
+            };
+            for (uint32_t o : ins) {
+                llvm::BasicBlock*& bb = by_slot[slot_[o]];
+                if (!bb) {
+                    bb = llvm::BasicBlock::Create(ctx_, "out.slot", fn);
+                    b_.SetInsertPoint(bb);
+                    copy_from(slot_[o]);
+                }
+                sw->addCase(b_.getInt32(o), bb);
+            }
+            b_.SetInsertPoint(dflt);
+            copy_from(slot_[g_.outputs[0]]);
+            b_.SetInsertPoint(done);
+            b_.CreateRet(b_.CreateLoad(i32, count_));
+            return;
+        }
+        constexpr uint32_t kNoGuard = 0xFFFFFFFFu;
+        uint32_t open = kNoGuard;
+        llvm::BasicBlock* done = nullptr;
         for (uint32_t i = 0; i < n; i++) {
-            const Node& nd = g_.nodes[i];
-            slot[i] = slots[plan[i]];
-            int ar = op_arity(nd.op);
-            llvm::Value* a = ar > 0 ? slot[nd.a] : nullptr;
-            llvm::Value* bb = ar > 1 ? slot[nd.b] : nullptr;
-            llvm::Value* cc = ar > 2 ? slot[nd.c] : nullptr;
             // (a guarded node's slot holds what it held where the node is dead: only dead nodes read it)
             uint32_t gd = pt && pt->prunable[i] ? pt->guard[i] : kNoGuard;
             if (gd != open) { // one test of spec->live for a run of nodes with the same guard
@@ -975,33 +1020,48 @@ class RaaBatchGen {
                     b_.SetInsertPoint(body);
                 }
             }
-            if (pt && pt->choice_of[i] >= 0) {
-                // every lane's byte of the choice, from its own specialisation; the lanes' decisions
-                // go to decided[j * ISF_LANES + lane]
-                int j = pt->choice_of[i];
-                for (int l = 0; l < ISF_LANES; l++) {
-                    llvm::Value* cl = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, choice, l));
-                    b_.CreateStore(b_.CreateLoad(i8, b_.CreateConstGEP1_32(i8, cl, j)),
-                                   b_.CreateConstGEP1_32(i8, state, l));
-                }
-                llvm::Value* dec = b_.CreateConstGEP1_32(i8, decided, j * ISF_LANES);
-                const char* sym = nd.op == Op::Min ? "isf_raa_min_spec_n" : nd.op == Op::Max ? "isf_raa_max_spec_n" : "isf_raa_select_spec_n";
-                llvm::Value* r = nd.op == Op::Select ? call_i32(sym, {n_, slot[i], a, bb, cc, state, dec})
-                                                     : call_i32(sym, {n_, slot[i], a, bb, state, dec});
-                b_.CreateStore(b_.CreateAdd(b_.CreateLoad(i32, count), r), count);
-            } else {
-                node(nd, slot[i], a, bb, cc, xyz, params, ar > 3 ? slot[nd.d] : nullptr);
-            }
+            emit(i, pt);
         }
         if (done) {
             b_.CreateBr(done);
             b_.SetInsertPoint(done);
         }
-        b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot[g_.outputs[0]], llvm::MaybeAlign(8),
-                        8 * kRaaDoubles * ISF_LANES);
-        if (pt) b_.CreateRet(b_.CreateLoad(i32, count));
+        b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot_[g_.outputs[0]], llvm::MaybeAlign(8), bytes);
+        if (pt) b_.CreateRet(b_.CreateLoad(i32, count_));
         else b_.CreateRetVoid();
     }
+
+  private:
+    // Node i into its slot; with a table, a choice node under every lane's choice (its decisions go to
+    // decided[j * ISF_LANES + lane]).
+    void emit(uint32_t i, const PruneTable* pt) {
+        const Node& nd = g_.nodes[i];
+        int ar = op_arity(nd.op);
+        llvm::Value* a = ar > 0 ? slot_[nd.a] : nullptr;
+        llvm::Value* bb = ar > 1 ? slot_[nd.b] : nullptr;
+        llvm::Value* cc = ar > 2 ? slot_[nd.c] : nullptr;
+        if (pt && pt->choice_of[i] >= 0) {
+            llvm::Type* ptr = b_.getPtrTy();
+            llvm::Type* i8 = b_.getInt8Ty();
+            int j = pt->choice_of[i];
+            for (int l = 0; l < ISF_LANES; l++) {
+                llvm::Value* cl = b_.CreateLoad(ptr, b_.CreateConstGEP1_32(ptr, choice_, l));
+                b_.CreateStore(b_.CreateLoad(i8, b_.CreateConstGEP1_32(i8, cl, j)), b_.CreateConstGEP1_32(i8, state_, l));
+            }
+            llvm::Value* dec = b_.CreateConstGEP1_32(i8, decided_, j * ISF_LANES);
+            const char* sym = nd.op == Op::Min ? "isf_raa_min_spec_n" : nd.op == Op::Max ? "isf_raa_max_spec_n" : "isf_raa_select_spec_n";
+            llvm::Value* r = nd.op == Op::Select ? call_i32(sym, {n_, slot_[i], a, bb, cc, state_, dec})
+                                                 : call_i32(sym, {n_, slot_[i], a, bb, state_, dec});
+            b_.CreateStore(b_.CreateAdd(b_.CreateLoad(b_.getInt32Ty(), count_), r), count_);
+        } else {
+            node(nd, slot_[i], a, bb, cc, xyz_, params_, ar > 3 ? slot_[nd.d] : nullptr);
+        }
+    }
+    int spec_loop_ = -1;
+    llvm::Function* fn_ = nullptr;
+    std::vector<llvm::Value*> slot_;
+    llvm::Value *xyz_ = nullptr, *params_ = nullptr, *choice_ = nullptr, *decided_ = nullptr, *count_ = nullptr,
+                *state_ = nullptr;
 
   private:
     llvm::Module& m_;
@@ -1086,7 +1146,7 @@ std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph&
         if (!names.point_spec.empty()) PointGen(*m, g, spec_loop).build(names.point_spec, prune);
         if (!names.value_spec.empty()) PointGen(*m, g, spec_loop).build_value(names.value_spec, prune);
         if (!names.raa_spec.empty()) RaaGen(*m, g).build(names.raa_spec, prune);
-        if (!names.raa_batch_spec.empty()) RaaBatchGen(*m, g).build(names.raa_batch_spec, prune);
+        if (!names.raa_batch_spec.empty()) RaaBatchGen(*m, g, spec_loop).build(names.raa_batch_spec, prune);
     }
     // libm calls stay calls, with the semantics the interpreter sees
     for (llvm::Function& f : *m)

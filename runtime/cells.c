@@ -176,6 +176,7 @@ static void test_lanes(worker *w, box_test *b, const int *idx, int m) {
         isf_spec_lanes sl;
         for (int l = 0; l < ISF_LANES; l++) sl.choice[l] = sp->choice;
         sl.live = sp->live;
+        sl.segs = sp->segs, sl.nsegs = sp->nsegs, sl.out = sp->out;
         decided = r->raa_batch_spec(m, xyz, r->params, &sl, w->dec_lanes, &out);
     }
 #pragma GCC diagnostic pop

@@ -259,7 +259,8 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                             isf_raa_lane_set(&in[i], l, &c[size_t(i)]);
                         }
                         lanes.push_back(c);
-                        uint32_t sid = (ci / ISF_LANES + l) % 3 == 0 ? 0 : id;
+                        // (every fourth batch all of one specialisation, read at its stand-in)
+                        uint32_t sid = ci % 4 == 3 ? id : (ci / ISF_LANES + l) % 3 == 0 ? 0 : id;
                         lane_spec.push_back(sid);
                         const isf_spec* ls = isf_specs_get(specs.get(), sid);
                         sl.choice[l] = ls->choice;
@@ -267,6 +268,17 @@ TEST_CASE("specialised kernels compute what the plain ones do, where the choices
                     }
                     for (int l = nl; l < ISF_LANES; l++) sl.choice[l] = sl.choice[0];
                     sl.live = uni.data();
+                    // (the loop form: the union's segments, read at the output, or where every lane has
+                    // one specialisation, its own list and stand-in)
+                    std::vector<uint32_t> usegs(info.nsegments + 1);
+                    bool one = std::all_of(lane_spec.begin(), lane_spec.end(), [&](uint32_t x) { return x == lane_spec[0]; });
+                    if (one) {
+                        const isf_spec* ls = isf_specs_get(specs.get(), lane_spec[0]);
+                        sl.segs = ls->segs, sl.nsegs = ls->nsegs, sl.out = ls->out;
+                    } else {
+                        sl.nsegs = isf_prune_segs(&info, uni.data(), usegs.data());
+                        sl.segs = usegs.data(), sl.out = info.output;
+                    }
                     std::vector<uint8_t> dl(size_t(info.nchoices) * ISF_LANES, ISF_CHOICE_BOTH), d1(info.nchoices),
                         du(info.nchoices);
                     int nb = k.raa_batch_spec(nl, in, params.data(), &sl, dl.data(), &out);

@@ -108,8 +108,9 @@ isf_status isf_surface_compile_file(const char *path, isf_surface **out);
  * 4: the batched rAA kernels (isf_raa_batch_fn, isf_raa_batch_spec_fn) follow them.
  * 5: isf_raa_batch_spec_fn takes a specialisation per lane (isf_spec_lanes).
  * 6: a graph node has up to 4 arguments (isf_prune_info.args), and lod follows the batched kernels.
- * 7: isf_prune_info.segment_start, and isf_spec.out (the loop forms read the surface there). */
-#define ISF_AOT_ABI 7
+ * 7: isf_prune_info.segment_start, and isf_spec.out (the loop forms read the surface there).
+ * 8: isf_spec_lanes.segs, nsegs and out (the batched specialised kernel's loop form). */
+#define ISF_AOT_ABI 8
 typedef struct isf_aot_surface {
     uint32_t abi;          /* ISF_AOT_ABI */
     uint32_t nparams;

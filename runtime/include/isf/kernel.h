@@ -64,11 +64,20 @@ typedef struct isf_spec_lanes {
     const uint8_t *choice[ISF_LANES]; /* lane i's choices (its isf_spec's choice); all ISF_LANES readable:
                                          lanes past the batch's n may repeat lane 0's */
     const uint8_t *live; /* the nodes live in some lane's specialisation: the union of their live bitmaps
-                            (a superset does too) */
+                            (a superset does too); the straight-line form computes these */
+    /* The segments live in some lane's specialisation (isf_prune_segs of live; a superset does too), in
+     * increasing order, and the node every lane's surface is read at: the lanes' common stand-in
+     * (isf_spec.out) with the segments cut there (isf_prune_cut; a batch of one specialisation passes its
+     * segs, nsegs and out), or the output with them all.  The loop form (graphs of more than
+     * ISF_SPEC_LOOP_NODES nodes) computes these. */
+    const uint32_t *segs;
+    uint32_t nsegs;
+    uint32_t out;
 } isf_spec_lanes;
 /* The batched rAA kernel, each lane under its own specialisation: lane i of *out is isf_raa_spec_fn's for
  * lane i's coordinates under lane i's specialisation {choice[i], its live nodes}, bit for bit, and what
- * it decides of choice j goes to decided[j * ISF_LANES + i].  A node live in spec->live is computed for
+ * it decides of choice j goes to decided[j * ISF_LANES + i].  A node live in spec->live (the loop form: of
+ * a segment spec->segs lists) is computed for
  * every lane, so a lane may also decide choices that are dead in its own specialisation (from values it
  * does not use): the caller discards those (isf_specs_refine would drop them too, as dead choices are
  * canonical).  No other byte of decided is written; returns how many decisions were made, over all
