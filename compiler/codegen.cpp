@@ -104,6 +104,41 @@ static std::vector<uint32_t> standins(const Graph& g, const PruneTable& pt) {
     return out;
 }
 
+// The slots of node nd's first three operands (null past its arity): the rAA kernels' arguments.
+static std::array<llvm::Value*, 3> operand_slots(const Node& nd, const std::vector<llvm::Value*>& slot) {
+    int ar = op_arity(nd.op);
+    return {ar > 0 ? slot[nd.a] : nullptr, ar > 1 ? slot[nd.b] : nullptr, ar > 2 ? slot[nd.c] : nullptr};
+}
+
+// The exit of a loop form whose nodes all write stack slots (the rAA kernels): copies `bytes` to out
+// from the slot of the node `at` names (a switch on it, a case per slot that a stand-in in ins has; any
+// other node, the output's).  Leaves the builder after the copy.
+static void copy_standin(llvm::IRBuilder<>& b, llvm::Function* fn, llvm::Value* at, llvm::Value* out,
+                         const std::vector<uint32_t>& ins, const std::vector<llvm::Value*>& slot, uint32_t output,
+                         uint64_t bytes) {
+    llvm::LLVMContext& ctx = fn->getContext();
+    auto* done = llvm::BasicBlock::Create(ctx, "out.done", fn);
+    auto* dflt = llvm::BasicBlock::Create(ctx, "out.output", fn);
+    llvm::SwitchInst* sw = b.CreateSwitch(at, dflt, unsigned(ins.size()));
+    auto copy_from = [&](llvm::Value* from) {
+        b.CreateMemCpy(out, llvm::MaybeAlign(8), from, llvm::MaybeAlign(8), bytes);
+        b.CreateBr(done);
+    };
+    std::map<llvm::Value*, llvm::BasicBlock*> by_slot;
+    for (uint32_t o : ins) {
+        llvm::BasicBlock*& bb = by_slot[slot[o]];
+        if (!bb) {
+            bb = llvm::BasicBlock::Create(ctx, "out.slot", fn);
+            b.SetInsertPoint(bb);
+            copy_from(slot[o]);
+        }
+        sw->addCase(b.getInt32(o), bb);
+    }
+    b.SetInsertPoint(dflt);
+    copy_from(slot[output]);
+    b.SetInsertPoint(done);
+}
+
 // isf_spec (isf/kernel.h): choice, live, segs, nsegs, out.
 llvm::StructType* spec_type(llvm::IRBuilder<>& b) {
     llvm::Type* ptr = b.getPtrTy();
@@ -756,7 +791,6 @@ class RaaGen {
         // (the slots reused by liveness: the colonnade's 823 values would span 46 KiB of stack, more than
         // the L1 cache, where its largest live set needs a few KiB)
         std::vector<uint32_t> plan;
-        if (pt) standins_ = standins(g_, *pt);
         std::vector<llvm::Value*> slots(slot_plan(g_, &plan));
         for (auto& v : slots) v = b_.CreateAlloca(raa_ty_, nullptr, "s");
         slot_.assign(n, nullptr);
@@ -784,40 +818,18 @@ class RaaGen {
         segment_loop(b_, fn, pt, g_.size(), spec_segs(b_, spec), spec_nsegs(b_, spec), [&](uint32_t, uint32_t begin, uint32_t end) {
             for (uint32_t i = begin; i < end; i++) emit(i, &pt);
         });
-        // the surface: the slot of spec->out (a switch on it, a case per slot that a stand-in has)
+        // the surface: the slot of spec->out
         llvm::Value* at = b_.CreateLoad(i32, b_.CreateStructGEP(spec_type(b_), spec, kSpecOut), "out");
-        auto* done = llvm::BasicBlock::Create(ctx_, "out.done", fn);
-        auto* dflt = llvm::BasicBlock::Create(ctx_, "out.output", fn);
-        llvm::SwitchInst* sw = b_.CreateSwitch(at, dflt, unsigned(standins_.size()));
-        std::map<llvm::Value*, llvm::BasicBlock*> by_slot;
-        auto copy_from = [&](llvm::Value* slot) {
-            b_.CreateMemCpy(out, llvm::MaybeAlign(8), slot, llvm::MaybeAlign(8), 8 * kRaaDoubles);
-            b_.CreateBr(done);
-        };
-        for (uint32_t o : standins_) {
-            llvm::BasicBlock*& bb = by_slot[slot_[o]];
-            if (!bb) {
-                bb = llvm::BasicBlock::Create(ctx_, "out.slot", fn);
-                b_.SetInsertPoint(bb);
-                copy_from(slot_[o]);
-            }
-            sw->addCase(b_.getInt32(o), bb);
-        }
-        b_.SetInsertPoint(dflt);
-        copy_from(slot_[g_.outputs[0]]);
-        b_.SetInsertPoint(done);
+        copy_standin(b_, fn, at, out, standins(g_, pt), slot_, g_.outputs[0], 8 * kRaaDoubles);
         b_.CreateRet(b_.CreateLoad(i32, count_));
     }
-    std::vector<uint32_t> standins_; // the nodes that may stand in for the output (isf_spec.out)
 
     // Node i into its slot; with a table, a choice node under the specialisation's choice.
     void emit(uint32_t i, const PruneTable* pt) {
         const Node& nd = g_.nodes[i];
         llvm::Value* z = slot_[i];
         int ar = op_arity(nd.op);
-        llvm::Value* a = ar > 0 ? slot_[nd.a] : nullptr;
-        llvm::Value* bb = ar > 1 ? slot_[nd.b] : nullptr;
-        llvm::Value* cc = ar > 2 ? slot_[nd.c] : nullptr;
+        auto [a, bb, cc] = operand_slots(nd, slot_);
         if (pt && pt->choice_of[i] >= 0) {
             // decided: the kept operand; undecided: the rule, which may decide it here (raa.c)
             llvm::Type* i8 = b_.getInt8Ty();
@@ -972,29 +984,9 @@ class RaaBatchGen {
             segment_loop(b_, fn, *pt, n, segs, nsegs, [&](uint32_t, uint32_t begin, uint32_t end) {
                 for (uint32_t i = begin; i < end; i++) emit(i, pt);
             });
-            // the surface: the slot of spec->out (a switch on it, a case per slot that a stand-in has)
+            // the surface: the slot of spec->out
             llvm::Value* at = b_.CreateLoad(i32, b_.CreateStructGEP(spec_lanes_type(b_), sl, 4), "out");
-            auto* done = llvm::BasicBlock::Create(ctx_, "out.done", fn);
-            auto* dflt = llvm::BasicBlock::Create(ctx_, "out.output", fn);
-            std::vector<uint32_t> ins = standins(g_, *pt);
-            llvm::SwitchInst* sw = b_.CreateSwitch(at, dflt, unsigned(ins.size()));
-            std::map<llvm::Value*, llvm::BasicBlock*> by_slot;
-            auto copy_from = [&](llvm::Value* from) {
-                b_.CreateMemCpy(out, llvm::MaybeAlign(8), from, llvm::MaybeAlign(8), bytes);
-                b_.CreateBr(done);
-            };
-            for (uint32_t o : ins) {
-                llvm::BasicBlock*& bb = by_slot[slot_[o]];
-                if (!bb) {
-                    bb = llvm::BasicBlock::Create(ctx_, "out.slot", fn);
-                    b_.SetInsertPoint(bb);
-                    copy_from(slot_[o]);
-                }
-                sw->addCase(b_.getInt32(o), bb);
-            }
-            b_.SetInsertPoint(dflt);
-            copy_from(slot_[g_.outputs[0]]);
-            b_.SetInsertPoint(done);
+            copy_standin(b_, fn, at, out, standins(g_, *pt), slot_, g_.outputs[0], bytes);
             b_.CreateRet(b_.CreateLoad(i32, count_));
             return;
         }
@@ -1037,9 +1029,7 @@ class RaaBatchGen {
     void emit(uint32_t i, const PruneTable* pt) {
         const Node& nd = g_.nodes[i];
         int ar = op_arity(nd.op);
-        llvm::Value* a = ar > 0 ? slot_[nd.a] : nullptr;
-        llvm::Value* bb = ar > 1 ? slot_[nd.b] : nullptr;
-        llvm::Value* cc = ar > 2 ? slot_[nd.c] : nullptr;
+        auto [a, bb, cc] = operand_slots(nd, slot_);
         if (pt && pt->choice_of[i] >= 0) {
             llvm::Type* ptr = b_.getPtrTy();
             llvm::Type* i8 = b_.getInt8Ty();
