@@ -144,17 +144,16 @@ llvm::StructType* spec_type(llvm::IRBuilder<>& b) {
     llvm::Type* ptr = b.getPtrTy();
     return llvm::StructType::get(b.getContext(), {ptr, ptr, ptr, b.getInt32Ty(), b.getInt32Ty()});
 }
-constexpr unsigned kSpecOut = 4; // spec_type's field out
-llvm::Value* spec_segs(llvm::IRBuilder<>& b, llvm::Value* spec) {
-    return b.CreateLoad(b.getPtrTy(), b.CreateStructGEP(spec_type(b), spec, 2), "segs");
-}
-llvm::Value* spec_nsegs(llvm::IRBuilder<>& b, llvm::Value* spec) {
-    return b.CreateLoad(b.getInt32Ty(), b.CreateStructGEP(spec_type(b), spec, 3), "nsegs");
-}
 // isf_spec_lanes (isf/kernel.h): ISF_LANES choice pointers, live, segs, nsegs, out.
 llvm::StructType* spec_lanes_type(llvm::IRBuilder<>& b) {
     llvm::Type* ptr = b.getPtrTy();
     return llvm::StructType::get(b.getContext(), {llvm::ArrayType::get(ptr, ISF_LANES), ptr, ptr, b.getInt32Ty(), b.getInt32Ty()});
+}
+// The fields isf_spec and isf_spec_lanes keep at the same places, after the choices.
+enum SpecField : unsigned { kSpecLive = 1, kSpecSegs = 2, kSpecNsegs = 3, kSpecOut = 4 };
+// Field f of *spec, a struct of type ty (spec_type or spec_lanes_type).
+llvm::Value* spec_field(llvm::IRBuilder<>& b, llvm::StructType* ty, llvm::Value* spec, SpecField f) {
+    return b.CreateLoad(ty->getElementType(f), b.CreateStructGEP(ty, spec, f));
 }
 
 // The loop over the segments a specialisation lists (segs[0 .. nsegs - 1]: isf_spec.segs, or
@@ -325,7 +324,9 @@ class PointGen {
             for (uint32_t i = pt.seg_start[q]; i < end; i++) seg_of_[i] = uint32_t(q);
         }
         loaded_in_.assign(n, UINT32_MAX);
-        segment_loop(b_, fn_, pt, n, spec_segs(b_, spec), spec_nsegs(b_, spec), [&](uint32_t q, uint32_t begin, uint32_t end) {
+        llvm::StructType* st = spec_type(b_);
+        segment_loop(b_, fn_, pt, n, spec_field(b_, st, spec, kSpecSegs), spec_field(b_, st, spec, kSpecNsegs),
+                     [&](uint32_t q, uint32_t begin, uint32_t end) {
             cur_seg_ = q;
             for (uint32_t i = begin; i < end; i++) seg_node(i, end, p, params);
         });
@@ -338,7 +339,7 @@ class PointGen {
     void read_standin(llvm::Value* spec, const std::vector<uint32_t>& ins) {
         uint32_t o = g_.outputs[0];
         llvm::Type* dbl = b_.getDoubleTy();
-        llvm::Value* at = b_.CreateLoad(b_.getInt32Ty(), b_.CreateStructGEP(spec_type(b_), spec, kSpecOut), "out");
+        llvm::Value* at = spec_field(b_, spec_type(b_), spec, kSpecOut);
         auto* done = llvm::BasicBlock::Create(ctx_, "out.done", fn_);
         auto* dflt = llvm::BasicBlock::Create(ctx_, "out.output", fn_);
         llvm::SwitchInst* sw = b_.CreateSwitch(at, dflt, unsigned(ins.size()));
@@ -815,11 +816,13 @@ class RaaGen {
         decided_ = fn->getArg(3);
         count_ = b_.CreateAlloca(i32, nullptr, "count");
         b_.CreateStore(b_.getInt32(0), count_);
-        segment_loop(b_, fn, pt, g_.size(), spec_segs(b_, spec), spec_nsegs(b_, spec), [&](uint32_t, uint32_t begin, uint32_t end) {
+        llvm::StructType* st = spec_type(b_);
+        segment_loop(b_, fn, pt, g_.size(), spec_field(b_, st, spec, kSpecSegs), spec_field(b_, st, spec, kSpecNsegs),
+                     [&](uint32_t, uint32_t begin, uint32_t end) {
             for (uint32_t i = begin; i < end; i++) emit(i, &pt);
         });
         // the surface: the slot of spec->out
-        llvm::Value* at = b_.CreateLoad(i32, b_.CreateStructGEP(spec_type(b_), spec, kSpecOut), "out");
+        llvm::Value* at = spec_field(b_, st, spec, kSpecOut);
         copy_standin(b_, fn, at, out, standins(g_, pt), slot_, g_.outputs[0], 8 * kRaaDoubles);
         b_.CreateRet(b_.CreateLoad(i32, count_));
     }
@@ -948,7 +951,6 @@ class RaaBatchGen {
         auto* fty = pt ? llvm::FunctionType::get(i32, {i32, ptr, ptr, ptr, ptr, ptr}, false)
                        : llvm::FunctionType::get(b_.getVoidTy(), {i32, ptr, ptr, ptr}, false);
         llvm::Function* fn = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
-        fn_ = fn;
         fn->addFnAttr(llvm::Attribute::NoUnwind);
         for (unsigned k = 1; k < fn->arg_size(); k++) fn->getArg(k)->addAttr(llvm::Attribute::NoAlias);
         n_ = fn->getArg(0);
@@ -960,7 +962,7 @@ class RaaBatchGen {
         llvm::Value* live = nullptr;
         if (pt) {
             choice_ = sl; // isf_spec_lanes: ISF_LANES choice pointers first
-            live = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_lanes_type(b_), sl, 1), "live");
+            live = spec_field(b_, spec_lanes_type(b_), sl, kSpecLive);
             decided_ = fn->getArg(4);
             count_ = b_.CreateAlloca(i32, nullptr, "count");
             b_.CreateStore(b_.getInt32(0), count_);
@@ -979,13 +981,13 @@ class RaaBatchGen {
         bool loop = pt && (spec_loop_ >= 0 ? spec_loop_ == 1 : n > kFastCodegenSpecNodes);
         const size_t bytes = 8 * kRaaDoubles * ISF_LANES;
         if (loop) {
-            llvm::Value* segs = b_.CreateLoad(ptr, b_.CreateStructGEP(spec_lanes_type(b_), sl, 2), "segs");
-            llvm::Value* nsegs = b_.CreateLoad(i32, b_.CreateStructGEP(spec_lanes_type(b_), sl, 3), "nsegs");
-            segment_loop(b_, fn, *pt, n, segs, nsegs, [&](uint32_t, uint32_t begin, uint32_t end) {
+            llvm::StructType* st = spec_lanes_type(b_);
+            segment_loop(b_, fn, *pt, n, spec_field(b_, st, sl, kSpecSegs), spec_field(b_, st, sl, kSpecNsegs),
+                         [&](uint32_t, uint32_t begin, uint32_t end) {
                 for (uint32_t i = begin; i < end; i++) emit(i, pt);
             });
             // the surface: the slot of spec->out
-            llvm::Value* at = b_.CreateLoad(i32, b_.CreateStructGEP(spec_lanes_type(b_), sl, 4), "out");
+            llvm::Value* at = spec_field(b_, st, sl, kSpecOut);
             copy_standin(b_, fn, at, out, standins(g_, *pt), slot_, g_.outputs[0], bytes);
             b_.CreateRet(b_.CreateLoad(i32, count_));
             return;
@@ -1047,8 +1049,6 @@ class RaaBatchGen {
             node(nd, slot_[i], a, bb, cc, xyz_, params_, ar > 3 ? slot_[nd.d] : nullptr);
         }
     }
-    int spec_loop_ = -1;
-    llvm::Function* fn_ = nullptr;
     std::vector<llvm::Value*> slot_;
     llvm::Value *xyz_ = nullptr, *params_ = nullptr, *choice_ = nullptr, *decided_ = nullptr, *count_ = nullptr,
                 *state_ = nullptr;
@@ -1058,6 +1058,7 @@ class RaaBatchGen {
     llvm::LLVMContext& ctx_;
     llvm::IRBuilder<> b_;
     const Graph& g_;
+    int spec_loop_ = -1;
     llvm::Type* lanes_ty_ = nullptr;
     llvm::Value* n_ = nullptr;
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }

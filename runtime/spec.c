@@ -129,6 +129,13 @@ uint32_t isf_prune_cut(const isf_prune_info *info, uint32_t node, const uint32_t
     return n;
 }
 
+/* The segments of the live nodes in s->live (into s->segs), cut at the stand-in of the choices in
+ * s->merged, which goes to *out: an entry's segs, nsegs and out. */
+static uint32_t entry_segs(isf_specs *s, uint32_t *out) {
+    *out = isf_prune_standin(&s->info, s->merged);
+    return isf_prune_cut(&s->info, *out, s->segs, isf_prune_segs(&s->info, s->live, s->segs));
+}
+
 /* A hash of the choices, 8 bytes a step (FNV-1a's constants on words, then a final mix). */
 static uint64_t hash_bytes(const uint8_t *p, size_t n) {
     uint64_t h = 1469598103934665603ull;
@@ -254,8 +261,7 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
                s->ntop * sizeof *s->top + 12 * ((size_t)info->nsegments + 1);
     /* the root: every choice undecided */
     uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
-    uint32_t out = isf_prune_standin(&s->info, s->merged);
-    uint32_t ns = isf_prune_cut(&s->info, out, s->segs, isf_prune_segs(&s->info, s->live, s->segs));
+    uint32_t out, ns = entry_segs(s, &out);
     if (add_entry(s, s->merged, s->live, nl, s->segs, ns, out, hash_bytes(s->merged, info->nchoices)) != 0) {
         isf_specs_destroy(s);
         return NULL;
@@ -338,8 +344,7 @@ static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) 
         entry *e = E(s, id);
         if (e->hash == h && memcmp(e->view.choice, s->merged, nc) == 0) return id;
     }
-    uint32_t out = isf_prune_standin(&s->info, s->merged);
-    uint32_t ns = isf_prune_cut(&s->info, out, s->segs, isf_prune_segs(&s->info, s->live, s->segs));
+    uint32_t out, ns = entry_segs(s, &out);
     if (s->bytes + entry_bytes(s, ns) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof *s->index : 0) > s->max_bytes) {
         s->refused++;
         return fallback;
