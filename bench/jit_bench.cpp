@@ -2,7 +2,10 @@
 // code) and the time per evaluation of the point and rAA kernels.  Median of 5 runs.  Usage: jit_bench FILE.isf...
 // A surface with choices also gets the specialised kernels' times under a leaf's specialisation: the
 // one the rAA kernel decides over a cell of radius 0.01 around each point (as the renderer's leaves
-// have), and the value kernel's, plain and specialised.
+// have), and the value kernel's, plain and specialised.  "batch": the batched point and value kernels
+// (ISF_POINT_LANES points a call), ns per point, plain / specialised (the specialisation of the batch's
+// first point for all its lanes), with --point-batches (which compiles them: the compile times then
+// include them).
 #include "compiler/frontend.hpp"
 #include "compiler/jit.hpp"
 #include "compiler/prune.hpp"
@@ -31,9 +34,15 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s\n", err.c_str());
         return 1;
     }
-    std::printf("%-28s %6s | %9s %9s %9s | %9s %9s | %9s %9s %9s %9s %7s %6s\n", "file", "nodes", "opt ms", "jit ms", "total ms",
-                "point ns", "rAA ns", "value ns", "spec pt", "spec val", "spec rAA", "live", "segs");
+    std::printf("%-28s %6s | %9s %9s %9s | %9s %9s | %9s %9s %9s %9s %7s %6s | %11s %11s\n", "file", "nodes", "opt ms", "jit ms",
+                "total ms", "point ns", "rAA ns", "value ns", "spec pt", "spec val", "spec rAA", "live", "segs",
+                "batch pt", "batch val");
+    isf::JitOptions jo;
     for (int fi = 1; fi < argc; fi++) {
+        if (std::string(argv[fi]) == "--point-batches") {
+            jo.point_batches = true;
+            continue;
+        }
         std::ifstream in(argv[fi]);
         std::stringstream ss;
         ss << in.rdbuf();
@@ -45,13 +54,13 @@ int main(int argc, char** argv) {
         std::vector<double> params;
         params = fr->graph.kernel_param_array();
         {
-            std::vector<double> opt_ms, jit_ms, pt_ns, raa_ns, val_ns, spt_ns, sval_ns, sraa_ns;
+            std::vector<double> opt_ms, jit_ms, pt_ns, raa_ns, val_ns, spt_ns, sval_ns, sraa_ns, bpt_ns, bval_ns, bspt_ns, bsval_ns;
             double live = 0, segs = 0;
             using ns = std::chrono::duration<double, std::nano>;
             for (int run = 0; run < 5; run++) {
                 isf::Kernels k;
                 isf::JitTimings t;
-                if (!jit->compile(fr->graph, k, err, &t)) {
+                if (!jit->compile(fr->graph, k, err, &t, jo)) {
                     std::fprintf(stderr, "%s\n", err.c_str());
                     return 1;
                 }
@@ -85,6 +94,23 @@ int main(int argc, char** argv) {
                 auto t2 = clk::now();
                 for (int i = 0; i < N; i++) sink += k.value(&pts[3 * i], params.data());
                 val_ns.push_back(ns(clk::now() - t2).count() / N);
+                constexpr int L = ISF_POINT_LANES;
+                std::vector<double> soa(3 * size_t(N)); // (the same points, ISF_POINT_LANES a batch, coordinates apart)
+                for (int i = 0; i < N; i++)
+                    for (int q = 0; q < 3; q++) soa[size_t((i / L) * 3 * L + q * L + i % L)] = pts[size_t(3 * i + q)];
+                double bout[4 * L];
+                auto t6 = clk::now();
+                for (int i = 0; i + L <= N && k.point_batch; i += L) {
+                    k.point_batch(&soa[size_t(3 * i)], params.data(), bout);
+                    sink += bout[0];
+                }
+                if (k.point_batch) bpt_ns.push_back(ns(clk::now() - t6).count() / N);
+                auto t7 = clk::now();
+                for (int i = 0; i + L <= N && k.value_batch; i += L) {
+                    k.value_batch(&soa[size_t(3 * i)], params.data(), bout);
+                    sink += bout[0];
+                }
+                if (k.value_batch) bval_ns.push_back(ns(clk::now() - t7).count() / N);
                 if (k.prune) {
                     // each point's leaf specialisation: the root's refined by the cell around it
                     const isf_prune_info* info = k.prune_view();
@@ -122,6 +148,18 @@ int main(int argc, char** argv) {
                         sink += r.c;
                     }
                     sraa_ns.push_back(ns(clk::now() - t5).count() / N);
+                    auto t8 = clk::now();
+                    for (int i = 0; i + L <= N && k.point_batch_spec; i += L) {
+                        k.point_batch_spec(&soa[size_t(3 * i)], params.data(), sp[size_t(i)], bout);
+                        sink += bout[0];
+                    }
+                    if (k.point_batch_spec) bspt_ns.push_back(ns(clk::now() - t8).count() / N);
+                    auto t9 = clk::now();
+                    for (int i = 0; i + L <= N && k.value_batch_spec; i += L) {
+                        k.value_batch_spec(&soa[size_t(3 * i)], params.data(), sp[size_t(i)], bout);
+                        sink += bout[0];
+                    }
+                    if (k.value_batch_spec) bsval_ns.push_back(ns(clk::now() - t9).count() / N);
                 }
                 jit->release(k.handle);
                 if (sink == 12345.678) std::printf(" ");
@@ -131,9 +169,11 @@ int main(int argc, char** argv) {
                 if (!v.empty()) std::snprintf(b, sizeof b, "%.1f", median(v));
                 return std::string(b);
             };
-            std::printf("%-28s %6zu | %9.2f %9.2f %9.2f | %9.1f %9.1f | %9.1f %9s %9s %9s %7.1f %6.1f\n", argv[fi], fr->graph.size(), median(opt_ms),
-                        median(jit_ms), median(opt_ms) + median(jit_ms), median(pt_ns), median(raa_ns), median(val_ns),
-                        col(spt_ns).c_str(), col(sval_ns).c_str(), col(sraa_ns).c_str(), live, segs);
+            std::string bpt = col(bpt_ns) + " / " + col(bspt_ns), bval = col(bval_ns) + " / " + col(bsval_ns);
+            std::printf("%-28s %6zu | %9.2f %9.2f %9.2f | %9.1f %9.1f | %9.1f %9s %9s %9s %7.1f %6.1f | %11s %11s\n", argv[fi],
+                        fr->graph.size(), median(opt_ms), median(jit_ms), median(opt_ms) + median(jit_ms), median(pt_ns),
+                        median(raa_ns), median(val_ns), col(spt_ns).c_str(), col(sval_ns).c_str(), col(sraa_ns).c_str(), live,
+                        segs, bpt.c_str(), bval.c_str());
         }
     }
     return 0;

@@ -144,6 +144,7 @@ DescriptorTypes descriptor_types(llvm::LLVMContext& ctx) {
                                              ptr, ptr, ptr, ptr,  // point_spec, raa_spec, value_spec, prune
                                              ptr, ptr,            // raa_batch, raa_batch_spec
                                              i32,                 // lod
+                                             ptr, ptr, ptr, ptr,  // point_batch, value_batch and their spec forms
                                          },
                                          "struct.isf_aot_surface");
     t.prune = llvm::StructType::create(ctx, {i32, i32, i32, ptr, ptr, i32, ptr, ptr}, "struct.isf_prune_info");
@@ -171,6 +172,8 @@ std::string check_layout(const llvm::DataLayout& dl, const DescriptorTypes& t) {
         offsetof(isf_aot_surface, value_spec),  offsetof(isf_aot_surface, prune),
         offsetof(isf_aot_surface, raa_batch),   offsetof(isf_aot_surface, raa_batch_spec),
         offsetof(isf_aot_surface, lod),
+        offsetof(isf_aot_surface, point_batch), offsetof(isf_aot_surface, value_batch),
+        offsetof(isf_aot_surface, point_batch_spec), offsetof(isf_aot_surface, value_batch_spec),
     };
     const size_t prune_offsets[] = {
         offsetof(isf_prune_info, nodes),    offsetof(isf_prune_info, output), offsetof(isf_prune_info, nchoices),
@@ -249,7 +252,10 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
     // the specialised kernels and the graph's choices, when it has some
     llvm::Constant* null = llvm::ConstantPointerNull::get(ptr);
     llvm::Constant *point_spec = null, *raa_spec = null, *value_spec = null, *prune_info = null, *raa_batch_spec = null;
+    llvm::Constant *point_batch_spec = null, *value_batch_spec = null;
     if (!prune.empty() && !names.raa_spec.empty()) {
+        point_batch_spec = m.getFunction(names.point_batch_spec);
+        value_batch_spec = m.getFunction(names.value_batch_spec);
         point_spec = m.getFunction(names.point_spec);
         raa_spec = m.getFunction(names.raa_spec);
         value_spec = m.getFunction(names.value_spec);
@@ -279,7 +285,8 @@ void add_descriptor(llvm::Module& m, const DescriptorTypes& t, const Graph& g, c
                     m.getFunction(names.point), m.getFunction(names.raa), m.getFunction(names.value), names_array,
                     defaults_array, scene, point_spec, raa_spec, value_spec, prune_info,
                     names.raa_batch.empty() ? null : static_cast<llvm::Constant*>(m.getFunction(names.raa_batch)),
-                    raa_batch_spec, u32(g.lod_params ? 1 : 0)});
+                    raa_batch_spec, u32(g.lod_params ? 1 : 0), m.getFunction(names.point_batch),
+                    m.getFunction(names.value_batch), point_batch_spec, value_batch_spec});
     auto* gv = new llvm::GlobalVariable(m, t.surface, true, llvm::GlobalValue::ExternalLinkage, desc, "isf_aot_" + opt.name);
     gv->setAlignment(llvm::Align(8));
 }
@@ -304,12 +311,14 @@ bool compile_aot(const Graph& g, const Scene& scene, const AotOptions& opt, std:
     if (!tm_fast) return false;
 
     const std::string prefix = "isf_aot_" + opt.name;
-    KernelNames names{prefix + "_point", prefix + "_raa", prefix + "_value", {}, {}, {}, prefix + "_raa_batch", {}};
+    KernelNames names{prefix + "_point", prefix + "_raa", prefix + "_value", {}, {}, {}, prefix + "_raa_batch", {},
+                      prefix + "_point_batch", prefix + "_value_batch", {}, {}};
     if (raa_batch_slots(g) > kMaxBatchSlots) names.raa_batch.clear();
     PruneTable prune = prune_table(g);
     if (!prune.empty())
         names.point_spec = prefix + "_point_spec", names.raa_spec = prefix + "_raa_spec", names.value_spec = prefix + "_value_spec",
-        names.raa_batch_spec = names.raa_batch.empty() ? "" : prefix + "_raa_batch_spec";
+        names.raa_batch_spec = names.raa_batch.empty() ? "" : prefix + "_raa_batch_spec",
+        names.point_batch_spec = prefix + "_point_batch_spec", names.value_batch_spec = prefix + "_value_batch_spec";
     llvm::LLVMContext ctx;
     auto m = build_kernels(ctx, g, names, err, &prune);
     if (!m) return false;

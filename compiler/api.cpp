@@ -90,6 +90,8 @@ isf_status compile_text(const std::string& text, const std::string& n, isf_surfa
             isf__surface_set_prune(*out, k.point_spec, k.raa_spec, k.value_spec, &code->info);
         }
         isf__surface_set_batch(*out, k.raa_batch, code->prune ? k.raa_batch_spec : nullptr);
+        isf__surface_set_points(*out, k.point_batch, k.value_batch, code->prune ? k.point_batch_spec : nullptr,
+                                code->prune ? k.value_batch_spec : nullptr);
         isf__surface_set_lod(*out, fr->graph.lod_params != 0);
         return ISF_OK;
     } catch (const std::bad_alloc&) {

@@ -194,8 +194,11 @@ void segment_loop(llvm::IRBuilder<>& b, llvm::Function* fn, const PruneTable& pt
 
 class PointGen {
   public:
-    PointGen(llvm::Module& m, const Graph& g, int spec_loop = -1)
-        : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g), deps_(gradient_deps(g)), spec_loop_(spec_loop) {}
+    // lanes: 1 for the kernels of one point (isf_point_fn, isf_value_fn and their specialised forms),
+    // ISF_POINT_LANES for the batched ones (isf_point_batch_fn, isf_value_batch_fn: every value a
+    // vector of that many doubles, a lane a point; the same operations lane by lane, so the same doubles).
+    PointGen(llvm::Module& m, const Graph& g, int spec_loop = -1, unsigned lanes = 1)
+        : m_(m), ctx_(m.getContext()), b_(ctx_), g_(g), deps_(gradient_deps(g)), spec_loop_(spec_loop), W_(lanes) {}
 
     // The point kernel (isf_point_fn), or with a table its specialised form (isf_point_spec_fn: the spec
     // is the third argument).
@@ -211,31 +214,44 @@ class PointGen {
         llvm::Value* params = fn_->getArg(1);
         llvm::Value* out = fn_->getArg(pt ? 3 : 2);
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn_));
-        slot_ty_ = llvm::ArrayType::get(dbl, 4);
+        slot_ty_ = llvm::ArrayType::get(vt(), 4);
         body(pt, p, params, [&] {
             uint32_t o = g_.outputs[0];
-            b_.CreateStore(val_[o], b_.CreateConstGEP1_32(dbl, out, 0));
+            // (batched: out[k * lanes + lane], component k of each lane's point)
+            b_.CreateAlignedStore(val_[o], b_.CreateConstGEP1_32(dbl, out, 0), llvm::Align(8));
             for (int k = 0; k < 3; k++) {
                 llvm::Value* d = grad_[o][k] ? grad_[o][k] : c(0.0);
-                b_.CreateStore(d, b_.CreateConstGEP1_32(dbl, out, 1 + k));
+                b_.CreateAlignedStore(d, b_.CreateConstGEP1_32(dbl, out, unsigned(1 + k) * W_), llvm::Align(8));
             }
             b_.CreateRetVoid();
         });
     }
 
     // The value kernel: the same code without the gradient (isf_value_fn; with a table isf_value_spec_fn).
+    // Batched (lanes > 1): isf_value_batch_fn, or with a table isf_value_batch_spec_fn, the values
+    // stored to the last argument.
     void build_value(const std::string& name, const PruneTable* pt = nullptr) {
         llvm::Type* dbl = b_.getDoubleTy();
         llvm::Type* ptr = b_.getPtrTy();
-        auto* fty = pt ? llvm::FunctionType::get(dbl, {ptr, ptr, ptr}, false) : llvm::FunctionType::get(dbl, {ptr, ptr}, false);
+        std::vector<llvm::Type*> args{ptr, ptr};
+        if (pt) args.push_back(ptr);
+        if (W_ > 1) args.push_back(ptr);
+        auto* fty = llvm::FunctionType::get(W_ > 1 ? b_.getVoidTy() : dbl, args, false);
         fn_ = llvm::Function::Create(fty, llvm::Function::ExternalLinkage, name, m_);
         fn_->addFnAttr(llvm::Attribute::NoUnwind);
         for (auto& a : fn_->args()) a.addAttr(llvm::Attribute::NoAlias);
         b_.SetInsertPoint(llvm::BasicBlock::Create(ctx_, "entry", fn_));
         std::vector<uint8_t> saved = deps_;
         deps_.assign(g_.size(), 0); // no gradient component at all
-        slot_ty_ = dbl;
-        body(pt, fn_->getArg(0), fn_->getArg(1), [&] { b_.CreateRet(val_[g_.outputs[0]]); });
+        slot_ty_ = vt();
+        body(pt, fn_->getArg(0), fn_->getArg(1), [&] {
+            if (W_ == 1) {
+                b_.CreateRet(val_[g_.outputs[0]]);
+                return;
+            }
+            b_.CreateAlignedStore(val_[g_.outputs[0]], fn_->getArg(unsigned(args.size() - 1)), llvm::Align(8));
+            b_.CreateRetVoid();
+        });
         deps_ = std::move(saved);
     }
 
@@ -246,6 +262,7 @@ class PointGen {
     const Graph& g_;
     std::vector<uint8_t> deps_;
     int spec_loop_ = -1;
+    unsigned W_ = 1; // lanes: a value is a double, or a vector of W_ doubles (a point a lane)
     llvm::Function* fn_ = nullptr;
     std::vector<llvm::Value*> val_;
     std::vector<std::array<llvm::Value*, 3>> grad_;
@@ -255,7 +272,23 @@ class PointGen {
     llvm::Value* choice_ = nullptr;      // spec->choice (the straight-line form)
     llvm::Value* live_ = nullptr;        // spec->live (the straight-line form)
 
-    llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
+    // A value's type: a double, or W_ of them; a truth value's; a constant (splat across the lanes).
+    llvm::Type* vt() { return W_ > 1 ? static_cast<llvm::Type*>(llvm::FixedVectorType::get(b_.getDoubleTy(), W_)) : b_.getDoubleTy(); }
+    llvm::Type* bt() { return W_ > 1 ? static_cast<llvm::Type*>(llvm::FixedVectorType::get(b_.getInt1Ty(), W_)) : b_.getInt1Ty(); }
+    llvm::Value* c(double v) { return llvm::ConstantFP::get(vt(), v); }
+    llvm::Value* cd(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); } // (a double, for calls)
+    llvm::Value* splat(llvm::Value* x) { return W_ > 1 ? b_.CreateVectorSplat(W_, x) : x; }
+    // f applied lane by lane (a call per lane: libm and the noises have no vector form), f(scalars) -> a double.
+    template <class F> llvm::Value* per_lane(F f, std::initializer_list<llvm::Value*> xs) {
+        if (W_ == 1) return f(std::vector<llvm::Value*>(xs));
+        llvm::Value* r = llvm::PoisonValue::get(vt());
+        for (unsigned l = 0; l < W_; l++) {
+            std::vector<llvm::Value*> ls;
+            for (llvm::Value* x : xs) ls.push_back(b_.CreateExtractElement(x, uint64_t(l)));
+            r = b_.CreateInsertElement(r, f(ls), uint64_t(l));
+        }
+        return r;
+    }
 
     // The kernel's code from the entry block on, finish() after it (the stores and the return).  With a
     // table, a specialised form: straight-line code testing each segment (below), or the loop over the
@@ -338,12 +371,12 @@ class PointGen {
     // on it, a case per stand-in), into the output's val_ and grad_.
     void read_standin(llvm::Value* spec, const std::vector<uint32_t>& ins) {
         uint32_t o = g_.outputs[0];
-        llvm::Type* dbl = b_.getDoubleTy();
+        llvm::Type* dbl = vt();
         llvm::Value* at = spec_field(b_, spec_type(b_), spec, kSpecOut);
         auto* done = llvm::BasicBlock::Create(ctx_, "out.done", fn_);
         auto* dflt = llvm::BasicBlock::Create(ctx_, "out.output", fn_);
         llvm::SwitchInst* sw = b_.CreateSwitch(at, dflt, unsigned(ins.size()));
-        bool grads = !slot_ty_->isDoubleTy();
+        bool grads = slot_ty_->isArrayTy();
         std::vector<std::pair<llvm::BasicBlock*, std::array<llvm::Value*, 4>>> in; // the switch's cases
         // (a component is read from the slot even where it is a constant, as avail does: the stand-ins
         // that share a case share its loads)
@@ -353,7 +386,7 @@ class PointGen {
         };
         std::map<std::pair<uint32_t, int>, llvm::BasicBlock*> by_slot; // (slot, gradient mask) -> its case
         for (uint32_t a : ins) {
-            if (!val_[a] || !val_[a]->getType()->isDoubleTy()) continue; // (cannot be: the output is a double)
+            if (!val_[a] || val_[a]->getType() != vt()) continue; // (cannot be: the output is a double)
             int mask = 0;
             for (int k = 0; k < 3; k++) mask |= grad_[a][k] ? 1 << k : 0;
             bool constant = is_constant(a);
@@ -397,11 +430,11 @@ class PointGen {
         return true;
     }
     llvm::Value* slot(uint32_t i) {
-        bool boolean = val_[i]->getType()->isIntegerTy(1);
+        bool boolean = val_[i]->getType() == bt();
         llvm::Value*& v = (boolean ? bslot_ : dslot_)[plan_[i]];
         if (!v) {
             llvm::IRBuilder<> eb(&fn_->getEntryBlock(), fn_->getEntryBlock().begin());
-            v = eb.CreateAlloca(boolean ? b_.getInt1Ty() : slot_ty_, nullptr, "v");
+            v = eb.CreateAlloca(boolean ? bt() : slot_ty_, nullptr, "v");
         }
         return v;
     }
@@ -410,10 +443,10 @@ class PointGen {
         if (seg_of_[a] == cur_seg_ || loaded_in_[a] == cur_seg_ || is_constant(a)) return;
         llvm::Value* s = slot(a);
         llvm::Type* t = val_[a]->getType();
-        if (t->isIntegerTy(1) || slot_ty_->isDoubleTy()) {
+        if (t == bt() || !slot_ty_->isArrayTy()) {
             val_[a] = b_.CreateLoad(t, s, true);
         } else {
-            llvm::Type* dbl = b_.getDoubleTy();
+            llvm::Type* dbl = vt();
             val_[a] = b_.CreateLoad(dbl, b_.CreateConstGEP2_32(slot_ty_, s, 0, 0), true);
             for (int k = 0; k < 3; k++)
                 if (grad_[a][k]) grad_[a][k] = b_.CreateLoad(dbl, b_.CreateConstGEP2_32(slot_ty_, s, 0, unsigned(1 + k)), true);
@@ -428,7 +461,7 @@ class PointGen {
         pick_choice(i);
         if (last_use_[i] < end || is_constant(i)) return;
         llvm::Value* s = slot(i);
-        if (val_[i]->getType()->isIntegerTy(1) || slot_ty_->isDoubleTy()) {
+        if (val_[i]->getType() == bt() || !slot_ty_->isArrayTy()) {
             b_.CreateStore(val_[i], s, true);
             return;
         }
@@ -540,10 +573,13 @@ class PointGen {
         llvm::Type* dbl = b_.getDoubleTy();
         llvm::FunctionType* fty = y ? llvm::FunctionType::get(dbl, {dbl, dbl}, false) : llvm::FunctionType::get(dbl, {dbl}, false);
         llvm::FunctionCallee f = m_.getOrInsertFunction(name, fty);
-        llvm::CallInst* call = y ? b_.CreateCall(f, {x, y}) : b_.CreateCall(f, {x});
-        call->addFnAttr(llvm::Attribute::NoBuiltin);
-        call->addFnAttr(llvm::Attribute::NoUnwind);
-        return call;
+        auto one = [&](const std::vector<llvm::Value*>& a) -> llvm::Value* {
+            llvm::CallInst* call = b_.CreateCall(f, a);
+            call->addFnAttr(llvm::Attribute::NoBuiltin);
+            call->addFnAttr(llvm::Attribute::NoUnwind);
+            return call;
+        };
+        return y ? per_lane(one, {x, y}) : per_lane(one, {x});
     }
     llvm::Value* intrinsic(llvm::Intrinsic::ID id, llvm::Value* x) { return b_.CreateUnaryIntrinsic(id, x); }
     llvm::Value* isnan(llvm::Value* x) { return b_.CreateFCmpUNO(x, x); }
@@ -558,17 +594,32 @@ class PointGen {
         llvm::Value* v = nullptr;
         switch (nd.op) {
         case Op::Const: v = c(nd.value); break;
-        case Op::BConst: v = b_.getInt1(nd.value != 0); break;
-        case Op::Param: v = b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, params, nd.iarg)); break;
+        case Op::BConst: v = llvm::ConstantInt::get(bt(), nd.value != 0); break;
+        case Op::Param: v = splat(b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, params, nd.iarg))); break;
         case Op::VarX:
         case Op::VarY:
-        case Op::VarZ: v = b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, p, int(nd.op) - int(Op::VarX))); break;
+        case Op::VarZ: // (batched: p[k * lanes + lane], coordinate k of each lane's point)
+            v = b_.CreateAlignedLoad(vt(), b_.CreateConstGEP1_32(dbl, p, unsigned(int(nd.op) - int(Op::VarX)) * W_), llvm::Align(8));
+            break;
         case Op::LodDepth: { // (runtime/noise.c: one definition for every kernel and the interpreter)
             llvm::Type* ptr = b_.getPtrTy();
             llvm::FunctionCallee f = m_.getOrInsertFunction("isf_lod_depth", llvm::FunctionType::get(dbl, {ptr, ptr, dbl}, false));
-            auto* call = b_.CreateCall(f, {p, b_.CreateConstGEP1_32(dbl, params, nd.iarg), lod_stretch_ir(b_, nd, params)});
-            call->addFnAttr(llvm::Attribute::NoUnwind);
-            v = call;
+            llvm::Value* q = p;
+            if (W_ > 1) { // (a lane's point gathered into an array of its own)
+                llvm::IRBuilder<> eb(&fn_->getEntryBlock(), fn_->getEntryBlock().begin());
+                q = eb.CreateAlloca(llvm::ArrayType::get(dbl, 3));
+            }
+            unsigned lane = 0;
+            auto one = [&](const std::vector<llvm::Value*>&) -> llvm::Value* {
+                if (W_ > 1)
+                    for (unsigned k = 0; k < 3; k++)
+                        b_.CreateStore(b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, p, k * W_ + lane)), b_.CreateConstGEP1_32(dbl, q, k));
+                auto* call = b_.CreateCall(f, {q, b_.CreateConstGEP1_32(dbl, params, nd.iarg), lod_stretch_ir(b_, nd, params)});
+                call->addFnAttr(llvm::Attribute::NoUnwind);
+                lane++;
+                return call;
+            };
+            v = per_lane(one, {c(0.0)});
             break;
         }
         case Op::Neg: v = b_.CreateFNeg(a); break;
@@ -630,17 +681,36 @@ class PointGen {
     // (F: FractalLod's footprint)
     llvm::Value* noise(uint32_t i, const Node& nd, llvm::Value* x, llvm::Value* y, llvm::Value* z, llvm::Value* F = nullptr) {
         llvm::Type* dbl = b_.getDoubleTy();
-        llvm::Type* i32 = b_.getInt32Ty();
-        llvm::Type* ptr = b_.getPtrTy();
         llvm::Type* arr = llvm::ArrayType::get(dbl, 3);
         llvm::IRBuilder<> eb(&fn_->getEntryBlock(), fn_->getEntryBlock().begin()); // (static allocas: the
         llvm::Value* p = eb.CreateAlloca(arr);                                     // specialised kernels loop)
-        b_.CreateStore(x, b_.CreateConstGEP1_32(dbl, p, 0));
-        b_.CreateStore(y, b_.CreateConstGEP1_32(dbl, p, 1));
-        b_.CreateStore(z, b_.CreateConstGEP1_32(dbl, p, 2));
         bool want = deps_[i] != 0;
         llvm::Value* g = want ? static_cast<llvm::Value*>(eb.CreateAlloca(arr))
                               : static_cast<llvm::Value*>(llvm::ConstantPointerNull::get(llvm::PointerType::get(ctx_, 0)));
+        if (W_ == 1) return noise_call(i, nd, p, g, x, y, z, F);
+        // batched: a call per lane, its gradient gathered into the lanes of ngrad_[i]
+        std::array<llvm::Value*, 3> ng{};
+        for (int k = 0; k < 3 && want; k++) ng[size_t(k)] = llvm::PoisonValue::get(vt());
+        llvm::Value* r = llvm::PoisonValue::get(vt());
+        for (unsigned l = 0; l < W_; l++) {
+            auto lane = [&](llvm::Value* v) { return v ? b_.CreateExtractElement(v, uint64_t(l)) : nullptr; };
+            r = b_.CreateInsertElement(r, noise_call(i, nd, p, g, lane(x), lane(y), lane(z), lane(F)), uint64_t(l));
+            for (int k = 0; k < 3 && want; k++)
+                ng[size_t(k)] = b_.CreateInsertElement(ng[size_t(k)], ngrad_[i][size_t(k)], uint64_t(l));
+        }
+        if (want) ngrad_[i] = ng;
+        return r;
+    }
+    // The call of noise(): p and g its arrays, x, y, z (and F) doubles.
+    llvm::Value* noise_call(uint32_t i, const Node& nd, llvm::Value* p, llvm::Value* g, llvm::Value* x, llvm::Value* y,
+                            llvm::Value* z, llvm::Value* F) {
+        llvm::Type* dbl = b_.getDoubleTy();
+        llvm::Type* i32 = b_.getInt32Ty();
+        llvm::Type* ptr = b_.getPtrTy();
+        bool want = deps_[i] != 0;
+        b_.CreateStore(x, b_.CreateConstGEP1_32(dbl, p, 0));
+        b_.CreateStore(y, b_.CreateConstGEP1_32(dbl, p, 1));
+        b_.CreateStore(z, b_.CreateConstGEP1_32(dbl, p, 2));
         llvm::Value* seed = b_.getInt32(nd.iarg);
         llvm::Value* r = nullptr;
         auto fn = [&](const char* name, std::vector<llvm::Type*> tys) {
@@ -652,11 +722,11 @@ class PointGen {
         case Op::Worley: r = b_.CreateCall(fn("isf_worley", {ptr, i32, i32, ptr}), {p, b_.getInt32(nd.kind), seed, g}); break;
         case Op::FractalLod:
             r = b_.CreateCall(fn("isf_fractal_lod", {ptr, dbl, i32, i32, dbl, dbl, i32, ptr}),
-                              {p, F, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value), c(nd.value2), seed, g});
+                              {p, F, b_.getInt32(nd.kind), b_.getInt32(nd.count), cd(nd.value), cd(nd.value2), seed, g});
             break;
         default:
             r = b_.CreateCall(fn("isf_fractal", {ptr, i32, i32, dbl, dbl, i32, ptr}),
-                              {p, b_.getInt32(nd.kind), b_.getInt32(nd.count), c(nd.value), c(nd.value2), seed, g});
+                              {p, b_.getInt32(nd.kind), b_.getInt32(nd.count), cd(nd.value), cd(nd.value2), seed, g});
         }
         llvm::cast<llvm::CallInst>(r)->addFnAttr(llvm::Attribute::NoUnwind);
         if (want)
@@ -1133,9 +1203,15 @@ std::unique_ptr<llvm::Module> build_kernels(llvm::LLVMContext& ctx, const Graph&
     if (!names.value.empty()) PointGen(*m, g).build_value(names.value);
     if (!names.raa.empty()) RaaGen(*m, g).build(names.raa);
     if (!names.raa_batch.empty()) RaaBatchGen(*m, g).build(names.raa_batch);
+    if (!names.point_batch.empty()) PointGen(*m, g, -1, ISF_POINT_LANES).build(names.point_batch);
+    if (!names.value_batch.empty()) PointGen(*m, g, -1, ISF_POINT_LANES).build_value(names.value_batch);
     if (prune && !prune->empty()) {
         if (!names.point_spec.empty()) PointGen(*m, g, spec_loop).build(names.point_spec, prune);
         if (!names.value_spec.empty()) PointGen(*m, g, spec_loop).build_value(names.value_spec, prune);
+        if (!names.point_batch_spec.empty())
+            PointGen(*m, g, spec_loop, ISF_POINT_LANES).build(names.point_batch_spec, prune);
+        if (!names.value_batch_spec.empty())
+            PointGen(*m, g, spec_loop, ISF_POINT_LANES).build_value(names.value_batch_spec, prune);
         if (!names.raa_spec.empty()) RaaGen(*m, g).build(names.raa_spec, prune);
         if (!names.raa_batch_spec.empty()) RaaBatchGen(*m, g, spec_loop).build(names.raa_batch_spec, prune);
     }

@@ -24,6 +24,9 @@ struct KernelNames {
     // The batched rAA kernel (isf_raa_batch_fn), made when set; its specialised form
     // (isf_raa_batch_spec_fn) when set and the graph has choices.
     std::string raa_batch, raa_batch_spec;
+    // The batched point and value kernels (isf_point_batch_fn, isf_value_batch_fn), made when set, and
+    // their specialised forms when set and the graph has choices.
+    std::string point_batch, value_batch, point_batch_spec, value_batch_spec;
 };
 struct PruneTable;
 

@@ -165,7 +165,9 @@ struct Unit {
 constexpr std::string KernelNames::*kKernelFields[] = {&KernelNames::point,      &KernelNames::raa,
                                                        &KernelNames::value,      &KernelNames::point_spec,
                                                        &KernelNames::raa_spec,   &KernelNames::value_spec,
-                                                       &KernelNames::raa_batch,  &KernelNames::raa_batch_spec};
+                                                       &KernelNames::raa_batch,  &KernelNames::raa_batch_spec,
+                                                       &KernelNames::point_batch, &KernelNames::value_batch,
+                                                       &KernelNames::point_batch_spec, &KernelNames::value_batch_spec};
 
 // KernelNames naming no kernel (the default names cleared).
 KernelNames no_kernels() {
@@ -232,8 +234,12 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     auto t0 = std::chrono::steady_clock::now();
     uint64_t id = impl_->next++;
     KernelNames names{"isf_kernel_point_" + std::to_string(id), "isf_kernel_raa_" + std::to_string(id),
-                      "isf_kernel_value_" + std::to_string(id), {}, {}, {}, "isf_kernel_raa_batch_" + std::to_string(id), {}};
+                      "isf_kernel_value_" + std::to_string(id), {}, {}, {}, "isf_kernel_raa_batch_" + std::to_string(id), {}, {}, {}, {}, {}};
     if (raa_batch_slots(g) > kMaxBatchSlots) names.raa_batch.clear();
+    if (opt.point_batches) {
+        names.point_batch = "isf_kernel_point_batch_" + std::to_string(id);
+        names.value_batch = "isf_kernel_value_batch_" + std::to_string(id);
+    }
     std::shared_ptr<const PruneTable> prune;
     if (opt.prune) {
         auto t = std::make_shared<PruneTable>(prune_table(g));
@@ -243,6 +249,10 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
             names.raa_spec = "isf_kernel_raa_spec_" + std::to_string(id);
             names.value_spec = "isf_kernel_value_spec_" + std::to_string(id);
             if (!names.raa_batch.empty()) names.raa_batch_spec = "isf_kernel_raa_batch_spec_" + std::to_string(id);
+            if (opt.point_batches) {
+                names.point_batch_spec = "isf_kernel_point_batch_spec_" + std::to_string(id);
+                names.value_batch_spec = "isf_kernel_value_batch_spec_" + std::to_string(id);
+            }
         }
     }
     // The kernels compiled side by side on up to opt.threads threads, in modules of their own (pack):
@@ -274,6 +284,10 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     kernel(&KernelNames::value_spec, prune.get(), spec_fast, spec_level, 1.5);
     kernel(&KernelNames::raa_spec, prune.get(), true, 0, 0.5);
     kernel(&KernelNames::raa_batch_spec, prune.get(), true, 0, 1);
+    kernel(&KernelNames::point_batch, nullptr, plain_fast, opt.opt_level, 3);
+    kernel(&KernelNames::value_batch, nullptr, plain_fast, opt.opt_level, 1.2);
+    kernel(&KernelNames::point_batch_spec, prune.get(), spec_fast, spec_level, 3.5);
+    kernel(&KernelNames::value_batch_spec, prune.get(), spec_fast, spec_level, 1.8);
     size_t nthreads = opt.threads > 0 ? size_t(opt.threads) : std::max(1u, std::thread::hardware_concurrency());
     nthreads = std::min(nthreads, kernels.size());
     std::vector<Unit> units = pack(std::move(kernels), nthreads);
@@ -347,6 +361,16 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         }
         out.raa_batch = rb->toPtr<isf_raa_batch_fn>();
     }
+    auto pb = names.point_batch.empty() ? llvm::Expected<llvm::orc::ExecutorAddr>(llvm::orc::ExecutorAddr()) : impl_->jit->lookup(names.point_batch);
+    auto vb = names.value_batch.empty() ? llvm::Expected<llvm::orc::ExecutorAddr>(llvm::orc::ExecutorAddr()) : impl_->jit->lookup(names.value_batch);
+    if (!pb || !vb) {
+        err = "JIT lookup of the batched point kernels failed";
+        if (!pb) llvm::consumeError(pb.takeError());
+        if (!vb) llvm::consumeError(vb.takeError());
+        return false;
+    }
+    if (!names.point_batch.empty()) out.point_batch = pb->toPtr<isf_point_batch_fn>();
+    if (!names.value_batch.empty()) out.value_batch = vb->toPtr<isf_value_batch_fn>();
     out.point = p->toPtr<isf_point_fn>();
     out.raa = r->toPtr<isf_raa_fn>();
     out.value = v->toPtr<isf_value_fn>();
@@ -359,8 +383,12 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         auto vs = impl_->jit->lookup(names.value_spec);
         llvm::Expected<llvm::orc::ExecutorAddr> rbs = llvm::orc::ExecutorAddr();
         if (!names.raa_batch_spec.empty()) rbs = impl_->jit->lookup(names.raa_batch_spec);
-        if (!ps || !rs || !vs || !rbs) {
+        llvm::Expected<llvm::orc::ExecutorAddr> pbs = llvm::orc::ExecutorAddr(), vbs = llvm::orc::ExecutorAddr();
+        if (opt.point_batches) pbs = impl_->jit->lookup(names.point_batch_spec), vbs = impl_->jit->lookup(names.value_batch_spec);
+        if (!ps || !rs || !vs || !rbs || !pbs || !vbs) {
             err = "JIT lookup of the specialised kernels failed";
+            if (!pbs) llvm::consumeError(pbs.takeError());
+            if (!vbs) llvm::consumeError(vbs.takeError());
             if (!ps) llvm::consumeError(ps.takeError());
             if (!rs) llvm::consumeError(rs.takeError());
             if (!vs) llvm::consumeError(vs.takeError());
@@ -370,6 +398,10 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         out.point_spec = ps->toPtr<isf_point_spec_fn>();
         out.raa_spec = rs->toPtr<isf_raa_spec_fn>();
         out.value_spec = vs->toPtr<isf_value_spec_fn>();
+        if (opt.point_batches) {
+            out.point_batch_spec = pbs->toPtr<isf_point_batch_spec_fn>();
+            out.value_batch_spec = vbs->toPtr<isf_value_batch_spec_fn>();
+        }
         if (!names.raa_batch_spec.empty()) out.raa_batch_spec = rbs->toPtr<isf_raa_batch_spec_fn>();
         out.prune = prune;
         out.prune_info = prune->info();

@@ -28,6 +28,8 @@ struct Kernels {
     isf_raa_fn raa = nullptr;
     isf_value_fn value = nullptr; // the point kernel's value alone
     isf_raa_batch_fn raa_batch = nullptr; // the rAA kernel over a batch of cells
+    isf_point_batch_fn point_batch = nullptr; // the point and value kernels at ISF_POINT_LANES points
+    isf_value_batch_fn value_batch = nullptr;
     uint64_t handle = 0;          // for Jit::release
     // The specialised kernels and the graph's choices (isf/kernel.h, prune.hpp); null when the graph
     // has no choice (min, max, select) or JitOptions::prune is off.
@@ -35,6 +37,8 @@ struct Kernels {
     isf_raa_spec_fn raa_spec = nullptr;
     isf_value_spec_fn value_spec = nullptr;
     isf_raa_batch_spec_fn raa_batch_spec = nullptr; // the batched rAA kernel under a specialisation
+    isf_point_batch_spec_fn point_batch_spec = nullptr; // the batched point and value kernels under one
+    isf_value_batch_spec_fn value_batch_spec = nullptr;
     std::shared_ptr<const PruneTable> prune;
     isf_prune_info prune_info{}; // a view of *prune (copies share the table, so it stays valid)
     const isf_prune_info* prune_view() const { return prune ? &prune_info : nullptr; }
@@ -57,6 +61,12 @@ struct JitOptions {
     int spec_loop = -1; // the specialised point and value kernels' form (build_kernels): for tests
     int threads = 0;    // the threads that compile the kernels' modules side by side (0: every core);
                         // the code is the same for any count
+    // Also the batched point and value kernels (isf_point_batch_fn and the others; their specialised
+    // forms with prune).  Off: they are 3-7 times faster a point, but the renderer's points are a small
+    // part of its time (band leaves take them: 1-2 % of a render) while they add 60-80 % to the compile
+    // of a large graph (the colonnade; BENCHMARKS.md, "Batched point and value kernels").  The
+    // ahead-of-time compiler (aot.cpp), whose compile is paid once, makes them always.
+    bool point_batches = false;
 };
 
 class Jit {

@@ -36,7 +36,8 @@ inline isf_shading shading_of(const Scene& sc) {
 inline isf_kernels kernels_c(const Kernels& k, const std::vector<double>& params) {
     return isf_kernels{k.point,      k.raa,      params.data(), int(params.size()), k.value,
                        k.point_spec, k.raa_spec, k.value_spec,  k.prune_view(), k.raa_batch, k.raa_batch_spec,
-                       k.lod,        k.nparams};
+                       k.lod,        k.nparams,    k.point_batch, k.value_batch,  k.point_batch_spec,
+                       k.value_batch_spec};
 }
 
 inline isf_bounds bounds_of(const Scene& sc) {
@@ -86,6 +87,8 @@ inline isf_renderer* api_renderer(const Kernels& k, const Graph& g, const std::v
     d.raa = reinterpret_cast<const void*>(k.raa);
     d.value = reinterpret_cast<const void*>(k.value);
     d.raa_batch = reinterpret_cast<const void*>(k.raa_batch);
+    d.point_batch = reinterpret_cast<const void*>(k.point_batch);
+    d.value_batch = reinterpret_cast<const void*>(k.value_batch);
     d.param_names = names.data();
     d.param_defaults = v.data();
     d.scene = scene;
@@ -96,6 +99,8 @@ inline isf_renderer* api_renderer(const Kernels& k, const Graph& g, const std::v
         d.value_spec = reinterpret_cast<const void*>(k.value_spec);
         d.prune = k.prune_view();
         d.raa_batch_spec = reinterpret_cast<const void*>(k.raa_batch_spec);
+        d.point_batch_spec = reinterpret_cast<const void*>(k.point_batch_spec);
+        d.value_batch_spec = reinterpret_cast<const void*>(k.value_batch_spec);
     }
     isf_surface* s = nullptr;
     isf_status st = isf_surface_from_aot(&d, &s);

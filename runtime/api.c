@@ -31,6 +31,10 @@ struct isf_surface {
     const isf_prune_info *prune;
     isf_raa_batch_fn raa_batch; /* NULL: none */
     isf_raa_batch_spec_fn raa_batch_spec;
+    isf_point_batch_fn point_batch; /* NULL: none */
+    isf_value_batch_fn value_batch;
+    isf_point_batch_spec_fn point_batch_spec;
+    isf_value_batch_spec_fn value_batch_spec;
     int lod; /* the kernels read a level of detail's 4 params after the nparams (isf_kernels.lod) */
     int nparams;
     char **names;
@@ -239,6 +243,19 @@ isf_status isf_surface_from_aot(const isf_aot_surface *d, isf_surface **out) {
         if (d->raa_batch_spec) memcpy(&rbs, &d->raa_batch_spec, sizeof rbs);
         isf__surface_set_batch(*out, rb, rbs);
     }
+    if (d->point_batch && d->value_batch) {
+        isf_point_batch_fn pb;
+        isf_value_batch_fn vb;
+        isf_point_batch_spec_fn pbs = NULL;
+        isf_value_batch_spec_fn vbs = NULL;
+        memcpy(&pb, &d->point_batch, sizeof pb);
+        memcpy(&vb, &d->value_batch, sizeof vb);
+        if (d->point_batch_spec && d->value_batch_spec) {
+            memcpy(&pbs, &d->point_batch_spec, sizeof pbs);
+            memcpy(&vbs, &d->value_batch_spec, sizeof vbs);
+        }
+        isf__surface_set_points(*out, pb, vb, pbs, vbs);
+    }
     isf__surface_set_lod(*out, d->lod != 0);
     return ISF_OK;
 }
@@ -246,6 +263,11 @@ isf_status isf_surface_from_aot(const isf_aot_surface *d, isf_surface **out) {
 void isf__surface_set_lod(isf_surface *s, int lod) { s->lod = lod != 0; }
 void isf__surface_set_batch(isf_surface *s, isf_raa_batch_fn raa_batch, isf_raa_batch_spec_fn raa_batch_spec) {
     s->raa_batch = raa_batch, s->raa_batch_spec = raa_batch_spec;
+}
+void isf__surface_set_points(isf_surface *s, isf_point_batch_fn point_batch, isf_value_batch_fn value_batch,
+                             isf_point_batch_spec_fn point_batch_spec, isf_value_batch_spec_fn value_batch_spec) {
+    s->point_batch = point_batch, s->value_batch = value_batch;
+    s->point_batch_spec = point_batch_spec, s->value_batch_spec = value_batch_spec;
 }
 void isf__surface_set_prune(isf_surface *s, isf_point_spec_fn point_spec, isf_raa_spec_fn raa_spec,
                             isf_value_spec_fn value_spec, const isf_prune_info *prune) {
@@ -376,7 +398,8 @@ isf_status isf_renderer_new(isf_surface *s, const isf_render_options *options, i
     /* the params with a trailing 0, as isfc passes them */
     isf_kernels k = {s->point,      s->raa,      s->values,     s->nparams + 1, s->value,
                      s->point_spec, s->raa_spec, s->value_spec, s->prune,        s->raa_batch, s->raa_batch_spec,
-                     s->lod,        s->nparams};
+                     s->lod,        s->nparams,  s->point_batch, s->value_batch, s->point_batch_spec,
+                     s->value_batch_spec};
     char err[256];
     isf_renderer *r = isf_renderer_create(&view, &sh, &b, &k, &o, err, sizeof err);
     if (!r) return isf__surface_fail(s, ISF_ERROR_ARGUMENT, "cannot render: %s", err);

@@ -338,6 +338,46 @@ PROFILED double value_at(worker *w, uint32_t spec, const double d[3], double t) 
     return out[0];
 }
 
+/* The batched kernels' lanes: coordinate k of lane i at p[k * ISF_POINT_LANES + i]; lanes n and above
+ * repeat lane 0 (every lane is computed). */
+static void soa_points(int n, const double (*x)[3], double p[3 * ISF_POINT_LANES]) {
+    for (int i = 0; i < ISF_POINT_LANES; i++)
+        for (int k = 0; k < 3; k++) p[k * ISF_POINT_LANES + i] = x[i < n ? i : 0][k];
+}
+
+void points_at(worker *w, uint32_t spec, int n, const double (*x)[3], double (*out)[4]) {
+    isf_renderer *r = w->r;
+    const isf_spec *sp = point_spec(w, spec);
+    if (n <= 1 || !r->point_batch || (sp && !r->point_batch_spec)) {
+        for (int i = 0; i < n; i++) point_at(w, spec, x[i], out[i]);
+        return;
+    }
+    double p[3 * ISF_POINT_LANES], o[4 * ISF_POINT_LANES];
+    soa_points(n, x, p);
+    if (sp) r->point_batch_spec(p, r->params, sp, o);
+    else r->point_batch(p, r->params, o);
+    w->c.point_evals += (uint64_t)n;
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < 4; k++) out[i][k] = o[k * ISF_POINT_LANES + i];
+}
+
+void values_at(worker *w, uint32_t spec, int n, const double (*d)[3], const double *t, double *f) {
+    isf_renderer *r = w->r;
+    const isf_spec *sp = point_spec(w, spec);
+    if (n <= 1 || !r->value || !r->value_batch || (sp && !r->value_batch_spec)) {
+        for (int i = 0; i < n; i++) f[i] = value_at(w, spec, d[i], t[i]);
+        return;
+    }
+    double x[ISF_POINT_LANES][3], p[3 * ISF_POINT_LANES], o[ISF_POINT_LANES];
+    for (int i = 0; i < n; i++) /* (as value_at makes it) */
+        for (int k = 0; k < 3; k++) x[i][k] = r->cam.o[k] + t[i] * d[i][k];
+    soa_points(n, (const double (*)[3])x, p);
+    if (sp) r->value_batch_spec(p, r->params, sp, o);
+    else r->value_batch(p, r->params, o);
+    w->c.value_evals += (uint64_t)n;
+    for (int i = 0; i < n; i++) f[i] = o[i];
+}
+
 /* A root of f along o + t d in [a, b], where fa = f(a) and fb = f(b) have opposite signs: the Illinois
  * variant of regula falsi (bisection where the secant leaves the bracket), until the bracket is at
  * most tol long or after maxit evaluations. */
@@ -362,4 +402,49 @@ PROFILED double refine_root(worker *w, uint32_t spec, const double d[3], double 
         }
     }
     return fabs(fa) < fabs(fb) ? a : b;
+}
+
+/* refine_root of each ray, side by side: every round evaluates the next point of each unfinished one in
+ * one batch. */
+void refine_roots(worker *w, uint32_t spec, int n, const double (*d)[3], const double *a0, const double *b0,
+                  const double *fa0, const double *fb0, const double *tol, int maxit, double *root) {
+    double a[ISF_POINT_LANES], b[ISF_POINT_LANES], fa[ISF_POINT_LANES], fb[ISF_POINT_LANES], c[ISF_POINT_LANES];
+    int side[ISF_POINT_LANES], done[ISF_POINT_LANES];
+    for (int i = 0; i < n; i++) a[i] = a0[i], b[i] = b0[i], fa[i] = fa0[i], fb[i] = fb0[i], side[i] = 0, done[i] = 0;
+    for (int it = 0; it < maxit; it++) {
+        double dd[ISF_POINT_LANES][3], tt[ISF_POINT_LANES], fc[ISF_POINT_LANES];
+        int who[ISF_POINT_LANES], m = 0;
+        for (int i = 0; i < n; i++) {
+            if (done[i] || !(b[i] - a[i] > tol[i])) {
+                done[i] = done[i] ? done[i] : 1;
+                continue;
+            }
+            c[i] = (a[i] * fb[i] - b[i] * fa[i]) / (fb[i] - fa[i]);
+            if (!(c[i] > a[i] && c[i] < b[i])) c[i] = 0.5 * (a[i] + b[i]);
+            if (!(c[i] > a[i] && c[i] < b[i])) { /* the bracket is down to adjacent doubles */
+                done[i] = 1;
+                continue;
+            }
+            for (int k = 0; k < 3; k++) dd[m][k] = d[i][k];
+            tt[m] = c[i];
+            who[m++] = i;
+        }
+        if (!m) break;
+        values_at(w, spec, m, (const double (*)[3])dd, tt, fc);
+        for (int q = 0; q < m; q++) {
+            int i = who[q];
+            if (fc[q] == 0 || isnan(fc[q])) {
+                done[i] = 2; /* the root is c */
+            } else if ((fc[q] < 0) == (fb[i] < 0)) {
+                b[i] = c[i], fb[i] = fc[q];
+                if (side[i] == -1) fa[i] *= 0.5;
+                side[i] = -1;
+            } else {
+                a[i] = c[i], fa[i] = fc[q];
+                if (side[i] == 1) fb[i] *= 0.5;
+                side[i] = 1;
+            }
+        }
+    }
+    for (int i = 0; i < n; i++) root[i] = done[i] == 2 ? c[i] : fabs(fa[i]) < fabs(fb[i]) ? a[i] : b[i];
 }

@@ -92,11 +92,21 @@ static int band_leaf(worker *w, const cell *c) {
     double d0[3];
     ray_dir(r, u0, v0, d0);
     double step = r->opt.leaf_depth * t0 * r->pu_len / norm3(d0); /* a leaf depth, in t */
-    for (int j = j0; j < j1; j++)
-        for (int i = i0; i < i1; i++) {
-            double pu = i + 0.5, pv = j + 0.5, d[3];
-            ray_dir(r, pu, pv, d);
-            double m = f.c + f.u * ((pu - u0) / ue) + f.v * ((pv - v0) / ve);
+    /* The pixels ISF_POINT_LANES at a time, in order, side by side (the batched point and value kernels):
+     * each lane's steps, root and shading are those it has alone.  A batch is evaluated under c's
+     * specialisation where every lane's point lies in c, else under c's column's (which holds there too:
+     * the same doubles). */
+    enum { L = ISF_POINT_LANES };
+    int np = (i1 - i0) * (j1 - j0);
+    for (int first = 0; first < np; first += L) {
+        int n = np - first < L ? np - first : L;
+        double pu[L], pv[L], d[L][3], a[L], b[L], a0[L], fa[L], fb[L], h[L], end[L];
+        int nstep[L], q[L], go[L];
+        for (int l = 0; l < n; l++) {
+            int i = i0 + (first + l) % (i1 - i0), j = j0 + (first + l) / (i1 - i0);
+            pu[l] = i + 0.5, pv[l] = j + 0.5;
+            ray_dir(r, pu[l], pv[l], d[l]);
+            double m = f.c + f.u * ((pu[l] - u0) / ue) + f.v * ((pv[l] - v0) / ve);
             double e0 = (-m - k) / f.t, e1 = (-m + k) / f.t;
             if (e0 > e1) {
                 double x = e0;
@@ -105,41 +115,89 @@ static int band_leaf(worker *w, const cell *c) {
             /* the band, a little wider (where the form shows f's sign), from within c */
             double pad = 1e-6 * (e1 - e0) + 1e-12;
             e0 -= pad, e1 += pad;
-            double a = e0 > -1 ? t0 + te * e0 : ta, b = t0 + te * e1;
-            if (!(a >= ta)) a = ta;
-            if (!(a <= tb)) a = tb; /* (the band behind c: the form says nothing there) */
-            if (!(b <= a + (BAND_DEPTH + 1) * step)) b = a + (BAND_DEPTH + 1) * step;
-            if (!(b <= r->t_far)) b = r->t_far;
-            cell px = *c;
-            px.ua = (float)i, px.ub = (float)(i + 1), px.va = (float)j, px.vb = (float)(j + 1);
+            a[l] = e0 > -1 ? t0 + te * e0 : ta, b[l] = t0 + te * e1;
+            if (!(a[l] >= ta)) a[l] = ta;
+            if (!(a[l] <= tb)) a[l] = tb; /* (the band behind c: the form says nothing there) */
+            if (!(b[l] <= a[l] + (BAND_DEPTH + 1) * step)) b[l] = a[l] + (BAND_DEPTH + 1) * step;
+            if (!(b[l] <= r->t_far)) b[l] = r->t_far;
             /* the first sign change, a leaf depth (or less) a step */
-            double fa = NAN, fb = NAN, a0 = a < b ? a : ta;
-            if (a < b) {
-                int n = (int)ceil((b - a) / step);
-                if (n < 1) n = 1;
-                double end = b, h = (b - a) / n;
-                fa = value_at(w, a <= tb ? c->spec : c->col, d, a);
-                for (int q = 1; q <= n && !isnan(fa); q++) {
-                    b = q == n ? end : a + h;
-                    fb = value_at(w, b <= tb ? c->spec : c->col, d, b);
-                    if (isnan(fb) || (fa < 0) != (fb < 0)) break;
-                    a = b, fa = fb;
-                }
+            fa[l] = fb[l] = NAN, a0[l] = a[l] < b[l] ? a[l] : ta;
+            go[l] = a[l] < b[l];
+            if (go[l]) {
+                nstep[l] = (int)ceil((b[l] - a[l]) / step);
+                if (nstep[l] < 1) nstep[l] = 1;
+                end[l] = b[l], h[l] = (b[l] - a[l]) / nstep[l], q[l] = 1;
             }
-            if (isnan(fa) || isnan(fb) || (fa < 0) == (fb < 0)) {
+        }
+        /* f at each lane's a, then its steps, a round a step */
+        for (int round = 0;; round++) {
+            double dd[L][3], tt[L], ff[L];
+            int who[L], m = 0, inside = 1;
+            for (int l = 0; l < n; l++) {
+                if (!go[l]) continue;
+                if (round > 0) {
+                    if (isnan(fa[l]) || q[l] > nstep[l]) {
+                        go[l] = 0;
+                        continue;
+                    }
+                    b[l] = q[l] == nstep[l] ? end[l] : a[l] + h[l];
+                }
+                double t = round > 0 ? b[l] : a[l];
+                for (int kk = 0; kk < 3; kk++) dd[m][kk] = d[l][kk];
+                tt[m] = t;
+                inside &= t <= tb;
+                who[m++] = l;
+            }
+            if (!m) break;
+            values_at(w, inside ? c->spec : c->col, m, (const double (*)[3])dd, tt, ff);
+            for (int e = 0; e < m; e++) {
+                int l = who[e];
+                if (round == 0) {
+                    fa[l] = ff[e];
+                    continue;
+                }
+                fb[l] = ff[e];
+                if (isnan(fb[l]) || (fa[l] < 0) != (fb[l] < 0)) {
+                    go[l] = 0;
+                    continue;
+                }
+                a[l] = b[l], fa[l] = fb[l], q[l]++;
+            }
+        }
+        /* the roots of the lanes with a sign change; the others decided by the ray caster's test */
+        double ra[L], rb[L], rfa[L], rfb[L], tol[L], dd[L][3], t[L];
+        int who[L], m = 0, inside = 1;
+        for (int l = 0; l < n; l++) {
+            if (isnan(fa[l]) || isnan(fb[l]) || (fa[l] < 0) == (fb[l] < 0)) {
                 /* (no root in front of a0: f's form has one sign there in c) */
+                cell px = *c;
+                px.ua = (float)(pu[l] - 0.5), px.ub = (float)(pu[l] + 0.5), px.va = (float)(pv[l] - 0.5), px.vb = (float)(pv[l] + 0.5);
                 w->c.band_searches++;
-                search_behind(w, &px, pu, pv, d, a0);
+                search_behind(w, &px, pu[l], pv[l], d[l], a0[l]);
                 continue;
             }
-            uint32_t spec_ab = b <= tb ? c->spec : c->col; /* holds on [a, b] */
-            double t = refine_root(w, spec_ab, d, a, b, fa, fb, 1e-3 * (b - a), 8), x[3];
-            for (int q = 0; q < 3; q++) x[q] = r->cam.o[q] + t * d[q];
+            ra[m] = a[l], rb[m] = b[l], rfa[m] = fa[l], rfb[m] = fb[l], tol[m] = 1e-3 * (b[l] - a[l]);
+            for (int kk = 0; kk < 3; kk++) dd[m][kk] = d[l][kk];
+            inside &= b[l] <= tb; /* (the spec of [a, b]) */
+            who[m++] = l;
+        }
+        if (!m) continue;
+        refine_roots(w, inside ? c->spec : c->col, m, (const double (*)[3])dd, ra, rb, rfa, rfb, tol, 8, t);
+        double x[L][3], out[L][4];
+        inside = 1;
+        for (int e = 0; e < m; e++) {
+            for (int kk = 0; kk < 3; kk++) x[e][kk] = r->cam.o[kk] + t[e] * dd[e][kk];
+            inside &= t[e] <= tb;
+        }
+        points_at(w, inside ? c->spec : c->col, m, (const double (*)[3])x, out);
+        for (int e = 0; e < m; e++) {
+            int l = who[e];
             /* its variance: the radius of f's form over the pixel's part of c, in the bracket of its
              * root (the <f> of such a box, as a leaf's is of its own) */
-            double var = fabs(f.u) * (0.5 / ue) + fabs(f.v) * (0.5 / ve) + fabs(f.t) * 0.5 * ((b - a) / te) + f.k;
-            shade_cell_at(w, &px, t <= tb ? c->spec : c->col, x, var);
+            double var = fabs(f.u) * (0.5 / ue) + fabs(f.v) * (0.5 / ve) + fabs(f.t) * 0.5 * ((rb[e] - ra[e]) / te) + f.k;
+            fill_pixels(r, pu[l] - 0.5, pu[l] + 0.5, pv[l] - 0.5, pv[l] + 0.5, shade_point(w, x[e], out[e] + 1, var));
         }
+    }
     return 1;
 }
 

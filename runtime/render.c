@@ -181,6 +181,8 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     r->raa = surface->raa;
     r->raa_batch = o.no_batch ? NULL : surface->raa_batch;
     r->value = surface->value;
+    if (!o.no_batch && surface->point_batch && surface->value_batch)
+        r->point_batch = surface->point_batch, r->value_batch = surface->value_batch;
     r->band_leaves = !o.no_band_leaves && o.method == ISF_METHOD_PROGRESSIVE && o.refine_leaves >= 2 && o.leaf_depth > 0;
     r->root_spec = PLAIN;
     const isf_prune_info *pi = surface->prune;
@@ -199,6 +201,8 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         r->value_spec = surface->value_spec;
         r->root_spec = 0;
         r->raa_batch_spec = r->raa_batch ? surface->raa_batch_spec : NULL;
+        if (r->point_batch && surface->point_batch_spec && surface->value_batch_spec)
+            r->point_batch_spec = surface->point_batch_spec, r->value_batch_spec = surface->value_batch_spec;
         /* (the straight-line form, of small graphs, is faster than the plain kernels under any
          * specialisation: it is always used) */
         r->many_segs = pi->nodes > ISF_SPEC_LOOP_NODES ? pi->nsegments / 10 + 1 : UINT32_MAX;

@@ -103,9 +103,10 @@ struct SceneRenderer {
     isf_renderer* r = nullptr;
 
     SceneRenderer(const std::string& source, int w, int h, int method = ISF_METHOD_PROGRESSIVE,
-                  const isf_render_options* opt = nullptr, const isf_view* view = nullptr) {
+                  const isf_render_options* opt = nullptr, const isf_view* view = nullptr,
+                  const JitOptions& jo = {}) {
         fr = compile_ok(source);
-        k = kernels(fr->graph);
+        k = kernels(fr->graph, Jit::Cpu::Host, jo);
         params = default_params(fr->graph);
         isf_view v = view ? *view : view_of(fr->scene, w, h);
         isf_shading s = shading_of(fr->scene);
@@ -141,8 +142,9 @@ struct SceneRenderer {
 };
 
 inline Rendered render(const std::string& source, int w, int h, int method = ISF_METHOD_PROGRESSIVE,
-                       const isf_render_options* opt = nullptr, const isf_view* view = nullptr) {
-    SceneRenderer sr(source, w, h, method, opt, view);
+                       const isf_render_options* opt = nullptr, const isf_view* view = nullptr,
+                       const JitOptions& jo = {}) {
+    SceneRenderer sr(source, w, h, method, opt, view, jo);
     return sr.finish();
 }
 

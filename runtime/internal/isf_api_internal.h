@@ -23,6 +23,9 @@ isf_surface *isf_surface_make(const char *name, isf_point_fn point, isf_raa_fn r
 void isf__surface_set_batch(isf_surface *s, isf_raa_batch_fn raa_batch, isf_raa_batch_spec_fn raa_batch_spec);
 /* The kernels read a level of detail's 4 params after the surface's own (isf_kernels.lod). */
 void isf__surface_set_lod(isf_surface *s, int lod);
+/* The batched point and value kernels (NULL: none), and their specialised forms (NULL: none). */
+void isf__surface_set_points(isf_surface *s, isf_point_batch_fn point_batch, isf_value_batch_fn value_batch,
+                             isf_point_batch_spec_fn point_batch_spec, isf_value_batch_spec_fn value_batch_spec);
 void isf__surface_set_prune(isf_surface *s, isf_point_spec_fn point_spec, isf_raa_spec_fn raa_spec,
                             isf_value_spec_fn value_spec, const isf_prune_info *prune);
 /* A surface that failed: its message (formatted diagnostics) and its errors one by one. */

@@ -161,6 +161,10 @@ struct isf_renderer {
     isf_raa_spec_fn raa_spec;
     isf_point_spec_fn point_spec;
     isf_value_spec_fn value_spec;
+    isf_point_batch_fn point_batch; /* NULL: a point a call (and with --no-batch) */
+    isf_value_batch_fn value_batch;
+    isf_point_batch_spec_fn point_batch_spec; /* NULL: specialised points one a call */
+    isf_value_batch_spec_fn value_batch_spec;
     const isf_prune_info *prune; /* with pruning */
     uint32_t root_spec; /* 0 with pruning, else PLAIN */
     uint32_t root_live; /* the nodes the output uses (for live_nodes without pruning) */
@@ -235,6 +239,9 @@ enum { STOP_NONE = 0, STOP_DONE, STOP_BUDGET, STOP_CANCEL, STOP_COMPACT };
 #define point_at isf__point_at
 #define value_at isf__value_at
 #define refine_root isf__refine_root
+#define points_at isf__points_at
+#define values_at isf__values_at
+#define refine_roots isf__refine_roots
 #define shade_color isf__shade_color
 #define shade_point isf__shade_point
 #define queue_push isf__queue_push
@@ -357,6 +364,13 @@ void point_at(worker *w, uint32_t spec, const double x[3], double out[4]);
 double value_at(worker *w, uint32_t spec, const double d[3], double t);
 double refine_root(worker *w, uint32_t spec, const double d[3], double a, double b, double fa, double fb, double tol,
                    int maxit);
+/* The same for n <= ISF_POINT_LANES points (rays) at once, under spec, which holds at all of them: one
+ * call of the batched kernel where there is one (else a call a point); the same doubles and counters as
+ * n calls of point_at, value_at, refine_root (each of whose rays has its own bracket and tol). */
+void points_at(worker *w, uint32_t spec, int n, const double (*x)[3], double (*out)[4]);
+void values_at(worker *w, uint32_t spec, int n, const double (*d)[3], const double *t, double *f);
+void refine_roots(worker *w, uint32_t spec, int n, const double (*d)[3], const double *a, const double *b, const double *fa,
+                  const double *fb, const double *tol, int maxit, double *root);
 static inline void ray_dir(const struct isf_renderer *r, double u, double v, double d[3]) {
     for (int k = 0; k < 3; k++) d[k] = u * r->cam.pu[k] + v * r->cam.pv[k] + r->cam.pt[k];
 }

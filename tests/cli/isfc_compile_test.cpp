@@ -71,8 +71,10 @@ void check_object(const std::string& obj, const std::string& name) {
                                         {"isf_aot_" + name + "_point", 'T'},
                                         {"isf_aot_" + name + "_raa", 'T'},
                                         {"isf_aot_" + name + "_value", 'T'},
-                                        {"isf_aot_" + name + "_raa_batch", 'T'}};
-    REQUIRE(s.defined.size() == 5);
+                                        {"isf_aot_" + name + "_raa_batch", 'T'},
+                                        {"isf_aot_" + name + "_point_batch", 'T'},
+                                        {"isf_aot_" + name + "_value_batch", 'T'}};
+    REQUIRE(s.defined.size() == 7);
     for (auto& [sym, type] : want) {
         INFO(sym);
         REQUIRE(s.defined.count(sym));

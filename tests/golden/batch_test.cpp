@@ -46,6 +46,31 @@ TEST_CASE("batches: every example renders the same image and work with and witho
     CHECK(n >= 10);
 }
 
+TEST_CASE("batches: the batched point and value kernels render every example the same", "[golden][batch]") {
+    // (band leaves take their pixels ISF_POINT_LANES at a time where the kernels are there: the same
+    // roots, shading and counters as a pixel at a time)
+    JitOptions with;
+    with.point_batches = true;
+    int n = 0, banded = 0;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(source_path("examples"))) {
+        if (e.path().extension() != ".isf") continue;
+        std::string src = read_text(e.path().string());
+        for (bool prune : {true, false}) {
+            INFO(e.path().string() << (prune ? ", pruned" : ", not pruned"));
+            isf_render_options one = options(true, prune, 1), three = options(true, prune, 3);
+            Rendered a = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &one);
+            Rendered b = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &one, nullptr, with);
+            Rendered c = render(src, 96, 72, ISF_METHOD_PROGRESSIVE, &three, nullptr, with);
+            require_same_work(a, b);
+            require_same_buffers(a, c);
+            banded += a.stats.band_leaves > 0;
+        }
+        n++;
+    }
+    CHECK(n >= 10);
+    CHECK(banded >= n); // (most examples have band leaves at this size: the batched path ran)
+}
+
 TEST_CASE("batches: the ray caster and the reference (with samples) render the same with and without batches",
           "[golden][batch]") {
     // their rays' searches side by side (first_roots): the same tests, so the same buffers and counts

@@ -166,7 +166,8 @@ TEST_CASE("aot: the descriptors hold the file's params and scene", "[unit][aot]"
         CHECK(offsetof(isf_aot_surface, point_spec) == 64 + 296);
         CHECK(offsetof(isf_aot_surface, raa_batch) == 64 + 296 + 32);
         CHECK(offsetof(isf_aot_surface, lod) == 64 + 296 + 48);
-        CHECK(sizeof(isf_aot_surface) == 64 + 296 + 56);
+        CHECK(offsetof(isf_aot_surface, point_batch) == 64 + 296 + 56);
+        CHECK(sizeof(isf_aot_surface) == 64 + 296 + 88);
     }
 }
 
@@ -176,6 +177,25 @@ TEST_CASE("aot: the kernels are the descriptor's and have their own symbols", "[
     CHECK(isf_aot_params.raa == reinterpret_cast<const void*>(&isf_aot_params_raa));
     CHECK(isf_aot_params.value == reinterpret_cast<const void*>(&isf_aot_params_value));
     CHECK(isf_aot_params.point != isf_aot_params_host.point);
+    // the batched point and value kernels (ABI 9): lane by lane the one-point kernels' doubles
+    REQUIRE(isf_aot_params.point_batch != nullptr);
+    REQUIRE(isf_aot_params.value_batch != nullptr);
+    auto pb = reinterpret_cast<isf_point_batch_fn>(const_cast<void*>(isf_aot_params.point_batch));
+    auto vb = reinterpret_cast<isf_value_batch_fn>(const_cast<void*>(isf_aot_params.value_batch));
+    std::vector<double> params(isf_aot_params.param_defaults, isf_aot_params.param_defaults + isf_aot_params.nparams + 1);
+    params.resize(params.size() + 8, 0.0); // (room for a level of detail's params)
+    const double pts[ISF_POINT_LANES][3] = {{0.1, 0.2, 0.3}, {-0.7, 0.05, 0.9}, {2.5, -1.0, 0.0}, {0.0, 0.0, -0.4}};
+    double soa[3 * ISF_POINT_LANES], vo[ISF_POINT_LANES], po[4 * ISF_POINT_LANES];
+    for (int l = 0; l < ISF_POINT_LANES; l++)
+        for (int k = 0; k < 3; k++) soa[k * ISF_POINT_LANES + l] = pts[l][k];
+    vb(soa, params.data(), vo);
+    pb(soa, params.data(), po);
+    for (int l = 0; l < ISF_POINT_LANES; l++) {
+        double o[4];
+        isf_aot_params_point(pts[l], params.data(), o);
+        CHECK(same(vo[l], isf_aot_params_value(pts[l], params.data())));
+        for (int k = 0; k < 4; k++) CHECK(same(po[k * ISF_POINT_LANES + l], o[k]));
+    }
 }
 
 // Which comparison needs which CPU: none needs the same one.  The AOT object and the JIT of the same

@@ -109,8 +109,9 @@ isf_status isf_surface_compile_file(const char *path, isf_surface **out);
  * 5: isf_raa_batch_spec_fn takes a specialisation per lane (isf_spec_lanes).
  * 6: a graph node has up to 4 arguments (isf_prune_info.args), and lod follows the batched kernels.
  * 7: isf_prune_info.segment_start, and isf_spec.out (the loop forms read the surface there).
- * 8: isf_spec_lanes.segs, nsegs and out (the batched specialised kernel's loop form). */
-#define ISF_AOT_ABI 8
+ * 8: isf_spec_lanes.segs, nsegs and out (the batched specialised kernel's loop form).
+ * 9: the batched point and value kernels (isf_point_batch_fn ...) follow lod. */
+#define ISF_AOT_ABI 9
 typedef struct isf_aot_surface {
     uint32_t abi;          /* ISF_AOT_ABI */
     uint32_t nparams;
@@ -130,6 +131,10 @@ typedef struct isf_aot_surface {
     const void *raa_batch_spec; /* its specialised form, or NULL (with the other specialised kernels) */
     uint32_t lod;           /* 1: the kernels read a level of detail's 4 params after the nparams
                                (isf_kernels.lod); 0: the surface has no fractal sum that takes one */
+    const void *point_batch; /* the batched point and value kernels, or NULL (a point a call) */
+    const void *value_batch;
+    const void *point_batch_spec; /* their specialised forms, or NULL (with the other specialised kernels) */
+    const void *value_batch_spec;
 } isf_aot_surface;
 
 /* A surface from ahead-of-time kernels (libisf_runtime).  ISF_ERROR_UNSUPPORTED when the descriptor's

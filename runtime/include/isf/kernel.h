@@ -21,6 +21,16 @@ typedef void (*isf_point_fn)(const double p[3], const double *params, double out
 /* Value kernel: the point kernel's out[0] alone, for root finding (isfc emits it beside the two). */
 typedef double (*isf_value_fn)(const double p[3], const double *params);
 
+/* Batched point and value kernels: the same doubles as isf_point_fn and isf_value_fn, bit for bit, at
+ * ISF_POINT_LANES points at once (vector code, lanes across points), each lane computed: the caller fills
+ * every lane (a batch of fewer points repeats one).  Structure of arrays: coordinate k of lane i is
+ * p[k * ISF_POINT_LANES + i]; the value kernel's out[i] is f at lane i's point, the point kernel's
+ * out[k * ISF_POINT_LANES + i] is lane i's out[k] (value, then the gradient's three components).
+ * Functions with no vector form (libm's, the noises) are called lane by lane. */
+#define ISF_POINT_LANES 4
+typedef void (*isf_point_batch_fn)(const double *p, const double *params, double *out);
+typedef void (*isf_value_batch_fn)(const double *p, const double *params, double *out);
+
 /* rAA kernel: *out encloses f over the region spanned by the three rAA coordinates xyz[0..2] (sharing
  * the symbols e_u, e_v, e_t; each with its own private symbol). */
 typedef void (*isf_raa_fn)(const isf_raa xyz[3], const double *params, isf_raa *out);
@@ -87,6 +97,9 @@ typedef int (*isf_raa_batch_spec_fn)(int n, const isf_raa_lanes xyz[3], const do
 /* Point and value kernels under a specialisation that holds at p. */
 typedef void (*isf_point_spec_fn)(const double p[3], const double *params, const isf_spec *spec, double out[4]);
 typedef double (*isf_value_spec_fn)(const double p[3], const double *params, const isf_spec *spec);
+/* The batched point and value kernels under a specialisation that holds at every lane's point. */
+typedef void (*isf_point_batch_spec_fn)(const double *p, const double *params, const isf_spec *spec, double *out);
+typedef void (*isf_value_batch_spec_fn)(const double *p, const double *params, const isf_spec *spec, double *out);
 
 /* The shape of the graph that specialisations need (isfc makes it beside the kernels). */
 #define ISF_NO_ARG 0xFFFFFFFFu

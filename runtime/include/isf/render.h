@@ -103,6 +103,13 @@ typedef struct isf_kernels {
      * sets them from the camera and the option, in its copy of the params. */
     int lod;
     int lod_index;
+    /* Optional (NULL: a point a call): the batched point and value kernels (isf/kernel.h), and their
+     * specialised forms (with the specialised kernels); band leaves then take ISF_POINT_LANES pixels
+     * at a time.  The same images. */
+    isf_point_batch_fn point_batch;
+    isf_value_batch_fn value_batch;
+    isf_point_batch_spec_fn point_batch_spec;
+    isf_value_batch_spec_fn value_batch_spec;
 } isf_kernels;
 
 /* isf_stats: isf/isf.h */
