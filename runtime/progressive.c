@@ -33,6 +33,54 @@ static void leaf_found(worker *w, const leaf_search *ls) {
     shade_cell_at(w, c, t0 >= ta && t0 <= tb ? c->spec : c->col, x, c->var);
 }
 
+/* The most refined specialisation known to hold over the depths [t0, t1] of c's column (t0 >= c's front):
+ * c's own inside it, else the deepest t-ancestor's whose block holds them (as a leaf's search takes it),
+ * else the column's. */
+static uint32_t spec_over(const worker *w, const cell *c, double ta, double tb, double t0, double t1) {
+    if (t0 >= ta && t1 <= tb) return c->spec;
+    const isf_renderer *r = w->r;
+    uint32_t level = c->level;
+    double h = ldexp(r->t_far - r->t_near, -(int)level);
+    double q = floor((t0 - r->t_near) / h);
+    if (!(q >= 0 && q < ldexp(1.0, (int)level))) return c->col;
+    uint64_t index = (uint64_t)q;
+    for (;;) {
+        double a, b;
+        cell_t(r, level, index, &a, &b);
+        if (a <= t0 && t1 <= b) break;
+        if (level == 0) return c->col;
+        level--, index >>= 1;
+    }
+    int held;
+    return spec_behind(w, c->tnode, c->col, level, index, &held);
+}
+
+/* A leaf c whose probes along its pixel's ray (pt, pf: n of them, increasing, one sign all along) show no
+ * sign change: where f comes nearest 0.  The probe of least |f| and its neighbours bracket f's valley
+ * (a ridge where f < 0); the secants through the two probes on each side of it meet at ts (exactly where
+ * f is a V of two linear pieces, as at a sheet that f meets without crossing it: CSG of coincident
+ * faces makes them).  Returns 1 with *ts and *fs = f(ts) when ts lies in the bracket, else 0. */
+static int valley_of(worker *w, const cell *c, const double d[3], double ta, double tb, const double *pt,
+                     const double *pf, int n, double *ts, double *fs) {
+    int m = 0;
+    for (int q = 1; q < n; q++)
+        if (fabs(pf[q]) < fabs(pf[m])) m = q;
+    /* the valley right of m (secants m-1..m and m+1..m+2), or left of it (m-2..m-1 and m..m+1) */
+    for (int side = 0; side < 2; side++) {
+        int l0 = side ? m - 2 : m - 1, r0 = side ? m : m + 1;
+        if (l0 < 0 || r0 + 1 >= n) continue;
+        double sl = (pf[l0 + 1] - pf[l0]) / (pt[l0 + 1] - pt[l0]), sr = (pf[r0 + 1] - pf[r0]) / (pt[r0 + 1] - pt[r0]);
+        double sg = pf[m] < 0 ? -1.0 : 1.0;
+        if (!(sg * sl < 0 && sg * sr > 0)) continue;
+        double t = (pf[r0] - pf[l0] + sl * pt[l0] - sr * pt[r0]) / (sl - sr);
+        if (!(t > pt[l0 + 1] && t < pt[r0])) continue;
+        *ts = t;
+        *fs = value_at(w, spec_over(w, c, ta, tb, t, t), d, t);
+        return !isnan(*fs);
+    }
+    return 0;
+}
+
 /* The searches of the leaves waiting in w->pend, side by side, and their pixels. */
 static void finish_leaves(worker *w) {
     int n = w->npend;
@@ -44,11 +92,14 @@ static void finish_leaves(worker *w) {
     for (int q = 0; q < n; q++) leaf_found(w, &w->pend[q]);
 }
 
+static void search_behind_touch(worker *w, const cell *c, double u0, double v0, const double d[3], double ta,
+                                double touch_t, uint32_t touch_spec);
 /* The pixel of c at (u0, v0) (ray direction d), everything in front of ta excluded: decided by the ray
  * caster's test from ta on, under c's column's specialisation; shaded at the first root, or
  * background.  In a batch (w->defer) the search waits for its end and runs beside the others
  * (finish_leaves). */
-static void search_behind(worker *w, const cell *c, double u0, double v0, const double d[3], double ta) {
+static void search_behind_touch(worker *w, const cell *c, double u0, double v0, const double d[3], double ta,
+                                double touch_t, uint32_t touch_spec) {
     leaf_search one, *ls = &one;
     if (w->defer) {
         if (w->npend == LEAF_PENDING) finish_leaves(w);
@@ -56,11 +107,23 @@ static void search_behind(worker *w, const cell *c, double u0, double v0, const 
     }
     ls->c = *c;
     root_begin_leaf(&ls->s, w->r, c, u0, v0, d, ta);
+    if (touch_t > 0) {
+        /* the ray's interval of 1/16 footprint (the search's tolerance) about the valley, tested first */
+        double h = 0.5 / 16 * touch_t * w->r->pu_len;
+        ls->s.touch = 1, ls->s.touch_a = touch_t - h, ls->s.touch_b = touch_t + h, ls->s.touch_t = touch_t;
+        ls->s.touch_spec = touch_spec;
+    }
     if (ls == &one) {
         first_roots_one(w, &one.s);
         leaf_found(w, &one);
     }
 }
+static void search_behind(worker *w, const cell *c, double u0, double v0, const double d[3], double ta) {
+    search_behind_touch(w, c, u0, v0, d, ta, 0.0, 0);
+}
+
+static int valley_or_search(worker *w, const cell *c, double u0, double v0, const double d[3], double ta, double tb,
+                            double t_start, double len, double *pt, double *pf, double *t);
 
 /* A band leaf (docs/renderer.md, "Band leaves"): c passed its test with a range f = c + u eu + v ev +
  * t et + k ek that shows a thin sheet across it (band_of).  Along the ray through a pixel centre at
@@ -173,7 +236,25 @@ static int band_leaf(worker *w, const cell *c) {
                 cell px = *c;
                 px.ua = (float)(pu[l] - 0.5), px.ub = (float)(pu[l] + 0.5), px.va = (float)(pv[l] - 0.5), px.vb = (float)(pv[l] + 0.5);
                 w->c.band_searches++;
-                search_behind(w, &px, pu[l], pv[l], d[l], a0[l]);
+                /* a leaf's probes from a0 on, and f's valley there (valley_or_search) */
+                double qt[6], qf[6], troot;
+                int ok = 1;
+                for (int q = 0; q < 5 && ok; q++) {
+                    qt[q] = a0[l] + step * (q ? (double)(1 << (q - 1)) : 0.0);
+                    qf[q] = value_at(w, spec_over(w, c, ta, tb, qt[q], qt[q]), d[l], qt[q]);
+                    ok = !isnan(qf[q]) && (qf[q] < 0) == (qf[0] < 0);
+                }
+                if (!ok) {
+                    search_behind(w, &px, pu[l], pv[l], d[l], a0[l]);
+                    continue;
+                }
+                if (valley_or_search(w, &px, pu[l], pv[l], d[l], ta, tb, a0[l], step, qt, qf, &troot)) {
+                    double xr[3], o[4];
+                    for (int kk = 0; kk < 3; kk++) xr[kk] = r->cam.o[kk] + troot * d[l][kk];
+                    point_at(w, spec_over(w, c, ta, tb, troot, troot), xr, o);
+                    double var = fabs(f.u) * (0.5 / ue) + fabs(f.v) * (0.5 / ve) + fabs(f.t) * 0.5 * (step / te) + f.k;
+                    fill_pixels(r, pu[l] - 0.5, pu[l] + 0.5, pv[l] - 0.5, pv[l] + 0.5, shade_point(w, xr, o + 1, var));
+                }
                 continue;
             }
             ra[m] = a[l], rb[m] = b[l], rfa[m] = fa[l], rfb[m] = fb[l], tol[m] = 1e-3 * (b[l] - a[l]);
@@ -201,6 +282,50 @@ static int band_leaf(worker *w, const cell *c) {
     return 1;
 }
 
+/* The ray of c's pixel at (u0, v0) (direction d) from c's front ta on (c's depths [ta, tb], len a leaf
+ * depth), whose probes pt, pf (5: at ta and 1, 2, 4 and 8 leaf depths behind) show no sign change: f's
+ * valley there (valley_of), with a probe 16 leaf depths behind where the least |f| is at the last two,
+ * and one a leaf depth in front (unspecialised: nothing is known to hold there) where it is at the
+ * first two.  A sign change at the valley is refined: returns 1 with *t.  Else the ray caster's test
+ * decides from ta on (search_behind), first testing the interval of 1/16 footprint about the valley,
+ * which, if it passes, is the hit: returns 0. */
+static int valley_or_search(worker *w, const cell *c, double u0, double v0, const double d[3], double ta, double tb,
+                            double t_start, double len, double *pt, double *pf, double *t) {
+    isf_renderer *r = w->r;
+    int np = 5;
+    double ts = 0, fs = NAN;
+    {
+        int m = 0;
+        for (int q = 1; q < np; q++)
+            if (fabs(pf[q]) < fabs(pf[m])) m = q;
+        double t5 = t_start + 16 * len;
+        if (m >= 3 && t5 <= r->t_far) {
+            pt[5] = t5, pf[5] = value_at(w, spec_over(w, c, ta, tb, t5, t5), d, t5);
+            if (!isnan(pf[5]) && (pf[5] < 0) == (pf[0] < 0)) np = 6;
+        }
+        const double *qt = pt, *qf = pf;
+        double ft[6], ff[6];
+        if (m <= 1) {
+            ft[0] = t_start - len, ff[0] = value_at(w, PLAIN, d, t_start - len);
+            for (int q = 0; q < 5; q++) ft[q + 1] = pt[q], ff[q + 1] = pf[q];
+            if (!isnan(ff[0]) && (ff[0] < 0) == (pf[0] < 0)) qt = ft, qf = ff, np = 6;
+        }
+        if (!valley_of(w, c, d, ta, tb, qt, qf, np, &ts, &fs)) ts = 0;
+        if (!(ts >= t_start)) ts = 0; /* (in front of it nothing lies: everything there was excluded) */
+    }
+    if (ts > 0 && (fs < 0) != (pf[0] < 0)) {
+        /* a root at the valley: in front of ts, from the probe before it */
+        int q = 0;
+        while (q + 1 < 5 && pt[q + 1] < ts) q++;
+        *t = refine_root(w, spec_over(w, c, ta, tb, pt[q], ts), d, pt[q], ts, pf[q], fs, 1e-3 * len, 8);
+        return 1;
+    }
+    double h = 0.5 / 16 * ts * r->pu_len;
+    int touch = ts > 0 && ts + h <= r->t_far;
+    search_behind_touch(w, c, u0, v0, d, t_start, touch ? ts : 0.0, touch ? spec_over(w, c, ta, tb, ts - h, ts + h) : 0);
+    return 0;
+}
+
 static void render_cell(worker *w, const cell *c, int leaf) {
     isf_renderer *r = w->r;
     int i0, i1, j0, j1;
@@ -223,12 +348,14 @@ static void render_cell(worker *w, const cell *c, int leaf) {
         /* (inside the leaf, [ta, tb], its own specialisation holds, and prunes more than its column's;
          * the values are the same doubles either way) */
         double len = tb - ta, a = ta, fa = value_at(w, c->spec, d, ta);
-        int found = 0;
+        double pt[6] = {ta}, pf[6] = {fa};
+        int found = 0, np = 1;
         for (int k = 0; k < 4 && !isnan(fa); k++) {
             double b = ta + len * (double)(1 << k);
             uint32_t spec_ab = b <= tb ? c->spec : c->col; /* holds on [a, b] */
             double fb = value_at(w, spec_ab, d, b);
             if (isnan(fb)) break;
+            pt[np] = b, pf[np++] = fb;
             if ((fa < 0) != (fb < 0)) {
                 t0 = refine_root(w, spec_ab, d, a, b, fa, fb, 1e-3 * len, 8);
                 found = 1;
@@ -243,10 +370,12 @@ static void render_cell(worker *w, const cell *c, int leaf) {
              * so that the finished image covers what the ray caster's does.  It runs where the leaves
              * miss the surface: at silhouettes, and where it has detail finer than a pixel.  In a
              * batch (w->defer) the searches wait for its end and run side by side (finish_leaves). */
-            search_behind(w, c, u0, v0, d, ta);
-            return;
+            if (np < 5 || isnan(pf[4]) || !valley_or_search(w, c, u0, v0, d, ta, tb, ta, len, pt, pf, &t0)) {
+                if (np < 5 || isnan(pf[4])) search_behind(w, c, u0, v0, d, ta);
+                return;
+            }
         }
-        if (!(t0 >= ta && t0 <= tb)) spec = c->col; /* behind the leaf: its column's */
+        if (!(t0 >= ta && t0 <= tb)) spec = spec_over(w, c, ta, tb, t0, t0); /* behind the leaf */
     }
     double x[3];
     for (int i = 0; i < 3; i++) x[i] = r->cam.o[i] + t0 * (u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i]);

@@ -31,6 +31,7 @@ void root_begin(root_search *s, const isf_renderer *r, uint32_t spec, double u, 
     s->exact = mode == ROOT_EXACT;
     s->result = -1;
     s->next = s->end = 0; /* (not a leaf's search) */
+    s->touch = 0;
     s->lk = 0, s->col = spec, s->tnode = 0;
 }
 
@@ -57,6 +58,15 @@ void root_begin_leaf(root_search *s, const isf_renderer *r, const cell *c, doubl
 /* The next interval of s to test, into *b; 0 when s is finished (s->result). */
 static int root_next(const worker *w, root_search *s, box_test *b) {
     if (s->result >= 0) return 0;
+    if (s->touch == 1) { /* (a leaf's valley first: progressive.c, touch_at) */
+        s->touch = 2;
+        b->ua = b->ub = s->u;
+        b->va = b->vb = s->v;
+        b->ta = s->touch_a, b->tb = s->touch_b;
+        b->spec = s->touch_spec;
+        b->axis = 0;
+        return 1;
+    }
     if (s->sp == 0 && s->next < s->end) { /* a leaf's search: the next block behind it */
         uint32_t l;
         uint64_t jj;
@@ -83,6 +93,15 @@ static int root_next(const worker *w, root_search *s, box_test *b) {
 
 /* The result of the test root_next asked for (b, tested: hit, var, and spec refined). */
 static void root_take(worker *w, root_search *s, const box_test *b) {
+    if (s->touch == 2) { /* the valley's interval: the root there when it passes, else the search as before */
+        s->touch = 0;
+        if (b->hit) {
+            s->t = s->touch_t;
+            s->var = b->var;
+            s->result = 1;
+        }
+        return;
+    }
     if (!b->hit) return;
     isf_renderer *r = w->r;
     double ta = b->ta, tb = b->tb;

@@ -431,6 +431,12 @@ typedef struct root_search {
      * lk, from next to end, each under its own specialisation (its deepest t-ancestor's, else col) */
     uint64_t next, end;
     uint32_t lk, col, tnode;
+    /* a leaf's search may first test one interval where f comes nearest 0 (progressive.c,
+     * touch_at): [touch_a, touch_b] under touch_spec; if it passes, the root is at touch_t (touch: 1
+     * to test, 2 in flight, 0 done or none) */
+    int touch;
+    double touch_a, touch_b, touch_t;
+    uint32_t touch_spec;
 } root_search;
 void root_begin(root_search *s, const struct isf_renderer *r, uint32_t spec, double u, double v, int mode,
                 const double d[3], double t_start);

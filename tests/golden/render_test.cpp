@@ -117,6 +117,44 @@ TEST_CASE("A log-sum-exp blend against the reference: no false hit, nothing miss
     CHECK(missed == 0);
 }
 
+TEST_CASE("A sheet that f touches without crossing it: found at its depth, without a search per pixel",
+          "[golden][agreement]") {
+    // |plane|: f >= 0 everywhere, 0 on a tilted plane.  No probe of a leaf sees a sign change; the
+    // ray caster's rule takes the first interval of 1/16 footprint it cannot exclude, in front of the
+    // sheet by up to its rAA slack.  A leaf finds the sheet where the secants of its probes meet
+    // (progressive.c, valley_of): exactly there, as f is linear on each side, with one rAA test
+    // instead of a search.
+    const char* src = "surface = abs(z - 0.3 * x - 0.2 * y - 0.5);\n"
+                      "camera { eye = [0, 0, -4]; target = [0, 0, 0]; up = [0, 1, 0]; fov = 40; }\n";
+    Rendered prog = render(src, 64, 48), ray = render(src, 64, 48, ISF_METHOD_RAYCAST);
+    double pu = std::sqrt(prog.cam.pu[0] * prog.cam.pu[0] + prog.cam.pu[1] * prog.cam.pu[1] + prog.cam.pu[2] * prog.cam.pu[2]);
+    long both = 0, exact = 0, ray_exact = 0;
+    double worst = 0;
+    for (int j = 0; j < prog.h; j++)
+        for (int i = 0; i < prog.w; i++) {
+            size_t p = size_t(j) * size_t(prog.w) + size_t(i);
+            REQUIRE(prog.coverage[p] == ray.coverage[p]); // (the same pixels: every one of them)
+            if (prog.coverage[p] == 0) continue;
+            // the plane's depth along the pixel's ray, o + t d (distance t |d|)
+            double d[3], o[3];
+            for (int k = 0; k < 3; k++) d[k] = (i + 0.5) * prog.cam.pu[k] + (j + 0.5) * prog.cam.pv[k] + prog.cam.pt[k], o[k] = prog.cam.o[k];
+            double t = (0.5 - o[2] + 0.3 * o[0] + 0.2 * o[1]) / (d[2] - 0.3 * d[0] - 0.2 * d[1]);
+            double dist = t * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            double foot = dist * pu; // (a pixel footprint there)
+            double e = std::fabs(prog.depth[p] - dist) / foot, er = std::fabs(ray.depth[p] - dist) / foot;
+            both++;
+            worst = std::max(worst, e);
+            exact += e <= 1e-3;
+            ray_exact += er <= 1e-3;
+        }
+    INFO(both << " pixels; within 1/1000 footprint: " << exact << " (the ray caster: " << ray_exact << "); worst "
+              << worst << " footprints");
+    CHECK(both == long(prog.w) * prog.h);
+    CHECK(exact >= 0.9 * both); // (measured: 94 %; the ray caster 5 %)
+    CHECK(worst <= 1.0 / 16);
+    CHECK(ray_exact < 0.5 * both); // (the ray caster's rule: in front by its slack)
+}
+
 TEST_CASE("Snapshots refine: coverage error against the final image never grows", "[golden][progressive]") {
     for (const char* name : {"examples/sphere.isf", "examples/csg.isf", "examples/gyroid.isf"}) {
         SceneRenderer sr(read_text(source_path(name)), 200, 150);
