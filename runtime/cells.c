@@ -250,6 +250,25 @@ PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
     }
 }
 
+/* The smallest t-block at or above level that holds the depths [t0, t1] (t0 <= t1): 1 with it in
+ * *level_out, *index_out; 0 where t0 lies outside [t_near, t_far). */
+int block_holding(const isf_renderer *r, uint32_t level, double t0, double t1, uint32_t *level_out,
+                  uint64_t *index_out) {
+    double h = ldexp(r->t_far - r->t_near, -(int)level);
+    double q = floor((t0 - r->t_near) / h);
+    if (!(q >= 0 && q < ldexp(1.0, (int)level))) return 0;
+    uint64_t index = (uint64_t)q;
+    for (;;) {
+        double a, b;
+        cell_t(r, level, index, &a, &b);
+        if (a <= t0 && t1 <= b) break;
+        if (level == 0) return 0;
+        level--, index >>= 1;
+    }
+    *level_out = level, *index_out = index;
+    return 1;
+}
+
 /* The deepest ancestor at or above node n whose block holds the block (level, index). */
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index) {
     while (n != UINT32_MAX) {
@@ -383,29 +402,13 @@ void values_at(worker *w, uint32_t spec, int n, const double (*d)[3], const doub
  * most tol long or after maxit evaluations. */
 PROFILED double refine_root(worker *w, uint32_t spec, const double d[3], double a, double b, double fa, double fb,
                             double tol, int maxit) {
-    int side = 0;
-    double c = 0.5 * (a + b);
-    for (int it = 0; it < maxit && b - a > tol; it++) {
-        c = (a * fb - b * fa) / (fb - fa);
-        if (!(c > a && c < b)) c = 0.5 * (a + b);
-        if (!(c > a && c < b)) break; /* the bracket is down to adjacent doubles */
-        double fc = value_at(w, spec, d, c);
-        if (fc == 0 || isnan(fc)) return c;
-        if ((fc < 0) == (fb < 0)) {
-            b = c, fb = fc;
-            if (side == -1) fa *= 0.5;
-            side = -1;
-        } else {
-            a = c, fa = fc;
-            if (side == 1) fb *= 0.5;
-            side = 1;
-        }
-    }
-    return fabs(fa) < fabs(fb) ? a : b;
+    double root;
+    refine_roots(w, spec, 1, (const double (*)[3])d, &a, &b, &fa, &fb, &tol, maxit, &root);
+    return root;
 }
 
-/* refine_root of each ray, side by side: every round evaluates the next point of each unfinished one in
- * one batch. */
+/* refine_root of each of n rays, side by side: every round evaluates the next point of each unfinished one
+ * in one batch (values_at: one ray is evaluated as value_at does). */
 void refine_roots(worker *w, uint32_t spec, int n, const double (*d)[3], const double *a0, const double *b0,
                   const double *fa0, const double *fb0, const double *tol, int maxit, double *root) {
     double a[ISF_POINT_LANES], b[ISF_POINT_LANES], fa[ISF_POINT_LANES], fb[ISF_POINT_LANES], c[ISF_POINT_LANES];

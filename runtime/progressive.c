@@ -38,19 +38,9 @@ static void leaf_found(worker *w, const leaf_search *ls) {
  * else the column's. */
 static uint32_t spec_over(const worker *w, const cell *c, double ta, double tb, double t0, double t1) {
     if (t0 >= ta && t1 <= tb) return c->spec;
-    const isf_renderer *r = w->r;
-    uint32_t level = c->level;
-    double h = ldexp(r->t_far - r->t_near, -(int)level);
-    double q = floor((t0 - r->t_near) / h);
-    if (!(q >= 0 && q < ldexp(1.0, (int)level))) return c->col;
-    uint64_t index = (uint64_t)q;
-    for (;;) {
-        double a, b;
-        cell_t(r, level, index, &a, &b);
-        if (a <= t0 && t1 <= b) break;
-        if (level == 0) return c->col;
-        level--, index >>= 1;
-    }
+    uint32_t level;
+    uint64_t index;
+    if (!block_holding(w->r, c->level, t0, t1, &level, &index)) return c->col;
     int held;
     return spec_behind(w, c->tnode, c->col, level, index, &held);
 }
@@ -59,12 +49,10 @@ static uint32_t spec_over(const worker *w, const cell *c, double ta, double tb, 
  * sign change: where f comes nearest 0.  The probe of least |f| and its neighbours bracket f's valley
  * (a ridge where f < 0); the secants through the two probes on each side of it meet at ts (exactly where
  * f is a V of two linear pieces, as at a sheet that f meets without crossing it: CSG of coincident
- * faces makes them).  Returns 1 with *ts and *fs = f(ts) when ts lies in the bracket, else 0. */
+ * faces makes them).  m is the probe of least |f| (the first such).  Returns 1 with *ts and *fs = f(ts)
+ * when ts lies in the bracket, else 0. */
 static int valley_of(worker *w, const cell *c, const double d[3], double ta, double tb, const double *pt,
-                     const double *pf, int n, double *ts, double *fs) {
-    int m = 0;
-    for (int q = 1; q < n; q++)
-        if (fabs(pf[q]) < fabs(pf[m])) m = q;
+                     const double *pf, int n, int m, double *ts, double *fs) {
     /* the valley right of m (secants m-1..m and m+1..m+2), or left of it (m-2..m-1 and m..m+1) */
     for (int side = 0; side < 2; side++) {
         int l0 = side ? m - 2 : m - 1, r0 = side ? m : m + 1;
@@ -92,14 +80,13 @@ static void finish_leaves(worker *w) {
     for (int q = 0; q < n; q++) leaf_found(w, &w->pend[q]);
 }
 
-static void search_behind_touch(worker *w, const cell *c, double u0, double v0, const double d[3], double ta,
-                                double touch_t, uint32_t touch_spec);
 /* The pixel of c at (u0, v0) (ray direction d), everything in front of ta excluded: decided by the ray
  * caster's test from ta on, under c's column's specialisation; shaded at the first root, or
  * background.  In a batch (w->defer) the search waits for its end and runs beside the others
- * (finish_leaves). */
+ * (finish_leaves).  With touch_t > 0 the search first tests [touch_t - touch_h, touch_t + touch_h] under
+ * touch_spec (valley_or_search). */
 static void search_behind_touch(worker *w, const cell *c, double u0, double v0, const double d[3], double ta,
-                                double touch_t, uint32_t touch_spec) {
+                                double touch_t, double touch_h, uint32_t touch_spec) {
     leaf_search one, *ls = &one;
     if (w->defer) {
         if (w->npend == LEAF_PENDING) finish_leaves(w);
@@ -108,9 +95,7 @@ static void search_behind_touch(worker *w, const cell *c, double u0, double v0, 
     ls->c = *c;
     root_begin_leaf(&ls->s, w->r, c, u0, v0, d, ta);
     if (touch_t > 0) {
-        /* the ray's interval of 1/16 footprint (the search's tolerance) about the valley, tested first */
-        double h = 0.5 / 16 * touch_t * w->r->pu_len;
-        ls->s.touch = 1, ls->s.touch_a = touch_t - h, ls->s.touch_b = touch_t + h, ls->s.touch_t = touch_t;
+        ls->s.touch = 1, ls->s.touch_a = touch_t - touch_h, ls->s.touch_b = touch_t + touch_h, ls->s.touch_t = touch_t;
         ls->s.touch_spec = touch_spec;
     }
     if (ls == &one) {
@@ -119,11 +104,27 @@ static void search_behind_touch(worker *w, const cell *c, double u0, double v0, 
     }
 }
 static void search_behind(worker *w, const cell *c, double u0, double v0, const double d[3], double ta) {
-    search_behind_touch(w, c, u0, v0, d, ta, 0.0, 0);
+    search_behind_touch(w, c, u0, v0, d, ta, 0.0, 0.0, 0);
 }
 
 static int valley_or_search(worker *w, const cell *c, double u0, double v0, const double d[3], double ta, double tb,
                             double t_start, double len, double *pt, double *pf, double *t);
+
+/* The probes of a leaf's ray (direction d) from t_start on: f at t_start and 1, 2, 4 and 8 leaf depths
+ * (len) behind, each under the most refined specialisation that holds there (spec_over), into pt, pf,
+ * up to the first NaN (not stored) or the first sign change (stored).  Returns how many it stored. */
+static int leaf_probes(worker *w, const cell *c, double ta, double tb, const double d[3], double t_start, double len,
+                       double pt[5], double pf[5]) {
+    int n = 0;
+    for (int q = 0; q < 5; q++) {
+        double t = t_start + len * (q ? (double)(1 << (q - 1)) : 0.0);
+        double f = value_at(w, spec_over(w, c, ta, tb, t, t), d, t);
+        if (isnan(f)) break;
+        pt[n] = t, pf[n++] = f;
+        if ((f < 0) != (pf[0] < 0)) break;
+    }
+    return n;
+}
 
 /* A band leaf (docs/renderer.md, "Band leaves"): c passed its test with a range f = c + u eu + v ev +
  * t et + k ek that shows a thin sheet across it (band_of).  Along the ray through a pixel centre at
@@ -238,22 +239,15 @@ static int band_leaf(worker *w, const cell *c) {
                 w->c.band_searches++;
                 /* a leaf's probes from a0 on, and f's valley there (valley_or_search) */
                 double qt[6], qf[6], troot;
-                int ok = 1;
-                for (int q = 0; q < 5 && ok; q++) {
-                    qt[q] = a0[l] + step * (q ? (double)(1 << (q - 1)) : 0.0);
-                    qf[q] = value_at(w, spec_over(w, c, ta, tb, qt[q], qt[q]), d[l], qt[q]);
-                    ok = !isnan(qf[q]) && (qf[q] < 0) == (qf[0] < 0);
-                }
-                if (!ok) {
+                if (leaf_probes(w, c, ta, tb, d[l], a0[l], step, qt, qf) < 5 || (qf[4] < 0) != (qf[0] < 0)) {
                     search_behind(w, &px, pu[l], pv[l], d[l], a0[l]);
                     continue;
                 }
                 if (valley_or_search(w, &px, pu[l], pv[l], d[l], ta, tb, a0[l], step, qt, qf, &troot)) {
-                    double xr[3], o[4];
+                    double xr[3];
                     for (int kk = 0; kk < 3; kk++) xr[kk] = r->cam.o[kk] + troot * d[l][kk];
-                    point_at(w, spec_over(w, c, ta, tb, troot, troot), xr, o);
                     double var = fabs(f.u) * (0.5 / ue) + fabs(f.v) * (0.5 / ve) + fabs(f.t) * 0.5 * (step / te) + f.k;
-                    fill_pixels(r, pu[l] - 0.5, pu[l] + 0.5, pv[l] - 0.5, pv[l] + 0.5, shade_point(w, xr, o + 1, var));
+                    shade_cell_at(w, &px, spec_over(w, c, ta, tb, troot, troot), xr, var);
                 }
                 continue;
             }
@@ -292,25 +286,30 @@ static int band_leaf(worker *w, const cell *c) {
 static int valley_or_search(worker *w, const cell *c, double u0, double v0, const double d[3], double ta, double tb,
                             double t_start, double len, double *pt, double *pf, double *t) {
     isf_renderer *r = w->r;
-    int np = 5;
+    int np = 5, m = 0;
     double ts = 0, fs = NAN;
     {
-        int m = 0;
         for (int q = 1; q < np; q++)
             if (fabs(pf[q]) < fabs(pf[m])) m = q;
         double t5 = t_start + 16 * len;
         if (m >= 3 && t5 <= r->t_far) {
             pt[5] = t5, pf[5] = value_at(w, spec_over(w, c, ta, tb, t5, t5), d, t5);
-            if (!isnan(pf[5]) && (pf[5] < 0) == (pf[0] < 0)) np = 6;
+            if (!isnan(pf[5]) && (pf[5] < 0) == (pf[0] < 0)) {
+                np = 6;
+                if (fabs(pf[5]) < fabs(pf[m])) m = 5;
+            }
         }
         const double *qt = pt, *qf = pf;
         double ft[6], ff[6];
         if (m <= 1) {
             ft[0] = t_start - len, ff[0] = value_at(w, PLAIN, d, t_start - len);
             for (int q = 0; q < 5; q++) ft[q + 1] = pt[q], ff[q + 1] = pf[q];
-            if (!isnan(ff[0]) && (ff[0] < 0) == (pf[0] < 0)) qt = ft, qf = ff, np = 6;
+            if (!isnan(ff[0]) && (ff[0] < 0) == (pf[0] < 0)) {
+                qt = ft, qf = ff, np = 6;
+                m = fabs(ff[0]) <= fabs(pf[m]) ? 0 : m + 1; /* (the first of least |f|) */
+            }
         }
-        if (!valley_of(w, c, d, ta, tb, qt, qf, np, &ts, &fs)) ts = 0;
+        if (!valley_of(w, c, d, ta, tb, qt, qf, np, m, &ts, &fs)) ts = 0;
         if (!(ts >= t_start)) ts = 0; /* (in front of it nothing lies: everything there was excluded) */
     }
     if (ts > 0 && (fs < 0) != (pf[0] < 0)) {
@@ -320,9 +319,10 @@ static int valley_or_search(worker *w, const cell *c, double u0, double v0, cons
         *t = refine_root(w, spec_over(w, c, ta, tb, pt[q], ts), d, pt[q], ts, pf[q], fs, 1e-3 * len, 8);
         return 1;
     }
+    /* the ray's interval of 1/16 footprint (the search's tolerance) about the valley, tested first */
     double h = 0.5 / 16 * ts * r->pu_len;
     int touch = ts > 0 && ts + h <= r->t_far;
-    search_behind_touch(w, c, u0, v0, d, t_start, touch ? ts : 0.0, touch ? spec_over(w, c, ta, tb, ts - h, ts + h) : 0);
+    search_behind_touch(w, c, u0, v0, d, t_start, touch ? ts : 0.0, h, touch ? spec_over(w, c, ta, tb, ts - h, ts + h) : 0);
     return 0;
 }
 
@@ -346,22 +346,13 @@ static void render_cell(worker *w, const cell *c, int leaf) {
          * front of the surface.  Look for the sign change in the leaf, then in 1, 2 and 4 leaf depths
          * behind it. */
         /* (inside the leaf, [ta, tb], its own specialisation holds, and prunes more than its column's;
-         * the values are the same doubles either way) */
-        double len = tb - ta, a = ta, fa = value_at(w, c->spec, d, ta);
-        double pt[6] = {ta}, pf[6] = {fa};
-        int found = 0, np = 1;
-        for (int k = 0; k < 4 && !isnan(fa); k++) {
-            double b = ta + len * (double)(1 << k);
-            uint32_t spec_ab = b <= tb ? c->spec : c->col; /* holds on [a, b] */
-            double fb = value_at(w, spec_ab, d, b);
-            if (isnan(fb)) break;
-            pt[np] = b, pf[np++] = fb;
-            if ((fa < 0) != (fb < 0)) {
-                t0 = refine_root(w, spec_ab, d, a, b, fa, fb, 1e-3 * len, 8);
-                found = 1;
-                break;
-            }
-            a = b, fa = fb;
+         * behind it a t-ancestor's may; the values are the same doubles either way) */
+        double len = tb - ta, pt[6], pf[6];
+        int np = leaf_probes(w, c, ta, tb, d, ta, len, pt, pf);
+        int found = np >= 2 && (pf[np - 1] < 0) != (pf[0] < 0);
+        if (found) {
+            double a = pt[np - 2], b = pt[np - 1];
+            t0 = refine_root(w, spec_over(w, c, ta, tb, a, b), d, a, b, pf[np - 2], pf[np - 1], 1e-3 * len, 8);
         }
         if (!found && r->opt.refine_leaves >= 2) {
             /* No sign change near the leaf: the pixel's ray may graze the surface, meet it farther
@@ -370,10 +361,11 @@ static void render_cell(worker *w, const cell *c, int leaf) {
              * so that the finished image covers what the ray caster's does.  It runs where the leaves
              * miss the surface: at silhouettes, and where it has detail finer than a pixel.  In a
              * batch (w->defer) the searches wait for its end and run side by side (finish_leaves). */
-            if (np < 5 || isnan(pf[4]) || !valley_or_search(w, c, u0, v0, d, ta, tb, ta, len, pt, pf, &t0)) {
-                if (np < 5 || isnan(pf[4])) search_behind(w, c, u0, v0, d, ta);
+            if (np < 5) {
+                search_behind(w, c, u0, v0, d, ta);
                 return;
             }
+            if (!valley_or_search(w, c, u0, v0, d, ta, tb, ta, len, pt, pf, &t0)) return;
         }
         if (!(t0 >= ta && t0 <= tb)) spec = spec_over(w, c, ta, tb, t0, t0); /* behind the leaf */
     }

@@ -315,6 +315,8 @@ void test_boxes(worker *w, box_test *b, int n); /* test_box of n <= 2 BATCH_CELL
 void box_of_cell(const struct isf_renderer *r, const cell *c, box_test *b);
 void cell_took(cell *c, const box_test *b);
 static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
+int block_holding(const struct isf_renderer *r, uint32_t level, double t0, double t1, uint32_t *level_out,
+                  uint64_t *index_out);
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
 uint32_t spec_behind(const worker *w, uint32_t tnode, uint32_t col, uint32_t level, uint64_t index, int *held_level);
 /* The largest block of the t-tree that starts at block j of level k (at most that block's level):
