@@ -29,11 +29,12 @@
 const uint32_t *isf_perlin_permutation(void) { return PERM; }
 
 /* Spatial hashing: each coordinate times an odd constant, combined, then mixed twice. */
-uint64_t isf_noise_hash(int64_t i, int64_t j, int64_t k, int seed) {
+static inline uint64_t noise_hash(int64_t i, int64_t j, int64_t k, int seed) {
     uint64_t h = (uint64_t)i * 0x9E3779B97F4A7C15ull ^ (uint64_t)j * 0xC2B2AE3D27D4EB4Full ^
                  (uint64_t)k * 0x165667B19E3779F9ull ^ ((uint64_t)(uint32_t)seed << 32 | 0x5851F42Du);
     return mix64(mix64(h));
 }
+uint64_t isf_noise_hash(int64_t i, int64_t j, int64_t k, int seed) { return noise_hash(i, j, k, seed); }
 
 static inline double u01(uint64_t h) { return (double)(h >> 11) * 0x1p-53; }
 
@@ -506,60 +507,92 @@ void isf_raa_sparse(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_ra
 /* ---------------------------------------------------------------------------------------------- */
 /* cellular noise                                                                                 */
 
-void isf_worley_point(int64_t i, int64_t j, int64_t k, int seed, double off[3]) {
-    offsets21(isf_noise_hash(i, j, k, seed ^ 0x7F4A7C15), off);
+static inline void worley_point(int64_t i, int64_t j, int64_t k, int seed, double off[3]) {
+    offsets21(noise_hash(i, j, k, seed ^ 0x7F4A7C15), off);
 }
+void isf_worley_point(int64_t i, int64_t j, int64_t k, int seed, double off[3]) { worley_point(i, j, k, seed, off); }
 
-/* The squared distances to the nearest two feature points, and the vectors from them to p: exact.
- * The 3x3x3 block of cells around p's cell holds every point within 1 of p; a larger block is
- * searched only when the second distance found exceeds what the block guarantees (1, then 2; the
- * 7x7x7 block guarantees 3, and F2 <= sqrt 6 < 3 always). */
-static void worley_nearest3(const double p[3], int seed, double *d1, double *d2, double e1[3], double e2[3], double *d3lb);
-static void worley_nearest(const double p[3], int seed, double *d1, double *d2, double e1[3], double e2[3]) {
-    double d3;
-    worley_nearest3(p, seed, d1, d2, e1, e2, &d3);
-}
-
-/* ... and *d3lb, a lower bound of the squared distance to every other point (the third nearest found,
- * or the squared radius of the block searched, whichever is smaller). */
-static void worley_nearest3(const double p[3], int seed, double *d1, double *d2, double e1[3], double e2[3], double *d3lb) {
+/* The feature points nearest to p, exactly: the squared distance *d1 to the nearest and e1, the vector
+ * from it to p; with want >= 2 also *d2 and e2 of the second nearest; with want = 3 also *d3lb, a lower
+ * bound of the squared distance to every other point (the third nearest found, or the squared radius of
+ * the block searched, whichever is smaller).  (What want does not ask for is left unspecified.)
+ * The search runs over blocks of cells around p's, of radius 1, 2 and 3: every point outside the block
+ * of radius R is at least R from p, and the 7x7x7 block guarantees 3 > sqrt 6 >= F2.  The centre cell
+ * comes first, and a cell that cannot hold a point nearer than the want-th nearest found so far is not
+ * hashed (every point of cell d lies at least its gap from p along each axis), which changes nothing
+ * found: its points would not have been taken. */
+static void worley_search(const double p[3], int seed, int want, double *d1, double *d2, double e1[3], double e2[3],
+                          double *d3lb) {
     double fl[3] = {floor(p[0]), floor(p[1]), floor(p[2])};
     double t[3] = {p[0] - fl[0], p[1] - fl[1], p[2] - fl[2]};
     int64_t L[3] = {lattice(fl[0]), lattice(fl[1]), lattice(fl[2])};
     *d1 = *d2 = INFINITY;
     double d3 = INFINITY;
-    int done_radius = -1;
-    for (int radius = 1; radius <= 3; radius++) {
+#define WORLEY_TAKE(di, dj, dk)                                                                       \
+    do {                                                                                              \
+        double q[3];                                                                                  \
+        worley_point(L[0] + (di), L[1] + (dj), L[2] + (dk), seed, q);                                 \
+        double e[3] = {t[0] - ((di) + q[0]), t[1] - ((dj) + q[1]), t[2] - ((dk) + q[2])};             \
+        double dd = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];                                          \
+        if (dd < *d1) {                                                                               \
+            d3 = *d2;                                                                                 \
+            *d2 = *d1;                                                                                \
+            memcpy(e2, e1, 3 * sizeof(double));                                                      \
+            *d1 = dd;                                                                                 \
+            memcpy(e1, e, 3 * sizeof(double));                                                        \
+        } else if (dd < *d2) {                                                                        \
+            d3 = *d2;                                                                                 \
+            *d2 = dd;                                                                                 \
+            memcpy(e2, e, 3 * sizeof(double));                                                        \
+        } else if (dd < d3) {                                                                         \
+            d3 = dd;                                                                                  \
+        }                                                                                             \
+    } while (0)
+    /* (with room for the rounding of the gaps and of the distances) */
+#define WORLEY_THRESHOLD() ((want == 1 ? *d1 : want == 2 ? *d2 : d3) * (1 + 1e-9))
+    /* The block of radius 1, each axis's offsets in the order of their gaps (0, the nearer side, the
+     * farther), so that the cells come nearly in the order of their gaps and each loop stops at the
+     * first gap beyond the threshold (the later ones are larger). */
+    int off[3][3];
+    double gap[3][3];
+    for (int k = 0; k < 3; k++) {
+        int near = t[k] < 0.5 ? -1 : 1;
+        double gn = near < 0 ? t[k] : 1 - t[k], gf = near < 0 ? 1 - t[k] : t[k];
+        off[k][0] = 0, off[k][1] = near, off[k][2] = -near;
+        gap[k][0] = 0, gap[k][1] = gn * gn, gap[k][2] = gf * gf;
+    }
+    for (int a = 0; a < 3 && gap[0][a] <= WORLEY_THRESHOLD(); a++)
+        for (int b = 0; b < 3 && gap[0][a] + gap[1][b] <= WORLEY_THRESHOLD(); b++)
+            for (int c = 0; c < 3 && gap[0][a] + gap[1][b] + gap[2][c] <= WORLEY_THRESHOLD(); c++)
+                WORLEY_TAKE(off[0][a], off[1][b], off[2][c]);
+    /* then the blocks of radius 2 and 3, cell by cell, where the one found does not suffice; every
+     * point outside the block of radius R is at least R from p */
+    int done_radius = 1;
+    for (int radius = 2; radius <= 3 && !((want == 1 ? *d1 : *d2) <= (double)(radius - 1) * (radius - 1)); radius++) {
         for (int di = -radius; di <= radius; di++)
             for (int dj = -radius; dj <= radius; dj++)
                 for (int dk = -radius; dk <= radius; dk++) {
                     int m = abs(di) > abs(dj) ? abs(di) : abs(dj);
                     if (abs(dk) > m) m = abs(dk);
-                    if (m <= done_radius) continue; /* searched already */
-                    double q[3];
-                    isf_worley_point(L[0] + di, L[1] + dj, L[2] + dk, seed, q);
-                    double e[3] = {t[0] - (di + q[0]), t[1] - (dj + q[1]), t[2] - (dk + q[2])};
-                    double dd = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
-                    if (dd < *d1) {
-                        d3 = *d2;
-                        *d2 = *d1;
-                        memcpy(e2, e1, 3 * sizeof(double));
-                        *d1 = dd;
-                        memcpy(e1, e, 3 * sizeof(double));
-                    } else if (dd < *d2) {
-                        d3 = *d2;
-                        *d2 = dd;
-                        memcpy(e2, e, 3 * sizeof(double));
-                    } else if (dd < d3) {
-                        d3 = dd;
+                    if (m < radius) continue; /* searched already */
+                    double g2 = 0;
+                    const int d[3] = {di, dj, dk};
+                    for (int k = 0; k < 3; k++) {
+                        double g = d[k] < 0 ? t[k] + (-d[k] - 1) : d[k] > 0 ? d[k] - t[k] : 0;
+                        g2 += g * g;
                     }
+                    if (g2 <= WORLEY_THRESHOLD()) WORLEY_TAKE(di, dj, dk);
                 }
         done_radius = radius;
-        /* every point outside the block of this radius is at least `radius` from p */
-        if (*d2 <= (double)radius * radius) break;
     }
+#undef WORLEY_TAKE
+#undef WORLEY_THRESHOLD
     double outside = (double)done_radius * done_radius;
-    *d3lb = d3 < outside ? d3 : outside;
+    if (d3lb) *d3lb = d3 < outside ? d3 : outside;
+}
+
+static void worley_nearest(const double p[3], int seed, int which, double *d1, double *d2, double e1[3], double e2[3]) {
+    worley_search(p, seed, which == ISF_WORLEY_F1 ? 1 : 2, d1, d2, e1, e2, NULL);
 }
 
 double isf_worley(const double p[3], int which, int seed, double grad[3]) {
@@ -568,15 +601,21 @@ double isf_worley(const double p[3], int which, int seed, double grad[3]) {
         return NAN;
     }
     double d1, d2, e1[3] = {0, 0, 0}, e2[3] = {0, 0, 0};
-    worley_nearest(p, seed, &d1, &d2, e1, e2);
-    double f1 = sqrt(d1), f2 = sqrt(d2);
+    worley_nearest(p, seed, which, &d1, &d2, e1, e2);
+    double f1 = sqrt(d1);
+    if (which == ISF_WORLEY_F1) {
+        if (grad)
+            for (int k = 0; k < 3; k++) grad[k] = f1 > 0 ? e1[k] / f1 : 0;
+        return f1;
+    }
+    double f2 = sqrt(d2);
     if (grad) {
         for (int k = 0; k < 3; k++) {
             double g1 = f1 > 0 ? e1[k] / f1 : 0, g2 = f2 > 0 ? e2[k] / f2 : 0;
-            grad[k] = which == ISF_WORLEY_F1 ? g1 : which == ISF_WORLEY_F2 ? g2 : g2 - g1;
+            grad[k] = which == ISF_WORLEY_F2 ? g2 : g2 - g1;
         }
     }
-    return which == ISF_WORLEY_F1 ? f1 : which == ISF_WORLEY_F2 ? f2 : f2 - f1;
+    return which == ISF_WORLEY_F2 ? f2 : f2 - f1;
 }
 
 static double worley_bound(int which);
@@ -592,7 +631,7 @@ static void worley_interval(isf_raa *z, const local_region *g, double reach, int
         for (int b = (int)floor(g->lo[1] - reach); b <= (int)floor(g->hi[1] + reach); b++)
             for (int cc = (int)floor(g->lo[2] - reach); cc <= (int)floor(g->hi[2] + reach); cc++) {
                 double q[3];
-                isf_worley_point(g->L[0] + a, g->L[1] + b, g->L[2] + cc, seed, q);
+                worley_point(g->L[0] + a, g->L[1] + b, g->L[2] + cc, seed, q);
                 const double pos[3] = {a + q[0], b + q[1], cc + q[2]};
                 double n2 = 0, f2 = 0;
                 for (int k = 0; k < 3; k++) {
@@ -644,8 +683,9 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
          * F2, for F2) the feature point of F1 (F2) is the same everywhere in it, and F1 (F2) is the
          * distance d to one point, smooth where d > 0: d(c) + grad d(c) . (p - c) +- r^2 / (2 (d(c) - r))
          * (the Hessian of a distance is at most 1/d).  At a crease: the lattice form. */
-        double d1, d2, d3, e1[3], e2[3];
-        worley_nearest3(c, seed, &d1, &d2, e1, e2, &d3);
+        double d1, d2, d3 = 0, e1[3], e2[3];
+        /* (F1 needs the nearest two; F2 and F2 - F1 also the third) */
+        worley_search(c, seed, which == ISF_WORLEY_F1 ? 2 : 3, &d1, &d2, e1, e2, which == ISF_WORLEY_F1 ? NULL : &d3);
         double f1 = sqrt(d1), f2 = sqrt(d2), f3 = sqrt(d3);
         double gap = 2 * r * (1 + 1e-9) + 4 * POINT_ERR;
         int ok1 = f2 - f1 > gap && f1 > 2 * r, ok2 = ok1 && f3 - f2 > gap;
@@ -681,7 +721,7 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         local_region g;
         localize(&g, in, lo, hi);
         double d1, d2, e1[3], e2[3];
-        worley_nearest(c, seed, &d1, &d2, e1, e2);
+        worley_nearest(c, seed, which, &d1, &d2, e1, e2);
         double reach = (which == ISF_WORLEY_F1 ? sqrt(d1) : sqrt(d2)) + r;
         reach = up(reach) + 1e-9;
         isf_raa m1, m2;
@@ -690,7 +730,7 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
             for (int b = (int)floor(g.lo[1] - reach); b <= (int)floor(g.hi[1] + reach); b++)
                 for (int cc = (int)floor(g.lo[2] - reach); cc <= (int)floor(g.hi[2] + reach); cc++) {
                     double q[3], pos[3];
-                    isf_worley_point(g.L[0] + a, g.L[1] + b, g.L[2] + cc, seed, q);
+                    worley_point(g.L[0] + a, g.L[1] + b, g.L[2] + cc, seed, q);
                     pos[0] = a + q[0], pos[1] = b + q[1], pos[2] = cc + q[2];
                     double bd2 = 0;
                     for (int k = 0; k < 3; k++) {
@@ -738,7 +778,7 @@ void isf_raa_worley_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         return;
     }
     double d1, d2, e1[3], e2[3];
-    worley_nearest(c, seed, &d1, &d2, e1, e2);
+    worley_nearest(c, seed, which, &d1, &d2, e1, e2);
     double f1 = sqrt(d1), f2 = sqrt(d2);
     double v = which == ISF_WORLEY_F1 ? f1 : which == ISF_WORLEY_F2 ? f2 : f2 - f1;
     isf_raa lip, t;

@@ -8,6 +8,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -351,9 +352,14 @@ TEST_CASE("Cellular noise: 0 <= F1 <= F2, both exact and 1-Lipschitz", "[propert
         CHECK(f2 <= ISF_WORLEY_F2_BOUND);
         CHECK(f1 <= ISF_WORLEY_F1_BOUND);
         CHECK(d == f2 - f1);
-        if (i % 20 == 0) {
-            // against brute force over the 9x9x9 cells around p
-            double b1 = INFINITY, b2 = INFINITY;
+        if (i % 4 == 0) {
+            // against brute force over the 9x9x9 cells around p (the search skips cells that cannot
+            // hold a nearer point: it must find the same two, and their gradients); every other point
+            // lies just off a lattice plane, where the cells' gaps are nearly 0 or 1
+            if (i % 8 == 0)
+                for (double& x : p) x = std::floor(x) + (uniform_int(rng, 0, 1) ? 1e-12 : 1 - 1e-12);
+            f1 = isf_worley(p, ISF_WORLEY_F1, seed, nullptr), f2 = isf_worley(p, ISF_WORLEY_F2, seed, nullptr);
+            double b1 = INFINITY, b2 = INFINITY, v1[3] = {0, 0, 0}, v2[3] = {0, 0, 0};
             for (int a = -4; a <= 4; a++)
                 for (int b = -4; b <= 4; b++)
                     for (int c = -4; c <= 4; c++) {
@@ -362,11 +368,23 @@ TEST_CASE("Cellular noise: 0 <= F1 <= F2, both exact and 1-Lipschitz", "[propert
                         isf_worley_point(int64_t(f[0]) + a, int64_t(f[1]) + b, int64_t(f[2]) + c, seed, q);
                         double e[3] = {p[0] - (f[0] + a + q[0]), p[1] - (f[1] + b + q[1]), p[2] - (f[2] + c + q[2])};
                         double dd = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
-                        if (dd < b1) b2 = b1, b1 = dd;
-                        else if (dd < b2) b2 = dd;
+                        if (dd < b1) {
+                            b2 = b1, b1 = dd;
+                            std::copy(v1, v1 + 3, v2), std::copy(e, e + 3, v1);
+                        } else if (dd < b2) {
+                            b2 = dd;
+                            std::copy(e, e + 3, v2);
+                        }
                     }
             CHECK(f1 == Approx(b1).epsilon(1e-12));
             CHECK(f2 == Approx(b2).epsilon(1e-12));
+            double g1[3], g2[3];
+            isf_worley(p, ISF_WORLEY_F1, seed, g1);
+            isf_worley(p, ISF_WORLEY_F2, seed, g2);
+            for (int k = 0; k < 3; k++) {
+                CHECK(g1[k] == Approx(v1[k] / b1).margin(1e-9));
+                CHECK(g2[k] == Approx(v2[k] / b2).margin(1e-9));
+            }
         }
         double q[3] = {p[0] + uniform(rng, -0.5, 0.5), p[1] + uniform(rng, -0.5, 0.5), p[2] + uniform(rng, -0.5, 0.5)};
         double dist = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
