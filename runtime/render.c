@@ -213,6 +213,9 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     pthread_mutex_init(&r->curve_mu, NULL);
     pthread_mutex_init(&r->pool_mu, NULL);
     pthread_cond_init(&r->pool_cv, NULL);
+    pthread_mutex_init(&r->gang_mu, NULL);
+    pthread_cond_init(&r->gang_go, NULL);
+    pthread_cond_init(&r->gang_end, NULL);
     atomic_init(&r->cancel, 0);
     atomic_init(&r->stop, STOP_NONE);
     atomic_init(&r->idle, 0);
@@ -301,11 +304,13 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     r->w[0].c.raa_evals = r->w[0].c.cells_discarded = r->w[0].c.live_nodes = 0;
     r->st.threads = r->nworkers;
     r->st.lod = surface->lod ? o.lod : 0;
+    gang_start(r);
     return r;
 }
 
 void isf_renderer_destroy(isf_renderer *r) {
     if (!r) return;
+    if (r->locks_made) gang_stop(r);
     if (r->chunks)
         for (size_t i = 0; i < MAX_CHUNKS; i++) free(r->chunks[i]);
     free(r->chunks);
@@ -321,6 +326,9 @@ void isf_renderer_destroy(isf_renderer *r) {
         pthread_mutex_destroy(&r->curve_mu);
         pthread_mutex_destroy(&r->pool_mu);
         pthread_cond_destroy(&r->pool_cv);
+        pthread_mutex_destroy(&r->gang_mu);
+        pthread_cond_destroy(&r->gang_go);
+        pthread_cond_destroy(&r->gang_end);
     }
     void (*on_destroy)(void *) = r->on_destroy;
     void *arg = r->on_destroy_arg;

@@ -1,7 +1,11 @@
 /*
  * The refiners of a step (docs/renderer.md, "Threads").  Refiner 0 runs on the thread that calls
- * isf_renderer_step, the others on threads started for the step and joined before it returns, so that
- * between steps (when snapshots, stats and picks run) nothing else runs.
+ * isf_renderer_step, the others on threads of their own, started with the renderer and parked between
+ * steps: a step wakes them and waits until every one has ended its part, so that between steps (when
+ * snapshots, stats and picks run) nothing else runs.  (Threads started for every step, as before, cost
+ * their creation each step, 100 times a second in the preview; and a thread cannot start while another
+ * loads a library with dlopen, which holds the loader's TLS lock throughout: isfc loading OpenImageIO
+ * beside a render stalled it by 0.3 s.)
  *
  * Progressive: every refiner takes the cell of largest <f> from its own queue and refines it, pushing
  * the children into its own queue.  The image ends the same whoever refines a cell: a cell's subtree
@@ -300,22 +304,57 @@ static void work(worker *w) {
     }
 }
 
+/* A refiner's thread: each generation (step) it runs its part, then says so; until gang_quit. */
 static void *worker_main(void *p) {
-    work(p);
+    worker *w = p;
+    isf_renderer *r = w->r;
+    uint64_t seen = 0;
+    pthread_mutex_lock(&r->gang_mu);
+    for (;;) {
+        while (r->gang_gen == seen && !r->gang_quit) pthread_cond_wait(&r->gang_go, &r->gang_mu);
+        if (r->gang_quit) break;
+        seen = r->gang_gen;
+        pthread_mutex_unlock(&r->gang_mu);
+        work(w);
+        pthread_mutex_lock(&r->gang_mu);
+        if (--r->gang_busy == 0) pthread_cond_signal(&r->gang_end);
+    }
+    pthread_mutex_unlock(&r->gang_mu);
     return NULL;
+}
+
+void gang_start(isf_renderer *r) {
+    for (int i = 1; i < r->nworkers; i++)
+        /* a refiner whose thread cannot start leaves its queue to the others (they take it) */
+        r->w[i].started = pthread_create(&r->w[i].thread, NULL, worker_main, &r->w[i]) == 0;
+    r->gang_made = 1;
+}
+
+void gang_stop(isf_renderer *r) {
+    if (!r->gang_made) return;
+    pthread_mutex_lock(&r->gang_mu);
+    r->gang_quit = 1;
+    pthread_cond_broadcast(&r->gang_go);
+    pthread_mutex_unlock(&r->gang_mu);
+    for (int i = 1; i < r->nworkers; i++)
+        if (r->w[i].started) pthread_join(r->w[i].thread, NULL);
+    r->gang_made = 0;
 }
 
 int run_workers(isf_renderer *r) {
     if (r->empty) return STOP_DONE;
     for (int i = 0; i < r->nworkers; i++) r->w[i].iterations_left = 0;
-    atomic_store(&r->active, r->nworkers);
-    for (int i = 1; i < r->nworkers; i++) {
-        /* a refiner whose thread cannot start leaves its queue to the others (they take it) */
-        r->w[i].started = pthread_create(&r->w[i].thread, NULL, worker_main, &r->w[i]) == 0;
-        if (!r->w[i].started) atomic_fetch_sub(&r->active, 1);
-    }
+    int running = 0;
+    for (int i = 1; i < r->nworkers; i++) running += r->w[i].started;
+    atomic_store(&r->active, 1 + running);
+    pthread_mutex_lock(&r->gang_mu);
+    r->gang_busy = running;
+    r->gang_gen++;
+    pthread_cond_broadcast(&r->gang_go);
+    pthread_mutex_unlock(&r->gang_mu);
     work(&r->w[0]);
-    for (int i = 1; i < r->nworkers; i++)
-        if (r->w[i].started) pthread_join(r->w[i].thread, NULL);
+    pthread_mutex_lock(&r->gang_mu);
+    while (r->gang_busy > 0) pthread_cond_wait(&r->gang_end, &r->gang_mu);
+    pthread_mutex_unlock(&r->gang_mu);
     return atomic_load(&r->stop);
 }

@@ -146,7 +146,7 @@ typedef struct worker {
     int npend, defer;
     counters c;
     pthread_t thread;
-    int started; /* its thread runs this step */
+    int started; /* its thread runs (workers.c: started with the renderer, parked between steps) */
 } __attribute__((aligned(128))) worker; /* (no cache line shared with another refiner's) */
 
 struct isf_renderer {
@@ -207,6 +207,12 @@ struct isf_renderer {
     atomic_uint_fast64_t ray_next; /* ray caster: the next pixel */
     pthread_mutex_t pool_mu;
     pthread_cond_t pool_cv;
+    /* the refiners' threads between steps (workers.c, gang_*): a step is a generation; they wait for
+     * the next, and the step for all of them to end theirs */
+    pthread_mutex_t gang_mu;
+    pthread_cond_t gang_go, gang_end;
+    uint64_t gang_gen;
+    int gang_busy, gang_quit, gang_made;
     size_t nrecords;   /* record indices handed out (under rec_mu during a step with several refiners) */
     pthread_mutex_t rec_mu;
     _Alignas(128) char shared_end;
@@ -261,6 +267,8 @@ enum { STOP_NONE = 0, STOP_DONE, STOP_BUDGET, STOP_CANCEL, STOP_COMPACT };
 #define worker_init isf__worker_init
 #define worker_free isf__worker_free
 #define run_workers isf__run_workers
+#define gang_start isf__gang_start
+#define gang_stop isf__gang_stop
 
 /* small helpers (render.c) */
 double now_seconds(void);
@@ -463,5 +471,7 @@ void worker_free(worker *w);
 /* Runs a step's refiners until the image is complete, the budget is spent, it is cancelled, or the
  * records need a compaction: returns STOP_*. */
 int run_workers(struct isf_renderer *r);
+void gang_start(struct isf_renderer *r); /* the refiners' threads, from isf_renderer_new */
+void gang_stop(struct isf_renderer *r);  /* ... ended and joined, from isf_renderer_destroy */
 
 #endif
