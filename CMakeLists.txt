@@ -74,6 +74,7 @@ else()
   add_library(OpenImageIO::OpenImageIO ALIAS PkgConfig::OIIO)
 endif()
 
+find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 
 include(cmake/embed.cmake)

@@ -15,7 +15,8 @@ separate_arguments(ISF_LLVM_DEFS NATIVE_COMMAND ${LLVM_DEFINITIONS})
 set_source_files_properties(codegen.cpp jit.cpp aot.cpp PROPERTIES COMPILE_OPTIONS "${ISF_LLVM_DEFS}")
 target_link_libraries(isf_compiler PRIVATE LLVM)
 
-# Image files (isfc, and the tests' golden images).  OpenImageIO is in a module loaded on first use.
+# Image files (isfc, and the tests' golden images).  OpenImageIO is in a module loaded on first use; PNG
+# and PFM are written without it.
 add_library(isf_oiio MODULE driver/oiio_module.cpp)
 target_compile_options(isf_oiio PRIVATE ${ISF_WARNINGS})
 target_link_libraries(isf_oiio PRIVATE OpenImageIO::OpenImageIO)
@@ -25,7 +26,7 @@ target_include_directories(isf_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/driver)
 target_compile_options(isf_image PRIVATE ${ISF_WARNINGS})
 target_compile_definitions(isf_image PRIVATE ISF_OIIO_MODULE_BUILD="$<TARGET_FILE:isf_oiio>"
   ISF_OIIO_MODULE_INSTALL="${CMAKE_INSTALL_PREFIX}/lib/isf/libisf_oiio.so")
-target_link_libraries(isf_image PUBLIC ${CMAKE_DL_LIBS} Threads::Threads PRIVATE isf_runtime)
+target_link_libraries(isf_image PUBLIC ${CMAKE_DL_LIBS} Threads::Threads PRIVATE isf_runtime PNG::PNG)
 target_include_directories(isf_image PRIVATE ${PROJECT_SOURCE_DIR}/runtime/internal) # (the runtime's AOV scaling)
 add_dependencies(isf_image isf_oiio)
 

@@ -8,6 +8,7 @@ packages=(
   llvm-19-dev                   # the JIT (the shared libLLVM.so)
   libzstd-dev zlib1g-dev        # LLVMConfig.cmake checks for them
   libopenimageio-dev openimageio-tools   # image output (tools: the CMake config checks for them)
+  libpng-dev                    # PNG output without the OpenImageIO module (0.3 s to load)
   catch2                        # tests (Catch2 v2)
   libedit-dev                   # isfc repl: line editing and history (BSD licence)
   tmux                          # the REPL test drives a terminal session

@@ -13,6 +13,7 @@
 #include <dlfcn.h>
 #include <fcntl.h>
 #include <mutex>
+#include <png.h>
 #include <sys/stat.h>
 #include <thread>
 #include <unistd.h>
@@ -136,6 +137,33 @@ std::string write_via_temp(const std::string& path, Write write) {
     return "";
 }
 
+// PNG, 8 bits a channel, through libpng (its simplified API) rather than OpenImageIO: the common output
+// then needs no module, whose 261 libraries take 0.3 s to load, as long as the render of a small scene.
+// Each value as OpenImageIO quantises a float to 8 bits: 255 x + 1/2, truncated, clamped to [0, 255]
+// (NaN: 0), so that the bytes are the same whichever writes them.
+std::string write_png(const std::string& path, int width, int height, int channels, const float* data) {
+    if (width <= 0 || height <= 0 || (channels != 1 && channels != 3))
+        return "cannot write '" + path + "': not an image of 1 or 3 channels";
+    size_t n = size_t(width) * size_t(height) * size_t(channels);
+    std::vector<png_byte> bytes(n);
+    for (size_t i = 0; i < n; i++) {
+        float s = data[i] * 255.0f + 0.5f;
+        bytes[i] = s >= 255.0f ? png_byte(255) : s > 0.0f ? png_byte(s) : png_byte(0);
+    }
+    return write_via_temp(path, [&](const char* tmp, char* err, size_t errlen) {
+        png_image img;
+        std::memset(&img, 0, sizeof img);
+        img.version = PNG_IMAGE_VERSION;
+        img.width = png_uint_32(width);
+        img.height = png_uint_32(height);
+        img.format = channels == 3 ? PNG_FORMAT_RGB : PNG_FORMAT_GRAY;
+        if (png_image_write_to_file(&img, tmp, 0, bytes.data(), png_int_32(width) * channels, nullptr)) return 0;
+        std::snprintf(err, errlen, "%s", img.message[0] ? img.message : "libpng failed");
+        png_image_free(&img);
+        return -1;
+    });
+}
+
 // PFM (the portable float map): "PF" (3 channels) or "Pf" (1), width and height, -1 (little-endian),
 // rows from the bottom up.
 std::string write_pfm(const std::string& path, int width, int height, int channels, const float* data) {
@@ -163,6 +191,11 @@ void preload_image_module() {
     } loader;
     static std::once_flag once;
     std::call_once(once, [] { loader.thread = std::thread([] { load_module(); }); });
+}
+
+bool image_written_without_module(const std::string& path) {
+    std::string e = extension(path);
+    return e == "pfm" || e == "png";
 }
 
 bool image_format_is_float(const std::string& path) {
@@ -199,6 +232,7 @@ std::string check_output_file(const std::string& path, const std::string& input)
 
 std::string write_image(const std::string& path, int width, int height, int channels, const float* data) {
     if (extension(path) == "pfm") return write_pfm(path, width, height, channels, data);
+    if (extension(path) == "png") return write_png(path, width, height, channels, data);
     load_module();
     Module& m = module();
     if (!m.write) return "cannot write '" + path + "': " + m.error;

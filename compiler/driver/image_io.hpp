@@ -1,5 +1,5 @@
 // Image files for isfc, through OpenImageIO: any format it writes, chosen by the extension (PFM, which
-// OpenImageIO 2.4 cannot write, is written here).  OpenImageIO lives in a module, libisf_oiio.so,
+// OpenImageIO 2.4 cannot write, is written here, and PNG through libpng).  OpenImageIO lives in a module, libisf_oiio.so,
 // loaded on first use (it costs a third of a second to load).  Written atomically: to a temporary file
 // in the same directory, then renamed over the target, so that a failed or interrupted write never
 // leaves a half-written file.
@@ -11,6 +11,9 @@ namespace isf {
 
 // Starts loading the OpenImageIO module in the background (a render does, while it renders).
 void preload_image_module();
+
+// Whether an image at path (by its extension) is written without the module: PFM and PNG.
+bool image_written_without_module(const std::string& path);
 
 // Whether the format of path (by its extension) stores floats (EXR, PFM, TIFF, HDR).
 bool image_format_is_float(const std::string& path);

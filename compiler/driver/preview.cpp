@@ -104,7 +104,7 @@ int cmd_preview(const Args& a) {
             std::fprintf(stderr, "isfc: error: %s\n", why.c_str());
             return 1;
         }
-        preload_image_module();
+        if (!image_written_without_module(out)) preload_image_module();
     }
     std::string text, err;
     Stamp stamp = stamp_of(input);

@@ -269,11 +269,6 @@ int cmd_render(const Args& a) {
         return 1;
     }
     double compile_ms = ms_since(t0);
-    // The image module loads while the render runs, when an output needs it (PFM does not).  Not
-    // before: the JIT resolves symbols through the dynamic loader, whose lock the loading holds.
-    for (const std::string& p : outputs)
-        if (p != stats_path && (p.size() < 4 || p.substr(p.size() - 4) != ".pfm")) preload_image_module();
-    if (!snap_dir.empty()) preload_image_module();
     if (make_snap_dir && ::mkdir(snap_dir.c_str(), 0777) != 0 && errno != EEXIST) {
         std::fprintf(stderr, "isfc: error: cannot make the snapshot directory '%s': %s\n", snap_dir.c_str(), std::strerror(errno));
         return 1;
@@ -302,6 +297,12 @@ int cmd_render(const Args& a) {
         std::fprintf(stderr, "isfc: error: cannot render %s: %s\n", input.c_str(), err.c_str());
         return 1;
     }
+    // The image module loads while the render runs, when an output needs it (PFM and PNG do not).  Not
+    // before the renderer exists: while dlopen loads it (0.3 s) the dynamic loader's locks are held, and
+    // no thread can start (the JIT's, the refiners') nor the JIT resolve a symbol; the refiners'
+    // threads are started with the renderer and kept.
+    for (const std::string& p : outputs)
+        if (p != stats_path && !image_written_without_module(p)) preload_image_module();
     Frame frame;
     frame.alloc(view.width, view.height, !aovs.empty());
 

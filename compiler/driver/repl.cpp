@@ -431,7 +431,7 @@ struct Repl {
         if (!cc) return complain("isfc: repl: no surface yet: nothing to render\n");
         std::string why = check_output_path(w[1], "");
         if (!why.empty()) return complain("isfc: error: " + why + "\n");
-        preload_image_module();
+        if (!image_written_without_module(w[1])) preload_image_module();
         // the options and steps of 'isfc render FILE -o OUT', so that the image is the same
         isf_render_options ro;
         isf_render_options_default(&ro);
@@ -693,7 +693,7 @@ int cmd_repl(const Args& a) {
             std::fprintf(stderr, "isfc: error: %s\n", why.c_str());
             return 1;
         }
-        preload_image_module();
+        if (!image_written_without_module(out)) preload_image_module();
     }
     std::string err;
     auto jit = Jit::create(err);

@@ -156,10 +156,11 @@ TEST_CASE("install: isfc, the header, the libraries, the OpenImageIO module, the
     sh_ok(quote(c_compiler()) + " -x c++ -std=c++17 -Wall -Wextra -pedantic -Werror -fsyntax-only -I" +
           quote(p.dir + "/include") + " " + quote(tu));
 
-    // The installed isfc runs from the prefix and writes a PNG through the module installed there.
-    std::string png = fresh_dir("install-isfc") + "/sphere.png";
+    // The installed isfc runs from the prefix and writes a TIFF through the module installed there (a
+    // PNG needs no module: libpng writes it).
+    std::string tif = fresh_dir("install-isfc") + "/sphere.tif";
     std::string out = sh_ok("LD_DEBUG=files " + quote(p.dir + "/bin/isfc") + " render " + quote(kSphere) + " -o " +
-                            quote(png) + " --width 64 --height 48 -q");
+                            quote(tif) + " --width 64 --height 48 -q");
     bool from_prefix = false, from_build = false;
     std::istringstream lines(out);
     for (std::string l; std::getline(lines, l);) {
@@ -169,7 +170,7 @@ TEST_CASE("install: isfc, the header, the libraries, the OpenImageIO module, the
     }
     CHECK(from_prefix);
     CHECK_FALSE(from_build);
-    Image im = image(png);
+    Image im = image(tif);
     CHECK(im.w == 64);
     CHECK(im.h == 48);
 }

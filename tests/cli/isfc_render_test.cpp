@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "cli/cli_support.hpp"
+#include "image_io.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -119,6 +120,46 @@ TEST_CASE("isfc render: AOVs in float and 8-bit formats, params, quiet", "[cli][
         return n;
     };
     CHECK(count(read_pfm(d2 + "/a.pfm")) < count(read_pfm(d2 + "/b.pfm")) / 2);
+}
+
+TEST_CASE("isfc render: PNG through libpng, without the image module, quantised as OpenImageIO does", "[cli][render]") {
+    std::string d = fresh_dir("png");
+    std::string sphere = isf::test::source_path("examples/sphere.isf");
+    // the same render as floats (PFM) and as PNG, with a 1-channel AOV; the dynamic loader says what it
+    // loads: not OpenImageIO's module, for PNG and PFM alone
+    std::string cmd = "LD_DEBUG=files timeout 60 env -u DISPLAY " + quote(ISFC_PATH) + " render " + quote(sphere) + " -o " +
+                      quote(d + "/a.png") + " --aov " + quote("depth=" + d + "/d.png") + " --aov " +
+                      quote("coverage=" + d + "/c.pfm") + " --width 64 --height 48 --threads 1 -q 2> " + quote(d + "/ld.txt");
+    REQUIRE(std::system(("bash -c " + quote(cmd)).c_str()) == 0);
+    std::string ld = isf::test::read_text(d + "/ld.txt");
+    CHECK(ld.find("generating link map") != std::string::npos); // (LD_DEBUG works here)
+    CHECK(ld.find("libisf_oiio.so") == std::string::npos);
+    Run f = isfc({"render", sphere, "-o", d + "/a.pfm", "--width", "64", "--height", "48", "--threads", "1", "-q"});
+    REQUIRE(f.status == 0);
+    Pfm p = read_pfm(d + "/a.pfm");
+    REQUIRE(p.channels == 3);
+    int w = 0, h = 0, ch = 0;
+    std::vector<float> png;
+    REQUIRE(isf::read_image(d + "/a.png", w, h, ch, png) == "");
+    REQUIRE(w == 64);
+    REQUIRE(h == 48);
+    REQUIRE(ch == 3);
+    long wrong = 0, mid = 0;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w * 3; x++) {
+            float v = p.px[size_t(h - 1 - y) * w * 3 + x]; // (PFM: bottom row first)
+            float s = v * 255.0f + 0.5f;
+            int want = s >= 255.0f ? 255 : s > 0.0f ? int(s) : 0;
+            int got = int(std::lround(png[size_t(y) * w * 3 + x] * 255.0f));
+            wrong += got != want;
+            mid += want > 0 && want < 255;
+        }
+    CHECK(wrong == 0);
+    CHECK(mid > 1000); // (shaded values, not only background)
+    std::vector<float> depth;
+    REQUIRE(isf::read_image(d + "/d.png", w, h, ch, depth) == "");
+    CHECK(ch == 1);
+    CHECK(*std::max_element(depth.begin(), depth.end()) == 1.0f); // the nearest point, brightest
 }
 
 TEST_CASE("isfc render: early stops write the current estimate", "[cli][render]") {

@@ -267,7 +267,9 @@ TEST_CASE("api: a render through the API is the renderer's own, with the params 
     isf_bounds b{};
     isf_render_options o;
     isf_render_options_default(&o);
-    isf_kernels kk{k.point, k.raa, params.data(), 3, k.value, k.point_spec, k.raa_spec, k.value_spec, nullptr, nullptr, nullptr};
+    isf_kernels kk{}; // (no pruning, batches nor level of detail)
+    kk.point = k.point, kk.raa = k.raa, kk.params = params.data(), kk.nparams = 3, kk.value = k.value;
+    kk.point_spec = k.point_spec, kk.raa_spec = k.raa_spec, kk.value_spec = k.value_spec;
     char err[256];
     isf_renderer* r = isf_renderer_create(&v, &sh, &b, &kk, &o, err, sizeof err);
     REQUIRE(r);
