@@ -888,11 +888,18 @@ int isf__lod_prefix(double flo, double fhi, int octaves, double lacunarity) {
     return i;
 }
 
+/* From this many octaves on, the point function evaluates them ISF_LANES at a time, side by side
+ * (isf__perlin_points: the same doubles); below, one by one. */
+#define FRACTAL_POINT_LANES_FROM 3
+
 /* (cut 0: no octave is dropped, whatever F) */
 ALWAYS_INLINE double fractal_point(const double p[3], double F, int cut, int kind, int octaves, double lacunarity,
                                    double gain, int seed, double grad[3]) {
     double sum = 0, g[3] = {0, 0, 0}, dropped = 0;
     double amp = 1, freq = 1;
+    /* the octaves' noise, a batch at a time: the octaves from `first` on, their values nv and gradients ng */
+    int lanes = octaves >= FRACTAL_POINT_LANES_FROM, first = 0, nb = 0;
+    double nq[3][ISF_LANES], nv[ISF_LANES], ng[3][ISF_LANES];
     for (int i = 0; i < octaves; i++) {
         if (cut && lod_dropped(freq, F)) {
             dropped += amp;
@@ -900,8 +907,26 @@ ALWAYS_INLINE double fractal_point(const double p[3], double F, int cut, int kin
             freq *= lacunarity;
             continue;
         }
-        double q[3] = {p[0] * freq, p[1] * freq, p[2] * freq}, gi[3];
-        double n = isf_perlin(q, seed + i, grad ? gi : NULL);
+        double q[3] = {p[0] * freq, p[1] * freq, p[2] * freq}, gi[3], n;
+        if (lanes) {
+            if (i >= first + nb) {
+                /* the next batch: this octave and those after it, with their frequencies as this loop
+                 * makes them (the dropped ones are computed too, and not used) */
+                int seeds[ISF_LANES];
+                double fr = freq;
+                first = i, nb = octaves - i < ISF_LANES ? octaves - i : ISF_LANES;
+                for (int j = 0; j < nb; j++) {
+                    for (int k = 0; k < 3; k++) nq[k][j] = p[k] * fr;
+                    seeds[j] = seed + i + j;
+                    fr *= lacunarity;
+                }
+                isf__perlin_points(nb, (const double (*)[ISF_LANES])nq, seeds, nv, ng);
+            }
+            n = nv[i - first];
+            for (int k = 0; k < 3; k++) gi[k] = ng[k][i - first];
+        } else {
+            n = isf_perlin(q, seed + i, grad ? gi : NULL);
+        }
         double term, dterm = 1;
         switch (kind) {
         case ISF_FRACTAL_TURBULENCE:

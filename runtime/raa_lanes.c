@@ -354,6 +354,50 @@ ALWAYS void perlin_centres(int n, const double *cx, const double *cy, const doub
             }
 }
 
+/* Perlin's point function at n <= ISF_LANES points (q[k][i]: coordinate k of point i), point i with seed
+ * seeds[i], as isf_perlin gives it: value v[i] and gradient g[k][i] (a point whose cell lies 2^31 cells
+ * out or more takes isf_perlin itself).  For the fractal sums' point function, its octaves side by side. */
+ALWAYS void perlin_points_loop(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
+    unsigned char far[ISF_LANES];
+    int any_far = 0;
+    for (int i = 0; i < n; i++) {
+        double p[3] = {q[0][i], q[1][i], q[2][i]}, fl[3], t[3], gi[3];
+        perlin_cell_of(p, fl, t);
+        int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
+        uint32_t h[8];
+        perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
+                      (uint32_t)(int32_t)(near ? fl[2] : 0.0), perlin_seed(seeds[i]), h);
+        v[i] = perlin_point_hess(t, h, gi, NULL);
+        g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+        far[i] = (unsigned char)!near;
+        any_far |= far[i];
+    }
+    if (any_far)
+        for (int i = 0; i < n; i++)
+            if (far[i]) {
+                double p[3] = {q[0][i], q[1][i], q[2][i]}, gi[3];
+                v[i] = isf_perlin(p, seeds[i], gi);
+                g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+            }
+}
+#if HAVE_AVX2_CODE
+AVX2 static void perlin_points_avx2(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
+    perlin_points_loop(n, q, seeds, v, g);
+}
+#endif
+static void perlin_points_base(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
+    perlin_points_loop(n, q, seeds, v, g);
+}
+void isf__perlin_points(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
+#if HAVE_AVX2_CODE
+    if (isa() == ISF_LANES_AVX2) {
+        perlin_points_avx2(n, q, seeds, v, g);
+        return;
+    }
+#endif
+    perlin_points_base(n, q, seeds, v, g);
+}
+
 /* Whether some lane's region (radius rq) is in the second-order form's range: then the batch computes the
  * Hessians at its centres. */
 ALWAYS int some_second_order(int n, const double *rq) {

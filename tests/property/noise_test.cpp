@@ -5,12 +5,14 @@
 #include "support.hpp"
 
 #include "isf/noise.h"
+#include "isf/raa.h"
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <functional>
 
 using namespace isf::test;
@@ -391,6 +393,69 @@ TEST_CASE("Cellular noise: 0 <= F1 <= F2, both exact and 1-Lipschitz", "[propert
         CHECK(std::fabs(isf_worley(q, ISF_WORLEY_F1, seed, nullptr) - f1) <= dist * (1 + 1e-12));
         CHECK(std::fabs(isf_worley(q, ISF_WORLEY_F2, seed, nullptr) - f2) <= dist * (1 + 1e-12));
     }
+}
+
+// The fractal sums' point function as isf/noise.h defines it: octave i at p * lacunarity^i (repeated
+// products) with seed + i, one isf_perlin at a time, summed in order; octaves dropped by the cut F add
+// their term's mean.  (The runtime evaluates the octaves side by side, ISF_LANES at a time.)
+double fractal_by_octaves(const double p[3], double F, int kind, int octaves, double lac, double gain, int seed, double grad[3]) {
+    double sum = 0, g[3] = {0, 0, 0}, dropped = 0, amp = 1, freq = 1;
+    for (int i = 0; i < octaves; i++) {
+        if (freq * F > 1) {
+            dropped += amp;
+        } else {
+            double q[3] = {p[0] * freq, p[1] * freq, p[2] * freq}, gi[3];
+            double n = isf_perlin(q, seed + i, gi), term = n, dterm = 1;
+            if (kind == ISF_FRACTAL_TURBULENCE) term = std::fabs(n), dterm = n < 0 ? -1 : 1;
+            if (kind == ISF_FRACTAL_RIDGED) {
+                double r = 1 - std::fabs(n);
+                term = r * r, dterm = -2 * r * (n < 0 ? -1 : 1);
+            }
+            sum += amp * term;
+            for (int k = 0; k < 3; k++) g[k] += (amp * freq * dterm) * gi[k];
+        }
+        amp *= gain;
+        freq *= lac;
+    }
+    for (int k = 0; k < 3; k++) grad[k] = g[k];
+    if (dropped > 0 && kind != ISF_FRACTAL_FBM)
+        sum += (kind == ISF_FRACTAL_TURBULENCE ? ISF_PERLIN_MEAN_ABS : ISF_PERLIN_MEAN_RIDGED) * dropped;
+    return sum;
+}
+
+TEST_CASE("Fractal sums' point function: isf_perlin octave by octave, bit for bit, on both instruction sets",
+          "[property][noise][lanes]") {
+    for (int isa : {ISF_LANES_BASELINE, ISF_LANES_AVX2}) {
+        if (isf_raa_lanes_use(isa) != isa) {
+            WARN("this CPU has no AVX2: only the baseline code is tested here");
+            continue;
+        }
+        Rng rng(77 + isa);
+        long checked = 0, far = 0;
+        for (int it = 0; it < 6000; it++) {
+            int kind = uniform_int(rng, 0, 2) == 0 ? ISF_FRACTAL_FBM : uniform_int(rng, 0, 1) ? ISF_FRACTAL_TURBULENCE : ISF_FRACTAL_RIDGED;
+            int octaves = uniform_int(rng, 1, 40); // (batches of 16 with ragged tails)
+            double lac = uniform(rng, 1.5, 3.1), gain = uniform(rng, 0.3, 0.7);
+            int seed = uniform_int(rng, -5, 100);
+            double scale = it % 4 == 0 ? 1e9 : it % 4 == 1 ? 1e3 : 20; // (1e9: cells beyond 2^31 in the later octaves)
+            double p[3] = {uniform(rng, -scale, scale), uniform(rng, -scale, scale), uniform(rng, -scale, scale)};
+            double F = it % 3 == 0 ? 0.0 : log_uniform(rng, 1e-6, 1.0); // (a cut: some octaves dropped)
+            double g[3], want_g[3];
+            double v = F == 0 ? isf_fractal(p, kind, octaves, lac, gain, seed, g) : isf_fractal_lod(p, F, kind, octaves, lac, gain, seed, g);
+            double want = fractal_by_octaves(p, F, kind, octaves, lac, gain, seed, want_g);
+            INFO("kind " << kind << ", " << octaves << " octaves, lacunarity " << lac << ", F " << F << ", p " << p[0] << " " << p[1] << " " << p[2]);
+            CHECK(std::memcmp(&v, &want, sizeof v) == 0);
+            CHECK(std::memcmp(g, want_g, sizeof g) == 0);
+            double none = F == 0 ? isf_fractal(p, kind, octaves, lac, gain, seed, nullptr)
+                                 : isf_fractal_lod(p, F, kind, octaves, lac, gain, seed, nullptr);
+            CHECK(std::memcmp(&none, &want, sizeof none) == 0); // (the value without the gradient: the same)
+            checked++;
+            far += scale == 1e9;
+        }
+        CHECK(checked == 6000);
+        CHECK(far > 1000);
+    }
+    isf_raa_lanes_use(ISF_LANES_AVX2); // (back to the CPU's best)
 }
 
 TEST_CASE("Noises are deterministic and depend on the seed", "[property][noise]") {
