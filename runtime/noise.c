@@ -269,14 +269,31 @@ static inline void offsets21(uint64_t h, double off[3]) {
     off[2] = (double)((h >> 1) & 0x1FFFFF) * 0x1p-21;
 }
 
-void isf_sparse_impulses(int64_t i, int64_t j, int64_t k, int seed, double off[][3], double weight[]) {
-    uint64_t h = isf_noise_hash(i, j, k, seed ^ 0x2545F491);
+static inline void sparse_impulses(int64_t i, int64_t j, int64_t k, int seed, double off[][3], double weight[]) {
+    uint64_t h = noise_hash(i, j, k, seed ^ 0x2545F491);
     for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
         h = mix64(h);
         offsets21(h, off[m]);
         weight[m] = 2.0 * u01(mix64(h ^ 0xA0761D6478BD642Full)) - 1.0;
     }
 }
+void isf_sparse_impulses(int64_t i, int64_t j, int64_t k, int seed, double off[][3], double weight[]) {
+    sparse_impulses(i, j, k, seed, off, weight);
+}
+
+/* The squared distance from the box [lo, hi] (of local coordinates) to the lattice cell [off, off + 1):
+ * every point of the cell, an impulse or a feature point, lies at least this far from every point of the
+ * box.  A loop skips a cell when this exceeds the squared distance it takes impulses within, by a margin
+ * for the rounding of both (1e-9, relative), so that it skips nothing it would take: the same doubles. */
+static inline double cell_gap2(const double lo[3], const double hi[3], const int off[3]) {
+    double g2 = 0;
+    for (int k = 0; k < 3; k++) {
+        double e = off[k] + 1 <= lo[k] ? lo[k] - (off[k] + 1) : off[k] >= hi[k] ? off[k] - hi[k] : 0;
+        g2 += e * e;
+    }
+    return g2;
+}
+#define GAP_MARGIN (1 + 1e-9)
 
 /* The value at p (and its gradient), and *near = the sum of |w| over the impulses within `reach` >= 1
  * of p, in one pass over the cells that reach touches. */
@@ -288,11 +305,15 @@ static double sparse_eval(const double p[3], int seed, double grad[3], double re
     int from[3], to[3];
     for (int c = 0; c < 3; c++) from[c] = (int)floor(t[c] - reach), to[c] = (int)floor(t[c] + reach);
     double n = 0, g[3] = {0, 0, 0}, h[6] = {0, 0, 0, 0, 0, 0}, wn = 0, reach2 = reach * reach * (1 + 1e-12) + 1e-12;
+    /* (a cell none of whose impulses lies within 1 of p, nor within reach for *near, adds nothing) */
+    double skip2 = (reach2 > 1 ? reach2 : 1) * GAP_MARGIN;
     for (int di = from[0]; di <= to[0]; di++)
         for (int dj = from[1]; dj <= to[1]; dj++)
             for (int dk = from[2]; dk <= to[2]; dk++) {
+                const int dc[3] = {di, dj, dk};
+                if (cell_gap2(t, t, dc) > skip2) continue;
                 double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
-                isf_sparse_impulses(L[0] + di, L[1] + dj, L[2] + dk, seed, q, wt);
+                sparse_impulses(L[0] + di, L[1] + dj, L[2] + dk, seed, q, wt);
                 const int off[3] = {di, dj, dk};
                 for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
                     double d[3];
@@ -352,9 +373,10 @@ static double sparse_weight_near(const local_region *g, const double lo[3], cons
     for (int a = (int)floor(lo[0] - reach); a <= (int)floor(hi[0] + reach); a++)
         for (int b = (int)floor(lo[1] - reach); b <= (int)floor(hi[1] + reach); b++)
             for (int c = (int)floor(lo[2] - reach); c <= (int)floor(hi[2] + reach); c++) {
-                double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
-                isf_sparse_impulses(g->L[0] + a, g->L[1] + b, g->L[2] + c, seed, q, wt);
                 const int off[3] = {a, b, c};
+                if (cell_gap2(lo, hi, off) > (reach * reach * (1 + 1e-12) + 1e-12) * GAP_MARGIN) continue;
+                double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
+                sparse_impulses(g->L[0] + a, g->L[1] + b, g->L[2] + c, seed, q, wt);
                 for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
                     double d2 = 0;
                     for (int k = 0; k < 3; k++) {
@@ -427,9 +449,10 @@ void isf_raa_sparse_form(isf_raa *z, const isf_raa *x, const isf_raa *y, const i
         for (int a = (int)floor(g.lo[0] - 1); a <= (int)floor(g.hi[0] + 1); a++)
             for (int b = (int)floor(g.lo[1] - 1); b <= (int)floor(g.hi[1] + 1); b++)
                 for (int cc = (int)floor(g.lo[2] - 1); cc <= (int)floor(g.hi[2] + 1); cc++) {
-                    double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
-                    isf_sparse_impulses(g.L[0] + a, g.L[1] + b, g.L[2] + cc, seed, q, wt);
                     const int off[3] = {a, b, cc};
+                    if (cell_gap2(g.lo, g.hi, off) > (1 + 1e-9) * GAP_MARGIN) continue;
+                    double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
+                    sparse_impulses(g.L[0] + a, g.L[1] + b, g.L[2] + cc, seed, q, wt);
                     for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
                         /* an impulse 1 or more from the region's box contributes 0 everywhere in it */
                         double pos[3], d2 = 0, d2max = 0;
@@ -575,13 +598,8 @@ static void worley_search(const double p[3], int seed, int want, double *d1, dou
                     int m = abs(di) > abs(dj) ? abs(di) : abs(dj);
                     if (abs(dk) > m) m = abs(dk);
                     if (m < radius) continue; /* searched already */
-                    double g2 = 0;
                     const int d[3] = {di, dj, dk};
-                    for (int k = 0; k < 3; k++) {
-                        double g = d[k] < 0 ? t[k] + (-d[k] - 1) : d[k] > 0 ? d[k] - t[k] : 0;
-                        g2 += g * g;
-                    }
-                    if (g2 <= WORLEY_THRESHOLD()) WORLEY_TAKE(di, dj, dk);
+                    if (cell_gap2(t, t, d) <= WORLEY_THRESHOLD()) WORLEY_TAKE(di, dj, dk);
                 }
         done_radius = radius;
     }

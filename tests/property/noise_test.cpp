@@ -284,6 +284,48 @@ TEST_CASE("The second-order forms of Perlin and sparse noise: sound near the fea
     }
 }
 
+TEST_CASE("Sparse noise: the sum over every impulse of the 3x3x3 cells about p, bit for bit", "[property][noise]") {
+    // isf/noise.h's definition, term by term in the order of the cells and impulses (the runtime skips the
+    // cells too far from p to hold an impulse within the kernel's radius: it must skip no other)
+    Rng rng(31);
+    long terms = 0;
+    for (int it = 0; it < 20000; it++) {
+        double p[3];
+        for (double& x : p) x = uniform(rng, -60, 60);
+        if (it % 2 == 0) // just off a lattice plane: gaps of nearly 0 and 1
+            for (double& x : p)
+                if (uniform_int(rng, 0, 1)) x = std::floor(x) + (uniform_int(rng, 0, 1) ? 1e-13 : 1 - 1e-13);
+        int seed = uniform_int(rng, 0, 9);
+        double fl[3] = {std::floor(p[0]), std::floor(p[1]), std::floor(p[2])}, t[3];
+        for (int k = 0; k < 3; k++) t[k] = p[k] - fl[k];
+        double n = 0, g[3] = {0, 0, 0};
+        for (int di = -1; di <= 1; di++)
+            for (int dj = -1; dj <= 1; dj++)
+                for (int dk = -1; dk <= 1; dk++) {
+                    double q[ISF_SPARSE_IMPULSES][3], w[ISF_SPARSE_IMPULSES];
+                    isf_sparse_impulses(int64_t(fl[0]) + di, int64_t(fl[1]) + dj, int64_t(fl[2]) + dk, seed, q, w);
+                    const int off[3] = {di, dj, dk};
+                    for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {
+                        double d[3];
+                        for (int c = 0; c < 3; c++) d[c] = t[c] - (off[c] + q[m][c]);
+                        double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                        if (!(d2 < 1)) continue;
+                        double sk = 1 - d2;
+                        n += w[m] * (sk * sk * sk);
+                        double f = -6 * w[m] * (sk * sk);
+                        for (int c = 0; c < 3; c++) g[c] += f * d[c];
+                        terms++;
+                    }
+                }
+        double gr[3];
+        double v = isf_sparse(p, seed, gr);
+        INFO("p " << p[0] << " " << p[1] << " " << p[2]);
+        CHECK(v == ISF_SPARSE_SCALE * n);
+        for (int c = 0; c < 3; c++) CHECK(gr[c] == ISF_SPARSE_SCALE * g[c]);
+    }
+    CHECK(terms > 100000);
+}
+
 TEST_CASE("Sparse noise's kernel: its third directional derivatives within ISF_SPARSE_KERNEL_THIRD",
           "[property][noise][bounds]") {
     // k(x) = (1 - |x|^2)^3 inside the unit ball: the third derivative of k(x + s d) in s, by central
