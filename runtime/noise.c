@@ -925,24 +925,26 @@ ALWAYS_INLINE double fractal_point(const double p[3], double F, int cut, int kin
             freq *= lacunarity;
             continue;
         }
-        double q[3] = {p[0] * freq, p[1] * freq, p[2] * freq}, gi[3], n;
+        double gi[3], n;
         if (lanes) {
             if (i >= first + nb) {
-                /* the next batch: this octave and those after it, with their frequencies as this loop
-                 * makes them (the dropped ones are computed too, and not used) */
+                /* the next batch: this octave and the kept ones after it, up to the first the cut drops,
+                 * with their frequencies as this loop makes them */
                 int seeds[ISF_LANES];
                 double fr = freq;
-                first = i, nb = octaves - i < ISF_LANES ? octaves - i : ISF_LANES;
-                for (int j = 0; j < nb; j++) {
-                    for (int k = 0; k < 3; k++) nq[k][j] = p[k] * fr;
-                    seeds[j] = seed + i + j;
+                first = i, nb = 0;
+                while (nb < ISF_LANES && i + nb < octaves && !(cut && nb > 0 && lod_dropped(fr, F))) {
+                    for (int k = 0; k < 3; k++) nq[k][nb] = p[k] * fr;
+                    seeds[nb] = seed + i + nb;
                     fr *= lacunarity;
+                    nb++;
                 }
                 isf__perlin_points(nb, (const double (*)[ISF_LANES])nq, seeds, nv, ng);
             }
             n = nv[i - first];
             for (int k = 0; k < 3; k++) gi[k] = ng[k][i - first];
         } else {
+            double q[3] = {p[0] * freq, p[1] * freq, p[2] * freq};
             n = isf_perlin(q, seed + i, grad ? gi : NULL);
         }
         double term, dterm = 1;
