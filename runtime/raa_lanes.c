@@ -321,12 +321,14 @@ int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), c
 
 /* ---- the noises (runtime/noise.c): Perlin's as vector loops, the others lane by lane ---- */
 
-/* Perlin's point function at the centres (cx, cy, cz) of a batch, as isf_perlin gives it: value v, gradient g
- * and, when so, the Hessian hs (the cells' coordinates in 32 bits; a lane among `want` whose centre lies
- * 2^31 cells out or more takes isf_perlin itself, or isf_perlin_hessian). */
-ALWAYS void perlin_centres(int n, const double *cx, const double *cy, const double *cz, int seed, int so,
-                           const unsigned char *want, double *v, double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
-    uint32_t sd = perlin_seed(seed);
+/* Perlin's point function at n <= ISF_LANES points (cx[i], cy[i], cz[i]), as isf_perlin gives it: value v,
+ * gradient g and, when so, the Hessian hs.  Lane i takes the seed seeds[per_lane ? i : 0] (per_lane and so
+ * are constants where it is inlined).  The cells' coordinates are taken in 32 bits; a lane among `want`
+ * (every lane where want is NULL) whose point lies 2^31 cells out or more takes isf_perlin itself, or
+ * isf_perlin_hessian.  One core for the rules' centres (one seed) and the fractal sums' point function
+ * (its octaves side by side, each with its seed). */
+ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double *cz, const int *seeds, int per_lane,
+                         int so, const unsigned char *want, double *v, double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
     unsigned char far[ISF_LANES];
     int any_far = 0;
     for (int i = 0; i < n; i++) {
@@ -335,50 +337,31 @@ ALWAYS void perlin_centres(int n, const double *cx, const double *cy, const doub
         int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
         uint32_t h[8];
         perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
-                      (uint32_t)(int32_t)(near ? fl[2] : 0.0), sd, h);
+                      (uint32_t)(int32_t)(near ? fl[2] : 0.0), perlin_seed(seeds[per_lane ? i : 0]), h);
         v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
         g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
         if (so)
             for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
-        far[i] = (unsigned char)((!near) & want[i]);
+        far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
         any_far |= far[i];
     }
     if (any_far)
         for (int i = 0; i < n; i++)
             if (far[i]) {
                 double p[3] = {cx[i], cy[i], cz[i]}, gi[3], hi[6];
+                int seed = seeds[per_lane ? i : 0];
                 v[i] = so ? isf_perlin_hessian(p, seed, gi, hi) : isf_perlin(p, seed, gi);
                 g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
                 if (so)
                     for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
             }
 }
-
-/* Perlin's point function at n <= ISF_LANES points (q[k][i]: coordinate k of point i), point i with seed
- * seeds[i], as isf_perlin gives it: value v[i] and gradient g[k][i] (a point whose cell lies 2^31 cells
- * out or more takes isf_perlin itself).  For the fractal sums' point function, its octaves side by side. */
+ALWAYS void perlin_centres(int n, const double *cx, const double *cy, const double *cz, int seed, int so,
+                           const unsigned char *want, double *v, double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
+    perlin_lanes(n, cx, cy, cz, &seed, 0, so, want, v, g, hs);
+}
 ALWAYS void perlin_points_loop(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
-    unsigned char far[ISF_LANES];
-    int any_far = 0;
-    for (int i = 0; i < n; i++) {
-        double p[3] = {q[0][i], q[1][i], q[2][i]}, fl[3], t[3], gi[3];
-        perlin_cell_of(p, fl, t);
-        int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
-        uint32_t h[8];
-        perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
-                      (uint32_t)(int32_t)(near ? fl[2] : 0.0), perlin_seed(seeds[i]), h);
-        v[i] = perlin_point_hess(t, h, gi, NULL);
-        g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-        far[i] = (unsigned char)!near;
-        any_far |= far[i];
-    }
-    if (any_far)
-        for (int i = 0; i < n; i++)
-            if (far[i]) {
-                double p[3] = {q[0][i], q[1][i], q[2][i]}, gi[3];
-                v[i] = isf_perlin(p, seeds[i], gi);
-                g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-            }
+    perlin_lanes(n, q[0], q[1], q[2], seeds, 1, 0, NULL, v, g, NULL);
 }
 #if HAVE_AVX2_CODE
 AVX2 static void perlin_points_avx2(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
