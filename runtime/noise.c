@@ -939,10 +939,11 @@ ALWAYS_INLINE double fractal_point(const double p[3], double F, int cut, int kin
                     fr *= lacunarity;
                     nb++;
                 }
-                isf__perlin_points(nb, (const double (*)[ISF_LANES])nq, seeds, nv, ng);
+                isf__perlin_points(nb, (const double (*)[ISF_LANES])nq, seeds, nv, grad ? ng : NULL);
             }
             n = nv[i - first];
-            for (int k = 0; k < 3; k++) gi[k] = ng[k][i - first];
+            if (grad)
+                for (int k = 0; k < 3; k++) gi[k] = ng[k][i - first];
         } else {
             double q[3] = {p[0] * freq, p[1] * freq, p[2] * freq};
             n = isf_perlin(q, seed + i, grad ? gi : NULL);

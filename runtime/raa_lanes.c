@@ -329,6 +329,7 @@ int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), c
  * (its octaves side by side, each with its seed). */
 ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double *cz, const int *seeds, int per_lane,
                          int so, const unsigned char *want, double *v, double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
+    /* (g NULL, a constant where it is inlined: the values alone, with the same doubles) */
     unsigned char far[ISF_LANES];
     int any_far = 0;
     for (int i = 0; i < n; i++) {
@@ -338,8 +339,8 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
         uint32_t h[8];
         perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
                       (uint32_t)(int32_t)(near ? fl[2] : 0.0), perlin_seed(seeds[per_lane ? i : 0]), h);
-        v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
-        g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+        v[i] = perlin_point_hess(t, h, g ? gi : NULL, so ? hi : NULL);
+        if (g) g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
         if (so)
             for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
         far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
@@ -350,8 +351,8 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
             if (far[i]) {
                 double p[3] = {cx[i], cy[i], cz[i]}, gi[3], hi[6];
                 int seed = seeds[per_lane ? i : 0];
-                v[i] = so ? isf_perlin_hessian(p, seed, gi, hi) : isf_perlin(p, seed, gi);
-                g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+                v[i] = so ? isf_perlin_hessian(p, seed, gi, hi) : isf_perlin(p, seed, g ? gi : NULL);
+                if (g) g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
                 if (so)
                     for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
             }
@@ -363,22 +364,33 @@ ALWAYS void perlin_centres(int n, const double *cx, const double *cy, const doub
 ALWAYS void perlin_points_loop(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
     perlin_lanes(n, q[0], q[1], q[2], seeds, 1, 0, NULL, v, g, NULL);
 }
+ALWAYS void perlin_values_loop(int n, const double q[3][ISF_LANES], const int *seeds, double *v) {
+    perlin_lanes(n, q[0], q[1], q[2], seeds, 1, 0, NULL, v, NULL, NULL);
+}
 #if HAVE_AVX2_CODE
 AVX2 static void perlin_points_avx2(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
     perlin_points_loop(n, q, seeds, v, g);
+}
+AVX2 static void perlin_values_avx2(int n, const double q[3][ISF_LANES], const int *seeds, double *v) {
+    perlin_values_loop(n, q, seeds, v);
 }
 #endif
 static void perlin_points_base(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
     perlin_points_loop(n, q, seeds, v, g);
 }
+static void perlin_values_base(int n, const double q[3][ISF_LANES], const int *seeds, double *v) {
+    perlin_values_loop(n, q, seeds, v);
+}
 void isf__perlin_points(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
 #if HAVE_AVX2_CODE
     if (isa() == ISF_LANES_AVX2) {
-        perlin_points_avx2(n, q, seeds, v, g);
+        if (g) perlin_points_avx2(n, q, seeds, v, g);
+        else perlin_values_avx2(n, q, seeds, v);
         return;
     }
 #endif
-    perlin_points_base(n, q, seeds, v, g);
+    if (g) perlin_points_base(n, q, seeds, v, g);
+    else perlin_values_base(n, q, seeds, v);
 }
 
 /* Whether some lane's region (radius rq) is in the second-order form's range: then the batch computes the

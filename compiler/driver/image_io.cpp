@@ -231,8 +231,9 @@ std::string check_output_file(const std::string& path, const std::string& input)
 }
 
 std::string write_image(const std::string& path, int width, int height, int channels, const float* data) {
-    if (extension(path) == "pfm") return write_pfm(path, width, height, channels, data);
-    if (extension(path) == "png") return write_png(path, width, height, channels, data);
+    const std::string ext = extension(path);
+    if (ext == "pfm") return write_pfm(path, width, height, channels, data);
+    if (ext == "png") return write_png(path, width, height, channels, data);
     load_module();
     Module& m = module();
     if (!m.write) return "cannot write '" + path + "': " + m.error;

@@ -312,7 +312,7 @@ ALWAYS_INLINE int octave_stops(int skip, double r, double freq, int so) {
  * counters of octaves evaluated and skipped. */
 void isf__fractal_tail(isf_raa *sum, int kind, int from, int octaves, double amp, double gain);
 /* Perlin's point function at n <= ISF_LANES points, each with its seed, side by side (raa_lanes.c): the
- * doubles of isf_perlin. */
+ * doubles of isf_perlin; g NULL: the values alone (for the value kernels), without the gradients' work. */
 void isf__perlin_points(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]);
 /* Under a level of detail (isf_raa_fractal_lod): the octaves before the first that the footprints
  * [flo, fhi] may drop, and the tail from `from` on (amp and freq: octave from's), which is
