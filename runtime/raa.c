@@ -148,6 +148,15 @@ void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
 
 void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
     isf_raa r;
+    if (!top_in(x) && neutral(x) && c != 0.0) { /* (the frequent case alone: no hull to compute) */
+        divc_affine(&r, x, c);
+        *z = r;
+        return;
+    }
+    if (divc_lane(&r, x, c)) { /* (what the batch form's loop takes: the same doubles as below) */
+        *z = r;
+        return;
+    }
     if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
         set_affine_top(&r);
     } else {

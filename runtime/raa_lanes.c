@@ -180,6 +180,10 @@ ALWAYS void scale_loop(int n, LANES(z), CLANES(x), double c) {
     LANES_THEN_RULE(n, z, isf_raa a = get(x, i), scale_lane(&r, &a, c), isf_raa_scale(&r, &a, c));
 }
 DISPATCH(void, scale, (int n, LANES(z), CLANES(x), double c), (n, z, x, c))
+ALWAYS void divc_loop(int n, LANES(z), CLANES(x), double c) {
+    LANES_THEN_RULE(n, z, isf_raa a = get(x, i), divc_lane(&r, &a, c), isf_raa_divc(&r, &a, c));
+}
+DISPATCH(void, divc, (int n, LANES(z), CLANES(x), double c), (n, z, x, c))
 
 /* ---- the others, lane by lane ---- */
 
@@ -227,13 +231,6 @@ void isf_raa_const_n(int n, LANES(z), double c) {
 void isf_raa_exact_n(int n, LANES(z), double c) {
     isf_raa r = {c, 0.0, 0.0, 0.0, 0.0, c, c};
     for (int i = 0; i < n; i++) put(z, i, &r);
-}
-void isf_raa_divc_n(int n, LANES(z), CLANES(x), double c) {
-    for (int i = 0; i < n; i++) {
-        isf_raa a = get(x, i), r;
-        isf_raa_divc(&r, &a, c);
-        put(z, i, &r);
-    }
 }
 void isf_raa_powi_n(int n, LANES(z), CLANES(x), int e) {
     for (int i = 0; i < n; i++) {

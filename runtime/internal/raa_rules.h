@@ -462,6 +462,31 @@ ALWAYS_INLINE int scale_lane(isf_raa *r, const isf_raa *x, double c) {
     return (fabs(c) < INFINITY) & (!top_in(x)) & (plain | hull_ok);
 }
 
+/* The affine part of x / c for a value that is not affine top (its hull neutral). */
+ALWAYS_INLINE void divc_affine(isf_raa *r, const isf_raa *x, double c) {
+    r->c = x->c / c;
+    r->u = x->u / c;
+    r->v = x->v / c;
+    r->t = x->t / c;
+    finish(r, x->k / fabs(c), 2);
+}
+/* x / c, the rule's common cases (isf_raa_divc) without a branch: a finite affine part and c != 0, with
+ * the interval image of the operand's range where it has a hull. */
+ALWAYS_INLINE int divc_lane(isf_raa *r, const isf_raa *x, double c) {
+    divc_affine(r, x, c);
+    double a, b;
+    bounds_lane(x, &a, &b); /* (bounds' values, without its shortcut) */
+    double p = a / c, q = b / c;
+    double lo = hdn(dmin(p, q)), hi = hup(dmax(p, q)); /* (p, q not NaN where it holds; hdn and hup make
+                                                          either zero's sign the same end) */
+    isf_raa h = *r;
+    int hull_ok = hull_lane(&h, lo, hi, 0);
+    int plain = neutral(x); /* (then the affine result says it all) */
+    r->lo = plain ? r->lo : h.lo;
+    r->hi = plain ? r->hi : h.hi;
+    return (!top_in(x)) & (c != 0.0) & (plain | (hull_ok & (p == p) & (q == q)));
+}
+
 /* The rules add, sub and scale for callers of the rules in C (the noises): the rule's frequent case
  * (plain operands: the affine result alone) inline, as the rule takes it first; else the rule. */
 ALWAYS_INLINE void sum_rule(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_sub) {
