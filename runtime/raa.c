@@ -157,19 +157,12 @@ void isf_raa_divc(isf_raa *z, const isf_raa *x, double c) {
         *z = r;
         return;
     }
-    if (top_in(x)) { /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
+    /* the rest: an affine top, c = 0, a NaN end of the image, or a hull the lane form leaves to
+     * isf__raa_store_hull_rare */
+    if (top_in(x)) /* fix: a top whose |c| + R overflows, scaled down, gave a finite value */
         set_affine_top(&r);
-    } else {
-        r.c = x->c / c;
-        r.u = x->u / c;
-        r.v = x->v / c;
-        r.t = x->t / c;
-        finish(&r, x->k / fabs(c), 2);
-        if (neutral(x) && c != 0.0) {
-            *z = r;
-            return;
-        }
-    }
+    else
+        divc_affine(&r, x, c);
     double a, b;
     bounds(x, &a, &b);
     double p = a / c, q = b / c, lo = NAN, hi = NAN;
