@@ -79,19 +79,27 @@ int isf_raa_lanes_use(int want) {
 
 /* ---- rules with a lane form ---- */
 
+/* The lanes a vectorised loop runs: n rounded up to a multiple of 4 (at most ISF_LANES), so that no lane
+ * is left to the loop's scalar remainder, which costs about twice a whole vector (bench/raa_lanes: the
+ * sphere's chain of rules over 3 lanes took 2.1 times as long as over 4).  The lanes from n on hold
+ * whatever the batch holds there (a batch has ISF_LANES lanes); what they compute is written to their
+ * lanes of z, which isf/raa.h leaves to the batch forms (ISF_LANES_WRITTEN), and the rule is never run
+ * on them. */
+ALWAYS int vector_lanes(int n) { return ISF_LANES_WRITTEN(n); }
+
 /* The shape of every vectorised loop: LOAD reads lane i's operands, LANE is the lane form (it sets r and
  * says whether it holds), RULE the full rule, run afterwards on the lanes where LANE did not hold. */
 #define LANES_THEN_RULE(n, z, LOAD, LANE, RULE)                                                                    \
     do {                                                                                                           \
         unsigned char left_[ISF_LANES];                                                                            \
-        int any_ = 0;                                                                                              \
-        for (int i = 0; i < (n); i++) {                                                                            \
+        int any_ = 0, nv_ = vector_lanes(n);                                                                       \
+        for (int i = 0; i < nv_; i++) {                                                                            \
             LOAD;                                                                                                  \
             isf_raa r;                                                                                             \
             int ok_ = (LANE);                                                                                      \
             put(z, i, &r);                                                                                         \
-            left_[i] = (unsigned char)!ok_;                                                                        \
-            any_ |= !ok_;                                                                                          \
+            left_[i] = (unsigned char)(!ok_ & (i < (n)));                                                          \
+            any_ |= left_[i];                                                                                      \
         }                                                                                                          \
         if (any_)                                                                                                  \
             for (int i = 0; i < (n); i++)                                                                          \
@@ -127,8 +135,8 @@ int isf_raa_lanes_use(int want) {
             isf_raa a = get(x, i), b = get(y, i);                                                                  \
             plain &= plain_pair(&a, &b);                                                                           \
         }                                                                                                          \
-        if (plain) {                                                                                               \
-            for (int i = 0; i < n; i++) {                                                                          \
+        if (plain) { /* (over the vector's lanes, as LANES_THEN_RULE) */                                          \
+            for (int i = 0; i < vector_lanes(n); i++) {                                                            \
                 isf_raa a = get(x, i), b = get(y, i), r;                                                           \
                 name##_affine(&r, &a, &b);                                                                         \
                 put(z, i, &r);                                                                                     \
