@@ -370,11 +370,12 @@ static void localize(local_region *g, const isf_raa in[3], const double lo[3], c
 /* The sum of |w| over the impulses within `reach` of the local box [lo, hi] of region g. */
 static double sparse_weight_near(const local_region *g, const double lo[3], const double hi[3], double reach, int seed) {
     double s = 0;
+    const double skip2 = (reach * reach * (1 + 1e-12) + 1e-12) * GAP_MARGIN; /* (a cell past reach) */
     for (int a = (int)floor(lo[0] - reach); a <= (int)floor(hi[0] + reach); a++)
         for (int b = (int)floor(lo[1] - reach); b <= (int)floor(hi[1] + reach); b++)
             for (int c = (int)floor(lo[2] - reach); c <= (int)floor(hi[2] + reach); c++) {
                 const int off[3] = {a, b, c};
-                if (cell_gap2(lo, hi, off) > (reach * reach * (1 + 1e-12) + 1e-12) * GAP_MARGIN) continue;
+                if (cell_gap2(lo, hi, off) > skip2) continue;
                 double q[ISF_SPARSE_IMPULSES][3], wt[ISF_SPARSE_IMPULSES];
                 sparse_impulses(g->L[0] + a, g->L[1] + b, g->L[2] + c, seed, q, wt);
                 for (int m = 0; m < ISF_SPARSE_IMPULSES; m++) {

@@ -1,7 +1,9 @@
 // The batch forms of the rAA rules (isf/raa.h, "batches"; runtime/raa_lanes.c) against the rules one value
 // at a time: every lane of a batch must hold the doubles the rule gives for that lane alone (NaN compares
 // as NaN, whatever its bits; every other double bit for bit, so -0 and +0 differ), and the lanes from
-// ISF_LANES_WRITTEN of the batch's size on (its size rounded up to whole vectors of 4) must be left alone.  Batches of every size from 1 to ISF_LANES (ragged tails), each lane of
+// ISF_LANES_WRITTEN of the batch's size on (its size rounded up to whole vectors of 4) must be left alone
+// (the noises, whose loops run the batch's lanes alone, every lane past its size).  Batches of every size
+// from 1 to ISF_LANES (ragged tails), each lane of
 // a different kind (ordinary, exact, informative hull, half-line, affine top with a finite hull, top,
 // overflowing, straddling zero, tiny, huge), or one operand the same exact value in every lane (a param),
 // for the baseline code and, where the CPU has it, AVX2.
@@ -333,7 +335,7 @@ void check_perlin_batches(int isa) {
                     isf_raa_lane_get(&z, i, &got);
                     require_same_lane(i, want, got, in);
                 }
-                REQUIRE(canary_intact(z, ISF_LANES_WRITTEN(n)));
+                REQUIRE(canary_intact(z, n));
             }
         }
     }
@@ -390,7 +392,7 @@ void check_fractal_batches(int isa, bool lod = false) {
                 isf_noise_counters(&e2, &s2);
                 REQUIRE(e1 - e0 == e2 - e1); // the octaves evaluated and skipped, counted alike
                 REQUIRE(s1 - s0 == s2 - s1);
-                REQUIRE(canary_intact(z, ISF_LANES_WRITTEN(n)));
+                REQUIRE(canary_intact(z, n));
             }
         }
     }

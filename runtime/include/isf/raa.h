@@ -135,9 +135,10 @@ void isf_raa_join(isf_raa *z, const isf_raa *a, const isf_raa *b);
  * v[i], t[i], k[i], lo[i], hi[i]}.  isf_raa_X_n(n, z, ...) sets lanes 0 to n-1 of z to what isf_raa_X
  * gives for the same lanes of its operands, the same doubles, and leaves lanes ISF_LANES_WRITTEN(n) and
  * above alone (n from 0 to ISF_LANES): the vector loops run whole vectors of 4 lanes, so they may read
- * the operands' lanes up to there and write anything into z's lanes n to ISF_LANES_WRITTEN(n) - 1.  z must not be one of the operands.  Constants (c of scale, divc, const; the
- * exponent of powi; a noise's seed and kind) are one for the whole batch.  The frequent rules (add,
- * sub, neg, scale, mul, square, sqrt) run their common case as vector code across the lanes and the
+ * the operands' lanes up to there and write anything into z's lanes n to ISF_LANES_WRITTEN(n) - 1.  z
+ * must not be one of the operands.  Constants (c of scale, divc, const; the exponent of powi; a noise's
+ * seed and kind) are one for the whole batch.  The frequent rules (add, sub, neg, scale, divc, mul,
+ * square, sqrt) run their common case as vector code across the lanes and the
  * full rule on the lanes it does not cover; the others run the rule lane by lane. */
 #define ISF_LANES 16
 #define ISF_LANES_WRITTEN(n) ((((n) + 3) & ~3) < ISF_LANES ? (((n) + 3) & ~3) : ISF_LANES)
