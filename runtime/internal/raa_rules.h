@@ -591,18 +591,25 @@ ALWAYS_INLINE int square_lane(isf_raa *r, const isf_raa *x) {
     return (!top_in(x)) & hull_lane(r, lo, hi, 0);
 }
 
-/* sqrt of a value whose range [a, b] has a > 0: concave, the secant's slope. */
+/* sqrt of a value whose range [a, b] has a > 0: concave, the secant's slope.  The tangent parallel to
+ * the secant touches at m = (s / 2)^2, s = sqrt a + sqrt b: there sqrt m = s / 2 and sqrt'(m) = 1 / s,
+ * the slope itself, so no third root and no more division are needed.  With s and 1 / s rounded and m
+ * = (s / 2)^2 rounded (and clamped to [a, b], which moves it by a few ulps at most: s / 2 lies between
+ * the rounded roots), s / 2 is within 2U of sqrt m and 1 / s within 2.5U of sqrt'(m): the tangent's
+ * values carry 4U (piece's rel, which also covers the roots at the ends, U / 2 each, and the point
+ * kernel's correctly rounded sqrt). */
 ALWAYS_INLINE void sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ihi, const isf_raa *x, double a, double b) {
     double sb = sqrt(b), sa = sqrt(a);
     double l = sa, h = sb;
     widen(&l, &h, U);
     *ilo = l < 0.0 ? 0.0 : l;
     *ihi = h;
-    *alpha = 1.0 / (sa + sb); /* the secant (sqrt b - sqrt a)/(b - a), without cancellation */
-    double m = clampd(0.25 / (*alpha * *alpha), a, b);
-    double sm = sqrt(m);
+    double s = sa + sb;
+    *alpha = 1.0 / s; /* the secant (sqrt b - sqrt a)/(b - a), without cancellation */
+    double sm = 0.5 * s;
+    double m = clampd(sm * sm, a, b);
     eb_init(e);
-    piece(e, x->c, a, b, *alpha, CONCAVE, sa, sb, m, sm, 0.5 / sm, 2 * U, sb);
+    piece(e, x->c, a, b, *alpha, CONCAVE, sa, sb, m, sm, *alpha, 4 * U, sb);
 }
 ALWAYS_INLINE int sqrt_lane(isf_raa *r, const isf_raa *x) {
     double a, b, alpha, ilo, ihi;

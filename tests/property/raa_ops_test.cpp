@@ -712,6 +712,44 @@ TEST_CASE("rAA sqrt/exp/log enclose every sample", "[property][raa][elementary]"
              [](Case &, isf_raa *in, isf_raa &z) { isf_raa_exp(&z, &in[0]); }, PT1(pt::exp(x[0])));
 }
 
+TEST_CASE("rAA sqrt holds at the tangent point of its slope", "[property][raa][elementary]") {
+    // The slope of sqrt over [a, b] is the secant's, and its bound above is the tangent parallel to it,
+    // which touches at m = ((sqrt a + sqrt b) / 2)^2: where the form is tightest.  The rule takes m,
+    // sqrt m and sqrt'(m) from sqrt a + sqrt b alone (raa_rules.h, sqrt_pos).  Checked in long double
+    // at that point and beside it, through a shared symbol (the form's own value there, not its range).
+    std::mt19937_64 g(404);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    long cases = 0;
+    for (int i = 0; i < 20000 * property_scale(); i++) {
+        double c = std::ldexp(0.5 + uni(g), static_cast<int>(uni(g) * 120) - 60);
+        double t = c * std::ldexp(uni(g), -static_cast<int>(uni(g) * 52)) * (uni(g) < 0.5 ? -1 : 1);
+        double k = uni(g) < 0.5 ? 0.0 : std::fabs(t) * uni(g) * 0.25;
+        isf_raa x, z;
+        isf_raa_make(&x, c, 0.0, 0.0, t, k);
+        double lo, hi;
+        isf_raa_range(&x, &lo, &hi);
+        if (!(lo > 0.0) || t == 0.0) continue;
+        isf_raa_sqrt(&z, &x);
+        cases++;
+        long double sl = std::sqrt(static_cast<long double>(lo)), sh = std::sqrt(static_cast<long double>(hi));
+        long double m = (sl + sh) * (sl + sh) / 4;
+        for (int q = -3; q <= 3; q++) {
+            long double xv = m + q * (static_cast<long double>(hi) - lo) * 1e-3L;
+            long double et = (xv - c) / t;
+            if (!(std::fabs(et) <= 1)) continue;
+            for (long double ek : {-1.0L, 0.0L, 1.0L}) {
+                long double xe = c + t * et + k * ek, f = std::sqrt(xe);
+                long double fz = z.c + z.t * et;
+                INFO("c " << c << " t " << t << " k " << k << " et " << static_cast<double>(et));
+                REQUIRE(std::fabs(f - fz) <= static_cast<long double>(z.k));
+                REQUIRE(f >= z.lo);
+                REQUIRE(f <= z.hi);
+            }
+        }
+    }
+    CHECK(cases > 10000 * property_scale());
+}
+
 TEST_CASE("rAA sin/cos enclose every sample", "[property][raa][trig]") {
     auto gen_trig = [](Rng &r) {
         double c;
