@@ -254,7 +254,7 @@ PROFILED void test_children(worker *w, cell *const *c, int n, int *hit) {
  * *level_out, *index_out; 0 where t0 lies outside [t_near, t_far). */
 int block_holding(const isf_renderer *r, uint32_t level, double t0, double t1, uint32_t *level_out,
                   uint64_t *index_out) {
-    double h = ldexp(r->t_far - r->t_near, -(int)level);
+    double h = r->t_h[level];
     double q = floor((t0 - r->t_near) / h);
     if (!(q >= 0 && q < ldexp(1.0, (int)level))) return 0;
     uint64_t index = (uint64_t)q;
@@ -282,10 +282,14 @@ uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t ind
 /* Behind a cell whose t-ancestry is the chain from tnode and whose column's specialisation is col: the
  * specialisation that holds over the block (level, index), its deepest t-ancestor's that holds it, else
  * col; *held_level is that ancestor's level, -1 for col. */
-uint32_t spec_behind(const worker *w, uint32_t tnode, uint32_t col, uint32_t level, uint64_t index, int *held_level) {
-    uint32_t anc = w->tchunks ? tnode_holding(w, tnode, level, index) : 0;
+uint32_t spec_behind_at(const worker *w, uint32_t *cursor, uint32_t col, uint32_t level, uint64_t index, int *held_level) {
+    uint32_t anc = w->tchunks ? tnode_holding(w, *cursor, level, index) : 0;
+    if (w->tchunks) *cursor = anc; /* (0: the root, which holds every block) */
     *held_level = anc ? (int)tnode_at(w, anc)->level : -1;
     return anc ? tnode_at(w, anc)->spec : col;
+}
+uint32_t spec_behind(const worker *w, uint32_t tnode, uint32_t col, uint32_t level, uint64_t index, int *held_level) {
+    return spec_behind_at(w, &tnode, col, level, index, held_level);
 }
 
 /* A new node under parent for the t-block (level, index) with a specialisation that holds over it and

@@ -24,6 +24,7 @@ typedef struct {
     uint32_t pass_spec[MAX_LEVEL + 1];
     uint8_t pass_valid[MAX_LEVEL + 1];
     uint32_t col; /* holds behind c; the found cell's */
+    uint32_t anc; /* where the search for the t-ancestor holding the next block starts (spec_behind_at) */
     int result;   /* -1 while marching; then 0, 1 or 2 (march's return value) */
 } march_state;
 
@@ -35,6 +36,7 @@ static void march_begin(march_state *m, cell *c) {
     m->steps = 0;
     memset(m->pass_valid, 0, sizeof m->pass_valid);
     m->col = c->col;
+    m->anc = c->tnode;
     m->result = -1;
     m->l = UINT32_MAX; /* (no block under test: the next starts at j) */
 }
@@ -61,7 +63,7 @@ static int march_next(worker *w, march_state *m, cell *t) {
     /* behind c: its column's, or its deepest t-ancestor's that holds the block; refined inside each
      * block that passes */
     int anc_level;
-    uint32_t spec = spec_behind(w, c->tnode, c->col, l, jj, &anc_level);
+    uint32_t spec = spec_behind_at(w, &m->anc, c->col, l, jj, &anc_level);
     for (uint32_t n = l; n-- > 0 && (int)n > anc_level;)
         if (m->pass_valid[n] && m->pass_index[n] == jj >> (l - n)) {
             spec = m->pass_spec[n];

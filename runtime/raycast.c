@@ -73,7 +73,7 @@ static int root_next(const worker *w, root_search *s, box_test *b) {
         int held_level;
         block_from(s->lk, s->next, &l, &jj);
         cell_t(w->r, l, jj, &s->stack[0].a, &s->stack[0].b);
-        s->stack[0].spec = spec_behind(w, s->tnode, s->col, l, jj, &held_level);
+        s->stack[0].spec = spec_behind_at(w, &s->tnode, s->col, l, jj, &held_level); /* (s->tnode: the cursor) */
         s->sp = 1;
         s->next = (jj + 1) << (s->lk - l);
     }

@@ -300,6 +300,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     }
     r->st.t_near = r->t_near;
     r->st.t_far = r->t_far;
+    for (int l = 0; l <= MAX_LEVEL; l++) r->t_h[l] = ldexp(r->t_far - r->t_near, -l);
     /* the tests of the planes are not the renderer's */
     r->w[0].c.raa_evals = r->w[0].c.cells_discarded = r->w[0].c.live_nodes = 0;
     r->st.threads = r->nworkers;

@@ -176,6 +176,7 @@ struct isf_renderer {
     double pu_len;     /* |pu|: a pixel's width at depth 1 */
     double light[3];   /* unit, towards the light */
     double t_near, t_far;
+    double t_h[MAX_LEVEL + 1]; /* a t-block's depth per level: ldexp(t_far - t_near, -level) */
     int empty;         /* nothing can be in view */
 
     uint32_t *pix;     /* record index per pixel */
@@ -241,6 +242,7 @@ enum { STOP_NONE = 0, STOP_DONE, STOP_BUDGET, STOP_CANCEL, STOP_COMPACT };
 #define iterate_batch isf__iterate_batch
 #define test_child isf__test_child
 #define tnode_holding isf__tnode_holding
+#define spec_behind_at isf__spec_behind_at
 #define tnode_split isf__tnode_split
 #define point_at isf__point_at
 #define value_at isf__value_at
@@ -294,7 +296,7 @@ void fill_pixels(struct isf_renderer *r, double ua, double ub, double va, double
 /* cells.c */
 /* The depths of the t-block (level, index). */
 static inline void cell_t(const struct isf_renderer *r, uint32_t level, uint64_t index, double *ta, double *tb) {
-    double h = ldexp(r->t_far - r->t_near, -(int)level);
+    double h = r->t_h[level]; /* ldexp(t_far - t_near, -level) */
     *ta = r->t_near + (double)index * h;
     *tb = (index + 1 == (1ull << level)) ? r->t_far : r->t_near + (double)(index + 1) * h;
 }
@@ -327,6 +329,12 @@ int block_holding(const struct isf_renderer *r, uint32_t level, double t0, doubl
                   uint64_t *index_out);
 uint32_t tnode_holding(const worker *w, uint32_t n, uint32_t level, uint64_t index);
 uint32_t spec_behind(const worker *w, uint32_t tnode, uint32_t col, uint32_t level, uint64_t index, int *held_level);
+/* spec_behind from the node *cursor, which it moves to the ancestor found: for the blocks behind one
+ * cell taken front to back, whose deepest ancestor holding them only ever moves up its t-ancestry (the
+ * chain's nodes all hold the cell's block; one holds a block behind it when it holds their common
+ * ancestor, which only grows as the blocks move back, or stays as a block is split), the same results
+ * as spec_behind from the cell's node, the chain walked once. */
+uint32_t spec_behind_at(const worker *w, uint32_t *cursor, uint32_t col, uint32_t level, uint64_t index, int *held_level);
 /* The largest block of the t-tree that starts at block j of level k (at most that block's level):
  * where a march, or a leaf's ray test, goes on from j. */
 static inline void block_from(uint32_t k, uint64_t j, uint32_t *level, uint64_t *index) {
