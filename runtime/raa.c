@@ -374,7 +374,8 @@ void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
     ebounds e;
     double alpha;
     if (a > 0.0) {
-        sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b);
+        double s;
+        sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b, 0, &s);
     } else if (a == 0.0) {
         alpha = 1.0 / sb; /* the secant from 0 */
         double m = clampd(0.25 / (alpha * alpha), a, b);

@@ -591,32 +591,47 @@ ALWAYS_INLINE int square_lane(isf_raa *r, const isf_raa *x) {
     return (!top_in(x)) & hull_lane(r, lo, hi, 0);
 }
 
-/* sqrt of a value whose range [a, b] has a > 0: concave, the secant's slope.  The tangent parallel to
- * the secant touches at m = (s / 2)^2, s = sqrt a + sqrt b: there sqrt m = s / 2 and sqrt'(m) = 1 / s,
- * the slope itself, so no third root and no more division are needed.  With s and 1 / s rounded and m
- * = (s / 2)^2 rounded (and clamped to [a, b], which moves it by a few ulps at most: s / 2 lies between
- * the rounded roots), s / 2 is within 2U of sqrt m and 1 / s within 2.5U of sqrt'(m): the tangent's
- * values carry 4U (piece's rel, which also covers the roots at the ends, U / 2 each, and the point
- * kernel's correctly rounded sqrt). */
-ALWAYS_INLINE void sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ihi, const isf_raa *x, double a, double b) {
+/* sqrt of a value whose range [a, b] has a > 0: concave, the secant's slope 1 / s, s = sqrt a + sqrt b
+ * (without cancellation), and the tangent parallel to it above.  It touches at m = (s / 2)^2, where
+ * sqrt m = s / 2 and sqrt'(m) = 1 / s, the slope itself: no third root and no more division.  With s and
+ * 1 / s rounded and m = (s / 2)^2 rounded (and clamped to [a, b], which moves it by a few ulps at most:
+ * s / 2 lies between the rounded roots), s / 2 is within 2U of sqrt m and 1 / s within 2.5U of
+ * sqrt'(m), so the tangent's values carry 4U (piece's rel, which also covers the roots at the ends, U / 2
+ * each, and the point kernel's correctly rounded sqrt).  That needs m normal: where s < 2^-510, (s /
+ * 2)^2 may round to a subnormal with an error far above U relative, and the tangent is taken at m =
+ * 1 / (4 alpha^2) with its own root and derivative, as the rule did before (the lane form leaves those
+ * lanes to the rule: *s_out tells). */
+ALWAYS_INLINE void sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ihi, const isf_raa *x, double a, double b,
+                            int lane, double *s_out) {
     double sb = sqrt(b), sa = sqrt(a);
     double l = sa, h = sb;
     widen(&l, &h, U);
     *ilo = l < 0.0 ? 0.0 : l;
     *ihi = h;
     double s = sa + sb;
-    *alpha = 1.0 / s; /* the secant (sqrt b - sqrt a)/(b - a), without cancellation */
-    double sm = 0.5 * s;
-    double m = clampd(sm * sm, a, b);
+    *alpha = 1.0 / s; /* the secant (sqrt b - sqrt a)/(b - a) */
+    *s_out = s;
+    double m, sm, dm, rel;
+    if (lane || s >= 0x1p-510) {
+        sm = 0.5 * s;
+        m = clampd(sm * sm, a, b);
+        dm = *alpha;
+        rel = 4 * U;
+    } else {
+        m = clampd(0.25 / (*alpha * *alpha), a, b);
+        sm = sqrt(m);
+        dm = 0.5 / sm;
+        rel = 2 * U;
+    }
     eb_init(e);
-    piece(e, x->c, a, b, *alpha, CONCAVE, sa, sb, m, sm, *alpha, 4 * U, sb);
+    piece(e, x->c, a, b, *alpha, CONCAVE, sa, sb, m, sm, dm, rel, sb);
 }
 ALWAYS_INLINE int sqrt_lane(isf_raa *r, const isf_raa *x) {
-    double a, b, alpha, ilo, ihi;
+    double a, b, alpha, ilo, ihi, s;
     bounds_lane(x, &a, &b);
     ebounds e;
-    sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b);
-    return (a > 0.0) & (b < INFINITY) & (!top_in(x)) & emit_lane(r, x, alpha, &e, ilo, ihi);
+    sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b, 1, &s);
+    return (a > 0.0) & (b < INFINITY) & (s >= 0x1p-510) & (!top_in(x)) & emit_lane(r, x, alpha, &e, ilo, ihi);
 }
 
 /* |x|: x itself where its range is >= 0, -x where <= 0, else the secant over the range, linear pieces. */

@@ -748,6 +748,35 @@ TEST_CASE("rAA sqrt holds at the tangent point of its slope", "[property][raa][e
         }
     }
     CHECK(cases > 10000 * property_scale());
+    // Ranges whose tangent point is subnormal (a hull of a few subnormal ulps, as the square of a tiny
+    // value has): (s / 2)^2 would round there far above U relative, so the rule takes the tangent
+    // from its own root (raa_rules.h, sqrt_pos).
+    long tiny = 0;
+    for (int i = 0; i < 20000 * property_scale(); i++) {
+        int64_t n1 = 1 + static_cast<int64_t>(uni(g) * std::ldexp(1.0, static_cast<int>(uni(g) * 40)));
+        int64_t n2 = n1 + 2 * (1 + static_cast<int64_t>(uni(g) * static_cast<double>(n1) * (uni(g) < 0.5 ? 0.01 : 2.0)));
+        double L = std::ldexp(static_cast<double>(n1), -1074), H = std::ldexp(static_cast<double>(n2), -1074);
+        double c = std::ldexp(static_cast<double>((n1 + n2) / 2), -1074), t = std::ldexp(static_cast<double>((n2 - n1) / 2), -1074);
+        if (!(H < 0x1p-1000)) continue;
+        isf_raa x, z;
+        isf_raa_make(&x, c, 0.0, 0.0, t, 0.0);
+        x.lo = L, x.hi = H; // (every value c + t et lies there)
+        isf_raa_sqrt(&z, &x);
+        tiny++;
+        long double sl = std::sqrt(static_cast<long double>(L)), sh = std::sqrt(static_cast<long double>(H));
+        long double m = (sl + sh) * (sl + sh) / 4;
+        for (int q = -3; q <= 3; q++) {
+            long double xv = m + q * (static_cast<long double>(H) - L) * 1e-2L;
+            long double et = (xv - c) / t;
+            if (!(std::fabs(et) <= 1)) continue;
+            long double f = std::sqrt(static_cast<long double>(c) + t * et);
+            INFO("L " << L << " H " << H << " et " << static_cast<double>(et));
+            if (isf_raa_affine_ok(&z)) REQUIRE(std::fabs(f - (z.c + z.t * et)) <= static_cast<long double>(z.k));
+            REQUIRE(f >= z.lo);
+            REQUIRE(f <= z.hi);
+        }
+    }
+    CHECK(tiny > 1000 * property_scale());
 }
 
 TEST_CASE("rAA sin/cos enclose every sample", "[property][raa][trig]") {
