@@ -719,6 +719,24 @@ TEST_CASE("rAA sqrt holds at the tangent point of its slope", "[property][raa][e
     // at that point and beside it, through a shared symbol (the form's own value there, not its range).
     std::mt19937_64 g(404);
     std::uniform_real_distribution<double> uni(0.0, 1.0);
+    // z = sqrt(x), x = c + t et + k ek with every value in [lo, hi]: at the tangent point of [lo, hi] and
+    // beside it (steps of `step` of the range's width)
+    auto at_tangent = [](const isf_raa &z, double c, double t, double k, double lo, double hi, long double step) {
+        long double sl = std::sqrt(static_cast<long double>(lo)), sh = std::sqrt(static_cast<long double>(hi));
+        long double m = (sl + sh) * (sl + sh) / 4;
+        for (int q = -3; q <= 3; q++) {
+            long double xv = m + q * (static_cast<long double>(hi) - lo) * step;
+            long double et = (xv - c) / t;
+            if (!(std::fabs(et) <= 1)) continue;
+            for (long double ek : {-1.0L, 0.0L, 1.0L}) {
+                long double f = std::sqrt(c + t * et + k * ek), fz = z.c + z.t * et;
+                INFO("c " << c << " t " << t << " k " << k << " lo " << lo << " hi " << hi << " et " << static_cast<double>(et));
+                if (isf_raa_affine_ok(&z)) REQUIRE(std::fabs(f - fz) <= static_cast<long double>(z.k));
+                REQUIRE(f >= z.lo);
+                REQUIRE(f <= z.hi);
+            }
+        }
+    };
     long cases = 0;
     for (int i = 0; i < 20000 * property_scale(); i++) {
         double c = std::ldexp(0.5 + uni(g), static_cast<int>(uni(g) * 120) - 60);
@@ -731,21 +749,8 @@ TEST_CASE("rAA sqrt holds at the tangent point of its slope", "[property][raa][e
         if (!(lo > 0.0) || t == 0.0) continue;
         isf_raa_sqrt(&z, &x);
         cases++;
-        long double sl = std::sqrt(static_cast<long double>(lo)), sh = std::sqrt(static_cast<long double>(hi));
-        long double m = (sl + sh) * (sl + sh) / 4;
-        for (int q = -3; q <= 3; q++) {
-            long double xv = m + q * (static_cast<long double>(hi) - lo) * 1e-3L;
-            long double et = (xv - c) / t;
-            if (!(std::fabs(et) <= 1)) continue;
-            for (long double ek : {-1.0L, 0.0L, 1.0L}) {
-                long double xe = c + t * et + k * ek, f = std::sqrt(xe);
-                long double fz = z.c + z.t * et;
-                INFO("c " << c << " t " << t << " k " << k << " et " << static_cast<double>(et));
-                REQUIRE(std::fabs(f - fz) <= static_cast<long double>(z.k));
-                REQUIRE(f >= z.lo);
-                REQUIRE(f <= z.hi);
-            }
-        }
+        REQUIRE(isf_raa_affine_ok(&z));
+        at_tangent(z, c, t, k, lo, hi, 1e-3L);
     }
     CHECK(cases > 10000 * property_scale());
     // Ranges whose tangent point is subnormal (a hull of a few subnormal ulps, as the square of a tiny
@@ -763,18 +768,7 @@ TEST_CASE("rAA sqrt holds at the tangent point of its slope", "[property][raa][e
         x.lo = L, x.hi = H; // (every value c + t et lies there)
         isf_raa_sqrt(&z, &x);
         tiny++;
-        long double sl = std::sqrt(static_cast<long double>(L)), sh = std::sqrt(static_cast<long double>(H));
-        long double m = (sl + sh) * (sl + sh) / 4;
-        for (int q = -3; q <= 3; q++) {
-            long double xv = m + q * (static_cast<long double>(H) - L) * 1e-2L;
-            long double et = (xv - c) / t;
-            if (!(std::fabs(et) <= 1)) continue;
-            long double f = std::sqrt(static_cast<long double>(c) + t * et);
-            INFO("L " << L << " H " << H << " et " << static_cast<double>(et));
-            if (isf_raa_affine_ok(&z)) REQUIRE(std::fabs(f - (z.c + z.t * et)) <= static_cast<long double>(z.k));
-            REQUIRE(f >= z.lo);
-            REQUIRE(f <= z.hi);
-        }
+        at_tangent(z, c, t, 0.0, L, H, 1e-2L);
     }
     CHECK(tiny > 1000 * property_scale());
 }
