@@ -256,7 +256,7 @@ int block_holding(const isf_renderer *r, uint32_t level, double t0, double t1, u
                   uint64_t *index_out) {
     double h = r->t_h[level];
     double q = floor((t0 - r->t_near) / h);
-    if (!(q >= 0 && q < ldexp(1.0, (int)level))) return 0;
+    if (!(q >= 0 && q < (double)(1ull << level))) return 0; /* (level <= MAX_LEVEL: exact) */
     uint64_t index = (uint64_t)q;
     for (;;) {
         double a, b;

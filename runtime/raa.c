@@ -374,8 +374,7 @@ void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
     ebounds e;
     double alpha;
     if (a > 0.0) {
-        double s;
-        sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b, 0, &s);
+        (void)sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b, 0);
     } else if (a == 0.0) {
         alpha = 1.0 / sb; /* the secant from 0 */
         double m = clampd(0.25 / (alpha * alpha), a, b);

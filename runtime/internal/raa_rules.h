@@ -600,9 +600,9 @@ ALWAYS_INLINE int square_lane(isf_raa *r, const isf_raa *x) {
  * each, and the point kernel's correctly rounded sqrt).  That needs m normal: where s < 2^-510, (s /
  * 2)^2 may round to a subnormal with an error far above U relative, and the tangent is taken at m =
  * 1 / (4 alpha^2) with its own root and derivative, as the rule did before (the lane form leaves those
- * lanes to the rule: *s_out tells). */
-ALWAYS_INLINE void sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ihi, const isf_raa *x, double a, double b,
-                            int lane, double *s_out) {
+ * lanes to the rule: the return value, s, tells). */
+ALWAYS_INLINE double sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ihi, const isf_raa *x, double a, double b,
+                              int lane) {
     double sb = sqrt(b), sa = sqrt(a);
     double l = sa, h = sb;
     widen(&l, &h, U);
@@ -610,7 +610,6 @@ ALWAYS_INLINE void sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ihi,
     *ihi = h;
     double s = sa + sb;
     *alpha = 1.0 / s; /* the secant (sqrt b - sqrt a)/(b - a) */
-    *s_out = s;
     double m, sm, dm, rel;
     if (lane || s >= 0x1p-510) {
         sm = 0.5 * s;
@@ -625,12 +624,13 @@ ALWAYS_INLINE void sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ihi,
     }
     eb_init(e);
     piece(e, x->c, a, b, *alpha, CONCAVE, sa, sb, m, sm, dm, rel, sb);
+    return s;
 }
 ALWAYS_INLINE int sqrt_lane(isf_raa *r, const isf_raa *x) {
-    double a, b, alpha, ilo, ihi, s;
+    double a, b, alpha, ilo, ihi;
     bounds_lane(x, &a, &b);
     ebounds e;
-    sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b, 1, &s);
+    double s = sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b, 1);
     return (a > 0.0) & (b < INFINITY) & (s >= 0x1p-510) & (!top_in(x)) & emit_lane(r, x, alpha, &e, ilo, ihi);
 }
 
