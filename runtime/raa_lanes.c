@@ -328,12 +328,14 @@ int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), c
 
 /* Perlin's point function at n <= ISF_LANES points (cx[i], cy[i], cz[i]), as isf_perlin gives it: value v,
  * gradient g and, when so, the Hessian hs.  Lane i takes the seed seeds[per_lane ? i : 0] (per_lane and so
- * are constants where it is inlined).  The cells' coordinates are taken in 32 bits; a lane among `want`
+ * are constants where it is inlined), whose lattice offsets are hashed[per_lane ? i : 0] (perlin_seed of
+ * it) where hashed is not NULL.  The cells' coordinates are taken in 32 bits; a lane among `want`
  * (every lane where want is NULL) whose point lies 2^31 cells out or more takes isf_perlin itself, or
  * isf_perlin_hessian.  One core for the rules' centres (one seed) and the fractal sums' point function
  * (its octaves side by side, each with its seed). */
-ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double *cz, const int *seeds, int per_lane,
-                         int so, const unsigned char *want, double *v, double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
+ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double *cz, const int *seeds,
+                         const uint32_t *hashed, int per_lane, int so, const unsigned char *want, double *v,
+                         double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
     /* (g NULL, a constant where it is inlined: the values alone, with the same doubles) */
     unsigned char far[ISF_LANES];
     int any_far = 0;
@@ -343,7 +345,7 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
         int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
         uint32_t h[8];
         perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
-                      (uint32_t)(int32_t)(near ? fl[2] : 0.0), perlin_seed(seeds[per_lane ? i : 0]), h);
+                      (uint32_t)(int32_t)(near ? fl[2] : 0.0), hashed ? hashed[per_lane ? i : 0] : perlin_seed(seeds[per_lane ? i : 0]), h);
         v[i] = perlin_point_hess(t, h, g ? gi : NULL, so ? hi : NULL);
         if (g) g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
         if (so)
@@ -364,13 +366,13 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
 }
 ALWAYS void perlin_centres(int n, const double *cx, const double *cy, const double *cz, int seed, int so,
                            const unsigned char *want, double *v, double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
-    perlin_lanes(n, cx, cy, cz, &seed, 0, so, want, v, g, hs);
+    perlin_lanes(n, cx, cy, cz, &seed, NULL, 0, so, want, v, g, hs);
 }
 ALWAYS void perlin_points_loop(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
-    perlin_lanes(n, q[0], q[1], q[2], seeds, 1, 0, NULL, v, g, NULL);
+    perlin_lanes(n, q[0], q[1], q[2], seeds, NULL, 1, 0, NULL, v, g, NULL);
 }
 ALWAYS void perlin_values_loop(int n, const double q[3][ISF_LANES], const int *seeds, double *v) {
-    perlin_lanes(n, q[0], q[1], q[2], seeds, 1, 0, NULL, v, NULL, NULL);
+    perlin_lanes(n, q[0], q[1], q[2], seeds, NULL, 1, 0, NULL, v, NULL, NULL);
 }
 #if HAVE_AVX2_CODE
 AVX2 static void perlin_points_avx2(int n, const double q[3][ISF_LANES], const int *seeds, double *v, double g[3][ISF_LANES]) {
@@ -451,20 +453,146 @@ void isf_raa_worley_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int whic
         put(z, i, &r);
     }
 }
-/* A fractal sum over a batch: noise.c's octave loop (fractal) with the lanes side by side, every step of an
- * octave in a vector loop (the scale of the coordinates, the region's radius, Perlin's point function at
- * the centres, its mean-value form, the kind's term, the weighted sum).  A lane stops at its own octave
- * (octave skipping: its region's radius; stop[i] is that octave, octaves while it has not stopped); a
- * lane where a lane form does not hold is computed by the rule alone (isf_raa_fractal), so every lane
- * gets the rule's doubles. */
+/* A fractal sum over a batch: noise.c's octave loop (fractal) with the octaves of every lane side by side.
+ * A lane stops at its own octave (octave skipping: its region's radius; a level of detail: its
+ * footprints), which is known before any octave is computed, so the work is a list of items, the
+ * octaves each lane computes, taken ISF_LANES at a time: every step of an item in a vector loop (the
+ * scale of the coordinates, the region's radius, Perlin's point function at the centres, each item with
+ * its octave's seed, its mean-value form, the kind's term and its weight), then the weighted terms added
+ * to their lanes' sums in the list's order, so that each lane adds its octaves in order.  A batch of a
+ * few lanes fills the vectors with their octaves (one lane of 14 octaves: 4 vectors, not 14 scalar
+ * steps); a full batch takes an octave's lanes together, as a loop octave by octave would.  The list
+ * holds, octave by octave and lane by lane within one, first each lane's octaves before the first whose
+ * region is in the second-order form's range (roughly: its radius times the frequency), then the rest,
+ * so that the Hessians, computed for a whole vector, are computed where they are wanted.  Every item
+ * computes what the octave loop would compute for it, so a lane gets the same doubles whatever its batch
+ * holds; a lane where a lane form does not hold is computed by the rule alone (isf_raa_fractal), so
+ * every lane gets the rule's doubles. */
+typedef struct fractal_work {
+    int want_so, seed;
+    const double *freqs, *amps;
+    const uint32_t *hashed; /* (perlin_seed of octave o's seed) */
+    unsigned char *ok;
+    isf_raa_lanes *sum;
+} fractal_work;
+/* Items li[j] (lanes) and lo[j] (octaves), j < m, of the list (contig: lanes li[0] + j of octave lo[0]). */
+ALWAYS void fractal_items(const fractal_work *fw, int kind, int plain, CLANES(x), CLANES(y), CLANES(w), const int *li,
+                          const int *lo, int m, int contig) {
+    isf_raa_lanes *restrict sum = fw->sum;
+    unsigned char *restrict ok = fw->ok;
+    int mv = (m + 3) / 4 * 4; /* (vector_lanes(m), m <= ISF_LANES: a multiple of 4 the compiler sees) */
+    isf_raa_lanes q[3], wts;
+    double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES], hs[6][ISF_LANES];
+    unsigned char fine[ISF_LANES], live[ISF_LANES];
+    int seeds[ISF_LANES];
+    uint32_t hashed[ISF_LANES];
+    for (int j = 0; j < mv; j++) { /* (the items from m on are item 0 again, or the next lanes: not kept) */
+        int i = contig ? li[0] + j : li[j];
+        double freq = fw->freqs[contig ? lo[0] : lo[j]];
+        isf_raa a = get(x, i), b = get(y, i), c = get(w, i), qa, qb, qc;
+        int fj;
+        if (plain) { /* (every coordinate neutral: the scale rule's plain case, what its lane form gives) */
+            scale_plain(&qa, &a, freq);
+            scale_plain(&qb, &b, freq);
+            scale_plain(&qc, &c, freq);
+            fj = fabs(freq) < INFINITY;
+        } else {
+            fj = scale_lane(&qa, &a, freq) & scale_lane(&qb, &b, freq) & scale_lane(&qc, &c, freq);
+        }
+        fj &= affine_ok(&qa) & affine_ok(&qb) & affine_ok(&qc);
+        fine[j] = (unsigned char)fj;
+        live[j] = (unsigned char)(fj & ok[i] & (j < m));
+        isf_raa qs[3] = {qa, qb, qc};
+        rq[j] = region_radius(qs);
+        put(&q[0], j, &qa);
+        put(&q[1], j, &qb);
+        put(&q[2], j, &qc);
+        seeds[j] = fw->seed + (contig ? lo[0] : lo[j]);
+        hashed[j] = fw->hashed[contig ? lo[0] : lo[j]];
+    }
+    /* Perlin's point function at the centres, the Hessians where an item's region is in the second-order
+     * form's range (every item's else) */
+    int so = fw->want_so && some_second_order(mv, rq);
+    perlin_lanes(mv, q[0].c, q[1].c, q[2].c, seeds, hashed, !contig, so, live, v, g, hs);
+    for (int j = 0; j < mv; j++) {
+        isf_raa qs[3] = {get(&q[0], j), get(&q[1], j), get(&q[2], j)}, nn, wt;
+        lane_mean_value(&nn, qs, j, rq, v, g, hs, so);
+        /* the term: n, |n| (turbulence) or (1 - |n|)^2 (ridged) */
+        isf_raa an, one, d, term = nn;
+        int fj = fine[j];
+        if (kind != ISF_FRACTAL_FBM) { /* (a constant in each kind's loop) */
+            fj &= abs_lane(&an, &nn);
+            term = an;
+        }
+        if (kind == ISF_FRACTAL_RIDGED) {
+            set_exact(&one, 1.0); /* (isf_raa_const of 1) */
+            fj &= sub_lane(&d, &one, &an);
+            fj &= square_lane(&term, &d);
+        }
+        double amp = fw->amps[contig ? lo[0] : lo[j]];
+        if (plain) { /* (fbm of neutral coordinates: the mean-value form, the terms and the sum are neutral) */
+            scale_plain(&wt, &term, amp);
+            fj &= (fabs(amp) < INFINITY) & (!top_in(&term)) & (!top_in(&wt));
+        } else {
+            fj &= scale_lane(&wt, &term, amp);
+        }
+        if (contig) { /* (one run: the sum here, lanes from m on left as they are) */
+            int i = li[0] + j;
+            isf_raa s = get(sum, i), acc, r;
+            if (plain) {
+                add_affine(&acc, &s, &wt);
+                fj &= !top_in(&s);
+            } else {
+                fj &= add_lane(&acc, &s, &wt);
+            }
+            ok[i] &= (unsigned char)(fj | (j >= m));
+            select_raa(&r, j < m, &acc, &s);
+            put(sum, i, &r);
+        }
+        fine[j] = (unsigned char)fj;
+        put(&wts, j, &wt);
+    }
+    if (contig) return;
+    /* the sums, run by run: a run is consecutive lanes of one octave (distinct lanes: a vector loop) */
+    for (int j0 = 0; j0 < m;) {
+        int j1 = j0 + 1;
+        while (j1 < m && lo[j1] == lo[j0] && li[j1] == li[j1 - 1] + 1) j1++;
+        int i0 = li[j0], len = j1 - j0;
+        for (int k = 0; k < len; k++) {
+            isf_raa s = get(sum, i0 + k), t = get(&wts, j0 + k), acc;
+            int fk = fine[j0 + k];
+            if (plain) {
+                add_affine(&acc, &s, &t);
+                fk &= !top_in(&s);
+            } else {
+                fk &= add_lane(&acc, &s, &t);
+            }
+            ok[i0 + k] &= (unsigned char)fk;
+            put(sum, i0 + k, &acc);
+        }
+        j0 = j1;
+    }
+}
 ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLANES(f), int kind, int plain,
                               int octaves, double lacunarity, double gain, int seed, int skip) {
     unsigned char ok[ISF_LANES];
-    int stop[ISF_LANES];
-    double rin[ISF_LANES], flo[ISF_LANES], fhi[ISF_LANES];
-    isf_raa_lanes sum, q[3];
-    double rq[ISF_LANES], v[ISF_LANES], g[3][ISF_LANES], hs[6][ISF_LANES];
+    int stop[ISF_LANES], from_so[ISF_LANES];
+    double flo[ISF_LANES], fhi[ISF_LANES];
+    isf_raa_lanes sum;
     int want_so = isf__second_order(); /* (the second-order form: the Hessians at the centres) */
+    /* octave o's frequency and amplitude, by the octave loop's products (octaves <= 64: lower.cpp) */
+    double freqs[64], amps[64];
+    uint32_t hashed[64];
+    {
+        double amp = 1, freq = 1;
+        for (int o = 0; o < octaves && o < 64; o++) {
+            freqs[o] = freq, amps[o] = amp;
+            hashed[o] = perlin_seed(seed + o);
+            amp *= gain;
+            freq *= lacunarity;
+        }
+    }
+    double rin[ISF_LANES];
     for (int i = 0; i < n; i++) {
         isf_raa a = get(x, i), b = get(y, i), c = get(w, i), s;
         isf_raa in[3] = {a, b, c};
@@ -476,71 +604,61 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
             isf_raa_range(&fi, &flo[i], &fhi[i]);
             stop[i] = isf__lod_prefix(flo[i], fhi[i], octaves, lacunarity);
         }
+        from_so[i] = octaves;
         set_exact(&s, 0.0); /* (isf_raa_const of 0) */
         put(&sum, i, &s);
     }
-    double amp = 1, freq = 1;
+    /* octave skipping: each lane stops at the first octave its region's radius stops at; from_so: the
+     * first octave that will likely want its Hessian */
+    int last = 0; /* (the most octaves a lane computes) */
     for (int o = 0; o < octaves; o++) {
         int any = 0;
         for (int i = 0; i < n; i++) {
-            int was = stop[i] > o, act = was & !octave_stops(skip, rin[i], freq, want_so);
-            stop[i] = (was & !act) ? o : stop[i]; /* (after this, the lane computes octave o iff stop[i] > o) */
+            int was = stop[i] > o;
+            stop[i] = was && octave_stops(skip, rin[i], freqs[o], want_so) ? o : stop[i];
+            int act = stop[i] > o;
+            from_so[i] = act && from_so[i] > o && want_so && second_order_helps(rin[i] * freqs[o]) ? o : from_so[i];
             any |= act;
-            isf_raa a = get(x, i), b = get(y, i), c = get(w, i), qa, qb, qc;
-            int fine;
-            if (plain) { /* (every coordinate neutral: the scale rule's plain case, what its lane form gives) */
-                scale_plain(&qa, &a, freq);
-                scale_plain(&qb, &b, freq);
-                scale_plain(&qc, &c, freq);
-                fine = fabs(freq) < INFINITY;
-            } else {
-                fine = scale_lane(&qa, &a, freq) & scale_lane(&qb, &b, freq) & scale_lane(&qc, &c, freq);
-            }
-            fine &= affine_ok(&qa) & affine_ok(&qb) & affine_ok(&qc);
-            ok[i] &= (unsigned char)(!act | fine);
-            isf_raa qs[3] = {qa, qb, qc};
-            rq[i] = region_radius(qs);
-            put(&q[0], i, &qa);
-            put(&q[1], i, &qb);
-            put(&q[2], i, &qc);
         }
         if (!any) break;
-        /* Perlin's point function at the centres, the Hessians where a lane's region is in the second-order
-         * form's range (every lane's else) */
-        int so = want_so && some_second_order(n, rq);
-        unsigned char live[ISF_LANES];
-        for (int i = 0; i < n; i++) live[i] = (unsigned char)((stop[i] > o) & ok[i]);
-        perlin_centres(n, q[0].c, q[1].c, q[2].c, seed + o, so, live, v, g, hs);
-        for (int i = 0; i < n; i++) {
-            isf_raa qs[3] = {get(&q[0], i), get(&q[1], i), get(&q[2], i)}, nn, wt, acc, s = get(&sum, i), r;
-            lane_mean_value(&nn, qs, i, rq, v, g, hs, so);
-            /* the term: n, |n| (turbulence) or (1 - |n|)^2 (ridged) */
-            isf_raa an, one, d, term = nn;
-            int fine = 1;
-            if (kind != ISF_FRACTAL_FBM) { /* (a constant in each kind's loop) */
-                fine &= abs_lane(&an, &nn);
-                term = an;
+        last = o + 1;
+    }
+    for (int i = 0; i < n; i++) from_so[i] = from_so[i] < stop[i] ? from_so[i] : stop[i];
+    fractal_work fw = {want_so, seed, freqs, amps, hashed, ok, &sum};
+    /* the list, ISF_LANES items at a time (part 0: the octaves before from_so, part 1: the rest); mask:
+     * the lanes of octave o of the part not yet taken */
+    int first = 0, rest = 0;
+    for (int i = 0; i < n; i++) first |= from_so[i] > 0, rest |= from_so[i] < stop[i];
+    int part = first ? 0 : 1, o = -1;
+    unsigned mask = 0;
+    for (;;) {
+        int li[ISF_LANES], lo[ISF_LANES], m = 0;
+        while (m < ISF_LANES) {
+            while (!mask && part < 2) {
+                if (++o == last) o = 0, part = part || !rest ? 2 : 1;
+                if (part == 2) break;
+                for (int i = 0; i < n; i++) mask |= (unsigned)(o < stop[i] && (o < from_so[i]) == !part) << i;
             }
-            if (kind == ISF_FRACTAL_RIDGED) {
-                set_exact(&one, 1.0); /* (isf_raa_const of 1) */
-                fine &= sub_lane(&d, &one, &an);
-                fine &= square_lane(&term, &d);
+            if (!mask) break;
+            int at = __builtin_ctz(mask), run = __builtin_ctz(~(mask >> at));
+            if (m == 0 && run % 4 == 0 && mask >> at >> run == 0) { /* (whole vectors of one octave's lanes: as they are) */
+                for (; m < run; m++) li[m] = at + m, lo[m] = o;
+                mask = 0;
+                break;
             }
-            if (plain) { /* (fbm of neutral coordinates: the mean-value form, the terms and the sum are neutral) */
-                scale_plain(&wt, &term, amp);
-                add_affine(&acc, &s, &wt);
-                fine &= (fabs(amp) < INFINITY) & (!top_in(&term)) & (!top_in(&s)) & (!top_in(&wt));
-            } else {
-                fine &= scale_lane(&wt, &term, amp);
-                fine &= add_lane(&acc, &s, &wt);
-            }
-            int on = stop[i] > o;
-            ok[i] &= (unsigned char)(!on | fine);
-            select_raa(&r, on, &acc, &s);
-            put(&sum, i, &r);
+            li[m] = at, lo[m] = o, m++;
+            mask &= mask - 1;
         }
-        amp *= gain;
-        freq *= lacunarity;
+        if (!m) break;
+        /* (lanes li[0] + j of one octave: read as a vector; the items from m on may be the next lanes) */
+        int contig = li[0] + vector_lanes(m) <= vector_lanes(n);
+        for (int j = 1; j < m; j++) contig &= (lo[j] == lo[0]) & (li[j] == li[0] + j);
+        if (contig) {
+            fractal_items(&fw, kind, plain, x, y, w, li, lo, m, 1);
+        } else {
+            for (int j = m; j < vector_lanes(m); j++) li[j] = li[0], lo[j] = lo[0]; /* (whole vectors) */
+            fractal_items(&fw, kind, plain, x, y, w, li, lo, m, 0);
+        }
     }
     uint64_t done = 0, skipped = 0;
     for (int i = 0; i < n; i++) {
@@ -556,10 +674,8 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         } else {
             r = get(&sum, i);
             if (stop[i] < octaves) {
-                double amp_i = 1, freq_i = 1;
-                for (int o = 0; o < stop[i]; o++) amp_i *= gain, freq_i *= lacunarity;
-                if (f) isf__fractal_tail_lod(&r, kind, stop[i], octaves, amp_i, freq_i, lacunarity, gain, flo[i], fhi[i]);
-                else isf__fractal_tail(&r, kind, stop[i], octaves, amp_i, gain);
+                if (f) isf__fractal_tail_lod(&r, kind, stop[i], octaves, amps[stop[i]], freqs[stop[i]], lacunarity, gain, flo[i], fhi[i]);
+                else isf__fractal_tail(&r, kind, stop[i], octaves, amps[stop[i]], gain);
                 skipped += (uint64_t)(octaves - stop[i]);
             }
             done += (uint64_t)stop[i];
