@@ -468,6 +468,9 @@ void isf_raa_worley_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int whic
  * computes what the octave loop would compute for it, so a lane gets the same doubles whatever its batch
  * holds; a lane where a lane form does not hold is computed by the rule alone (isf_raa_fractal), so
  * every lane gets the rule's doubles. */
+/* The most octaves the batch form takes (the language's most, compiler/lower.cpp); the rule takes more,
+ * lane by lane. */
+#define FRACTAL_MAX_OCTAVES 64
 typedef struct fractal_work {
     int want_so, seed;
     const double *freqs, *amps;
@@ -475,9 +478,10 @@ typedef struct fractal_work {
     unsigned char *ok;
     isf_raa_lanes *sum;
 } fractal_work;
-/* Items li[j] (lanes) and lo[j] (octaves), j < m, of the list (contig: lanes li[0] + j of octave lo[0]). */
+/* Items li[j] (lanes) and lo[j] (octaves), j < m, of the list; contig: lanes li[0] + j of octave lo[0], j < m,
+ * those of the bits of act (the others computed, not kept). */
 ALWAYS void fractal_items(const fractal_work *fw, int kind, int plain, CLANES(x), CLANES(y), CLANES(w), const int *li,
-                          const int *lo, int m, int contig) {
+                          const int *lo, int m, int contig, unsigned act) {
     isf_raa_lanes *restrict sum = fw->sum;
     unsigned char *restrict ok = fw->ok;
     int mv = (m + 3) / 4 * 4; /* (vector_lanes(m), m <= ISF_LANES: a multiple of 4 the compiler sees) */
@@ -501,7 +505,7 @@ ALWAYS void fractal_items(const fractal_work *fw, int kind, int plain, CLANES(x)
         }
         fj &= affine_ok(&qa) & affine_ok(&qb) & affine_ok(&qc);
         fine[j] = (unsigned char)fj;
-        live[j] = (unsigned char)(fj & ok[i] & (j < m));
+        live[j] = (unsigned char)(fj & ok[i] & (contig ? (int)(act >> j) & 1 : j < m));
         isf_raa qs[3] = {qa, qb, qc};
         rq[j] = region_radius(qs);
         put(&q[0], j, &qa);
@@ -536,8 +540,8 @@ ALWAYS void fractal_items(const fractal_work *fw, int kind, int plain, CLANES(x)
         } else {
             fj &= scale_lane(&wt, &term, amp);
         }
-        if (contig) { /* (one run: the sum here, lanes from m on left as they are) */
-            int i = li[0] + j;
+        if (contig) { /* (one octave: the sum here, the lanes not in act left as they are) */
+            int i = li[0] + j, on = (int)(act >> j) & 1;
             isf_raa s = get(sum, i), acc, r;
             if (plain) {
                 add_affine(&acc, &s, &wt);
@@ -545,8 +549,8 @@ ALWAYS void fractal_items(const fractal_work *fw, int kind, int plain, CLANES(x)
             } else {
                 fj &= add_lane(&acc, &s, &wt);
             }
-            ok[i] &= (unsigned char)(fj | (j >= m));
-            select_raa(&r, j < m, &acc, &s);
+            ok[i] &= (unsigned char)(fj | !on);
+            select_raa(&r, on, &acc, &s);
             put(sum, i, &r);
         }
         fine[j] = (unsigned char)fj;
@@ -580,14 +584,13 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
     double flo[ISF_LANES], fhi[ISF_LANES];
     isf_raa_lanes sum;
     int want_so = isf__second_order(); /* (the second-order form: the Hessians at the centres) */
-    /* octave o's frequency and amplitude, by the octave loop's products (octaves <= 64: lower.cpp) */
-    double freqs[64], amps[64];
-    uint32_t hashed[64];
+    /* octave o's frequency and amplitude, by the octave loop's products */
+    double freqs[FRACTAL_MAX_OCTAVES], amps[FRACTAL_MAX_OCTAVES];
+    uint32_t hashed[FRACTAL_MAX_OCTAVES];
     {
         double amp = 1, freq = 1;
-        for (int o = 0; o < octaves && o < 64; o++) {
+        for (int o = 0; o < octaves; o++) {
             freqs[o] = freq, amps[o] = amp;
-            hashed[o] = perlin_seed(seed + o);
             amp *= gain;
             freq *= lacunarity;
         }
@@ -624,15 +627,29 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         last = o + 1;
     }
     for (int i = 0; i < n; i++) from_so[i] = from_so[i] < stop[i] ? from_so[i] : stop[i];
+    for (int o = 0; o < last; o++) hashed[o] = perlin_seed(seed + o);
     fractal_work fw = {want_so, seed, freqs, amps, hashed, ok, &sum};
     /* the list, ISF_LANES items at a time (part 0: the octaves before from_so, part 1: the rest); mask:
-     * the lanes of octave o of the part not yet taken */
+     * the lanes of octave o of the part not yet taken; where they are whole vectors of consecutive lanes,
+     * they are read as they lie, not gathered. */
     int first = 0, rest = 0;
     for (int i = 0; i < n; i++) first |= from_so[i] > 0, rest |= from_so[i] < stop[i];
     int part = first ? 0 : 1, o = -1;
     unsigned mask = 0;
+    if (n % 4 == 0 || (n % 4 == 1 && n > 8)) {
+        /* (a batch of whole vectors, or one lane more: octave by octave, each octave's lanes as they lie,
+         * costs less than gathering them, even with the lanes that stopped computed and not kept) */
+        for (int oo = 0; oo < last; oo++) {
+            int li0 = 0;
+            unsigned on = 0;
+            for (int i = 0; i < n; i++) on |= (unsigned)(oo < stop[i]) << i;
+            fractal_items(&fw, kind, plain, x, y, w, &li0, &oo, n, 1, on);
+        }
+        part = 2;
+    }
     for (;;) {
         int li[ISF_LANES], lo[ISF_LANES], m = 0;
+        unsigned act = 0;
         while (m < ISF_LANES) {
             while (!mask && part < 2) {
                 if (++o == last) o = 0, part = part || !rest ? 2 : 1;
@@ -641,8 +658,8 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
             }
             if (!mask) break;
             int at = __builtin_ctz(mask), run = __builtin_ctz(~(mask >> at));
-            if (m == 0 && run % 4 == 0 && mask >> at >> run == 0) { /* (whole vectors of one octave's lanes: as they are) */
-                for (; m < run; m++) li[m] = at + m, lo[m] = o;
+            if (m == 0 && run % 4 == 0 && mask >> at >> run == 0) { /* (whole vectors of one octave's lanes) */
+                li[0] = at, lo[0] = o, m = run, act = mask >> at;
                 mask = 0;
                 break;
             }
@@ -651,13 +668,17 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         }
         if (!m) break;
         /* (lanes li[0] + j of one octave: read as a vector; the items from m on may be the next lanes) */
-        int contig = li[0] + vector_lanes(m) <= vector_lanes(n);
-        for (int j = 1; j < m; j++) contig &= (lo[j] == lo[0]) & (li[j] == li[0] + j);
+        int contig = act != 0;
+        if (!contig) {
+            contig = li[0] + vector_lanes(m) <= vector_lanes(n);
+            for (int j = 1; j < m; j++) contig &= (lo[j] == lo[0]) & (li[j] == li[0] + j);
+            act = (1u << m) - 1;
+        }
         if (contig) {
-            fractal_items(&fw, kind, plain, x, y, w, li, lo, m, 1);
+            fractal_items(&fw, kind, plain, x, y, w, li, lo, m, 1, act);
         } else {
             for (int j = m; j < vector_lanes(m); j++) li[j] = li[0], lo[j] = lo[0]; /* (whole vectors) */
-            fractal_items(&fw, kind, plain, x, y, w, li, lo, m, 0);
+            fractal_items(&fw, kind, plain, x, y, w, li, lo, m, 0, act);
         }
     }
     uint64_t done = 0, skipped = 0;
@@ -716,7 +737,7 @@ DISPATCH(void, fractal_lanes,
 void isf_raa_fractal_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kind, int octaves, double lacunarity,
                        double gain, int seed) {
     int known = kind == ISF_FRACTAL_FBM || kind == ISF_FRACTAL_TURBULENCE || kind == ISF_FRACTAL_RIDGED;
-    if (known && octaves >= 1) {
+    if (known && octaves >= 1 && octaves <= FRACTAL_MAX_OCTAVES) {
         isf_raa_fractal_lanes_n(n, z, x, y, w, NULL, kind, octaves, lacunarity, gain, seed, isf__octave_skipping());
         return;
     }
@@ -731,7 +752,7 @@ void isf_raa_fractal_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int kin
 void isf_raa_fractal_lod_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLANES(f), int kind, int octaves,
                            double lacunarity, double gain, int seed) {
     int known = kind == ISF_FRACTAL_FBM || kind == ISF_FRACTAL_TURBULENCE || kind == ISF_FRACTAL_RIDGED;
-    if (known && octaves >= 1) {
+    if (known && octaves >= 1 && octaves <= FRACTAL_MAX_OCTAVES) {
         /* every lane's footprints keep every octave (no level of detail, among others: F about 0): the
          * sums without a cut (the same doubles as the rule, which finds the same from the hull) */
         double top = isf__lod_top_frequency(octaves, lacunarity);
