@@ -636,9 +636,9 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
     for (int i = 0; i < n; i++) first |= from_so[i] > 0, rest |= from_so[i] < stop[i];
     int part = first ? 0 : 1, o = -1;
     unsigned mask = 0;
-    if (n % 4 == 0 || (n % 4 == 1 && n > 8)) {
-        /* (a batch of whole vectors, or one lane more: octave by octave, each octave's lanes as they lie,
-         * costs less than gathering them, even with the lanes that stopped computed and not kept) */
+    if (n % 4 == 0) {
+        /* (a batch of whole vectors: octave by octave, each octave's lanes as they lie, costs less than
+         * gathering them, even with the lanes that stopped computed and not kept) */
         for (int oo = 0; oo < last; oo++) {
             int li0 = 0;
             unsigned on = 0;

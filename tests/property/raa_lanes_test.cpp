@@ -353,7 +353,7 @@ void check_fractal_batches(int isa, bool lod = false) {
             // (one round past the batch form's 64 octaves: the rule lane by lane)
             int kind = kinds[round % 3 == 2 ? g.pick(3) : 0], octaves = round == 7 ? 70 : 1 + g.pick(12), seed = g.pick(100);
             double lac = round % 4 == 3 ? 1.93 : 2.0, gain = round % 4 == 3 ? 0.61 : 0.5;
-            for (int n : {1, 3, 5, 8, 9, 12, ISF_LANES}) { // (octave by octave, packed octaves, both)
+            for (int n : {1, 3, 5, 8, 9, 12, ISF_LANES}) { // (octave by octave, the octaves packed, both)
                 std::vector<isf_raa> in[3], f;
                 // one round in four, every coordinate plain (neutral; the batch's own path for fbm); else one in
                 // ten of any kind
