@@ -636,37 +636,35 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
     for (int i = 0; i < n; i++) first |= from_so[i] > 0, rest |= from_so[i] < stop[i];
     int part = first ? 0 : 1, o = -1;
     unsigned mask = 0;
-    if (n % 4 == 0) {
-        /* (a batch of whole vectors: octave by octave, each octave's lanes as they lie, costs less than
-         * gathering them, even with the lanes that stopped computed and not kept) */
-        for (int oo = 0; oo < last; oo++) {
-            int li0 = 0;
-            unsigned on = 0;
-            for (int i = 0; i < n; i++) on |= (unsigned)(oo < stop[i]) << i;
-            fractal_items(&fw, kind, plain, x, y, w, &li0, &oo, n, 1, on);
-        }
-        part = 2;
-    }
+    /* (a batch of whole vectors goes octave by octave, each octave's lanes as they lie, the lanes that
+     * stopped computed and not kept: that costs less than gathering them) */
+    int by_octave = n % 4 == 0, oo = 0;
     for (;;) {
         int li[ISF_LANES], lo[ISF_LANES], m = 0;
         unsigned act = 0;
-        while (m < ISF_LANES) {
-            while (!mask && part < 2) {
-                if (++o == last) o = 0, part = part || !rest ? 2 : 1;
-                if (part == 2) break;
-                for (int i = 0; i < n; i++) mask |= (unsigned)(o < stop[i] && (o < from_so[i]) == !part) << i;
+        if (by_octave) {
+            if (oo == last) break;
+            for (int i = 0; i < n; i++) act |= (unsigned)(oo < stop[i]) << i;
+            li[0] = 0, lo[0] = oo++, m = n;
+        } else {
+            while (m < ISF_LANES) {
+                while (!mask && part < 2) {
+                    if (++o == last) o = 0, part = part || !rest ? 2 : 1;
+                    if (part == 2) break;
+                    for (int i = 0; i < n; i++) mask |= (unsigned)(o < stop[i] && (o < from_so[i]) == !part) << i;
+                }
+                if (!mask) break;
+                int at = __builtin_ctz(mask), run = __builtin_ctz(~(mask >> at));
+                if (m == 0 && run % 4 == 0 && mask >> at >> run == 0) { /* (whole vectors of one octave's lanes) */
+                    li[0] = at, lo[0] = o, m = run, act = mask >> at;
+                    mask = 0;
+                    break;
+                }
+                li[m] = at, lo[m] = o, m++;
+                mask &= mask - 1;
             }
-            if (!mask) break;
-            int at = __builtin_ctz(mask), run = __builtin_ctz(~(mask >> at));
-            if (m == 0 && run % 4 == 0 && mask >> at >> run == 0) { /* (whole vectors of one octave's lanes) */
-                li[0] = at, lo[0] = o, m = run, act = mask >> at;
-                mask = 0;
-                break;
-            }
-            li[m] = at, lo[m] = o, m++;
-            mask &= mask - 1;
+            if (!m) break;
         }
-        if (!m) break;
         /* (lanes li[0] + j of one octave: read as a vector; the items from m on may be the next lanes) */
         int contig = act != 0;
         if (!contig) {
