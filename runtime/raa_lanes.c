@@ -611,6 +611,12 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         set_exact(&s, 0.0); /* (isf_raa_const of 0) */
         put(&sum, i, &s);
     }
+    for (int i = n; i < ISF_LANES; i++) { /* (the lanes a whole vector computes past n: defined, not kept) */
+        isf_raa s;
+        set_exact(&s, 0.0);
+        put(&sum, i, &s);
+        ok[i] = 0;
+    }
     /* octave skipping: each lane stops at the first octave its region's radius stops at; from_so: the
      * first octave that will likely want its Hessian */
     int last = 0; /* (the most octaves a lane computes) */
