@@ -461,7 +461,9 @@ void isf_raa_worley_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), int whic
  * its octave's seed, its mean-value form, the kind's term and its weight), then the weighted terms added
  * to their lanes' sums in the list's order, so that each lane adds its octaves in order.  A batch of a
  * few lanes fills the vectors with their octaves (one lane of 14 octaves: 4 vectors, not 14 scalar
- * steps); a full batch takes an octave's lanes together, as a loop octave by octave would.  The list
+ * steps); a batch of whole vectors (4, 8, 12 or 16 lanes) goes octave by octave, each octave's lanes as
+ * they lie (gathering them cost more), and in other batches a run of whole vectors of one octave's lanes
+ * is read as it lies too.  The list
  * holds, octave by octave and lane by lane within one, first each lane's octaves before the first whose
  * region is in the second-order form's range (roughly: its radius times the frequency), then the rest,
  * so that the Hessians, computed for a whole vector, are computed where they are wanted.  Every item
