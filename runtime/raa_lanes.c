@@ -480,6 +480,13 @@ typedef struct fractal_work {
     unsigned char *ok;
     isf_raa_lanes *sum;
 } fractal_work;
+/* acc = s + t, one octave's weighted term added to a lane's sum (plain: both neutral, the sum's affine part
+ * alone); whether the lane form holds */
+ALWAYS int add_term(isf_raa *acc, const isf_raa *s, const isf_raa *t, int plain) {
+    if (!plain) return add_lane(acc, s, t);
+    add_affine(acc, s, t);
+    return !top_in(s);
+}
 /* Items li[j] (lanes) and lo[j] (octaves), j < m, of the list; contig: lanes li[0] + j of octave lo[0], j < m,
  * those of the bits of act (the others computed, not kept). */
 ALWAYS void fractal_items(const fractal_work *fw, int kind, int plain, CLANES(x), CLANES(y), CLANES(w), const int *li,
@@ -545,12 +552,7 @@ ALWAYS void fractal_items(const fractal_work *fw, int kind, int plain, CLANES(x)
         if (contig) { /* (one octave: the sum here, the lanes not in act left as they are) */
             int i = li[0] + j, on = (int)(act >> j) & 1;
             isf_raa s = get(sum, i), acc, r;
-            if (plain) {
-                add_affine(&acc, &s, &wt);
-                fj &= !top_in(&s);
-            } else {
-                fj &= add_lane(&acc, &s, &wt);
-            }
+            fj &= add_term(&acc, &s, &wt, plain);
             ok[i] &= (unsigned char)(fj | !on);
             select_raa(&r, on, &acc, &s);
             put(sum, i, &r);
@@ -566,13 +568,7 @@ ALWAYS void fractal_items(const fractal_work *fw, int kind, int plain, CLANES(x)
         int i0 = li[j0], len = j1 - j0;
         for (int k = 0; k < len; k++) {
             isf_raa s = get(sum, i0 + k), t = get(&wts, j0 + k), acc;
-            int fk = fine[j0 + k];
-            if (plain) {
-                add_affine(&acc, &s, &t);
-                fk &= !top_in(&s);
-            } else {
-                fk &= add_lane(&acc, &s, &t);
-            }
+            int fk = fine[j0 + k] & add_term(&acc, &s, &t, plain);
             ok[i0 + k] &= (unsigned char)fk;
             put(sum, i0 + k, &acc);
         }
@@ -675,10 +671,10 @@ ALWAYS void fractal_kind_loop(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), 
         }
         /* (lanes li[0] + j of one octave: read as a vector; the items from m on may be the next lanes) */
         int contig = act != 0;
-        if (!contig) {
+        if (!contig) { /* (packed items that happen to be consecutive lanes of one octave) */
             contig = li[0] + vector_lanes(m) <= vector_lanes(n);
             for (int j = 1; j < m; j++) contig &= (lo[j] == lo[0]) & (li[j] == li[0] + j);
-            act = (1u << m) - 1;
+            if (contig) act = (1u << m) - 1;
         }
         if (contig) {
             fractal_items(&fw, kind, plain, x, y, w, li, lo, m, 1, act);

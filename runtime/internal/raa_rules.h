@@ -601,6 +601,7 @@ ALWAYS_INLINE int square_lane(isf_raa *r, const isf_raa *x) {
  * 2)^2 may round to a subnormal with an error far above U relative, and the tangent is taken at m =
  * 1 / (4 alpha^2) with its own root and derivative, as the rule did before (the lane form leaves those
  * lanes to the rule: the return value, s, tells). */
+#define SQRT_TANGENT_FROM 0x1p-510 /* (the least s for the tangent at (s / 2)^2: m stays normal) */
 ALWAYS_INLINE double sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ihi, const isf_raa *x, double a, double b,
                               int lane) {
     double sb = sqrt(b), sa = sqrt(a);
@@ -611,7 +612,7 @@ ALWAYS_INLINE double sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ih
     double s = sa + sb;
     *alpha = 1.0 / s; /* the secant (sqrt b - sqrt a)/(b - a) */
     double m, sm, dm, rel;
-    if (lane || s >= 0x1p-510) {
+    if (lane || s >= SQRT_TANGENT_FROM) {
         sm = 0.5 * s;
         m = clampd(sm * sm, a, b);
         dm = *alpha;
@@ -631,7 +632,7 @@ ALWAYS_INLINE int sqrt_lane(isf_raa *r, const isf_raa *x) {
     bounds_lane(x, &a, &b);
     ebounds e;
     double s = sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b, 1);
-    return (a > 0.0) & (b < INFINITY) & (s >= 0x1p-510) & (!top_in(x)) & emit_lane(r, x, alpha, &e, ilo, ihi);
+    return (a > 0.0) & (b < INFINITY) & (s >= SQRT_TANGENT_FROM) & (!top_in(x)) & emit_lane(r, x, alpha, &e, ilo, ihi);
 }
 
 /* |x|: x itself where its range is >= 0, -x where <= 0, else the secant over the range, linear pieces. */
