@@ -54,6 +54,7 @@ struct isf_specs {
     uint8_t *merged; /* nchoices bytes */
     uint8_t *live;   /* its live nodes */
     uint32_t *segs;  /* and its segments */
+    uint32_t *drop; /* nchoices: the decisions a refinement takes (isf_specs_refine) */
 };
 
 /* A live node i, choice j (or -1) of it: marks what it needs in live, its kept operand where its choice
@@ -239,11 +240,12 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     s->seg_guard = malloc(((size_t)info->nsegments + 1) * sizeof *s->seg_guard);
     s->segs = malloc(((size_t)info->nsegments + 1) * sizeof *s->segs);
     s->seg_start = info->segment_start ? malloc(((size_t)info->nsegments + 1) * sizeof *s->seg_start) : NULL;
+    s->drop = malloc(info->nchoices * sizeof *s->drop);
     /* the most entries the bound allows (each at least its block without segments), and a chunk */
     s->ntop = (s->max_bytes / entry_bytes(s, 0)) / EPC + 2;
     s->top = calloc(s->ntop, sizeof *s->top);
     if (!s->args || !s->choices || !s->choice_of || !s->merged || !s->live || !s->seg_guard || !s->segs || !s->top ||
-        (info->segment_start && !s->seg_start)) {
+        (info->segment_start && !s->seg_start) || !s->drop) {
         isf_specs_destroy(s);
         return NULL;
     }
@@ -258,7 +260,7 @@ isf_specs *isf_specs_create(const isf_prune_info *info, size_t max_bytes) {
     s->info.choices = s->choices;
     s->info.segment_guard = s->seg_guard;
     s->bytes = sizeof *s + 4 * sizeof(uint32_t) * info->nodes + (sizeof(isf_choice) + 1) * info->nchoices +
-               s->ntop * sizeof *s->top + 12 * ((size_t)info->nsegments + 1);
+               s->ntop * sizeof *s->top + 12 * ((size_t)info->nsegments + 1) + 4 * (size_t)info->nchoices;
     /* the root: every choice undecided */
     uint32_t nl = isf_prune_live(&s->info, s->merged, s->live, 1);
     uint32_t out, ns = entry_segs(s, &out);
@@ -287,6 +289,7 @@ void isf_specs_destroy(isf_specs *s) {
     free(s->seg_guard);
     free(s->seg_start);
     free(s->segs);
+    free(s->drop);
     free(s);
 }
 
@@ -298,20 +301,16 @@ size_t isf_specs_bytes(const isf_specs *s) { return s->bytes; }
 size_t isf_specs_refused(const isf_specs *s) { return s->refused; }
 
 /* isf_prune_live(&s->info, s->merged, s->live, 1) where s->merged refines the choices of entry within
- * (it keeps every choice within decided): the nodes live under s->merged are live within, so the walk
- * visits within's live nodes alone, from the top down (a node's operands come before it). */
+ * (it keeps every choice within decided, and decides besides only choices live within): the nodes live
+ * under s->merged are live within, so the walk visits within's live nodes alone, from the top down (a
+ * node's operands come before it).  (A choice dead within is undecided in s->merged already, as within's
+ * choices are canonical.) */
 static uint32_t live_within(isf_specs *s, uint32_t within) {
     const isf_prune_info *in = &s->info;
     const uint8_t *wl = E(s, within)->view.live;
     uint8_t *live = s->live, *choice = s->merged;
     size_t nb = live_bytes(s);
     memset(live, 0, nb);
-    /* a choice dead within is dead here: canonical (a kernel may have decided it from lanes of other
-     * specialisations, isf/kernel.h) */
-    for (uint32_t j = 0; j < in->nchoices; j++) { /* (without a branch: half of them go either way) */
-        uint32_t i = in->choices[j].node;
-        choice[j] &= (uint8_t)-(uint8_t)((wl[i >> 3] >> (i & 7)) & 1u); /* (ISF_CHOICE_BOTH is 0) */
-    }
     live[in->output >> 3] |= (uint8_t)(1u << (in->output & 7));
     uint32_t nl = 0;
     for (size_t b = nb; b-- > 0;) {
@@ -332,8 +331,25 @@ static uint32_t live_within(isf_specs *s, uint32_t within) {
     return nl;
 }
 
+/* The segments of s->live where it lies within entry within's (a refinement's): within's listed
+ * segments whose guard is still live, cut at the stand-in of s->merged (into *out).  Those are all:
+ * the refinement's stand-in is within's or below it on the chain of decided choices, so its cut comes
+ * no later than within's, and its live nodes are within's. */
+static uint32_t segs_within(isf_specs *s, uint32_t within, uint32_t *out) {
+    const isf_spec *w = &E(s, within)->view;
+    const uint32_t *guard = s->info.segment_guard;
+    uint32_t n = 0;
+    *out = isf_prune_standin(&s->info, s->merged);
+    for (uint32_t q = 0; q < w->nsegs; q++) {
+        uint32_t k = w->segs[q], g = guard[k];
+        s->segs[n] = k;
+        n += g == ISF_NO_ARG || (s->live[g >> 3] & (1u << (g & 7)));
+    }
+    return isf_prune_cut(&s->info, *out, s->segs, n);
+}
+
 /* The entry for the choices in s->merged (made canonical here), or fallback when the table is full;
- * within: an entry whose choices s->merged refines, or UINT32_MAX. */
+ * within: an entry whose choices s->merged refines as live_within needs, or UINT32_MAX. */
 static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) {
     uint32_t nc = s->info.nchoices;
     uint32_t nl = within != UINT32_MAX ? live_within(s, within) : isf_prune_live(&s->info, s->merged, s->live, 1);
@@ -344,7 +360,7 @@ static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) 
         entry *e = E(s, id);
         if (e->hash == h && memcmp(e->view.choice, s->merged, nc) == 0) return id;
     }
-    uint32_t out, ns = entry_segs(s, &out);
+    uint32_t out, ns = within != UINT32_MAX ? segs_within(s, within, &out) : entry_segs(s, &out);
     if (s->bytes + entry_bytes(s, ns) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof *s->index : 0) > s->max_bytes) {
         s->refused++;
         return fallback;
@@ -359,44 +375,43 @@ static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) 
 
 uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
     uint32_t nc = s->info.nchoices;
-    /* The result is a function of parent and the decisions alone (entries never change, and a refused
-     * refinement is not remembered), so a refinement made before gives the same id without the walk
-     * over the graph that interning starts with. */
-    uint32_t pair[MEMO_PAIRS], np = 0;
-    int memo = s->memo != NULL;
-    uint64_t h = 1469598103934665603ull ^ parent;
-    /* (decisions are few: 8 bytes a look, ISF_CHOICE_BOTH being 0) */
-    for (uint32_t j0 = 0; j0 < nc && memo; j0 += 8) {
+    /* The decisions that refine the parent: of choices live and undecided in it (the others are dead
+     * or decided there already: a batched kernel may decide them from other lanes), as choice index *
+     * 4 + byte, in choice order.  (Decisions are few: 8 bytes a look, ISF_CHOICE_BOTH being 0.) */
+    const isf_spec *ps = &E(s, parent)->view;
+    const uint8_t *pc = ps->choice;
+    uint32_t *drop = s->drop, nd = 0;
+    for (uint32_t j0 = 0; j0 < nc; j0 += 8) {
         uint64_t word = 0;
-        memcpy(&word, decided + j0, nc - j0 < 8 ? nc - j0 : 8);
+        if (nc - j0 >= 8) memcpy(&word, decided + j0, 8);
+        else memcpy(&word, decided + j0, nc - j0);
         if (!word) continue;
         for (uint32_t j = j0; j < j0 + 8 && j < nc; j++)
             if (decided[j] != ISF_CHOICE_BOTH) {
-                if (np == MEMO_PAIRS) {
-                    memo = 0;
-                    break;
-                }
-                pair[np] = j * 4u + decided[j];
-                h = (h ^ pair[np]) * 1099511628211ull;
-                np++;
+                uint32_t node = s->info.choices[j].node;
+                if (pc[j] == ISF_CHOICE_BOTH && (ps->live[node >> 3] & (1u << (node & 7)))) drop[nd++] = j * 4u + decided[j];
+                decided[j] = ISF_CHOICE_BOTH;
             }
     }
+    if (nd == 0) return parent;
+    /* The result is a function of parent and those decisions alone (entries never change, and a
+     * refused refinement is not remembered), so a refinement made before gives the same id without the
+     * walk over the graph that interning starts with. */
     memo_slot *slot = NULL;
-    if (memo) {
+    if (s->memo && nd <= MEMO_PAIRS) {
+        uint64_t h = 1469598103934665603ull ^ parent;
+        for (uint32_t k = 0; k < nd; k++) h = (h ^ drop[k]) * 1099511628211ull;
         slot = &s->memo[(h ^ (h >> 29)) & s->memo_mask];
-        if (slot->parent == parent && slot->n == np && memcmp(slot->pair, pair, np * sizeof *pair) == 0) {
-            for (uint32_t k = 0; k < np; k++) decided[pair[k] >> 2] = ISF_CHOICE_BOTH;
+        if (slot->parent == parent && slot->n == nd && memcmp(slot->pair, drop, nd * sizeof *drop) == 0)
             return slot->child;
-        }
     }
-    const uint8_t *pc = E(s, parent)->view.choice;
-    for (uint32_t j = 0; j < nc; j++) s->merged[j] = pc[j] != ISF_CHOICE_BOTH ? pc[j] : decided[j];
-    memset(decided, ISF_CHOICE_BOTH, nc);
+    memcpy(s->merged, pc, nc);
+    for (uint32_t k = 0; k < nd; k++) s->merged[drop[k] >> 2] = (uint8_t)(drop[k] & 3);
     size_t refused = s->refused;
     uint32_t id = intern_merged(s, parent, parent);
     if (slot && s->refused == refused) {
-        slot->parent = parent, slot->child = id, slot->n = np;
-        memcpy(slot->pair, pair, np * sizeof *pair);
+        slot->parent = parent, slot->child = id, slot->n = nd;
+        memcpy(slot->pair, drop, nd * sizeof *drop);
     }
     return id;
 }

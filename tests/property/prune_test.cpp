@@ -410,3 +410,113 @@ TEST_CASE("specialisations: canonical, shared, and bounded in memory", "[unit][p
     CHECK(isf_specs_intern(small.get(), raw) == 0);
     CHECK(isf_specs_refused(small.get()) == 2);
 }
+
+// A graph built by hand (isf_prune_info alone): x, y, n users of x, a chain of mins over them, and a
+// small branch beside it.  Every node is its own segment, guarded by itself.
+namespace {
+struct HandGraph {
+    std::vector<uint32_t> args, guard, start;
+    std::vector<isf_choice> choices;
+    uint32_t nodes = 0, output = 0;
+    uint32_t add(uint32_t a = ISF_NO_ARG, uint32_t b = ISF_NO_ARG, bool choice = false) {
+        uint32_t i = nodes++;
+        args.insert(args.end(), {a, b});
+        args.resize(args.size() + ISF_NODE_ARGS - 2, ISF_NO_ARG);
+        guard.push_back(i);
+        start.push_back(i);
+        if (choice) choices.push_back({i, a, b});
+        return i;
+    }
+    isf_prune_info info() const {
+        isf_prune_info in{};
+        in.nodes = nodes, in.output = output, in.nchoices = uint32_t(choices.size());
+        in.args = args.data(), in.choices = choices.data();
+        in.nsegments = nodes, in.segment_guard = guard.data(), in.segment_start = start.data();
+        return in;
+    }
+};
+
+// entry id of s is what the full walk over the graph gives for its choices: the same canonical
+// choices, live nodes, count, stand-in and segments
+void check_against_walk(const isf_prune_info& info, isf_specs* s, uint32_t id) {
+    const isf_spec* e = isf_specs_get(s, id);
+    std::vector<uint8_t> ch(e->choice, e->choice + info.nchoices), lv((info.nodes + 7) / 8);
+    uint32_t nl = isf_prune_live(&info, ch.data(), lv.data(), 1);
+    REQUIRE(nl == isf_specs_live(s, id));
+    REQUIRE(std::memcmp(ch.data(), e->choice, info.nchoices) == 0);
+    REQUIRE(std::memcmp(lv.data(), e->live, lv.size()) == 0);
+    std::vector<uint32_t> segs(info.nsegments + 1);
+    uint32_t out = isf_prune_standin(&info, ch.data());
+    uint32_t ns = isf_prune_cut(&info, out, segs.data(), isf_prune_segs(&info, lv.data(), segs.data()));
+    REQUIRE(e->out == out);
+    REQUIRE(e->nsegs == ns);
+    REQUIRE(std::equal(segs.begin(), segs.begin() + ns, e->segs));
+}
+} // namespace
+
+TEST_CASE("refinements: the full walk's entries, whatever the decisions", "[unit][prune]") {
+    const uint32_t n = 200;
+    HandGraph g;
+    uint32_t x = g.add(), y = g.add();
+    std::vector<uint32_t> u;
+    for (uint32_t i = 0; i < n; i++) u.push_back(g.add(x));
+    uint32_t chain = u[0];
+    std::vector<uint32_t> mins; // choice indices of the chain's mins
+    for (uint32_t i = 1; i < n; i++) {
+        mins.push_back(uint32_t(g.choices.size()));
+        chain = g.add(chain, u[i], true);
+    }
+    uint32_t v = g.add(x), w = g.add(y);
+    uint32_t r_choice = uint32_t(g.choices.size());
+    uint32_t r = g.add(v, w, true);
+    uint32_t out_choice = uint32_t(g.choices.size());
+    g.output = g.add(chain, r, true);
+    isf_prune_info info = g.info();
+    for (size_t bound : {size_t(0), size_t(1) << 16}) { // (a small table fills up: a parent's stays)
+        INFO("bound " << bound);
+        std::unique_ptr<isf_specs, void (*)(isf_specs*)> s(isf_specs_create(&info, bound), isf_specs_destroy);
+        REQUIRE(s);
+        std::vector<uint8_t> d(info.nchoices, ISF_CHOICE_BOTH);
+        // the output keeps the small branch: x is live there through v alone
+        d[out_choice] = ISF_CHOICE_RIGHT;
+        uint32_t small = isf_specs_refine(s.get(), 0, d.data());
+        REQUIRE(small != 0);
+        check_against_walk(info, s.get(), small);
+        CHECK(isf_specs_live(s.get(), small) == 6); // output, r, v, w, x, y
+        // then r keeps w: v dies, and x, whose other users (the chain's) are dead
+        d[r_choice] = ISF_CHOICE_RIGHT;
+        uint32_t only_w = isf_specs_refine(s.get(), small, d.data());
+        check_against_walk(info, s.get(), only_w);
+        CHECK(isf_specs_live(s.get(), only_w) == 4); // output, r, w, y
+        // from the root, more decisions than the memo of refinements holds (every min of the chain but
+        // the first, each keeping the chain), and besides a decision of a choice dead after them (r)
+        for (uint32_t j : mins) d[j] = ISF_CHOICE_LEFT;
+        d[mins[0]] = ISF_CHOICE_BOTH;
+        d[out_choice] = ISF_CHOICE_LEFT;
+        d[r_choice] = ISF_CHOICE_LEFT;
+        uint32_t first = isf_specs_refine(s.get(), 0, d.data());
+        for (uint8_t b : d) REQUIRE(b == ISF_CHOICE_BOTH);
+        check_against_walk(info, s.get(), first);
+        CHECK(isf_specs_get(s.get(), first)->choice[r_choice] == ISF_CHOICE_BOTH); // (canonical)
+        CHECK(isf_specs_live(s.get(), first) == (n - 1) + 3 + 1); // the chain, u0, u1, x, the output
+        // and a few at a time, down the chain, each from the last
+        uint32_t at = 0;
+        for (uint32_t k = n - 1; k-- > 1;) {
+            d[mins[k]] = ISF_CHOICE_LEFT;
+            if (k % 3 == 0) d[mins[k - 1]] = ISF_CHOICE_LEFT;
+            if (k == n - 2) d[out_choice] = ISF_CHOICE_LEFT;
+            at = isf_specs_refine(s.get(), at, d.data());
+            check_against_walk(info, s.get(), at);
+        }
+        // the first min keeps u1: u0 dies, x stays (u1 uses it)
+        d[mins[0]] = ISF_CHOICE_RIGHT;
+        uint32_t last = isf_specs_refine(s.get(), at, d.data());
+        check_against_walk(info, s.get(), last);
+        if (isf_specs_refused(s.get()) == 0) {
+            CHECK(at == first);
+            CHECK(isf_specs_live(s.get(), last) == (n - 1) + 2 + 1);
+        } else {
+            CHECK(bound != 0);
+        }
+    }
+}
