@@ -73,7 +73,9 @@ isf_status compile_text(const std::string& text, const std::string& n, isf_surfa
         isf::Jit* jit = process_jit(err);
         if (!jit) return failed(out, ISF_ERROR_UNSUPPORTED, "cannot start the JIT: " + err);
         isf::Kernels k;
-        if (!jit->compile(fr->graph, k, err)) return failed(out, ISF_ERROR_COMPILE, err);
+        isf::JitOptions jo;
+        jo.plain_raa = false; // (a pruned render never calls them: isf::JitOptions::plain_raa)
+        if (!jit->compile(fr->graph, k, err, nullptr, jo)) return failed(out, ISF_ERROR_COMPILE, err);
         std::vector<const char*> names;
         std::vector<double> defaults;
         for (const auto& p : fr->graph.params) names.push_back(p.name.c_str()), defaults.push_back(p.value);

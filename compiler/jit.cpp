@@ -260,6 +260,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     // time is in their rules, not their own code, and whose branches make the optimiser and the
     // backend slow: not optimised (codegen.hpp, kFastCodegenSpecNodes).  Each kernel's code is the
     // same whatever the thread count.
+    if (prune && !opt.plain_raa) names.raa.clear(), names.raa_batch.clear();
     std::vector<Unit> kernels;
     auto kernel = [&](std::string KernelNames::*field, const PruneTable* pt, bool fast, int level, double weight) {
         if ((names.*field).empty()) return; // (not made for this graph)
@@ -342,7 +343,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
         err = "JIT lookup: " + llvm::toString(p.takeError());
         return false;
     }
-    auto r = impl_->jit->lookup(names.raa);
+    auto r = names.raa.empty() ? llvm::Expected<llvm::orc::ExecutorAddr>(llvm::orc::ExecutorAddr()) : impl_->jit->lookup(names.raa);
     if (!r) {
         err = "JIT lookup: " + llvm::toString(r.takeError());
         return false;
@@ -372,7 +373,7 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     if (!names.point_batch.empty()) out.point_batch = pb->toPtr<isf_point_batch_fn>();
     if (!names.value_batch.empty()) out.value_batch = vb->toPtr<isf_value_batch_fn>();
     out.point = p->toPtr<isf_point_fn>();
-    out.raa = r->toPtr<isf_raa_fn>();
+    if (!names.raa.empty()) out.raa = r->toPtr<isf_raa_fn>();
     out.value = v->toPtr<isf_value_fn>();
     out.handle = id;
     out.nparams = int(g.params.size());

@@ -25,7 +25,7 @@ struct PruneTable;
 
 struct Kernels {
     isf_point_fn point = nullptr;
-    isf_raa_fn raa = nullptr;
+    isf_raa_fn raa = nullptr; // (null where JitOptions::plain_raa is off and the graph has choices)
     isf_value_fn value = nullptr; // the point kernel's value alone
     isf_raa_batch_fn raa_batch = nullptr; // the rAA kernel over a batch of cells
     isf_point_batch_fn point_batch = nullptr; // the point and value kernels at ISF_POINT_LANES points
@@ -67,6 +67,13 @@ struct JitOptions {
     // of a large graph (the colonnade; BENCHMARKS.md, "Batched point and value kernels").  The
     // ahead-of-time compiler (aot.cpp), whose compile is paid once, makes them always.
     bool point_batches = false;
+    // The plain rAA kernels (Kernels::raa, raa_batch) where the graph has specialised ones too.  Off:
+    // they are not made (null), and a renderer computes the plain ranges with the specialised kernels
+    // under the root specialisation, whose doubles are the plain kernels' (isf_kernels.raa): a pruned
+    // render never needs them, and they are a quarter of a large graph's compile (the colonnade, a
+    // union of 216 spheres; BENCHMARKS.md, "Compiling what a render needs").  isfc render, preview, the
+    // REPL and the C API turn it off (isfc render --no-prune keeps them, for an honest comparison).
+    bool plain_raa = true;
 };
 
 class Jit {

@@ -216,7 +216,9 @@ isf_status isf_surface_from_aot(const isf_aot_surface *d, isf_surface **out) {
     if (!out) return ISF_ERROR_ARGUMENT;
     *out = NULL;
     if (!d) return ISF_ERROR_ARGUMENT;
-    if (d->abi != ISF_AOT_ABI || !d->point || !d->raa || !d->value || (d->nparams && (!d->param_names || !d->param_defaults)))
+    int spec = d->prune && d->point_spec && d->raa_spec && d->value_spec;
+    if (d->abi != ISF_AOT_ABI || !d->point || (!d->raa && !spec) || !d->value ||
+        (d->nparams && (!d->param_names || !d->param_defaults)))
         return ISF_ERROR_UNSUPPORTED;
     /* (the kernel pointers are data pointers in the descriptor: converted back as they were made) */
     isf_point_fn point;
@@ -227,7 +229,7 @@ isf_status isf_surface_from_aot(const isf_aot_surface *d, isf_surface **out) {
     memcpy(&value, &d->value, sizeof value);
     *out = isf_surface_make(d->name, point, raa, value, (int)d->nparams, d->param_names, d->param_defaults, &d->scene, NULL, NULL);
     if (!*out) return ISF_ERROR_MEMORY;
-    if (d->prune && d->point_spec && d->raa_spec && d->value_spec) {
+    if (spec) {
         isf_point_spec_fn ps;
         isf_raa_spec_fn rs;
         isf_value_spec_fn vs;
@@ -236,10 +238,10 @@ isf_status isf_surface_from_aot(const isf_aot_surface *d, isf_surface **out) {
         memcpy(&vs, &d->value_spec, sizeof vs);
         isf__surface_set_prune(*out, ps, rs, vs, d->prune);
     }
-    if (d->raa_batch) {
-        isf_raa_batch_fn rb;
+    if (d->raa_batch || (spec && d->raa_batch_spec)) {
+        isf_raa_batch_fn rb = NULL;
         isf_raa_batch_spec_fn rbs = NULL;
-        memcpy(&rb, &d->raa_batch, sizeof rb);
+        if (d->raa_batch) memcpy(&rb, &d->raa_batch, sizeof rb);
         if (d->raa_batch_spec) memcpy(&rbs, &d->raa_batch_spec, sizeof rbs);
         isf__surface_set_batch(*out, rb, rbs);
     }

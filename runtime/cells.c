@@ -75,7 +75,8 @@ static int eval_box(worker *w, uint32_t spec, double ua, double ub, double va, d
     isf_raa xyz[3];
     isf_cell_coords(&r->cam, ua, ub, va, vb, ta, tb, xyz);
     if (spec == PLAIN) {
-        r->raa(xyz, r->params, f);
+        if (r->raa) r->raa(xyz, r->params, f);
+        else (void)r->plain_raa(xyz, r->params, isf_specs_get(r->plain_specs, 0), w->plain_decided, f);
         w->c.live_nodes += r->root_live;
         return 0;
     }

@@ -123,7 +123,7 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
     char dummy[8];
     if (!err || errlen == 0) err = dummy, errlen = sizeof dummy;
     err[0] = 0;
-    if (!view || !shading || !surface || !surface->point || !surface->raa) {
+    if (!view || !shading || !surface || !surface->point || (!surface->raa && !(surface->raa_spec && surface->prune))) {
         snprintf(err, errlen, "a renderer needs a view, shading and both kernels of a surface");
         return NULL;
     }
@@ -200,12 +200,21 @@ isf_renderer *isf_renderer_create(const isf_view *view, const isf_shading *shadi
         r->point_spec = surface->point_spec;
         r->value_spec = surface->value_spec;
         r->root_spec = 0;
-        r->raa_batch_spec = r->raa_batch ? surface->raa_batch_spec : NULL;
+        r->raa_batch_spec = o.no_batch ? NULL : surface->raa_batch_spec;
         if (r->point_batch && surface->point_batch_spec && surface->value_batch_spec)
             r->point_batch_spec = surface->point_batch_spec, r->value_batch_spec = surface->value_batch_spec;
         /* (the straight-line form, of small graphs, is faster than the plain kernels under any
          * specialisation: it is always used) */
         r->many_segs = pi->nodes > ISF_SPEC_LOOP_NODES ? pi->nsegments / 10 + 1 : UINT32_MAX;
+    }
+    r->batched = r->raa_batch || r->raa_batch_spec;
+    if (!r->raa) { /* (the plain ranges from the specialised kernel under the root: the same doubles) */
+        r->plain_raa = surface->raa_spec;
+        if (!can_prune || !(r->plain_specs = isf_specs_create(pi, 1))) {
+            snprintf(err, errlen, can_prune ? "out of memory" : "a renderer needs a view, shading and both kernels of a surface");
+            free(r);
+            return NULL;
+        }
     }
     pthread_mutex_init(&r->mu, NULL);
     r->locks_made = 1;
@@ -321,6 +330,7 @@ void isf_renderer_destroy(isf_renderer *r) {
     free(r->ss_rgb);
     free(r->params);
     free(r->curve);
+    isf_specs_destroy(r->plain_specs);
     if (r->locks_made) {
         pthread_mutex_destroy(&r->mu);
         pthread_mutex_destroy(&r->rec_mu);

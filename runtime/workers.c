@@ -37,7 +37,8 @@ int worker_init(isf_renderer *r, worker *w, int id) {
     pthread_mutex_init(&w->mu, NULL);
     atomic_init(&w->queued, 0);
     atomic_init(&w->top_bits, 0);
-    if (r->raa_batch && !(w->pend = malloc(LEAF_PENDING * sizeof *w->pend))) return -1;
+    if (r->batched && !(w->pend = malloc(LEAF_PENDING * sizeof *w->pend))) return -1;
+    if (r->plain_specs && !(w->plain_decided = malloc(isf_specs_nchoices(r->plain_specs)))) return -1;
     if (r->prune) {
         uint64_t bytes = (r->opt.max_spec_bytes ? r->opt.max_spec_bytes : (64ull << 20)) / (uint64_t)r->nworkers;
         if (bytes < 4096) bytes = 4096;
@@ -61,6 +62,7 @@ void worker_free(worker *w) {
     queue_free(w);
     isf_specs_destroy(w->specs);
     free(w->decided);
+    free(w->plain_decided);
     free(w->dec_lanes);
     free(w->dec_which);
     free(w->pend);
@@ -221,7 +223,7 @@ static void progressive(worker *w) {
     isf_renderer *r = w->r;
     int many = r->nworkers > 1;
     uint64_t n = 0;
-    int batch = r->raa_batch ? BATCH_CELLS : 1;
+    int batch = r->batched ? BATCH_CELLS : 1;
     while (!stopped(r)) {
         if (!reserve(w)) break;
         cell c[BATCH_CELLS];
@@ -266,7 +268,7 @@ static void raycast(worker *w) {
     isf_renderer *r = w->r;
     uint64_t npix = (uint64_t)r->cam.width * (uint64_t)r->cam.height, n = 0;
     /* with a batched kernel, up to RAY_BATCH consecutive pixels together, an iteration each */
-    int batch = r->raa_batch ? RAY_BATCH : 1;
+    int batch = r->batched ? RAY_BATCH : 1;
     while (!stopped(r)) {
         if (!reserve(w)) break;
         int k = 1;

@@ -33,7 +33,9 @@ const char* aov_name(Aov a) {
 
 std::shared_ptr<Compiled> compile_kernels(std::unique_ptr<FrontendResult> fr, Jit& jit, std::string& err) {
     auto c = std::make_shared<Compiled>();
-    if (!jit.compile(fr->graph, c->k, err)) return nullptr;
+    JitOptions jo;
+    jo.plain_raa = false; // (a pruned render never calls them: JitOptions::plain_raa)
+    if (!jit.compile(fr->graph, c->k, err, nullptr, jo)) return nullptr;
     c->jit = &jit;
     c->fr = std::move(fr);
     return c;

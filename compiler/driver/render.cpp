@@ -264,6 +264,7 @@ int cmd_render(const Args& a) {
     Kernels k;
     JitOptions jo;
     jo.threads = threads; // (0: every core, as the render)
+    jo.plain_raa = a.has("--no-prune"); // (a pruned render never calls them: JitOptions::plain_raa)
     if (!jit || !jit->compile(fr->graph, k, err, nullptr, jo)) {
         std::fprintf(stderr, "isfc: error: %s\n", err.c_str());
         return 1;

@@ -132,6 +132,7 @@ typedef struct worker {
     /* pruning */
     isf_specs *specs;  /* NULL: no pruning */
     uint8_t *decided;  /* the rAA kernel's decisions, ISF_CHOICE_BOTH between tests */
+    uint8_t *plain_decided; /* plain_raa's, never read */
     uint8_t *dec_lanes; /* the batched kernel's: choice j of lane i at [j * ISF_LANES + i]; BOTH between calls */
     uint32_t *dec_which; /* the choices some lane of a batch decided (cells.c, test_lanes) */
     /* the t-ancestry's nodes, in chunks of TNODE_CHUNK that never move (a thief copies the chains of
@@ -154,7 +155,10 @@ struct isf_renderer {
     isf_shading shade;
     isf_render_options opt;
     isf_point_fn point;
-    isf_raa_fn raa;
+    isf_raa_fn raa; /* NULL: plain_raa under plain_specs' root stands in for it (isf_kernels.raa) */
+    isf_raa_spec_fn plain_raa;
+    isf_specs *plain_specs;
+    int batched; /* a batched rAA kernel, plain (raa_batch) or specialised (raa_batch_spec) */
     isf_raa_batch_fn raa_batch; /* NULL: no batches */
     isf_raa_batch_spec_fn raa_batch_spec; /* NULL: specialised cells are tested one a call */
     isf_value_fn value;

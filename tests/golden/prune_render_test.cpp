@@ -30,9 +30,10 @@ Rendered render_with(const std::string& src, int w, int h, bool prune, uint64_t 
 }
 
 // Renders of one compiled scene with each of the options.
-std::vector<Rendered> renders(const std::string& src, int w, int h, const std::vector<isf_render_options>& opts) {
+std::vector<Rendered> renders(const std::string& src, int w, int h, const std::vector<isf_render_options>& opts,
+                              const JitOptions& jo = {}) {
     auto fr = compile_ok(src);
-    Kernels k = kernels(fr->graph);
+    Kernels k = kernels(fr->graph, Jit::Cpu::Host, jo);
     std::vector<double> params = default_params(fr->graph);
     isf_view v = view_of(fr->scene, w, h);
     isf_shading sh = shading_of(fr->scene);
@@ -158,4 +159,45 @@ TEST_CASE("A union of 1000 spheres: pruned, and the specialisations bounded", "[
                                       << pruned.stats.specs << " specialisations, " << pruned.stats.spec_bytes
                                       << " bytes), " << mean_live(bounded) << " in " << bound << " bytes");
     SUCCEED();
+}
+
+TEST_CASE("Without the plain rAA kernels (JitOptions::plain_raa off), the same images and counters", "[golden][prune]") {
+    // A graph with choices then has no plain rAA kernels, and the renderer's plain ranges (no_prune,
+    // the first look along the view) come from the specialised kernel under the root: the same doubles.
+    std::vector<isf_render_options> opts;
+    for (int method : {ISF_METHOD_PROGRESSIVE, ISF_METHOD_RAYCAST})
+        for (int prune : {1, 0})
+            for (int batch : {1, 0}) {
+                isf_render_options o = options(prune != 0);
+                o.method = method;
+                o.no_batch = !batch;
+                o.threads = 1;
+                opts.push_back(o);
+            }
+    opts.push_back(options(true));
+    opts.back().threads = 2;
+    JitOptions without;
+    without.plain_raa = false;
+    int compared = 0;
+    for (const char* name : {"examples/csg.isf", "examples/transforms.isf", "examples/blend.isf"}) {
+        std::string src = read_text(source_path(name));
+        INFO(name);
+        auto fr = compile_ok(src);
+        Kernels k = kernels(fr->graph, Jit::Cpu::Host, without);
+        CHECK((k.prune != nullptr) == (k.raa == nullptr)); // (a graph without choices keeps them)
+        CHECK((k.prune != nullptr) == (k.raa_batch == nullptr));
+        if (k.prune) CHECK(k.raa_batch_spec != nullptr);
+        jit().release(k.handle);
+        auto a = renders(src, 80, 60, opts), b = renders(src, 80, 60, opts, without);
+        for (size_t i = 0; i < opts.size(); i++) {
+            INFO("options " << i);
+            require_same_buffers(a[i], b[i]);
+            compared++;
+            if (opts[i].threads > 1) continue; // (the counters of threads depend on their schedule)
+            CHECK(a[i].stats.raa_evals == b[i].stats.raa_evals);
+            CHECK(a[i].stats.iterations == b[i].stats.iterations);
+            CHECK(a[i].stats.value_evals == b[i].stats.value_evals);
+        }
+    }
+    CHECK(compared == 3 * 9);
 }

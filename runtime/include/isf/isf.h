@@ -118,7 +118,7 @@ typedef struct isf_aot_surface {
     const char *name;      /* NAME */
     const char *source;    /* the file it was compiled from */
     const void *point;     /* the kernels (isf/kernel.h) */
-    const void *raa;
+    const void *raa;       /* (may be NULL with the specialised kernels: isf_kernels.raa) */
     const void *value;
     const char *const *param_names; /* nparams names, then a NULL */
     const double *param_defaults;   /* nparams values, then a 0 (never an empty array) */
@@ -128,7 +128,8 @@ typedef struct isf_aot_surface {
     const void *value_spec;
     const struct isf_prune_info *prune; /* the graph's choices (NULL with the kernels; isf/kernel.h) */
     const void *raa_batch;  /* the batched rAA kernel, or NULL (the renderer then tests a cell a call) */
-    const void *raa_batch_spec; /* its specialised form, or NULL (with the other specialised kernels) */
+    const void *raa_batch_spec; /* its specialised form, or NULL (with the other specialised kernels;
+                                   raa_batch may then be NULL too, as raa) */
     uint32_t lod;           /* 1: the kernels read a level of detail's 4 params after the nparams
                                (isf_kernels.lod); 0: the surface has no fractal sum that takes one */
     const void *point_batch; /* the batched point and value kernels, or NULL (a point a call) */

@@ -84,7 +84,9 @@ void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, dou
 
 typedef struct isf_kernels {
     isf_point_fn point;   /* value and gradient: shading, and the ray caster's root refinement */
-    isf_raa_fn raa;       /* range over a cell */
+    isf_raa_fn raa;       /* range over a cell; may be NULL where the specialised kernels are given:
+                             the plain ranges (isf_render_options.no_prune, the first look along the
+                             view) are then raa_spec's under the root specialisation, the same doubles */
     const double *params; /* copied by isf_renderer_create */
     int nparams;
     isf_value_fn value;   /* optional (NULL: the point kernel's value): root refinement */
@@ -97,7 +99,8 @@ typedef struct isf_kernels {
     /* Optional (NULL: one cell a call): the rAA kernel over batches of cells (isf/kernel.h); the
      * progressive renderer then tests the children of several cells in one call.  The same images. */
     isf_raa_batch_fn raa_batch;
-    isf_raa_batch_spec_fn raa_batch_spec; /* optional, with raa_batch and the specialised kernels */
+    isf_raa_batch_spec_fn raa_batch_spec; /* optional, with the specialised kernels (raa_batch may then
+                                             be NULL: unspecialised cells are tested a cell a call) */
     /* A level of detail (isf_render_options.lod): nonzero when the kernels read its 4 params at
      * params[lod_index] to params[lod_index + 3] (isfc puts them after the surface's own); the renderer
      * sets them from the camera and the option, in its copy of the params. */
