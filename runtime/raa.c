@@ -61,7 +61,10 @@ void isf_raa_add(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         *z = r;
         return;
     }
-    if (add_lane(&r, x, y)) {
+    double a, b, c, d; /* (bounds: a stored range in two loads) */
+    bounds(x, &a, &b);
+    bounds(y, &c, &d);
+    if (add_lane_b(&r, x, y, a, b, c, d)) {
         *z = r;
         return;
     }
@@ -87,7 +90,10 @@ void isf_raa_sub(isf_raa *z, const isf_raa *x, const isf_raa *y) {
         *z = r;
         return;
     }
-    if (sub_lane(&r, x, y)) {
+    double a, b, c, d; /* (bounds: a stored range in two loads) */
+    bounds(x, &a, &b);
+    bounds(y, &c, &d);
+    if (sub_lane_b(&r, x, y, a, b, c, d)) {
         *z = r;
         return;
     }
@@ -126,7 +132,9 @@ void isf_raa_scale(isf_raa *z, const isf_raa *x, double c) {
         *z = r;
         return;
     }
-    if (scale_lane(&r, x, c)) {
+    double xa, xb; /* (bounds: a stored range in two loads) */
+    bounds(x, &xa, &xb);
+    if (scale_lane_b(&r, x, c, xa, xb)) {
         *z = r;
         return;
     }
@@ -188,9 +196,14 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
             return;
         }
     }
-    if (mul_lane(&r, x, y)) {
-        *z = r;
-        return;
+    {
+        double a, b, c, d; /* (bounds: a stored range in two loads) */
+        bounds(x, &a, &b);
+        bounds(y, &c, &d);
+        if (mul_lane_b(&r, x, y, a, b, c, d)) {
+            *z = r;
+            return;
+        }
     }
     /* an exact operand (a param, or a value that is constant over the cell): the scale rule, cheaper
      * and as tight */
@@ -226,12 +239,12 @@ void isf_raa_mul(isf_raa *z, const isf_raa *x, const isf_raa *y) {
 
 void isf_raa_square(isf_raa *z, const isf_raa *x) {
     isf_raa r;
-    if (square_lane(&r, x)) {
+    double a, b, lo, hi;
+    bounds(x, &a, &b);
+    if (square_lane_b(&r, x, a, b)) {
         *z = r;
         return;
     }
-    double a, b, lo, hi;
-    bounds(x, &a, &b);
     square_image(a, b, &lo, &hi);
     if (top_in(x)) {
         set_affine_top(&r);
@@ -356,9 +369,9 @@ void isf_raa_div(isf_raa *z, const isf_raa *x, const isf_raa *y) {
 /* sqrt, exp, log                                                                                 */
 
 void isf_raa_sqrt(isf_raa *z, const isf_raa *x) {
-    if (sqrt_lane(z, x)) return;
     double a, b;
     bounds(x, &a, &b);
+    if (sqrt_lane_b(z, x, a, b)) return;
     if (b <= 0.0) {
         set_exact(z, 0.0); /* every value clamps to 0 */
         return;
@@ -769,7 +782,7 @@ static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     isf_raa d; /* isf_raa_sub(&d, x, y), its cases inline (sub_rule, which calls it for operands with hulls, made the colonnade 8 % slower) */
     if (plain)
         sub_affine(&d, x, y);
-    else if (!sub_lane(&d, x, y))
+    else if (!sub_lane_b(&d, x, y, lx, hx, ly, hy))
         isf_raa_sub(&d, x, y);
     double a, b;
     bounds(&d, &a, &b);

@@ -226,11 +226,24 @@ ALWAYS_INLINE void finish(isf_raa *z, double kk, double rel) {
 
 /* Hull images of the linear operations, from the operands' ranges; an end that is NaN (inf - inf)
  * makes the result top in set_hull. */
+/* (the _b forms here and below take the operands' ranges, bounds' or bounds_lane's, which are the same
+ * doubles: the rules, whose bounds reads a stored range in two loads, pass them) */
+ALWAYS_INLINE void hull_add_b(double a, double b, double c, double d, double *lo, double *hi) {
+    double l = a + c, h = b + d;
+    int nan = l != l || h != h;
+    l = nan ? NAN : l;
+    h = nan ? NAN : h;
+    *lo = hdn(l);
+    *hi = hup(h);
+}
 ALWAYS_INLINE void hull_add(const isf_raa *x, const isf_raa *y, double *lo, double *hi) {
     double a, b, c, d;
     bounds_lane(x, &a, &b);
     bounds_lane(y, &c, &d);
-    double l = a + c, h = b + d;
+    hull_add_b(a, b, c, d, lo, hi);
+}
+ALWAYS_INLINE void hull_sub_b(double a, double b, double c, double d, double *lo, double *hi) {
+    double l = a - d, h = b - c;
     int nan = l != l || h != h;
     l = nan ? NAN : l;
     h = nan ? NAN : h;
@@ -241,12 +254,7 @@ ALWAYS_INLINE void hull_sub(const isf_raa *x, const isf_raa *y, double *lo, doub
     double a, b, c, d;
     bounds_lane(x, &a, &b);
     bounds_lane(y, &c, &d);
-    double l = a - d, h = b - c;
-    int nan = l != l || h != h;
-    l = nan ? NAN : l;
-    h = nan ? NAN : h;
-    *lo = hdn(l);
-    *hi = hup(h);
+    hull_sub_b(a, b, c, d, lo, hi);
 }
 /* [a, b] * c for an exact c; 0 * inf is NaN (the point kernel's too). */
 ALWAYS_INLINE void hull_scale(double a, double b, double c, double *lo, double *hi) {
@@ -405,12 +413,19 @@ ALWAYS_INLINE int sum_hull(isf_raa *r, const isf_raa *x, const isf_raa *y, doubl
     r->hi = plain ? r->hi : h.hi;
     return (!top_in(x)) & (!top_in(y)) & (plain | hull_ok);
 }
-ALWAYS_INLINE int add_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
+/* (x's range [a, b], y's [c, d]) */
+ALWAYS_INLINE int add_lane_b(isf_raa *r, const isf_raa *x, const isf_raa *y, double a, double b, double c, double d) {
     add_affine(r, x, y);
     /* neutral operands: the affine range is all a hull could say; else the interval image too */
     double lo, hi;
-    hull_add(x, y, &lo, &hi);
+    hull_add_b(a, b, c, d, &lo, &hi);
     return sum_hull(r, x, y, lo, hi);
+}
+ALWAYS_INLINE int add_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
+    double a, b, c, d;
+    bounds_lane(x, &a, &b);
+    bounds_lane(y, &c, &d);
+    return add_lane_b(r, x, y, a, b, c, d);
 }
 
 /* the affine part of x - y, its hull neutral */
@@ -421,12 +436,18 @@ ALWAYS_INLINE void sub_affine(isf_raa *r, const isf_raa *x, const isf_raa *y) {
     r->t = x->t - y->t;
     finish(r, x->k + y->k, 2); /* U per coefficient; U for the point kernel's rounding */
 }
-ALWAYS_INLINE int sub_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
+ALWAYS_INLINE int sub_lane_b(isf_raa *r, const isf_raa *x, const isf_raa *y, double a, double b, double c, double d) {
     sub_affine(r, x, y);
     /* neutral operands: the affine range is all a hull could say; else the interval image too */
     double lo, hi;
-    hull_sub(x, y, &lo, &hi);
+    hull_sub_b(a, b, c, d, &lo, &hi);
     return sum_hull(r, x, y, lo, hi);
+}
+ALWAYS_INLINE int sub_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
+    double a, b, c, d;
+    bounds_lane(x, &a, &b);
+    bounds_lane(y, &c, &d);
+    return sub_lane_b(r, x, y, a, b, c, d);
 }
 
 ALWAYS_INLINE int neg_lane(isf_raa *r, const isf_raa *x) {
@@ -449,10 +470,9 @@ ALWAYS_INLINE void scale_plain(isf_raa *r, const isf_raa *x, double c) {
     finish(r, fabs(c) * x->k, 2);
 }
 /* x * c for an exact c */
-ALWAYS_INLINE int scale_lane(isf_raa *r, const isf_raa *x, double c) {
+ALWAYS_INLINE int scale_lane_b(isf_raa *r, const isf_raa *x, double c, double a, double b) {
     scale_plain(r, x, c);
-    double a, b, lo, hi;
-    bounds_lane(x, &a, &b);
+    double lo, hi;
     hull_scale(a, b, c, &lo, &hi);
     isf_raa h = *r;
     int hull_ok = hull_lane(&h, lo, hi, 0);
@@ -460,6 +480,11 @@ ALWAYS_INLINE int scale_lane(isf_raa *r, const isf_raa *x, double c) {
     r->lo = plain ? r->lo : h.lo;
     r->hi = plain ? r->hi : h.hi;
     return (fabs(c) < INFINITY) & (!top_in(x)) & (plain | hull_ok);
+}
+ALWAYS_INLINE int scale_lane(isf_raa *r, const isf_raa *x, double c) {
+    double a, b;
+    bounds_lane(x, &a, &b);
+    return scale_lane_b(r, x, c, a, b);
 }
 
 /* The affine part of x / c for a value that is not affine top (its hull neutral). */
@@ -545,11 +570,9 @@ ALWAYS_INLINE void mul_affine(isf_raa *r, const isf_raa *x, const isf_raa *y, do
 ALWAYS_INLINE int mul_wants_hull(const isf_raa *x, const isf_raa *y, double rr) {
     return (!neutral(x)) | (!neutral(y)) | (rr >= 0.5 * (fabs(x->c) * rad(y) + fabs(y->c) * rad(x)));
 }
-ALWAYS_INLINE int mul_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
-    double rr, lx, hx, ly, hy, lo, hi;
+ALWAYS_INLINE int mul_lane_b(isf_raa *r, const isf_raa *x, const isf_raa *y, double lx, double hx, double ly, double hy) {
+    double rr, lo, hi;
     mul_affine(r, x, y, &rr);
-    bounds_lane(x, &lx, &hx);
-    bounds_lane(y, &ly, &hy);
     hull_mul(lx, hx, ly, hy, &lo, &hi);
     isf_raa h = *r;
     int hull_ok = hull_lane(&h, lo, hi, 1);
@@ -557,6 +580,12 @@ ALWAYS_INLINE int mul_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
     r->lo = want ? h.lo : r->lo;
     r->hi = want ? h.hi : r->hi;
     return (!exact_value(x)) & (!exact_value(y)) & (!top_in(x)) & (!top_in(y)) & ((!want) | hull_ok);
+}
+ALWAYS_INLINE int mul_lane(isf_raa *r, const isf_raa *x, const isf_raa *y) {
+    double lx, hx, ly, hy;
+    bounds_lane(x, &lx, &hx);
+    bounds_lane(y, &ly, &hy);
+    return mul_lane_b(r, x, y, lx, hx, ly, hy);
 }
 
 /* The affine square of a value that is not affine top (the result's hull left neutral). */
@@ -583,12 +612,16 @@ ALWAYS_INLINE void square_image(double a, double b, double *lo, double *hi) {
     *lo = dmax(hdn(l), 0.0);
     *hi = hup(h);
 }
-ALWAYS_INLINE int square_lane(isf_raa *r, const isf_raa *x) {
-    double a, b, lo, hi;
-    bounds_lane(x, &a, &b);
+ALWAYS_INLINE int square_lane_b(isf_raa *r, const isf_raa *x, double a, double b) {
+    double lo, hi;
     square_image(a, b, &lo, &hi);
     square_affine(r, x);
     return (!top_in(x)) & hull_lane(r, lo, hi, 0);
+}
+ALWAYS_INLINE int square_lane(isf_raa *r, const isf_raa *x) {
+    double a, b;
+    bounds_lane(x, &a, &b);
+    return square_lane_b(r, x, a, b);
 }
 
 /* sqrt of a value whose range [a, b] has a > 0: concave, the secant's slope 1 / s, s = sqrt a + sqrt b
@@ -627,12 +660,16 @@ ALWAYS_INLINE double sqrt_pos(ebounds *e, double *alpha, double *ilo, double *ih
     piece(e, x->c, a, b, *alpha, CONCAVE, sa, sb, m, sm, dm, rel, sb);
     return s;
 }
-ALWAYS_INLINE int sqrt_lane(isf_raa *r, const isf_raa *x) {
-    double a, b, alpha, ilo, ihi;
-    bounds_lane(x, &a, &b);
+ALWAYS_INLINE int sqrt_lane_b(isf_raa *r, const isf_raa *x, double a, double b) {
+    double alpha, ilo, ihi;
     ebounds e;
     double s = sqrt_pos(&e, &alpha, &ilo, &ihi, x, a, b, 1);
     return (a > 0.0) & (b < INFINITY) & (s >= SQRT_TANGENT_FROM) & (!top_in(x)) & emit_lane(r, x, alpha, &e, ilo, ihi);
+}
+ALWAYS_INLINE int sqrt_lane(isf_raa *r, const isf_raa *x) {
+    double a, b;
+    bounds_lane(x, &a, &b);
+    return sqrt_lane_b(r, x, a, b);
 }
 
 /* |x|: x itself where its range is >= 0, -x where <= 0, else the secant over the range, linear pieces. */
@@ -725,7 +762,7 @@ ALWAYS_INLINE int minmax_lane(isf_raa *r, const isf_raa *x, const isf_raa *y, in
     bounds_lane(x, &lx, &hx);
     bounds_lane(y, &ly, &hy);
     int hle = (!plain) & (hx <= ly), hge = (!plain) & (!hle) & (hy <= lx); /* the ranges decide */
-    int ok = sub_lane(&d, x, y); /* (isf_raa_sub, wherever it holds) */
+    int ok = sub_lane_b(&d, x, y, lx, hx, ly, hy); /* (isf_raa_sub, wherever it holds) */
     double a, b;
     bounds_lane(&d, &a, &b);
     int dle = (!hle) & (!hge) & (b <= 0.0), dge = (!hle) & (!hge) & (!dle) & (a >= 0.0);
