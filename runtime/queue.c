@@ -156,7 +156,7 @@ static uint32_t steal_spec(worker *thief, const worker *victim, steal_maps *m, u
     uint32_t slot = (id * 2654435761u) >> 24;
     if (m->spec[slot].from != id) {
         m->spec[slot].from = id;
-        m->spec[slot].to = isf_specs_intern(thief->specs, isf_specs_get(victim->specs, id)->choice);
+        m->spec[slot].to = isf_specs_adopt(thief->specs, victim->specs, id);
     }
     return m->spec[slot].to;
 }

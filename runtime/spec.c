@@ -416,6 +416,30 @@ uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
     return id;
 }
 
+uint32_t isf_specs_adopt(isf_specs *s, const isf_specs *from, uint32_t id) {
+    const entry *e = E(from, id);
+    uint32_t nc = s->info.nchoices;
+    /* (its choices are canonical, and its live nodes, segments, stand-in and hash are what interning
+     * them here would compute: the same graph) */
+    for (size_t k = (size_t)e->hash & (s->index_cap - 1); s->index[k]; k = (k + 1) & (s->index_cap - 1)) {
+        if ((s->index[k] >> 32) != (e->hash >> 32)) continue;
+        uint32_t mine = (uint32_t)s->index[k] - 1;
+        const entry *m = E(s, mine);
+        if (m->hash == e->hash && memcmp(m->view.choice, e->view.choice, nc) == 0) return mine;
+    }
+    uint32_t ns = e->view.nsegs;
+    if (s->bytes + entry_bytes(s, ns) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof *s->index : 0) > s->max_bytes) {
+        s->refused++;
+        return 0;
+    }
+    uint32_t mine = add_entry(s, e->view.choice, e->view.live, e->nlive, e->view.segs, ns, e->view.out, e->hash);
+    if (mine == UINT32_MAX) {
+        s->refused++;
+        return 0;
+    }
+    return mine;
+}
+
 uint32_t isf_specs_intern(isf_specs *s, const uint8_t *choice) {
     memcpy(s->merged, choice, s->info.nchoices);
     return intern_merged(s, UINT32_MAX, 0);

@@ -409,6 +409,23 @@ TEST_CASE("specialisations: canonical, shared, and bounded in memory", "[unit][p
     CHECK(isf_specs_intern(other.get(), raw) == 2);
     CHECK(isf_specs_intern(small.get(), raw) == 0);
     CHECK(isf_specs_refused(small.get()) == 2);
+    // adopted from s (a stolen cell's): what interning its choices gives, without the walk; a full table
+    // gives the root
+    std::unique_ptr<isf_specs, void (*)(isf_specs*)> third(isf_specs_create(&info, 0), isf_specs_destroy);
+    REQUIRE(third);
+    for (uint32_t id : {only_c, keep_b, uint32_t(0), only_c}) {
+        uint32_t a = isf_specs_adopt(third.get(), s.get(), id), b = isf_specs_intern(other.get(), isf_specs_get(s.get(), id)->choice);
+        const isf_spec *ea = isf_specs_get(third.get(), a), *eb = isf_specs_get(other.get(), b);
+        CHECK(std::memcmp(ea->choice, eb->choice, info.nchoices) == 0);
+        CHECK(std::memcmp(ea->live, eb->live, (info.nodes + 7) / 8) == 0);
+        CHECK(isf_specs_live(third.get(), a) == isf_specs_live(other.get(), b));
+        CHECK(ea->out == eb->out);
+        REQUIRE(ea->nsegs == eb->nsegs);
+        CHECK(std::equal(ea->segs, ea->segs + ea->nsegs, eb->segs));
+    }
+    CHECK(isf_specs_count(third.get()) == 3); // (the root, only_c, keep_b: the second only_c is shared)
+    CHECK(isf_specs_adopt(small.get(), s.get(), keep_b) == 0);
+    CHECK(isf_specs_refused(small.get()) == 3);
 }
 
 // A graph built by hand (isf_prune_info alone): x, y, n users of x, a chain of mins over them, and a

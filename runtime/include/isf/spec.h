@@ -63,6 +63,11 @@ uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided);
  * canonical in a copy), or 0 (the root) when the table is full. */
 uint32_t isf_specs_intern(isf_specs *s, const uint8_t *choice);
 
+/* isf_specs_intern(s, isf_specs_get(from, id)->choice) for a table from of the same graph, without the
+ * walk over the graph: the entry's live nodes, segments and stand-in are copied (a thread taking cells
+ * from another's queue: the same id, or 0 when s is full). */
+uint32_t isf_specs_adopt(isf_specs *s, const isf_specs *from, uint32_t id);
+
 size_t isf_specs_count(const isf_specs *s); /* entries */
 size_t isf_specs_bytes(const isf_specs *s); /* their memory, the table's index included */
 size_t isf_specs_refused(const isf_specs *s); /* refinements refused because the table was full */
