@@ -28,8 +28,9 @@ typedef struct entry {
     uint32_t nlive;
 } entry;
 
-/* A refinement already made: parent and the decisions (choice index * 4 + byte, in choice order) give
- * child.  Direct-mapped on a hash of the key; a slot is overwritten by the next key that maps there. */
+/* A refinement already made: parent (its id + 1; 0: an empty slot, as calloc leaves it, so that a slot's
+ * page is touched only once used) and the decisions it took (choice index * 4 + byte, in choice order)
+ * give child.  Direct-mapped on a hash of the key; a slot is overwritten by the next key that maps there. */
 #define MEMO_PAIRS 23
 typedef struct memo_slot {
     uint32_t parent, child, n;
@@ -213,15 +214,14 @@ static uint32_t add_entry(isf_specs *s, const uint8_t *choice, const uint8_t *li
     return id;
 }
 
-/* The memo of refinements: the largest power of two of slots up to 4096 that takes at most a
+/* The memo of refinements: the largest power of two of slots up to 32768 that takes at most a
  * sixteenth of the bound (none for a tiny bound), counted in it. */
 static void make_memo(isf_specs *s) {
-    size_t slots = 4096;
+    size_t slots = 32768;
     while (slots && slots * sizeof(memo_slot) > s->max_bytes / 16) slots /= 2;
     if (slots < 16 || s->bytes + slots * sizeof(memo_slot) > s->max_bytes) return;
     s->memo = calloc(slots, sizeof(memo_slot));
     if (!s->memo) return;
-    for (size_t i = 0; i < slots; i++) s->memo[i].parent = UINT32_MAX; /* (empty) */
     s->memo_mask = slots - 1;
     s->bytes += slots * sizeof(memo_slot);
 }
@@ -402,7 +402,7 @@ uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
         uint64_t h = 1469598103934665603ull ^ parent;
         for (uint32_t k = 0; k < nd; k++) h = (h ^ drop[k]) * 1099511628211ull;
         slot = &s->memo[(h ^ (h >> 29)) & s->memo_mask];
-        if (slot->parent == parent && slot->n == nd && memcmp(slot->pair, drop, nd * sizeof *drop) == 0)
+        if (slot->parent == parent + 1 && slot->n == nd && memcmp(slot->pair, drop, nd * sizeof *drop) == 0)
             return slot->child;
     }
     memcpy(s->merged, pc, nc);
@@ -410,7 +410,7 @@ uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
     size_t refused = s->refused;
     uint32_t id = intern_merged(s, parent, parent);
     if (slot && s->refused == refused) {
-        slot->parent = parent, slot->child = id, slot->n = nd;
+        slot->parent = parent + 1, slot->child = id, slot->n = nd;
         memcpy(slot->pair, drop, nd * sizeof *drop);
     }
     return id;
