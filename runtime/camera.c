@@ -2,6 +2,7 @@
  * The camera of section 2.2 and the rAA coordinates of a cell (eqs. 4 to 8).
  */
 #include "isf/render.h"
+#include "cell_coords.h"
 #include "raa_rules.h" /* (make_raa and up inline) */
 
 #include <math.h>
@@ -77,25 +78,10 @@ void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, dou
     double u0 = 0.5 * (ua + ub), ue = 0.5 * (ub - ua);
     double v0 = 0.5 * (va + vb), ve = 0.5 * (vb - va);
     double t0 = 0.5 * (ta + tb), te = 0.5 * (tb - ta);
-    for (int i = 0; i < 3; i++) {
-        /* x = o + t0 D0 + t0 ue pu eu + t0 ve pv ev + te D0 et, D0 = u0 pu + v0 pv + pt (eq. 7);
-         * the products te ue and te ve of the symbols go to k (eq. 8). */
-        double a = u0 * cam->pu[i], b = v0 * cam->pv[i];
-        double d0 = a + b + cam->pt[i];
-        double m = fabs(a) + fabs(b) + fabs(cam->pt[i]); /* D0 is off by at most 2U m */
-        double c0 = t0 * d0;
-        isf_raa *x = &xyz[i];
-        x->c = cam->o[i] + c0;
-        x->u = t0 * ue * cam->pu[i];
-        x->v = t0 * ve * cam->pv[i];
-        x->t = te * d0;
-        double k = fabs(te * ue * cam->pu[i]) + fabs(te * ve * cam->pv[i]);
-        /* Rounding: every term computed here is off by a few ulps of its size, and the midpoints and
-         * half-widths (u0, ue, ...) by one; 8 U of the magnitudes covers them (with the exact points
-         * of the cell, whose u, v, t lie in the intervals given). */
-        double mag = fabs(x->c) + fabs(cam->o[i]) + fabs(c0) + (fabs(t0) + fabs(te)) * m + fabs(x->u) + fabs(x->v) +
-                     fabs(x->t) + k;
-        x->k = up(k + 8 * U * mag);
-        make_raa(x, x->c, x->u, x->v, x->t, x->k); /* its hull: the affine range */
+    for (int i = 0; i < 3; i++) { /* (cell_coords.h: the batch form computes the same) */
+        double r[5];
+        cell_coord(cam, i, u0, ue, v0, ve, t0, te, r);
+        xyz[i].c = r[0], xyz[i].u = r[1], xyz[i].v = r[2], xyz[i].t = r[3], xyz[i].k = r[4];
+        xyz[i].lo = -INFINITY, xyz[i].hi = INFINITY; /* (its hull: the affine range) */
     }
 }

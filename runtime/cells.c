@@ -157,12 +157,12 @@ int test_child(worker *w, cell *c) {
 static void test_lanes(worker *w, box_test *b, const int *idx, int m) {
     isf_renderer *r = w->r;
     isf_raa_lanes xyz[3], out;
+    double box[6][ISF_LANES];
     for (int l = 0; l < m; l++) {
         const box_test *bi = &b[idx[l]];
-        isf_raa p[3];
-        isf_cell_coords(&r->cam, bi->ua, bi->ub, bi->va, bi->vb, bi->ta, bi->tb, p);
-        for (int k = 0; k < 3; k++) isf_raa_lane_set(&xyz[k], l, &p[k]);
+        box[0][l] = bi->ua, box[1][l] = bi->ub, box[2][l] = bi->va, box[3][l] = bi->vb, box[4][l] = bi->ta, box[5][l] = bi->tb;
     }
+    isf_raa_cell_coords_n(m, &r->cam, (const double (*)[ISF_LANES])box, xyz);
     uint32_t spec = b[idx[0]].spec;
     int decided = 0;
     /* (lanes m and above are not read: the kernels' contract) */

@@ -13,6 +13,7 @@
  * and the code to run is chosen once at start from the CPU (isf_raa_lanes_use picks one, for tests).
  */
 #include "noise_rules.h"
+#include "cell_coords.h"
 
 #include "isf/noise.h"
 
@@ -76,6 +77,26 @@ int isf_raa_lanes_use(int want) {
 #define DISPATCH(ret, name, params, args)                                                                          \
     ret isf_raa_##name##_n params { return name##_loop args; }
 #endif
+
+/* ---- the cells' coordinates (isf_cell_coords, cell_coords.h) ---- */
+
+/* box[0..5][j]: lane j's ua, ub, va, vb, ta, tb */
+ALWAYS void cell_coords_loop(int n, const isf_camera *cam, const double (*restrict box)[ISF_LANES], isf_raa_lanes xyz[3]) {
+    for (int i = 0; i < 3; i++) {
+        isf_raa_lanes *restrict x = &xyz[i];
+        for (int j = 0; j < n; j++) {
+            double ua = box[0][j], ub = box[1][j], va = box[2][j], vb = box[3][j], ta = box[4][j], tb = box[5][j];
+            double u0 = 0.5 * (ua + ub), ue = 0.5 * (ub - ua);
+            double v0 = 0.5 * (va + vb), ve = 0.5 * (vb - va);
+            double t0 = 0.5 * (ta + tb), te = 0.5 * (tb - ta);
+            double r[5];
+            cell_coord(cam, i, u0, ue, v0, ve, t0, te, r);
+            x->c[j] = r[0], x->u[j] = r[1], x->v[j] = r[2], x->t[j] = r[3], x->k[j] = r[4];
+            x->lo[j] = -INFINITY, x->hi[j] = INFINITY;
+        }
+    }
+}
+DISPATCH(void, cell_coords, (int n, const isf_camera *cam, const double (*box)[ISF_LANES], isf_raa_lanes xyz[3]), (n, cam, box, xyz))
 
 /* ---- rules with a lane form ---- */
 

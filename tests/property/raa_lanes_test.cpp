@@ -11,6 +11,7 @@
 
 #include "isf/noise.h"
 #include "isf/raa.h"
+#include "isf/render.h"
 
 #include <cmath>
 #include <cstdint>
@@ -606,4 +607,49 @@ TEST_CASE("rAA min and max: the blend is no wider than (x + y)/2 -+ |x - y|/2 ru
     }
     INFO(compared << " straddling pairs compared");
     CHECK(compared > 20000);
+}
+
+TEST_CASE("rAA batches: a cell's coordinates, every lane isf_cell_coords alone, both ISAs", "[property][raa][lanes]") {
+    std::mt19937_64 rng(2025);
+    auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+    int tops = 0, checked = 0;
+    for (int isa : {ISF_LANES_BASELINE, ISF_LANES_AVX2}) {
+        if (isf_raa_lanes_use(isa) != isa) {
+            WARN("this CPU has no AVX2: only the baseline code is tested here");
+            continue;
+        }
+        for (int round = 0; round < 400; round++) {
+            // a camera far out or near (a planet's scale to a millimetre's), and boxes of every size
+            double s = std::pow(10.0, uni(-3, 7));
+            isf_view v{{uni(-1, 1) * s, uni(-1, 1) * s, -4 * s}, {uni(-1, 1), uni(-1, 1), 0}, {0, 1, 0}, uni(5, 120), 800, 600};
+            isf_camera cam;
+            char err[128];
+            REQUIRE(isf_camera_make(&v, &cam, err, sizeof err) == 0);
+            int n = 1 + round % ISF_LANES;
+            double box[6][ISF_LANES];
+            for (int j = 0; j < n; j++) {
+                double u = uni(-100, 900), du = std::pow(2.0, uni(-20, 10)), w = uni(-100, 700), dw = std::pow(2.0, uni(-20, 10));
+                double t = std::pow(10.0, uni(-4, 4)) * s, dt = t * std::pow(2.0, uni(-30, 0));
+                if (round % 7 == 3 && j == n / 2) t = 1e308, dt = 1e308; // (overflows: an affine top)
+                box[0][j] = u, box[1][j] = u + du, box[2][j] = w, box[3][j] = w + dw, box[4][j] = t, box[5][j] = t + dt;
+            }
+            isf_raa_lanes xyz[3];
+            isf_raa_cell_coords_n(n, &cam, box, xyz);
+            for (int j = 0; j < n; j++) {
+                isf_raa want[3], got;
+                isf_cell_coords(&cam, box[0][j], box[1][j], box[2][j], box[3][j], box[4][j], box[5][j], want);
+                for (int i = 0; i < 3; i++) {
+                    isf_raa_lane_get(&xyz[i], j, &got);
+                    INFO("isa " << isa << ", lane " << j << " of " << n << ", coordinate " << i << ": alone " << text(want[i])
+                                << ", in the batch " << text(got));
+                    REQUIRE(same_raa(want[i], got));
+                    tops += std::isnan(got.c);
+                    checked++;
+                }
+            }
+        }
+    }
+    isf_raa_lanes_use(ISF_LANES_AVX2); // (back to the CPU's best)
+    CHECK(checked > 3000);
+    CHECK(tops > 0); // (the overflowing boxes were made top in both)
 }

@@ -73,6 +73,9 @@ int isf_camera_make(const isf_view *view, isf_camera *cam, char *err, size_t err
  * under floating-point rounding too. */
 void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, double vb, double ta, double tb,
                      isf_raa xyz[3]);
+/* The same for n <= ISF_LANES cells at once, lane j's box box[0..5][j] (ua, ub, va, vb, ta, tb): lane j
+ * of xyz[i] is isf_cell_coords' xyz[i] for that box, bit for bit (runtime/raa_lanes.c). */
+void isf_raa_cell_coords_n(int n, const isf_camera *cam, const double (*box)[ISF_LANES], isf_raa_lanes xyz[3]);
 
 /* The methods (ISF_METHOD_*) and isf_render_options are in isf/isf.h.  The reference: per pixel the
  * first root along the ray through its centre, isolated with the rAA kernel down to 2^-16 pixel
