@@ -348,29 +348,40 @@ static uint32_t segs_within(isf_specs *s, uint32_t within, uint32_t *out) {
     return isf_prune_cut(&s->info, *out, s->segs, n);
 }
 
-/* The entry for the choices in s->merged (made canonical here), or fallback when the table is full;
- * within: an entry whose choices s->merged refines as live_within needs, or UINT32_MAX. */
-static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) {
-    uint32_t nc = s->info.nchoices;
-    uint32_t nl = within != UINT32_MAX ? live_within(s, within) : isf_prune_live(&s->info, s->merged, s->live, 1);
-    uint64_t h = hash_bytes(s->merged, nc);
+/* The entry whose (canonical) choices are choice, their hash h; UINT32_MAX when there is none. */
+static uint32_t find_entry(const isf_specs *s, const uint8_t *choice, uint64_t h) {
     for (size_t k = (size_t)h & (s->index_cap - 1); s->index[k]; k = (k + 1) & (s->index_cap - 1)) {
         if ((s->index[k] >> 32) != (h >> 32)) continue;
         uint32_t id = (uint32_t)s->index[k] - 1;
-        entry *e = E(s, id);
-        if (e->hash == h && memcmp(e->view.choice, s->merged, nc) == 0) return id;
+        const entry *e = E(s, id);
+        if (e->hash == h && memcmp(e->view.choice, choice, s->info.nchoices) == 0) return id;
     }
-    uint32_t out, ns = within != UINT32_MAX ? segs_within(s, within, &out) : entry_segs(s, &out);
-    if (s->bytes + entry_bytes(s, ns) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof *s->index : 0) > s->max_bytes) {
-        s->refused++;
-        return fallback;
-    }
-    uint32_t id = add_entry(s, s->merged, s->live, nl, s->segs, ns, out, h);
+    return UINT32_MAX;
+}
+
+/* add_entry where the bound allows it (the entry and the index's growth), else fallback, counted as
+ * refused. */
+static uint32_t add_bounded(isf_specs *s, const uint8_t *choice, const uint8_t *live, uint32_t nlive, const uint32_t *segs,
+                            uint32_t nsegs, uint32_t out, uint64_t h, uint32_t fallback) {
+    uint32_t id = UINT32_MAX;
+    if (s->bytes + entry_bytes(s, nsegs) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof *s->index : 0) <= s->max_bytes)
+        id = add_entry(s, choice, live, nlive, segs, nsegs, out, h);
     if (id == UINT32_MAX) {
         s->refused++;
         return fallback;
     }
     return id;
+}
+
+/* The entry for the choices in s->merged (made canonical here), or fallback when the table is full;
+ * within: an entry whose choices s->merged refines as live_within needs, or UINT32_MAX. */
+static uint32_t intern_merged(isf_specs *s, uint32_t within, uint32_t fallback) {
+    uint32_t nl = within != UINT32_MAX ? live_within(s, within) : isf_prune_live(&s->info, s->merged, s->live, 1);
+    uint64_t h = hash_bytes(s->merged, s->info.nchoices);
+    uint32_t id = find_entry(s, s->merged, h);
+    if (id != UINT32_MAX) return id;
+    uint32_t out, ns = within != UINT32_MAX ? segs_within(s, within, &out) : entry_segs(s, &out);
+    return add_bounded(s, s->merged, s->live, nl, s->segs, ns, out, h, fallback);
 }
 
 uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
@@ -418,26 +429,11 @@ uint32_t isf_specs_refine(isf_specs *s, uint32_t parent, uint8_t *decided) {
 
 uint32_t isf_specs_adopt(isf_specs *s, const isf_specs *from, uint32_t id) {
     const entry *e = E(from, id);
-    uint32_t nc = s->info.nchoices;
     /* (its choices are canonical, and its live nodes, segments, stand-in and hash are what interning
      * them here would compute: the same graph) */
-    for (size_t k = (size_t)e->hash & (s->index_cap - 1); s->index[k]; k = (k + 1) & (s->index_cap - 1)) {
-        if ((s->index[k] >> 32) != (e->hash >> 32)) continue;
-        uint32_t mine = (uint32_t)s->index[k] - 1;
-        const entry *m = E(s, mine);
-        if (m->hash == e->hash && memcmp(m->view.choice, e->view.choice, nc) == 0) return mine;
-    }
-    uint32_t ns = e->view.nsegs;
-    if (s->bytes + entry_bytes(s, ns) + (2 * (s->n + 1) > s->index_cap ? s->index_cap * sizeof *s->index : 0) > s->max_bytes) {
-        s->refused++;
-        return 0;
-    }
-    uint32_t mine = add_entry(s, e->view.choice, e->view.live, e->nlive, e->view.segs, ns, e->view.out, e->hash);
-    if (mine == UINT32_MAX) {
-        s->refused++;
-        return 0;
-    }
-    return mine;
+    uint32_t mine = find_entry(s, e->view.choice, e->hash);
+    if (mine != UINT32_MAX) return mine;
+    return add_bounded(s, e->view.choice, e->view.live, e->nlive, e->view.segs, e->view.nsegs, e->view.out, e->hash, 0);
 }
 
 uint32_t isf_specs_intern(isf_specs *s, const uint8_t *choice) {
