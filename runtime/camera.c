@@ -3,7 +3,6 @@
  */
 #include "isf/render.h"
 #include "cell_coords.h"
-#include "raa_rules.h" /* (make_raa and up inline) */
 
 #include <math.h>
 #include <stdio.h>
@@ -75,13 +74,5 @@ int isf_camera_make(const isf_view *view, isf_camera *cam, char *err, size_t err
 
 void isf_cell_coords(const isf_camera *cam, double ua, double ub, double va, double vb, double ta, double tb,
                      isf_raa xyz[3]) {
-    double u0 = 0.5 * (ua + ub), ue = 0.5 * (ub - ua);
-    double v0 = 0.5 * (va + vb), ve = 0.5 * (vb - va);
-    double t0 = 0.5 * (ta + tb), te = 0.5 * (tb - ta);
-    for (int i = 0; i < 3; i++) { /* (cell_coords.h: the batch form computes the same) */
-        double r[5];
-        cell_coord(cam, i, u0, ue, v0, ve, t0, te, r);
-        xyz[i].c = r[0], xyz[i].u = r[1], xyz[i].v = r[2], xyz[i].t = r[3], xyz[i].k = r[4];
-        xyz[i].lo = -INFINITY, xyz[i].hi = INFINITY; /* (its hull: the affine range) */
-    }
+    for (int i = 0; i < 3; i++) cell_coord(cam, i, ua, ub, va, vb, ta, tb, &xyz[i]); /* (cell_coords.h: the batch form's too) */
 }

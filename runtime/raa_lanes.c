@@ -85,14 +85,9 @@ ALWAYS void cell_coords_loop(int n, const isf_camera *cam, const double (*restri
     for (int i = 0; i < 3; i++) {
         isf_raa_lanes *restrict x = &xyz[i];
         for (int j = 0; j < n; j++) {
-            double ua = box[0][j], ub = box[1][j], va = box[2][j], vb = box[3][j], ta = box[4][j], tb = box[5][j];
-            double u0 = 0.5 * (ua + ub), ue = 0.5 * (ub - ua);
-            double v0 = 0.5 * (va + vb), ve = 0.5 * (vb - va);
-            double t0 = 0.5 * (ta + tb), te = 0.5 * (tb - ta);
-            double r[5];
-            cell_coord(cam, i, u0, ue, v0, ve, t0, te, r);
-            x->c[j] = r[0], x->u[j] = r[1], x->v[j] = r[2], x->t[j] = r[3], x->k[j] = r[4];
-            x->lo[j] = -INFINITY, x->hi[j] = INFINITY;
+            isf_raa r;
+            cell_coord(cam, i, box[0][j], box[1][j], box[2][j], box[3][j], box[4][j], box[5][j], &r);
+            put(x, j, &r);
         }
     }
 }
