@@ -117,7 +117,7 @@ static double perlin_eval(const double p[3], int seed, double grad[3], double he
     perlin_cell_of(p, fl, t);
     uint32_t h[8];
     perlin_hashes((uint32_t)lattice(fl[0]), (uint32_t)lattice(fl[1]), (uint32_t)lattice(fl[2]), perlin_seed(seed), h);
-    double n = perlin_point_hess(t, h, grad ? g : NULL, hess);
+    double n = grad ? perlin_point_hess(t, h, g, hess) : perlin_point_value(t, h);
     if (grad) grad[0] = g[0], grad[1] = g[1], grad[2] = g[2];
     return n;
 }

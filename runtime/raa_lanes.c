@@ -355,20 +355,27 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
     /* (g NULL, a constant where it is inlined: the values alone, with the same doubles) */
     unsigned char far[ISF_LANES];
     int any_far = 0;
-    for (int i = 0; i < n; i++) {
-        double p[3] = {cx[i], cy[i], cz[i]}, fl[3], t[3], gi[3], hi[6];
-        perlin_cell_of(p, fl, t);
-        int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
-        uint32_t h[8];
-        perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
-                      (uint32_t)(int32_t)(near ? fl[2] : 0.0), hashed ? hashed[per_lane ? i : 0] : perlin_seed(seeds[per_lane ? i : 0]), h);
-        v[i] = perlin_point_hess(t, h, g ? gi : NULL, so ? hi : NULL);
-        if (g) g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-        if (so)
-            for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
-        far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
-        any_far |= far[i];
+    /* (two loops, with the gradients and without, each vectorised on its own) */
+#define PERLIN_LANE(...)                                                                                            \
+    for (int i = 0; i < n; i++) {                                                                                  \
+        double p[3] = {cx[i], cy[i], cz[i]}, fl[3], t[3], gi[3], hi[6];                                           \
+        perlin_cell_of(p, fl, t);                                                                                  \
+        int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);                      \
+        uint32_t h[8];                                                                                             \
+        perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),          \
+                      (uint32_t)(int32_t)(near ? fl[2] : 0.0),                                                     \
+                      hashed ? hashed[per_lane ? i : 0] : perlin_seed(seeds[per_lane ? i : 0]), h);                \
+        __VA_ARGS__;                                                                                               \
+        far[i] = (unsigned char)((!near) & (want ? want[i] : 1));                                                  \
+        any_far |= far[i];                                                                                         \
     }
+    if (g) {
+        PERLIN_LANE(v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL); g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+                    if (so) for (int k = 0; k < 6; k++) hs[k][i] = hi[k])
+    } else {
+        PERLIN_LANE(v[i] = perlin_point_value(t, h); (void)gi; (void)hi)
+    }
+#undef PERLIN_LANE
     if (any_far)
         for (int i = 0; i < n; i++)
             if (far[i]) {
@@ -775,7 +782,16 @@ void isf_raa_fractal_lod_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLA
          * sums without a cut (the same doubles as the rule, which finds the same from the hull) */
         double top = isf__lod_top_frequency(octaves, lacunarity);
         int all = 1;
-        for (int i = 0; i < n; i++) all &= isf__lod_keeps_all(top, f->lo[i], f->hi[i]);
+        for (int i = 0; i < n; i++) {
+            /* (the hull first, as the rule looks; else the range: the footprints of a render without a
+             * level of detail are the constant 0, whose hull is neutral and whose range is [0, 0]) */
+            double lo = f->lo[i], hi = f->hi[i];
+            if (!isf__lod_keeps_all(top, lo, hi)) {
+                isf_raa fi = get(f, i);
+                isf_raa_range(&fi, &lo, &hi);
+            }
+            all &= isf__lod_keeps_all(top, lo, hi);
+        }
         isf_raa_fractal_lanes_n(n, z, x, y, w, all ? NULL : f, kind, octaves, lacunarity, gain, seed,
                                 isf__octave_skipping());
         return;

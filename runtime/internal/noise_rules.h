@@ -83,6 +83,29 @@ ALWAYS_INLINE void perlin_cell_of(const double p[3], double fl[3], double t[3]) 
     }
 }
 
+/* The noise at offset t in [0, 1)^3 of a cell whose corners' gradients are h, without its gradient:
+ * perlin_point_hess's value, the same double with fewer operations (each corner's offset is t or t - 1
+ * by its bits, t - 0 being t; each corner's gradient read where it is used, not transposed first). */
+ALWAYS_INLINE double perlin_point_value(const double t[3], const uint32_t h[8]) {
+    double a[8];
+    const double x1 = t[0] - 1, y1 = t[1] - 1, z1 = t[2] - 1;
+#define ISF_CORNER(c, dx, dy, dz)                                                                                   \
+    do {                                                                                                           \
+        const double *g_ = GRAD[h[c]];                                                                             \
+        a[c] = g_[0] * (dx) + g_[1] * (dy) + g_[2] * (dz);                                                        \
+    } while (0)
+    ISF_CORNER(0, t[0], t[1], t[2]);
+    ISF_CORNER(1, x1, t[1], t[2]);
+    ISF_CORNER(2, t[0], y1, t[2]);
+    ISF_CORNER(3, x1, y1, t[2]);
+    ISF_CORNER(4, t[0], t[1], z1);
+    ISF_CORNER(5, x1, t[1], z1);
+    ISF_CORNER(6, t[0], y1, z1);
+    ISF_CORNER(7, x1, y1, z1);
+#undef ISF_CORNER
+    return tri(a, fade(t[0]), fade(t[1]), fade(t[2]));
+}
+
 /* The noise at offset t in [0, 1)^3 of a cell whose corners' gradients are h, its gradient into grad
  * (when not NULL), and its Hessian into hess (when not NULL; xx, yy, zz, xy, xz, yz: needs grad). */
 ALWAYS_INLINE double perlin_point_hess(const double t[3], const uint32_t h[8], double *grad, double *hess) {

@@ -181,6 +181,9 @@ TEST_CASE("Perlin's Hessian matches finite differences of its gradient, beside i
         double v0 = isf_perlin(p, seed, g0);
         REQUIRE(v == v0);
         REQUIRE((g[0] == g0[0] && g[1] == g0[1] && g[2] == g0[2]));
+        // the value alone (perlin_point_value: its own arithmetic) is the same double, its sign of zero too
+        double vn = isf_perlin(p, seed, nullptr);
+        REQUIRE(std::memcmp(&vn, &v, sizeof v) == 0);
         // H_jk = d g_j / d x_k (central differences of the analytic gradient: error about step^2 times
         // the third derivatives' bound)
         const int pair[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
@@ -200,6 +203,17 @@ TEST_CASE("Perlin's Hessian matches finite differences of its gradient, beside i
         CHECK(std::fabs(h[3]) <= 10.9);
     }
     CHECK(checked == 24000);
+    // on lattice planes and at signed zeros, where the corners' offsets are 0 or -1 exactly
+    for (int i = 0; i < 2000; i++) {
+        double p[3];
+        for (int k = 0; k < 3; k++) {
+            int m = uniform_int(rng, 0, 3);
+            p[k] = m == 0 ? (uniform_int(rng, 0, 1) ? 0.0 : -0.0) : m == 1 ? std::round(uniform(rng, -40, 40)) : uniform(rng, -40, 40);
+        }
+        double g[3], h[6];
+        double v = isf_perlin_hessian(p, i % 7, g, h), vn = isf_perlin(p, i % 7, nullptr);
+        REQUIRE(std::memcmp(&vn, &v, sizeof v) == 0);
+    }
 }
 
 TEST_CASE("The second-order forms of Perlin and sparse noise: sound near the feature size, never wider, and narrower there",
