@@ -978,10 +978,15 @@ ALWAYS_INLINE double fractal_point(const double p[3], double F, int cut, int kin
 /* (F = 0 or NaN: none dropped, isf_fractal's doubles) */
 double isf_fractal_lod(const double p[3], double F, int kind, int octaves, double lacunarity, double gain, int seed,
                        double grad[3]) {
+    /* (the value kernels' fBm without a cut, its commonest call: the loop made for it, no test of the kind
+     * or the gradient in it) */
+    if ((F == 0 || F != F) && !grad && kind == ISF_FRACTAL_FBM)
+        return fractal_point(p, 0, 0, ISF_FRACTAL_FBM, octaves, lacunarity, gain, seed, NULL);
     if (F == 0 || F != F) return fractal_point(p, 0, 0, kind, octaves, lacunarity, gain, seed, grad);
     return fractal_point(p, F, 1, kind, octaves, lacunarity, gain, seed, grad);
 }
 double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]) {
+    if (!grad && kind == ISF_FRACTAL_FBM) return fractal_point(p, 0, 0, ISF_FRACTAL_FBM, octaves, lacunarity, gain, seed, NULL);
     return fractal_point(p, 0, 0, kind, octaves, lacunarity, gain, seed, grad);
 }
 
