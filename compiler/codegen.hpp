@@ -65,14 +65,13 @@ constexpr size_t kFastCodegenNodes = 2000;
 // compiled at O1 without backend optimisation past this size, as the loop over the segments
 // (isf/kernel.h, ISF_SPEC_LOOP_NODES: the runtime knows the form from it).
 constexpr size_t kFastCodegenSpecNodes = ISF_SPEC_LOOP_NODES;
-// The plain point kernel (value and gradient: four values a node, the largest of the kernels) of a graph
-// with choices past this size is compiled by the JIT with the backend that does not optimise: a pruned
-// render shades with it only under specialisations of many segments (the runtime's many_segs), a few
-// per cent of its evaluations, while its optimised compile was the largest part of the JIT's time
-// (measured with callgrind at 400 x 300, 1 thread: union_216's compile 6.06 -> 2.87 G instructions
-// and its render 6.14 -> 6.24 G; the colonnade's 3.71 -> 3.20 G and 2.79 -> 2.89 G; BENCHMARKS.md).
-// The ahead-of-time compiler, whose time is paid once, keeps the optimising backend below
-// kFastCodegenNodes: either backend gives the same doubles (the same IR, no contraction).
+// With JitOptions::fast_point (the preview and the REPL), the plain point kernel (value and gradient:
+// four values a node, the largest of the kernels) of a graph with choices past this size is compiled
+// by the backend that does not optimise: a pruned render shades with it only under specialisations of
+// many segments, a few per cent of its evaluations, while its optimised compile was the largest part
+// of the JIT's time (callgrind at 400 x 300, 1 thread: union_216's compile 6.06 -> 2.87 G
+// instructions, its render 6.14 -> 6.24 G; the colonnade's 3.71 -> 3.20 G and 2.79 -> 2.89 G;
+// BENCHMARKS.md).  Either backend gives the same doubles (the same IR, no contraction).
 constexpr size_t kFastCodegenPointNodes = ISF_SPEC_LOOP_NODES;
 
 // Machine code for the module, as an object file in memory.  Returns false with err on failure.

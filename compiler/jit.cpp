@@ -276,10 +276,9 @@ bool Jit::compile(const Graph& g, Kernels& out, std::string& err, JitTimings* ti
     };
     bool plain_fast = g.size() > kFastCodegenNodes, spec_fast = g.size() > kFastCodegenSpecNodes;
     int spec_level = spec_fast ? (opt.opt_level > 0 ? kOptCombineOnly : 0) : opt.opt_level;
-    // A pruned render of a big graph calls the plain point kernel only to shade under specialisations of
-    // many segments (the others take the specialised one): the backend that does not optimise it
-    // (codegen.hpp, kFastCodegenPointNodes).
-    bool point_fast = plain_fast || (prune && g.size() > kFastCodegenPointNodes);
+    // (JitOptions::fast_point: a pruned render of a big graph shades with the plain point kernel only
+    // under specialisations of many segments)
+    bool point_fast = plain_fast || (opt.fast_point && prune && g.size() > kFastCodegenPointNodes);
     // (weights: the compile times measured on the colonnade and csg, relative to the plain value kernel's)
     kernel(&KernelNames::point, nullptr, point_fast, opt.opt_level, 2.5);
     kernel(&KernelNames::value, nullptr, plain_fast, opt.opt_level, 1);

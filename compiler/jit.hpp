@@ -74,6 +74,13 @@ struct JitOptions {
     // union of 216 spheres; BENCHMARKS.md, "Compiling what a render needs").  isfc render, preview, the
     // REPL and the C API turn it off (isfc render --no-prune keeps them, for an honest comparison).
     bool plain_raa = true;
+    // The plain point kernel of a graph with choices past kFastCodegenPointNodes nodes compiled by the
+    // backend that does not optimise (codegen.hpp): a pruned render shades with it only under
+    // specialisations of many segments, and its optimised compile is the largest part of the JIT's time
+    // (the colonnade's compile 0.62 -> 0.46 s on one thread, union_216's 0.72 -> 0.47 s), but those
+    // shadings then cost more (the colonnade's render 4-5 % slower at 800 x 600).  The preview and the
+    // REPL, which compile after every edit, turn it on; isfc render and the C API do not.
+    bool fast_point = false;
 };
 
 class Jit {

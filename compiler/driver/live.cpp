@@ -35,6 +35,7 @@ std::shared_ptr<Compiled> compile_kernels(std::unique_ptr<FrontendResult> fr, Ji
     auto c = std::make_shared<Compiled>();
     JitOptions jo;
     jo.plain_raa = false; // (a pruned render never calls them: JitOptions::plain_raa)
+    jo.fast_point = true; // (the first image sooner after an edit: JitOptions::fast_point)
     if (!jit.compile(fr->graph, c->k, err, nullptr, jo)) return nullptr;
     c->jit = &jit;
     c->fr = std::move(fr);

@@ -4,6 +4,8 @@
 // does skip nodes.
 #include "render_support.hpp"
 
+#include "isf/kernel.h" // (ISF_SPEC_LOOP_NODES)
+
 
 #include <catch2/catch.hpp>
 
@@ -200,4 +202,40 @@ TEST_CASE("Without the plain rAA kernels (JitOptions::plain_raa off), the same i
         }
     }
     CHECK(compared == 3 * 9);
+}
+
+TEST_CASE("The preview's point kernel (JitOptions::fast_point) gives the same images and counters", "[golden][prune]") {
+    // A union of 60 spheres at scattered centres (no subexpression shared between them): a graph with
+    // choices past kFastCodegenPointNodes, whose plain point kernel fast_point compiles with the backend
+    // that does not optimise; the same IR, so the same doubles.
+    std::ostringstream s;
+    s << "let u0 = sphere(translate(p, [0, 0, 0]), 0.3);\n";
+    for (int i = 1; i < 60; i++)
+        s << "let u" << i << " = min(u" << i - 1 << ", sphere(translate(p, [" << 0.031 * ((i * 37) % 61) - 0.9 << ", "
+          << 0.029 * ((i * 53) % 59) - 0.85 << ", " << 0.027 * ((i * 71) % 67) - 0.9 << "]), " << 0.12 + 0.002 * i
+          << "));\n";
+    s << "surface = u59;\ncamera { eye = [0, 0.4, -3.2]; target = [0, 0, 0]; up = [0, 1, 0]; fov = 45; }\n";
+    std::string src = s.str();
+    auto fr = compile_ok(src);
+    REQUIRE(fr->graph.size() > ISF_SPEC_LOOP_NODES); // (kFastCodegenPointNodes, codegen.hpp)
+    JitOptions fast;
+    fast.fast_point = true;
+    Kernels k = kernels(fr->graph, Jit::Cpu::Host, fast);
+    REQUIRE(k.prune != nullptr);
+    jit().release(k.handle);
+    std::vector<isf_render_options> opts;
+    for (int method : {ISF_METHOD_PROGRESSIVE, ISF_METHOD_RAYCAST, ISF_METHOD_REFERENCE}) {
+        isf_render_options o = options(true);
+        o.method = method;
+        o.threads = 1;
+        opts.push_back(o);
+    }
+    auto a = renders(src, 64, 48, opts), b = renders(src, 64, 48, opts, fast);
+    for (size_t i = 0; i < opts.size(); i++) {
+        INFO("method " << opts[i].method);
+        require_same_buffers(a[i], b[i]);
+        CHECK(a[i].stats.point_evals == b[i].stats.point_evals);
+        CHECK(a[i].stats.point_evals > 0);
+        CHECK(a[i].stats.iterations == b[i].stats.iterations);
+    }
 }
