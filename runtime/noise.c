@@ -975,19 +975,21 @@ ALWAYS_INLINE double fractal_point(const double p[3], double F, int cut, int kin
     return sum;
 }
 
+/* The sum without a cut; the value kernels' fBm, the commonest call, takes the loop made for it (no test
+ * of the kind or the gradient in it). */
+ALWAYS_INLINE double fractal_uncut(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed,
+                                   double grad[3]) {
+    if (!grad && kind == ISF_FRACTAL_FBM) return fractal_point(p, 0, 0, ISF_FRACTAL_FBM, octaves, lacunarity, gain, seed, NULL);
+    return fractal_point(p, 0, 0, kind, octaves, lacunarity, gain, seed, grad);
+}
+double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]) {
+    return fractal_uncut(p, kind, octaves, lacunarity, gain, seed, grad);
+}
 /* (F = 0 or NaN: none dropped, isf_fractal's doubles) */
 double isf_fractal_lod(const double p[3], double F, int kind, int octaves, double lacunarity, double gain, int seed,
                        double grad[3]) {
-    /* (the value kernels' fBm without a cut, its commonest call: the loop made for it, no test of the kind
-     * or the gradient in it) */
-    if ((F == 0 || F != F) && !grad && kind == ISF_FRACTAL_FBM)
-        return fractal_point(p, 0, 0, ISF_FRACTAL_FBM, octaves, lacunarity, gain, seed, NULL);
-    if (F == 0 || F != F) return fractal_point(p, 0, 0, kind, octaves, lacunarity, gain, seed, grad);
+    if (F == 0 || F != F) return fractal_uncut(p, kind, octaves, lacunarity, gain, seed, grad);
     return fractal_point(p, F, 1, kind, octaves, lacunarity, gain, seed, grad);
-}
-double isf_fractal(const double p[3], int kind, int octaves, double lacunarity, double gain, int seed, double grad[3]) {
-    if (!grad && kind == ISF_FRACTAL_FBM) return fractal_point(p, 0, 0, ISF_FRACTAL_FBM, octaves, lacunarity, gain, seed, NULL);
-    return fractal_point(p, 0, 0, kind, octaves, lacunarity, gain, seed, grad);
 }
 
 /* The range of one octave's term where nothing better than the global bound is known. */
@@ -1096,10 +1098,8 @@ void isf_raa_fractal(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_r
 
 void isf_raa_fractal_lod(isf_raa *z, const isf_raa *x, const isf_raa *y, const isf_raa *w, const isf_raa *f, int kind,
                          int octaves, double lacunarity, double gain, int seed) {
-    double flo = 0, fhi = 0;
-    /* every octave kept over the hull of the footprints (no level of detail among others): the sum
-     * without a cut, at once; else over their range */
-    if (!isf__lod_keeps_all(isf__lod_top_frequency(octaves, lacunarity), f->lo, f->hi)) isf_raa_range(f, &flo, &fhi);
+    double flo, fhi;
+    lod_footprints(f, isf__lod_top_frequency(octaves, lacunarity), &flo, &fhi);
     fractal(z, x, y, w, kind, octaves, lacunarity, gain, seed, atomic_load_explicit(&skipping, memory_order_relaxed), flo,
             fhi);
 }

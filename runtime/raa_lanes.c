@@ -349,6 +349,17 @@ int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), c
  * (every lane where want is NULL) whose point lies 2^31 cells out or more takes isf_perlin itself, or
  * isf_perlin_hessian.  One core for the rules' centres (one seed) and the fractal sums' point function
  * (its octaves side by side, each with its seed). */
+/* Lane i's cell: p's offset t in it and its corners' gradients h (perlin_cell_of, perlin_hashes), the cell
+ * taken at 0 unless it lies within 2^31 cells of the origin (the return value). */
+ALWAYS int perlin_lane_cell(int i, const double *cx, const double *cy, const double *cz, const int *seeds,
+                            const uint32_t *hashed, int per_lane, double t[3], uint32_t h[8]) {
+    double p[3] = {cx[i], cy[i], cz[i]}, fl[3];
+    perlin_cell_of(p, fl, t);
+    int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
+    perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
+                  (uint32_t)(int32_t)(near ? fl[2] : 0.0), hashed ? hashed[per_lane ? i : 0] : perlin_seed(seeds[per_lane ? i : 0]), h);
+    return near;
+}
 ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double *cz, const int *seeds,
                          const uint32_t *hashed, int per_lane, int so, const unsigned char *want, double *v,
                          double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
@@ -356,26 +367,28 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
     unsigned char far[ISF_LANES];
     int any_far = 0;
     /* (two loops, with the gradients and without, each vectorised on its own) */
-#define PERLIN_LANE(...)                                                                                            \
-    for (int i = 0; i < n; i++) {                                                                                  \
-        double p[3] = {cx[i], cy[i], cz[i]}, fl[3], t[3], gi[3], hi[6];                                           \
-        perlin_cell_of(p, fl, t);                                                                                  \
-        int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);                      \
-        uint32_t h[8];                                                                                             \
-        perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),          \
-                      (uint32_t)(int32_t)(near ? fl[2] : 0.0),                                                     \
-                      hashed ? hashed[per_lane ? i : 0] : perlin_seed(seeds[per_lane ? i : 0]), h);                \
-        __VA_ARGS__;                                                                                               \
-        far[i] = (unsigned char)((!near) & (want ? want[i] : 1));                                                  \
-        any_far |= far[i];                                                                                         \
-    }
     if (g) {
-        PERLIN_LANE(v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL); g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-                    if (so) for (int k = 0; k < 6; k++) hs[k][i] = hi[k])
+        for (int i = 0; i < n; i++) {
+            double t[3], gi[3], hi[6];
+            uint32_t h[8];
+            int near = perlin_lane_cell(i, cx, cy, cz, seeds, hashed, per_lane, t, h);
+            v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
+            g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+            if (so)
+                for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
+            far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
+            any_far |= far[i];
+        }
     } else {
-        PERLIN_LANE(v[i] = perlin_point_value(t, h); (void)gi; (void)hi)
+        for (int i = 0; i < n; i++) {
+            double t[3];
+            uint32_t h[8];
+            int near = perlin_lane_cell(i, cx, cy, cz, seeds, hashed, per_lane, t, h);
+            v[i] = perlin_point_value(t, h);
+            far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
+            any_far |= far[i];
+        }
     }
-#undef PERLIN_LANE
     if (any_far)
         for (int i = 0; i < n; i++)
             if (far[i]) {
@@ -783,13 +796,9 @@ void isf_raa_fractal_lod_n(int n, LANES(z), CLANES(x), CLANES(y), CLANES(w), CLA
         double top = isf__lod_top_frequency(octaves, lacunarity);
         int all = 1;
         for (int i = 0; i < n; i++) {
-            /* (the hull first, as the rule looks; else the range: the footprints of a render without a
-             * level of detail are the constant 0, whose hull is neutral and whose range is [0, 0]) */
-            double lo = f->lo[i], hi = f->hi[i];
-            if (!isf__lod_keeps_all(top, lo, hi)) {
-                isf_raa fi = get(f, i);
-                isf_raa_range(&fi, &lo, &hi);
-            }
+            isf_raa fi = get(f, i);
+            double lo, hi;
+            lod_footprints(&fi, top, &lo, &hi); /* (as the rule judges them) */
             all &= isf__lod_keeps_all(top, lo, hi);
         }
         isf_raa_fractal_lanes_n(n, z, x, y, w, all ? NULL : f, kind, octaves, lacunarity, gain, seed,

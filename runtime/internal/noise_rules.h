@@ -345,6 +345,13 @@ int isf__lod_prefix(double flo, double fhi, int octaves, double lacunarity);
  * it keeps every octave: the sum has no cut). */
 double isf__lod_top_frequency(int octaves, double lacunarity);
 int isf__lod_keeps_all(double top, double flo, double fhi);
+/* The footprints f as the fractal sums judge them, one region or a batch: [0, 0] where their hull keeps
+ * every octave (top: isf__lod_top_frequency), else their range (the constant 0 of a render without a
+ * level of detail has a neutral hull and the range [0, 0]). */
+ALWAYS_INLINE void lod_footprints(const isf_raa *f, double top, double *flo, double *fhi) {
+    *flo = *fhi = 0;
+    if (!isf__lod_keeps_all(top, f->lo, f->hi)) isf_raa_range(f, flo, fhi);
+}
 void isf__fractal_tail_lod(isf_raa *sum, int kind, int from, int octaves, double amp, double freq, double lacunarity,
                            double gain, double flo, double fhi);
 int isf__octave_skipping(void);

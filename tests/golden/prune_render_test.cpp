@@ -6,7 +6,6 @@
 
 #include "isf/kernel.h" // (ISF_SPEC_LOOP_NODES)
 
-
 #include <catch2/catch.hpp>
 
 #include <cstring>
