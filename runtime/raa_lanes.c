@@ -366,6 +366,61 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
     /* (g NULL, a constant where it is inlined: the values alone, with the same doubles) */
     unsigned char far[ISF_LANES];
     int any_far = 0;
+    /* Four lanes of one lattice cell and seed (a fractal sum's coarse octaves over a batch of
+     * neighbouring cells: 61 % of the planet's lanes, 10 % of fbm12's) share its corners' gradients:
+     * hashed once, not gathered lane by lane (the same h, so the same doubles).  The fractal sums' lanes
+     * come in whole vectors (n a multiple of 4), taken here four at a time. */
+    if (hashed && n % 4 == 0) {
+        for (int q = 0; q < n; q += 4) {
+            double f0[3] = {floor(cx[q]), floor(cy[q]), floor(cz[q])};
+            int shared = 1;
+            for (int i = q + 1; i < q + 4; i++)
+                shared &= (floor(cx[i]) == f0[0]) & (floor(cy[i]) == f0[1]) & (floor(cz[i]) == f0[2]) &
+                          (hashed[per_lane ? i : 0] == hashed[per_lane ? q : 0]);
+            if (shared) {
+                double t0[3];
+                uint32_t h[8];
+                int near = perlin_lane_cell(q, cx, cy, cz, seeds, hashed, per_lane, t0, h);
+                if (g) {
+                    for (int i = q; i < q + 4; i++) {
+                        double t[3] = {cx[i] - f0[0], cy[i] - f0[1], cz[i] - f0[2]}, gi[3], hi[6];
+                        v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
+                        g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+                        if (so)
+                            for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
+                        far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
+                    }
+                } else {
+                    for (int i = q; i < q + 4; i++) {
+                        double t[3] = {cx[i] - f0[0], cy[i] - f0[1], cz[i] - f0[2]};
+                        v[i] = perlin_point_value(t, h);
+                        far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
+                    }
+                }
+            } else if (g) {
+                for (int i = q; i < q + 4; i++) {
+                    double t[3], gi[3], hi[6];
+                    uint32_t h[8];
+                    int near = perlin_lane_cell(i, cx, cy, cz, seeds, hashed, per_lane, t, h);
+                    v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
+                    g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+                    if (so)
+                        for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
+                    far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
+                }
+            } else {
+                for (int i = q; i < q + 4; i++) {
+                    double t[3];
+                    uint32_t h[8];
+                    int near = perlin_lane_cell(i, cx, cy, cz, seeds, hashed, per_lane, t, h);
+                    v[i] = perlin_point_value(t, h);
+                    far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
+                }
+            }
+        }
+        for (int i = 0; i < n; i++) any_far |= far[i];
+        goto far_lanes;
+    }
     /* (two loops, with the gradients and without, each vectorised on its own) */
     if (g) {
         for (int i = 0; i < n; i++) {
@@ -389,6 +444,7 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
             any_far |= far[i];
         }
     }
+far_lanes:
     if (any_far)
         for (int i = 0; i < n; i++)
             if (far[i]) {

@@ -359,9 +359,22 @@ void check_fractal_batches(int isa, bool lod = false) {
                 // one round in four, every coordinate plain (neutral; the batch's own path for fbm); else one in
                 // ten of any kind
                 bool plain = round % 4 == 1;
+                // one round in four (of those not all plain), neighbouring cells, as a batch of the renderer's
+                // holds them: one region moved by up to a few of its widths in each lane, so that lanes share
+                // their lattice cell at the coarse octaves, in whole vectors or some of them (the batch's
+                // shared corner gradients), and part where an octave's cells cross a lattice plane
+                bool near = round % 4 == 2;
+                isf_raa base[3];
+                for (auto& c : base) c = region_coordinate(g, true);
                 for (int i = 0; i < n; i++)
-                    for (int k = 0; k < 3; k++)
-                        in[k].push_back(!plain && g.pick(10) == 0 ? g.value() : region_coordinate(g, plain));
+                    for (int k = 0; k < 3; k++) {
+                        isf_raa c = base[k];
+                        if (near) {
+                            double r = std::fabs(c.u) + std::fabs(c.v) + std::fabs(c.t) + c.k;
+                            isf_raa_make(&c, c.c + g.uni(-3, 3) * r, c.u, c.v, c.t, c.k);
+                        }
+                        in[k].push_back(near ? c : !plain && g.pick(10) == 0 ? g.value() : region_coordinate(g, plain));
+                    }
                 for (int i = 0; i < n; i++) f.push_back(footprint(g));
                 isf_raa_lanes b[3], z, bf;
                 for (int k = 0; k < 3; k++) {
