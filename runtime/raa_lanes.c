@@ -370,14 +370,22 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
      * neighbouring cells: 61 % of the planet's lanes, 10 % of fbm12's) share its corners' gradients:
      * hashed once, not gathered lane by lane (the same h, so the same doubles).  The fractal sums' lanes
      * come in whole vectors (n a multiple of 4), taken here four at a time. */
+    /* (which fours share: a vector loop over the lanes, each against the first of its four; where none
+     * does, the loops below over every lane, as if there were no such fours) */
+    unsigned quads = 0;
     if (hashed && n % 4 == 0) {
+        unsigned char same[ISF_LANES];
+        for (int i = 0; i < n; i++) {
+            int q = i & ~3;
+            same[i] = (unsigned char)((floor(cx[i]) == floor(cx[q])) & (floor(cy[i]) == floor(cy[q])) &
+                                      (floor(cz[i]) == floor(cz[q])) & (hashed[per_lane ? i : 0] == hashed[per_lane ? q : 0]));
+        }
+        for (int q = 0; q < n; q += 4) quads |= (unsigned)(same[q + 1] & same[q + 2] & same[q + 3]) << (q / 4);
+    }
+    if (quads) {
         for (int q = 0; q < n; q += 4) {
             double f0[3] = {floor(cx[q]), floor(cy[q]), floor(cz[q])};
-            int shared = 1;
-            for (int i = q + 1; i < q + 4; i++)
-                shared &= (floor(cx[i]) == f0[0]) & (floor(cy[i]) == f0[1]) & (floor(cz[i]) == f0[2]) &
-                          (hashed[per_lane ? i : 0] == hashed[per_lane ? q : 0]);
-            if (shared) {
+            if (quads >> (q / 4) & 1) {
                 double t0[3];
                 uint32_t h[8];
                 int near = perlin_lane_cell(q, cx, cy, cz, seeds, hashed, per_lane, t0, h);
