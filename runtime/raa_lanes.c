@@ -360,6 +360,35 @@ ALWAYS int perlin_lane_cell(int i, const double *cx, const double *cy, const dou
                   (uint32_t)(int32_t)(near ? fl[2] : 0.0), hashed ? hashed[per_lane ? i : 0] : perlin_seed(seeds[per_lane ? i : 0]), h);
     return near;
 }
+/* Lanes i0 to i1 - 1 of a four of perlin_lanes, each lane's cell hashed (shared: NULL) or all of them in the cell
+ * whose lowest corner is shared[0..2], its corners' gradients hashed into h, the cell within 2^31
+ * (near) or not: v, g and hs, and far[i] where the lane, among `want`, is 2^31 cells out.  (g and
+ * shared are constants where it is inlined: each combination its own loop, which vectorises.) */
+ALWAYS void perlin_run(int i0, int i1, const double *cx, const double *cy, const double *cz, const int *seeds,
+                       const uint32_t *hashed, int per_lane, int so, const unsigned char *want, double *v,
+                       double g[3][ISF_LANES], double hs[6][ISF_LANES], const double *shared, const uint32_t *sh,
+                       int snear, unsigned char *far) {
+    for (int i = i0; i < i1; i++) {
+        double t[3], gi[3], hi[6];
+        uint32_t h[8];
+        int near = snear;
+        if (shared) {
+            t[0] = cx[i] - shared[0], t[1] = cy[i] - shared[1], t[2] = cz[i] - shared[2];
+        } else {
+            near = perlin_lane_cell(i, cx, cy, cz, seeds, hashed, per_lane, t, h);
+            sh = h;
+        }
+        if (g) {
+            v[i] = perlin_point_hess(t, sh, gi, so ? hi : NULL);
+            g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
+            if (so)
+                for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
+        } else {
+            v[i] = perlin_point_value(t, sh);
+        }
+        far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
+    }
+}
 ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double *cz, const int *seeds,
                          const uint32_t *hashed, int per_lane, int so, const unsigned char *want, double *v,
                          double g[3][ISF_LANES], double hs[6][ISF_LANES]) {
@@ -369,9 +398,9 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
     /* Four lanes of one lattice cell and seed (a fractal sum's coarse octaves over a batch of
      * neighbouring cells: 61 % of the planet's lanes, 10 % of fbm12's) share its corners' gradients:
      * hashed once, not gathered lane by lane (the same h, so the same doubles).  The fractal sums' lanes
-     * come in whole vectors (n a multiple of 4), taken here four at a time. */
-    /* (which fours share: a vector loop over the lanes, each against the first of its four; where none
-     * does, the loops below over every lane, as if there were no such fours) */
+     * come in whole vectors (n a multiple of 4).  Which fours share is found first, in a vector loop
+     * over the lanes, each against the first of its four; where none does, the lanes are taken in one
+     * loop, as if there were no such fours (by fours they cost 7-14 % more there). */
     unsigned quads = 0;
     if (hashed && n % 4 == 0) {
         unsigned char same[ISF_LANES];
@@ -384,53 +413,17 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
     }
     if (quads) {
         for (int q = 0; q < n; q += 4) {
-            double f0[3] = {floor(cx[q]), floor(cy[q]), floor(cz[q])};
             if (quads >> (q / 4) & 1) {
-                double t0[3];
+                double f0[3] = {floor(cx[q]), floor(cy[q]), floor(cz[q])}, t0[3];
                 uint32_t h[8];
                 int near = perlin_lane_cell(q, cx, cy, cz, seeds, hashed, per_lane, t0, h);
-                if (g) {
-                    for (int i = q; i < q + 4; i++) {
-                        double t[3] = {cx[i] - f0[0], cy[i] - f0[1], cz[i] - f0[2]}, gi[3], hi[6];
-                        v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
-                        g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-                        if (so)
-                            for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
-                        far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
-                    }
-                } else {
-                    for (int i = q; i < q + 4; i++) {
-                        double t[3] = {cx[i] - f0[0], cy[i] - f0[1], cz[i] - f0[2]};
-                        v[i] = perlin_point_value(t, h);
-                        far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
-                    }
-                }
-            } else if (g) {
-                for (int i = q; i < q + 4; i++) {
-                    double t[3], gi[3], hi[6];
-                    uint32_t h[8];
-                    int near = perlin_lane_cell(i, cx, cy, cz, seeds, hashed, per_lane, t, h);
-                    v[i] = perlin_point_hess(t, h, gi, so ? hi : NULL);
-                    g[0][i] = gi[0], g[1][i] = gi[1], g[2][i] = gi[2];
-                    if (so)
-                        for (int k = 0; k < 6; k++) hs[k][i] = hi[k];
-                    far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
-                }
+                perlin_run(q, q + 4, cx, cy, cz, seeds, hashed, per_lane, so, want, v, g, hs, f0, h, near, far);
             } else {
-                for (int i = q; i < q + 4; i++) {
-                    double t[3];
-                    uint32_t h[8];
-                    int near = perlin_lane_cell(i, cx, cy, cz, seeds, hashed, per_lane, t, h);
-                    v[i] = perlin_point_value(t, h);
-                    far[i] = (unsigned char)((!near) & (want ? want[i] : 1));
-                }
+                perlin_run(q, q + 4, cx, cy, cz, seeds, hashed, per_lane, so, want, v, g, hs, NULL, NULL, 0, far);
             }
         }
         for (int i = 0; i < n; i++) any_far |= far[i];
-        goto far_lanes;
-    }
-    /* (two loops, with the gradients and without, each vectorised on its own) */
-    if (g) {
+    } else if (g) { /* (two loops, with the gradients and without, each vectorised on its own) */
         for (int i = 0; i < n; i++) {
             double t[3], gi[3], hi[6];
             uint32_t h[8];
@@ -452,7 +445,6 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
             any_far |= far[i];
         }
     }
-far_lanes:
     if (any_far)
         for (int i = 0; i < n; i++)
             if (far[i]) {
