@@ -753,35 +753,14 @@ void isf_raa_abs(isf_raa *z, const isf_raa *x) {
     }
 }
 
-/* bounds(x, a, b) for an x whose rad(x) is r and whose affine part is finite where fin (!top_in(x)): the same
- * doubles, the radius computed once by the caller */
-static inline void bounds_r(const isf_raa *x, double r, int fin, double *a, double *b) {
-    double lo = x->lo, hi = x->hi;
-    if (lo > -INFINITY && hi < INFINITY && lo <= hi) {
-        *a = lo;
-        *b = hi;
-        return;
-    }
-    int known = lo <= hi;
-    double l = known ? lo : -INFINITY, h = known ? hi : INFINITY;
-    int z0 = r == 0.0;
-    double rr = z0 ? 0.0 : up(r);
-    double plo = x->c - rr, phi = x->c + rr;
-    double p = z0 ? plo : next_down(plo), q = z0 ? phi : next_up(phi);
-    l = fin && p > l ? p : l;
-    h = fin && q < h ? q : h;
-    int crossed = fin && l > h;
-    *a = crossed ? p : l;
-    *b = crossed ? q : h;
-}
-
 /* min (is_max = 0) or max of x and y.  Returns the choice that holds at every point of the cell: ISF_CHOICE_LEFT
  * when the point kernel's min(x, y) is x's double wherever x and y are evaluated there (x <= y for min: its
  * select keeps x on ties), ISF_CHOICE_RIGHT when it is y's (y < x strictly: a tie would keep x, whose zero
  * sign or gradient may differ), else ISF_CHOICE_BOTH.  The ranges enclose the point kernel's doubles, so
  * the decisions hold for them too.  (minmax_lane, for batches, computes the same without the branches;
  * here each radius is computed once, and the difference's affine range once, for bounds, sub's hull and
- * the decision: the same doubles as the helpers computing them again.) */
+ * the decision, and passed to the cores of raa_rules.h's helpers, bounds_r, hull_range and hull_within:
+ * the same doubles as the helpers computing them again.) */
 static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
     double rx = rad(x), ry = rad(y);
     int fx = fabs(x->c) + rx < INFINITY, fy = fabs(y->c) + ry < INFINITY; /* (!top_in) */
@@ -805,31 +784,13 @@ static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
             return ISF_CHOICE_BOTH;
         }
     }
-    /* d = x - y: sub_affine, its radius rd and affine range [pa, pb] (affine_bounds) */
+    /* d = x - y, its radius rd and affine range [pa, pb] (affine_bounds) */
     isf_raa d;
-    d.c = x->c - y->c;
-    d.u = x->u - y->u;
-    d.v = x->v - y->v;
-    d.t = x->t - y->t;
-    double kk = x->k + y->k;
-    double mag = fabs(d.c) + fabs(d.u) + fabs(d.v) + fabs(d.t) + kk;
-    d.k = up(kk + 2 * U * mag);
-    d.lo = -INFINITY;
-    d.hi = INFINITY;
-    double rd = fabs(d.u) + fabs(d.v) + fabs(d.t) + d.k;
-    int fd = fabs(d.c) + rd < INFINITY;
-    if (!fd) {
-        set_affine_top(&d);
-        rd = INFINITY;
-    }
+    sub_affine(&d, x, y);
+    double rd = rad(&d);
+    int fd = fabs(d.c) + rd < INFINITY; /* (!top_in) */
     double pa, pb;
-    {
-        int z0 = rd == 0.0;
-        double rr = z0 ? 0.0 : up(rd);
-        double plo = d.c - rr, phi = d.c + rr;
-        pa = z0 ? plo : next_down(plo);
-        pb = z0 ? phi : next_up(phi);
-    }
+    affine_range(d.c, rd, &pa, &pb);
     double a, b;
     if (plain) {
         a = fd ? pa : -INFINITY, b = fd ? pb : INFINITY; /* (bounds of a neutral d) */
@@ -841,30 +802,10 @@ static int minmax(isf_raa *z, const isf_raa *x, const isf_raa *y, int is_max) {
             isf_raa_sub(&d, x, y); /* (the lane form does not hold: the rule) */
             bounds(&d, &a, &b);
         } else {
-            int empty = lo > hi;
-            lo = empty ? -INFINITY : lo;
-            hi = empty ? INFINITY : hi;
-            int keep = informative(lo, hi, pa, pb);
-            lo = pa > lo ? pa : lo;
-            hi = pb < hi ? pb : hi;
-            int crossed = lo > hi;
-            lo = crossed ? pa : lo;
-            hi = crossed ? pb : hi;
-            if (keep) { /* (nx & ny is 0 here) */
-                d.lo = lo, d.hi = hi;
-            }
+            hull_range(&d, lo, hi, pa, pb, 1); /* (hull_lane: nx & ny is 0 here) */
             /* bounds(&d): its stored range where finite, else the affine range within the hull */
-            if (d.lo > -INFINITY && d.hi < INFINITY && d.lo <= d.hi) {
-                a = d.lo, b = d.hi;
-            } else {
-                int known = d.lo <= d.hi;
-                double l = known ? d.lo : -INFINITY, h = known ? d.hi : INFINITY;
-                l = pa > l ? pa : l;
-                h = pb < h ? pb : h;
-                int cr = l > h;
-                a = cr ? pa : l;
-                b = cr ? pb : h;
-            }
+            if (stored_range(d.lo, d.hi)) a = d.lo, b = d.hi;
+            else hull_within(d.lo, d.hi, pa, pb, 1, &a, &b);
         }
     }
     if (b <= 0.0) { /* x <= y everywhere */

@@ -351,10 +351,20 @@ int isf_raa_select_spec_n(int n, LANES(z), CLANES(cond), CLANES(a), CLANES(b), c
  * (its octaves side by side, each with its seed). */
 /* Lane i's cell: p's offset t in it and its corners' gradients h (perlin_cell_of, perlin_hashes), the cell
  * taken at 0 unless it lies within 2^31 cells of the origin (the return value). */
+/* (perlin_hash_cell: the hashing alone, for the cell whose lowest corner is fl, as lane i's seed has it) */
+ALWAYS int perlin_hash_cell(int i, const double fl[3], const int *seeds, const uint32_t *hashed, int per_lane,
+                            uint32_t h[8]) {
+    int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
+    perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
+                  (uint32_t)(int32_t)(near ? fl[2] : 0.0), hashed ? hashed[per_lane ? i : 0] : perlin_seed(seeds[per_lane ? i : 0]), h);
+    return near;
+}
 ALWAYS int perlin_lane_cell(int i, const double *cx, const double *cy, const double *cz, const int *seeds,
                             const uint32_t *hashed, int per_lane, double t[3], uint32_t h[8]) {
     double p[3] = {cx[i], cy[i], cz[i]}, fl[3];
     perlin_cell_of(p, fl, t);
+    /* (perlin_hash_cell's lines, written out: calling it here, the same doubles, cost the value loops
+     * 0.9 % more instructions, clang vectorising them otherwise; orbit at 320 x 240) */
     int near = (fabs(fl[0]) < 0x1p31) & (fabs(fl[1]) < 0x1p31) & (fabs(fl[2]) < 0x1p31);
     perlin_hashes((uint32_t)(int32_t)(near ? fl[0] : 0.0), (uint32_t)(int32_t)(near ? fl[1] : 0.0),
                   (uint32_t)(int32_t)(near ? fl[2] : 0.0), hashed ? hashed[per_lane ? i : 0] : perlin_seed(seeds[per_lane ? i : 0]), h);
@@ -414,9 +424,9 @@ ALWAYS void perlin_lanes(int n, const double *cx, const double *cy, const double
     if (quads) {
         for (int q = 0; q < n; q += 4) {
             if (quads >> (q / 4) & 1) {
-                double f0[3] = {floor(cx[q]), floor(cy[q]), floor(cz[q])}, t0[3];
+                double f0[3] = {floor(cx[q]), floor(cy[q]), floor(cz[q])};
                 uint32_t h[8];
-                int near = perlin_lane_cell(q, cx, cy, cz, seeds, hashed, per_lane, t0, h);
+                int near = perlin_hash_cell(q, f0, seeds, hashed, per_lane, h);
                 perlin_run(q, q + 4, cx, cy, cz, seeds, hashed, per_lane, so, want, v, g, hs, f0, h, near, far);
             } else {
                 perlin_run(q, q + 4, cx, cy, cz, seeds, hashed, per_lane, so, want, v, g, hs, NULL, NULL, 0, far);

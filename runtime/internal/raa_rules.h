@@ -98,44 +98,62 @@ ALWAYS_INLINE double next_down(double s) { return s - (fabs(s) * 0x1p-50 + 0x1p-
 ALWAYS_INLINE double hup(double s) { return fabs(s) < INFINITY ? s + (fabs(s) * 0x1p-51 + 0x1p-1070) : s; }
 ALWAYS_INLINE double hdn(double s) { return fabs(s) < INFINITY ? s - (fabs(s) * 0x1p-51 + 0x1p-1070) : s; }
 
-/* Rigorous interval [a, b] of the affine part of a value that is not affine top. */
-ALWAYS_INLINE void affine_bounds(const isf_raa *x, double *a, double *b) {
-    double r = rad(x);
+/* Rigorous interval [a, b] of an affine part with centre c and radius r = rad(x) (finite), and of the
+ * affine part of a value x that is not affine top. */
+ALWAYS_INLINE void affine_range(double c, double r, double *a, double *b) {
     int z0 = r == 0.0;
     r = z0 ? 0.0 : up(r);
-    double lo = x->c - r, hi = x->c + r;
+    double lo = c - r, hi = c + r;
     *a = z0 ? lo : next_down(lo);
     *b = z0 ? hi : next_up(hi);
 }
+ALWAYS_INLINE void affine_bounds(const isf_raa *x, double *a, double *b) { affine_range(x->c, rad(x), a, b); }
 
-/* The range [a, b] of a value: its stored range when that is finite, else the affine range (when the
- * affine part is finite) intersected with the hull.  Either end may be infinite for affine top. */
-/* bounds without a branch (the lane forms); bounds below takes the stored range's shortcut first, the
- * same values */
-ALWAYS_INLINE void bounds_lane(const isf_raa *x, double *a, double *b) {
-    double lo = x->lo, hi = x->hi;
-    int stored = lo > -INFINITY && hi < INFINITY && lo <= hi;
+/* The range [a, b] of a value: its stored range when that is finite (stored_range), else the affine
+ * range (when the affine part is finite) intersected with the hull (hull_within, the hull [lo, hi]
+ * within the affine range [p, q] where fin: the affine part finite, !top_in).  Either end may be
+ * infinite for affine top.  bounds_lane computes it without a branch (the lane forms); bounds takes
+ * the stored range's shortcut first, bounds_r too with the radius its caller computed: the same
+ * values. */
+ALWAYS_INLINE void hull_within(double lo, double hi, double p, double q, int fin, double *a, double *b) {
     int known = lo <= hi; /* (NaN ends: nothing known from the hull) */
     double l = known ? lo : -INFINITY, h = known ? hi : INFINITY;
-    double p, q;
-    affine_bounds(x, &p, &q); /* (NaN for an affine top: not used) */
-    int fin = !top_in(x);
     l = fin && p > l ? p : l;
     h = fin && q < h ? q : h;
     int crossed = fin && l > h; /* (cannot be for sound operands) */
-    l = crossed ? p : l;
-    h = crossed ? q : h;
+    *a = crossed ? p : l;
+    *b = crossed ? q : h;
+}
+ALWAYS_INLINE int stored_range(double lo, double hi) { return lo > -INFINITY && hi < INFINITY && lo <= hi; }
+ALWAYS_INLINE void bounds_lane(const isf_raa *x, double *a, double *b) {
+    double lo = x->lo, hi = x->hi;
+    int stored = stored_range(lo, hi);
+    double p, q, l, h;
+    affine_bounds(x, &p, &q); /* (NaN for an affine top: not used) */
+    hull_within(lo, hi, p, q, !top_in(x), &l, &h);
     *a = stored ? lo : l;
     *b = stored ? hi : h;
 }
 ALWAYS_INLINE void bounds(const isf_raa *x, double *a, double *b) {
     double lo = x->lo, hi = x->hi;
-    if (lo > -INFINITY && hi < INFINITY && lo <= hi) {
+    if (stored_range(lo, hi)) {
         *a = lo;
         *b = hi;
         return;
     }
     bounds_lane(x, a, b);
+}
+/* (bounds_r: r = rad(x), fin = !top_in(x)) */
+ALWAYS_INLINE void bounds_r(const isf_raa *x, double r, int fin, double *a, double *b) {
+    double lo = x->lo, hi = x->hi;
+    if (stored_range(lo, hi)) {
+        *a = lo;
+        *b = hi;
+        return;
+    }
+    double p, q;
+    affine_range(x->c, r, &p, &q);
+    hull_within(lo, hi, p, q, fin, a, b);
 }
 
 /* isf_raa_radius: the radius of the value's range (the affine radius or the hull's half-width, the
@@ -173,19 +191,11 @@ ALWAYS_INLINE int informative(double lo, double hi, double a, double b) {
  *
  * hull_lane does the common case, z's affine part finite and no NaN end, without a branch, and returns
  * 0 for the others, which isf__raa_store_hull_rare (raa.c) does from the same lo and hi. */
-ALWAYS_INLINE int hull_lane(isf_raa *z, double lo, double hi, int intersect) {
-    int ok = lo == lo && hi == hi && !top_in(z);
+/* hull_range is its core, z's affine range [a, b] given (rigorous where intersect) */
+ALWAYS_INLINE void hull_range(isf_raa *z, double lo, double hi, double a, double b, int intersect) {
     int empty = lo > hi; /* (no image: nothing known from it) */
     lo = empty ? -INFINITY : lo;
     hi = empty ? INFINITY : hi;
-    double a, b;
-    if (intersect) {
-        affine_bounds(z, &a, &b);
-    } else {
-        double r = rad(z); /* (for the decision only: no margins needed) */
-        a = z->c - r;
-        b = z->c + r;
-    }
     int keep = informative(lo, hi, a, b);
     if (intersect) {
         lo = a > lo ? a : lo;
@@ -196,6 +206,18 @@ ALWAYS_INLINE int hull_lane(isf_raa *z, double lo, double hi, int intersect) {
     }
     z->lo = keep ? lo : -INFINITY;
     z->hi = keep ? hi : INFINITY;
+}
+ALWAYS_INLINE int hull_lane(isf_raa *z, double lo, double hi, int intersect) {
+    int ok = lo == lo && hi == hi && !top_in(z);
+    double a, b;
+    if (intersect) {
+        affine_bounds(z, &a, &b);
+    } else {
+        double r = rad(z); /* (for the decision only: no margins needed) */
+        a = z->c - r;
+        b = z->c + r;
+    }
+    hull_range(z, lo, hi, a, b, intersect);
     return ok;
 }
 void isf__raa_store_hull_rare(isf_raa *z, double lo, double hi);

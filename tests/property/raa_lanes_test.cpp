@@ -364,8 +364,9 @@ void check_fractal_batches(int isa, bool lod = false) {
                 // their lattice cell at the coarse octaves, in whole vectors or some of them (the batch's
                 // shared corner gradients), and part where an octave's cells cross a lattice plane
                 bool near = round % 4 == 2;
-                isf_raa base[3];
-                for (auto& c : base) c = region_coordinate(g, true);
+                isf_raa base[3] = {};
+                if (near) // (drawn only here: the other rounds draw what they drew before these rounds came)
+                    for (auto& c : base) c = region_coordinate(g, true);
                 for (int i = 0; i < n; i++)
                     for (int k = 0; k < 3; k++) {
                         isf_raa c = base[k];
