@@ -4,12 +4,12 @@
  * with the root refinement of the ray caster and of leaves.
  */
 #include "render_internal.h"
+#include "raa_rules.h" /* (the queries of a test's range inlined: radius_in, bounds, affine_ok) */
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define U 0x1p-53 /* the unit roundoff */
 
 
 /* What a test under spec found, f: sets *var = <f>, counts, and with refined sets *refined to spec
@@ -17,8 +17,10 @@
  * w->decided.  Returns 1 when 0 may lie in f's range. */
 static int take_result(worker *w, uint32_t spec, const isf_raa *f, int decided, float *var, uint32_t *refined) {
     w->c.raa_evals++;
-    *var = (float)isf_raa_radius(f);
-    int hit = isf_raa_may_contain_zero(f);
+    double a, b;
+    bounds_lane(f, &a, &b); /* (isf_raa_radius and isf_raa_may_contain_zero, from one range) */
+    *var = (float)radius_in(f, a, b);
+    int hit = !(a > 0.0) && !(b < 0.0);
     if (refined) *refined = spec;
     if (decided) {
         if (hit && refined)
@@ -37,14 +39,15 @@ static int take_result(worker *w, uint32_t spec, const isf_raa *f, int decided, 
  * 2 k / |t| of the box's half-depth; that depth is at most BAND_DEPTH leaf depths along the central
  * ray, the band meets the box (|m| < |t| + k) at no fewer than BAND_INSIDE of its pixel centres (of an
  * 8 x 8 grid of points when it has more than 64), the box covers at most BAND_MAX_PIXELS pixels (an
- * iteration's work stays small), and it is not a leaf already. */
-int band_of(const isf_renderer *r, const isf_raa *f, double ua, double ub, double va, double vb, double ta, double tb) {
-    if (!r->band_leaves || !isf_raa_affine_ok(f) || (ub - ua) * (vb - va) > BAND_MAX_PIXELS) return 0;
+ * iteration's work stays small), and it is not a leaf already.  wt: the box's half-depth along its
+ * central ray (cell_extents', which its caller has). */
+int band_of(const isf_renderer *r, const isf_raa *f, double wt, double ua, double ub, double va, double vb, double ta,
+            double tb) {
+    if (!r->band_leaves || !affine_ok(f) || (ub - ua) * (vb - va) > BAND_MAX_PIXELS) return 0;
     double t = fabs(f->t) * (1 - 8 * U), k = (f->k + 4 * U * (fabs(f->c) + fabs(f->u) + fabs(f->v))) * (1 + 8 * U);
     if (!(k < t)) return 0;
-    double u0 = 0.5 * (ua + ub), v0 = 0.5 * (va + vb), t0 = 0.5 * (ta + tb), d0[3];
-    for (int i = 0; i < 3; i++) d0[i] = u0 * r->cam.pu[i] + v0 * r->cam.pv[i] + r->cam.pt[i];
-    double wt = 0.5 * (tb - ta) * norm3(d0), foot = r->opt.leaf_depth * t0 * r->pu_len;
+    double u0 = 0.5 * (ua + ub), v0 = 0.5 * (va + vb), t0 = 0.5 * (ta + tb);
+    double foot = r->opt.leaf_depth * t0 * r->pu_len;
     if (ub - ua <= 1 && vb - va <= 1 && 2 * wt <= foot) return 0; /* a leaf (accept) */
     if (!(2 * k / t * wt <= BAND_DEPTH * foot)) return 0; /* the band's depth along the central ray */
     /* |m| < t + k: everywhere, nowhere, or at how many pixel centres */
@@ -95,7 +98,7 @@ void raa_over(worker *w, uint32_t spec, double ua, double ub, double va, double 
  * c -+ a / 2 +- (R - |a| / 2) with a the axis's coefficient and R = |u| + |v| + |t| + k; the half is
  * excluded when that range lies on one side of 0 (with the rounding of these sums). */
 static int halves_empty(const isf_raa *f, int axis) {
-    if (!axis || !isf_raa_affine_ok(f)) return 0;
+    if (!axis || !affine_ok(f)) return 0;
     double a = axis == 't' ? f->t : axis == 'u' ? f->u : f->v;
     double rest = (fabs(f->u) + fabs(f->v) + fabs(f->t) - 0.5 * fabs(a) + f->k) * (1 + 8 * U) +
                   8 * U * (fabs(f->c) + fabs(a));
@@ -107,7 +110,7 @@ static int halves_empty(const isf_raa *f, int axis) {
 static void take_box(worker *w, box_test *b, const isf_raa *f, int decided) {
     uint32_t spec = b->spec;
     b->hit = take_result(w, spec, f, decided, &b->var, &b->spec);
-    b->band = b->axis && b->hit && band_of(w->r, f, b->ua, b->ub, b->va, b->vb, b->ta, b->tb);
+    b->band = b->axis && b->hit && band_of(w->r, f, b->wt, b->ua, b->ub, b->va, b->vb, b->ta, b->tb);
     b->empty = b->hit ? (uint8_t)halves_empty(f, b->axis) : 0;
 }
 
@@ -133,9 +136,12 @@ void box_of_cell(const isf_renderer *r, const cell *c, box_test *b) {
     cell_t(r, c->level, c->index, &b->ta, &b->tb);
     b->ua = c->ua, b->ub = c->ub, b->va = c->va, b->vb = c->vb;
     b->spec = c->spec;
-    b->axis = (uint8_t)split_axis(r, c);
+    double wu, wv, foot;
+    cell_extents(r, c, &wu, &wv, &b->wt, &foot);
+    b->axis = (uint8_t)split_axis_of(r, c, wu, wv, b->wt);
 }
 void cell_took(cell *c, const box_test *b) {
+    c->axis = b->axis == 'u' ? 1 : b->axis == 'v' ? 2 : b->axis == 't' ? 3 : 0;
     c->var = b->var;
     c->spec = b->spec;
     c->band = b->band;

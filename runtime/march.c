@@ -103,6 +103,7 @@ static void march_take(worker *w, march_state *m, int hit, const cell *t) {
             c->spec = t->spec;
             c->band = t->band;
             c->empty = t->empty;
+            c->axis = t->axis; /* (cell_took's for t, whose block c now is) */
             c->col = m->col;
             m->result = 1;
             return;

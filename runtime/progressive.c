@@ -146,7 +146,9 @@ static int band_leaf(worker *w, const cell *c) {
     cell_t(r, c->level, c->index, &ta, &tb);
     isf_raa f;
     raa_over(w, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &f);
-    if (!band_of(r, &f, c->ua, c->ub, c->va, c->vb, ta, tb)) return 0;
+    double wu, wv, wt, foot;
+    cell_extents(r, c, &wu, &wv, &wt, &foot);
+    if (!band_of(r, &f, wt, c->ua, c->ub, c->va, c->vb, ta, tb)) return 0;
     w->c.band_leaves++;
     double u0 = 0.5 * ((double)c->ua + c->ub), ue = 0.5 * ((double)c->ub - c->ua);
     double v0 = 0.5 * ((double)c->va + c->vb), ve = 0.5 * ((double)c->vb - c->va);
@@ -392,11 +394,12 @@ static void accept(worker *w, cell *c) {
                      (uint32_t)ilogb((double)r->cam.height / ((double)c->vb - c->va));
     if (depth > w->c.max_level) w->c.max_level = depth;
     if (c->level > w->c.max_t_level) w->c.max_t_level = c->level;
-    double wu, wv, wt, foot;
-    cell_extents(r, c, &wu, &wv, &wt, &foot);
-    int uv_leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f;
-    int t_leaf = r->opt.leaf_depth <= 0 || 2 * wt <= r->opt.leaf_depth * foot || c->level >= MAX_LEVEL;
-    int leaf = uv_leaf && t_leaf;
+    int leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f; /* (first at most a pixel, then thin) */
+    if (leaf && r->opt.leaf_depth > 0 && c->level < MAX_LEVEL) {
+        double wu, wv, wt, foot;
+        cell_extents(r, c, &wu, &wv, &wt, &foot);
+        leaf = 2 * wt <= r->opt.leaf_depth * foot;
+    }
     if (!leaf && c->band && band_leaf(w, c)) {
         w->c.leaves++;
         return;
@@ -432,7 +435,7 @@ static void reject(worker *w, cell *c) { after_march(w, c, march(w, c)); }
  * passes its test is accepted, each that fails is marched behind. */
 static void halve(const cell *c, int along_u, cell *a, cell *b) {
     *a = *b = *c;
-    a->band = b->band = 0, a->empty = b->empty = 0; /* (untested) */
+    a->band = b->band = 0, a->empty = b->empty = 0, a->axis = b->axis = 0; /* (untested) */
     if (along_u) {
         float m = 0.5f * (c->ua + c->ub);
         a->ub = m;
@@ -509,7 +512,8 @@ static void after_march(worker *w, cell *c, int found) {
  * cell at the level cap that covers at most a pixel: a leaf, counted, and rendered as it is unless a
  * snapshot has shown it. */
 static int split_of(worker *w, const cell *c) {
-    int along = split_axis(w->r, c);
+    static const int axes[4] = {0, 'u', 'v', 't'};
+    int along = c->axis ? axes[c->axis] : split_axis(w->r, c); /* (its test's, where known: the same) */
     if (!along) {
         w->c.leaves++;
         if (!c->shown) render_cell(w, c, 0);
@@ -520,7 +524,7 @@ static int split_of(worker *w, const cell *c) {
 /* The two children of a t-split of c: the front occludes the back. */
 static void split_in_t(worker *w, const cell *c, cell *front, cell *back) {
     *front = *back = *c;
-    front->band = back->band = 0, front->empty = back->empty = 0; /* (untested) */
+    front->band = back->band = 0, front->empty = back->empty = 0, front->axis = back->axis = 0; /* (untested) */
     front->tnode = back->tnode = tnode_split(w, c);
     front->level = back->level = c->level + 1;
     front->index = 2 * c->index;

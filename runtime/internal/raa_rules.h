@@ -158,9 +158,8 @@ ALWAYS_INLINE void bounds_r(const isf_raa *x, double r, int fin, double *a, doub
 
 /* isf_raa_radius: the radius of the value's range (the affine radius or the hull's half-width, the
  * smaller), rounded up; infinite for an unbounded range. */
-ALWAYS_INLINE double radius_of(const isf_raa *x) {
-    double a, b;
-    bounds_lane(x, &a, &b); /* (bounds without its shortcut: the same values, no branch) */
+/* radius_in is its core, for x's range [a, b] (bounds') */
+ALWAYS_INLINE double radius_in(const isf_raa *x, double a, double b) {
     int unbounded = !(a > -INFINITY && b < INFINITY);
     double h = 0.5 * b - 0.5 * a; /* (rounded up below) */
     h = up(h);
@@ -168,6 +167,11 @@ ALWAYS_INLINE double radius_of(const isf_raa *x) {
     r = r == 0.0 ? 0.0 : up(r);
     h = !top_in(x) && r < h ? r : h;
     return unbounded ? INFINITY : h;
+}
+ALWAYS_INLINE double radius_of(const isf_raa *x) {
+    double a, b;
+    bounds_lane(x, &a, &b); /* (bounds without its shortcut: the same values, no branch) */
+    return radius_in(x, a, b);
 }
 ALWAYS_INLINE int affine_ok(const isf_raa *x) { return !top_in(x); }
 

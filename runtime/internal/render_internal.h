@@ -62,7 +62,8 @@ typedef struct cell {
     uint32_t spec, col;  /* specialisations (PLAIN: the plain kernels) */
     uint32_t tnode;      /* its t-ancestry (below) */
     uint64_t index : 52; /* < 2^52 */
-    uint64_t level : 8;  /* <= 52 */
+    uint64_t level : 6;  /* <= 52 */
+    uint64_t axis : 2;   /* its split_axis, as its last test found it: 1 'u', 2 'v', 3 't'; 0 unknown */
     uint64_t band : 1;   /* its last test showed a thin sheet across it (band_of in cells.c) */
     uint64_t empty : 2;  /* the halves of its split (split_axis) that its last test's affine form
                             excludes: 1 the first (front, or lower u or v), 2 the second (halves_empty) */
@@ -310,7 +311,7 @@ int test_cell(worker *w, uint32_t spec, double ua, double ub, double va, double 
 /* The rAA kernel over the box under spec (which must hold over it), f its range; counted as an
  * evaluation, and nothing else is (decisions dropped). */
 void raa_over(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, isf_raa *f);
-int band_of(const struct isf_renderer *r, const isf_raa *f, double ua, double ub, double va, double vb, double ta,
+int band_of(const struct isf_renderer *r, const isf_raa *f, double wt, double ua, double ub, double va, double vb, double ta,
             double tb);
 int test_child(worker *w, cell *c);
 void test_children(worker *w, cell *const *c, int n, int *hit); /* test_child of n <= 2 BATCH_CELLS cells, batched */
@@ -323,6 +324,7 @@ typedef struct box_test {
     uint8_t axis;  /* a cell's split_axis ('u', 'v', 't'; band and empty are then computed), else 0 */
     uint8_t band;  /* on return: whether it showed a thin sheet across the box (band_of) */
     uint8_t empty; /* on return: the halves along axis its affine form excludes (halves_empty) */
+    double wt;     /* where axis: the box's half-depth along its central ray (cell_extents'), for band_of */
 } box_test;
 void test_box(worker *w, box_test *b); /* test_cell of b, with band and empty where b->axis */
 void test_boxes(worker *w, box_test *b, int n); /* test_box of n <= 2 BATCH_CELLS boxes, batched */
@@ -369,9 +371,7 @@ static inline void cell_extents(const struct isf_renderer *r, const cell *c, dou
 }
 /* How an iteration splits c (eq. 9): 'u' or 'v' in the image plane, 't' in depth; 0 for a cell at the
  * level cap that covers at most a pixel (a leaf: nothing to do). */
-static inline int split_axis(const struct isf_renderer *r, const cell *c) {
-    double wu, wv, wt, foot;
-    cell_extents(r, c, &wu, &wv, &wt, &foot);
+static inline int split_axis_of(const struct isf_renderer *r, const cell *c, double wu, double wv, double wt) {
     int uv_leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f;
     if (uv_leaf || c->level >= MAX_LEVEL) {
         /* queued only for its depth (or at the level cap): split in t, or in the image plane when the
@@ -381,6 +381,12 @@ static inline int split_axis(const struct isf_renderer *r, const cell *c) {
     }
     if (wt >= wu && wt >= wv) return 't';
     return wu >= wv ? 'u' : 'v';
+}
+/* (split_axis_of: from c's extents, cell_extents') */
+static inline int split_axis(const struct isf_renderer *r, const cell *c) {
+    double wu, wv, wt, foot;
+    cell_extents(r, c, &wu, &wv, &wt, &foot);
+    return split_axis_of(r, c, wu, wv, wt);
 }
 void point_at(worker *w, uint32_t spec, const double x[3], double out[4]);
 double value_at(worker *w, uint32_t spec, const double d[3], double t);
