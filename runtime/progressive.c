@@ -7,6 +7,7 @@
 #include "render_internal.h"
 
 #include <math.h>
+#include <string.h>
 
 /* Renders a cell into a record that its pixels then show: shaded at its centre (eq. 11); a leaf (with
  * refine_leaves) where the ray through the one pixel centre it covers meets the surface. */
@@ -379,19 +380,29 @@ static void render_cell(worker *w, const cell *c, int leaf) {
 /* Whether c's image rectangle holds a pixel centre: a cell without one shows nothing, nor does any
  * cell inside it. */
 static int shows_a_pixel(const isf_renderer *r, const cell *c) {
+    /* (a cell of the image at least a pixel wide and high holds one: [u - 1/2, u' - 1/2) an integer) */
+    if ((double)c->ub - c->ua >= 1.0 && (double)c->vb - c->va >= 1.0) return 1;
     int i0, i1, j0, j1;
     pixel_span(c->ua, c->ub, r->cam.width, &i0, &i1);
     pixel_span(c->va, c->vb, r->cam.height, &j0, &j1);
     return i0 < i1 && j0 < j1;
 }
 
+/* x's biased binary exponent (ilogb(x) + 1023 for a normal x), without a call */
+static inline int exponent_of(double x) {
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    return (int)((b >> 52) & 0x7ff);
+}
+
 /* A child that passed its test, or that marching found: render it (a band leaf: finish its pixels),
  * then queue it unless it is a leaf. */
 static void accept(worker *w, cell *c) {
     isf_renderer *r = w->r;
-    /* its k-d level: the widths are the image's halved an exact number of times */
-    uint32_t depth = c->level + (uint32_t)ilogb((double)r->cam.width / ((double)c->ub - c->ua)) +
-                     (uint32_t)ilogb((double)r->cam.height / ((double)c->vb - c->va));
+    /* its k-d level: the widths are the image's halved an exact number of times, so the halvings are
+     * the differences of the binary exponents (of normal doubles: no subnormal width is made) */
+    uint32_t depth = c->level + (uint32_t)(exponent_of((double)r->cam.width) - exponent_of((double)c->ub - c->ua)) +
+                     (uint32_t)(exponent_of((double)r->cam.height) - exponent_of((double)c->vb - c->va));
     if (depth > w->c.max_level) w->c.max_level = depth;
     if (c->level > w->c.max_t_level) w->c.max_t_level = c->level;
     int leaf = (c->ub - c->ua) <= 1.0f && (c->vb - c->va) <= 1.0f; /* (first at most a pixel, then thin) */
