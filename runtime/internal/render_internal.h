@@ -429,7 +429,9 @@ void start_progressive(worker *w); /* the root cell */
 void iterate(worker *w, cell c);   /* one iteration on a cell taken from the queue */
 #define show_queued isf__show_queued
 void show_queued(isf_renderer *r); /* renders the queued cells not shown yet (a snapshot, between steps) */
-#define BATCH_CELLS ISF_LANES /* cells taken from the queue together, with a batched kernel */
+/* cells taken from the queue together, with a batched kernel: four calls' lanes, so that their children's
+ * calls are full (16 cells gave the sphere calls of about 9 lanes; docs/renderer.md, "The loop") */
+#define BATCH_CELLS (4 * ISF_LANES)
 #ifndef SCALAR_GROUP
 #define SCALAR_GROUP 2 /* a batch of at most this many specialised cells is tested one a call */
 #endif
