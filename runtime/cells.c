@@ -20,7 +20,7 @@ static int take_result(worker *w, uint32_t spec, const isf_raa *f, int decided, 
     double a, b;
     bounds_lane(f, &a, &b); /* (isf_raa_radius and isf_raa_may_contain_zero, from one range) */
     *var = (float)radius_in(f, a, b);
-    int hit = !(a > 0.0) && !(b < 0.0);
+    int hit = holds_zero(a, b);
     if (refined) *refined = spec;
     if (decided) {
         if (hit && refined)
@@ -141,7 +141,7 @@ void box_of_cell(const isf_renderer *r, const cell *c, box_test *b) {
     b->axis = (uint8_t)split_axis_of(r, c, wu, wv, b->wt);
 }
 void cell_took(cell *c, const box_test *b) {
-    c->axis = b->axis == 'u' ? 1 : b->axis == 'v' ? 2 : b->axis == 't' ? 3 : 0;
+    c->axis = axis_code(b->axis);
     c->var = b->var;
     c->spec = b->spec;
     c->band = b->band;

@@ -523,8 +523,7 @@ static void after_march(worker *w, cell *c, int found) {
  * cell at the level cap that covers at most a pixel: a leaf, counted, and rendered as it is unless a
  * snapshot has shown it. */
 static int split_of(worker *w, const cell *c) {
-    static const int axes[4] = {0, 'u', 'v', 't'};
-    int along = c->axis ? axes[c->axis] : split_axis(w->r, c); /* (its test's, where known: the same) */
+    int along = c->axis ? axis_of_code(c->axis) : split_axis(w->r, c); /* (its test's, where known: the same) */
     if (!along) {
         w->c.leaves++;
         if (!c->shown) render_cell(w, c, 0);

@@ -47,7 +47,7 @@ void isf_raa_range(const isf_raa *x, double *lo, double *hi) { bounds(x, lo, hi)
 int isf_raa_may_contain_zero(const isf_raa *x) {
     double a, b;
     bounds(x, &a, &b);
-    return !(a > 0.0) && !(b < 0.0);
+    return holds_zero(a, b);
 }
 
 /* ---------------------------------------------------------------------------------------------- */
@@ -335,7 +335,7 @@ static void recip_pos(isf_raa *z, const isf_raa *x, double a, double b) {
 void isf_raa_recip(isf_raa *z, const isf_raa *x) {
     double a, b;
     bounds(x, &a, &b);
-    if (!(a > 0.0) && !(b < 0.0)) {
+    if (holds_zero(a, b)) {
         set_top(z); /* 0 in the divisor: the whole line, never a finite range */
         return;
     }

@@ -174,6 +174,8 @@ ALWAYS_INLINE double radius_of(const isf_raa *x) {
     return radius_in(x, a, b);
 }
 ALWAYS_INLINE int affine_ok(const isf_raa *x) { return !top_in(x); }
+/* whether a range [a, b] (bounds') may hold 0 (NaN ends: it may) */
+ALWAYS_INLINE int holds_zero(double a, double b) { return !(a > 0.0) && !(b < 0.0); }
 
 /* Whether a hull [lo, hi] says more than the affine range [a, b] it lies in: one of its ends is inside
  * by more than 2^-30 of the affine width (beyond rounding), or it tells a sign the affine range does

@@ -382,6 +382,9 @@ static inline int split_axis_of(const struct isf_renderer *r, const cell *c, dou
     if (wt >= wu && wt >= wv) return 't';
     return wu >= wv ? 'u' : 'v';
 }
+/* cell.axis's code of a split axis ('u', 'v', 't'; else 0, unknown), and the axis of a code */
+static inline unsigned axis_code(int axis) { return axis == 'u' ? 1u : axis == 'v' ? 2u : axis == 't' ? 3u : 0u; }
+static inline int axis_of_code(unsigned code) { return code == 1 ? 'u' : code == 2 ? 'v' : code == 3 ? 't' : 0; }
 /* (split_axis_of: from c's extents, cell_extents') */
 static inline int split_axis(const struct isf_renderer *r, const cell *c) {
     double wu, wv, wt, foot;
