@@ -929,6 +929,8 @@ class RaaGen {
         case RaaForm::ScaleB: call("isf_raa_scale", {z, a, c(g_.nodes[nd.b].value)}); return;
         case RaaForm::ScaleA: call("isf_raa_scale", {z, bb, c(g_.nodes[nd.a].value)}); return;
         case RaaForm::DivC: call("isf_raa_divc", {z, a, c(g_.nodes[nd.b].value)}); return;
+        case RaaForm::ScaleParamB: call("isf_raa_scale", {z, a, param_value(params, g_.nodes[nd.b].iarg)}); return;
+        case RaaForm::ScaleParamA: call("isf_raa_scale", {z, bb, param_value(params, g_.nodes[nd.a].iarg)}); return;
         case RaaForm::Generic: break;
         }
         switch (nd.op) {
@@ -977,6 +979,10 @@ class RaaGen {
     llvm::Type* raa_ty_ = nullptr;
 
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
+    // parameter i's value (a double of the params array)
+    llvm::Value* param_value(llvm::Value* params, int i) {
+        return b_.CreateLoad(b_.getDoubleTy(), b_.CreateConstGEP1_32(b_.getDoubleTy(), params, i));
+    }
     void store_exact(llvm::Value* z, llvm::Value* v) {
         llvm::Type* dbl = b_.getDoubleTy();
         b_.CreateStore(v, b_.CreateConstGEP1_32(dbl, z, 0));
@@ -1132,6 +1138,10 @@ class RaaBatchGen {
     llvm::Type* lanes_ty_ = nullptr;
     llvm::Value* n_ = nullptr;
     llvm::Value* c(double v) { return llvm::ConstantFP::get(b_.getDoubleTy(), v); }
+    // parameter i's value (a double of the params array)
+    llvm::Value* param_value(llvm::Value* params, int i) {
+        return b_.CreateLoad(b_.getDoubleTy(), b_.CreateConstGEP1_32(b_.getDoubleTy(), params, i));
+    }
 
     void node(const Node& nd, llvm::Value* z, llvm::Value* a, llvm::Value* bb, llvm::Value* cc, llvm::Value* xyz,
               llvm::Value* params, llvm::Value* dd) {
@@ -1140,6 +1150,8 @@ class RaaBatchGen {
         case RaaForm::ScaleB: call("isf_raa_scale_n", {n_, z, a, c(g_.nodes[nd.b].value)}); return;
         case RaaForm::ScaleA: call("isf_raa_scale_n", {n_, z, bb, c(g_.nodes[nd.a].value)}); return;
         case RaaForm::DivC: call("isf_raa_divc_n", {n_, z, a, c(g_.nodes[nd.b].value)}); return;
+        case RaaForm::ScaleParamB: call("isf_raa_scale_n", {n_, z, a, param_value(params, g_.nodes[nd.b].iarg)}); return;
+        case RaaForm::ScaleParamA: call("isf_raa_scale_n", {n_, z, bb, param_value(params, g_.nodes[nd.a].iarg)}); return;
         case RaaForm::Generic: break;
         }
         switch (nd.op) {

@@ -141,6 +141,8 @@ isf_raa Interpreter::raa(const isf_raa xyz[3], const double* params, size_t outp
         case RaaForm::ScaleB: isf_raa_scale(z, a, g_.nodes[nd.b].value); continue;
         case RaaForm::ScaleA: isf_raa_scale(z, b, g_.nodes[nd.a].value); continue;
         case RaaForm::DivC: isf_raa_divc(z, a, g_.nodes[nd.b].value); continue;
+        case RaaForm::ScaleParamB: isf_raa_scale(z, a, params[g_.nodes[nd.b].iarg]); continue;
+        case RaaForm::ScaleParamA: isf_raa_scale(z, b, params[g_.nodes[nd.a].iarg]); continue;
         case RaaForm::Generic: break;
         }
         switch (nd.op) {

@@ -107,11 +107,67 @@ static int halves_empty(const isf_raa *f, int axis) {
 
 /* What a test of b found, f: b's hit, var and refined spec (take_result), and for a cell's box its band
  * and the halves its form excludes. */
+/* A box's range kept for its band leaf: the box, the specialisation its cell took, its range. */
+typedef struct band_form {
+    double box[6];
+    uint32_t spec;
+    int next; /* the chain of its head (band_head), -1 at its end */
+    isf_raa f;
+} band_form;
+
+static int band_head_of(double ua, double va, double ta) {
+    uint64_t h = 0;
+    double k[3] = {ua, va, ta};
+    for (int i = 0; i < 3; i++) {
+        uint64_t b;
+        memcpy(&b, &k[i], sizeof b);
+        h = (h ^ b) * 0x9E3779B97F4A7C15ull;
+    }
+    return (int)(h >> 58); /* (BAND_HEADS = 64) */
+}
+_Static_assert(BAND_HEADS == 64, "band_head_of takes 6 bits");
+
+void bands_reset(worker *w) { w->nbands = 0; /* (the heads are cleared by the next band_keep) */ }
+
+/* Keeps f, the range of box b whose test showed a band (when memory allows: else band_leaf evaluates it
+ * again). */
+static void band_keep(worker *w, const box_test *b, const isf_raa *f) {
+    if (w->nbands == w->bands_cap) {
+        int cap = w->bands_cap ? 2 * w->bands_cap : 64;
+        band_form *g = realloc(w->bands, (size_t)cap * sizeof *g);
+        if (!g) return;
+        w->bands = g;
+        w->bands_cap = cap;
+    }
+    if (!w->nbands) memset(w->band_head, 0xff, sizeof w->band_head);
+    band_form *e = &w->bands[w->nbands];
+    e->box[0] = b->ua, e->box[1] = b->ub, e->box[2] = b->va, e->box[3] = b->vb, e->box[4] = b->ta, e->box[5] = b->tb;
+    e->spec = b->spec;
+    e->f = *f;
+    int h = band_head_of(b->ua, b->va, b->ta);
+    e->next = w->band_head[h];
+    w->band_head[h] = w->nbands++;
+}
+
+int band_kept(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, isf_raa *f) {
+    if (!w->nbands) return 0;
+    for (int i = w->band_head[band_head_of(ua, va, ta)]; i >= 0; i = w->bands[i].next) {
+        const band_form *e = &w->bands[i];
+        if (e->spec == spec && e->box[0] == ua && e->box[1] == ub && e->box[2] == va && e->box[3] == vb &&
+            e->box[4] == ta && e->box[5] == tb) {
+            *f = e->f;
+            return 1;
+        }
+    }
+    return 0;
+}
+
 static void take_box(worker *w, box_test *b, const isf_raa *f, int decided) {
     uint32_t spec = b->spec;
     b->hit = take_result(w, spec, f, decided, &b->var, &b->spec);
     b->band = b->axis && b->hit && band_of(w->r, f, b->wt, b->ua, b->ub, b->va, b->vb, b->ta, b->tb);
     b->empty = b->hit ? (uint8_t)halves_empty(f, b->axis) : 0;
+    if (b->band) band_keep(w, b, f);
 }
 
 /* Evaluates the rAA kernel over a cell under the specialisation spec (which must hold over it); returns

@@ -145,8 +145,8 @@ static int band_leaf(worker *w, const cell *c) {
     pixel_span(c->va, c->vb, r->cam.height, &j0, &j1);
     double ta, tb;
     cell_t(r, c->level, c->index, &ta, &tb);
-    isf_raa f;
-    raa_over(w, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &f);
+    isf_raa f; /* (its test's range, kept; else evaluated again: the same doubles) */
+    if (!band_kept(w, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &f)) raa_over(w, c->spec, c->ua, c->ub, c->va, c->vb, ta, tb, &f);
     double wu, wv, wt, foot;
     cell_extents(r, c, &wu, &wv, &wt, &foot);
     if (!band_of(r, &f, wt, c->ua, c->ub, c->va, c->vb, ta, tb)) return 0;
@@ -543,6 +543,7 @@ static void split_in_t(worker *w, const cell *c, cell *front, cell *back) {
 
 /* One iteration: the cell c, taken from the top of the queue, split (eq. 9), its children processed. */
 void iterate(worker *w, cell c) {
+    bands_reset(w);
     w->c.iterations++;
     int along = split_of(w, &c);
     if (!along) return;
@@ -569,6 +570,7 @@ void iterate_batch(worker *w, cell *c, int n) {
     int along[BATCH_CELLS], hit[2 * BATCH_CELLS], shown[2 * BATCH_CELLS];
     cell *test[2 * BATCH_CELLS];
     int ntest = 0;
+    bands_reset(w);
     for (int i = 0; i < n; i++) {
         if (c[i].spec != PLAIN && !w->r->raa_batch_spec) {
             iterate(w, c[i]);
@@ -646,5 +648,6 @@ void start_progressive(worker *w) {
     isf_renderer *r = w->r;
     cell root = {.ua = 0.0f, .ub = (float)r->cam.width, .va = 0.0f, .vb = (float)r->cam.height, .var = 0.0f,
                  .spec = r->root_spec, .col = r->root_spec, .tnode = 0, .index = 0, .level = 0};
+    bands_reset(w);
     if (test_child(w, &root)) accept(w, &root);
 }

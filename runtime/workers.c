@@ -66,6 +66,7 @@ void worker_free(worker *w) {
     free(w->dec_lanes);
     free(w->dec_which);
     free(w->pend);
+    free(w->bands);
     for (size_t i = 0; i < w->ntchunks; i++) free(w->tchunks[i]);
     free(w->tchunks);
     pthread_mutex_destroy(&w->mu);

@@ -77,6 +77,8 @@ typedef struct cell {
 #define BAND_INSIDE 0.75
 /* and its band is at most this many leaf depths deep (searched a leaf depth a step) */
 #define BAND_DEPTH 4
+/* the chains of a worker's kept band ranges (cells.c, band_kept) */
+#define BAND_HEADS 64
 
 /* The queue's chunks of cells (queue.c). */
 #define QUEUE_BUCKETS 1024
@@ -143,6 +145,11 @@ typedef struct worker {
     /* its block of record indices [rec_next, rec_end) (records.c), and of the step's iterations */
     uint32_t rec_next, rec_end;
     uint64_t iterations_left;
+    /* the ranges of the boxes whose tests showed a band (take_box), for their band leaves (band_leaf)
+     * in the same iteration or batch: found by box and specialisation (cells.c, band_kept) */
+    struct band_form *bands;
+    int nbands, bands_cap;
+    int band_head[BAND_HEADS];
     /* leaves whose ray search waits for the end of their batch, to run side by side (progressive.c) */
     struct leaf_search *pend;
     int npend, defer;
@@ -330,6 +337,12 @@ void test_box(worker *w, box_test *b); /* test_cell of b, with band and empty wh
 void test_boxes(worker *w, box_test *b, int n); /* test_box of n <= 2 BATCH_CELLS boxes, batched */
 void box_of_cell(const struct isf_renderer *r, const cell *c, box_test *b);
 void cell_took(cell *c, const box_test *b);
+/* The range a test found over a box that showed a band (take_box keeps it, until bands_reset at the next
+ * iteration or batch): the box's range under spec, the cell's refined specialisation, which is the
+ * same doubles as evaluating it again (a refinement keeps only the operands that test itself chose);
+ * 0 when none is kept. */
+int band_kept(worker *w, uint32_t spec, double ua, double ub, double va, double vb, double ta, double tb, isf_raa *f);
+void bands_reset(worker *w);
 static inline int reaches_far(const cell *c) { return c->index + 1 == (1ull << c->level); }
 int block_holding(const struct isf_renderer *r, uint32_t level, double t0, double t1, uint32_t *level_out,
                   uint64_t *index_out);
