@@ -187,8 +187,9 @@ TEST_CASE("JIT and interpreter agree on every op", "[unit][conformance]") {
             graphs.push_back(graph_of([&](Graph& g, uint32_t, uint32_t y, uint32_t) {
                 return g.add({op, 0, g.add({Op::Const, 0, 0, 0, 0, -2.0}), y});
             }));
-            // a param operand
+            // a param operand, on either side (the rAA kernel specialises mul by a parameter)
             graphs.push_back(graph_of([&](Graph& g, uint32_t x, uint32_t, uint32_t) { return g.add({op, 0, x, g.add({Op::Param, 0})}); }, 1));
+            graphs.push_back(graph_of([&](Graph& g, uint32_t, uint32_t y, uint32_t) { return g.add({op, 0, g.add({Op::Param, 0}), y}); }, 1));
         }
         for (Graph& g : graphs)
             for (Jit::Cpu cpu : both_cpus) {
