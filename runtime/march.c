@@ -23,6 +23,10 @@ typedef struct {
     uint64_t pass_index[MAX_LEVEL + 1];
     uint32_t pass_spec[MAX_LEVEL + 1];
     uint8_t pass_valid[MAX_LEVEL + 1];
+    /* per level, the block that passed whose form excludes its back half in t (halves_empty, cell.empty):
+     * that half is not tested when the front one fails */
+    uint64_t back_index[MAX_LEVEL + 1];
+    uint8_t back_valid[MAX_LEVEL + 1];
     uint32_t col; /* holds behind c; the found cell's */
     uint32_t anc; /* where the search for the t-ancestor holding the next block starts (spec_behind_at) */
     int result;   /* -1 while marching; then 0, 1 or 2 (march's return value) */
@@ -35,6 +39,7 @@ static void march_begin(march_state *m, cell *c) {
     m->j = c->index + 1;
     m->steps = 0;
     memset(m->pass_valid, 0, sizeof m->pass_valid);
+    memset(m->back_valid, 0, sizeof m->back_valid);
     m->col = c->col;
     m->anc = c->tnode;
     m->result = -1;
@@ -57,6 +62,17 @@ static int march_next(worker *w, march_state *m, cell *t) {
             return 0;
         }
         block_from(m->k, m->j, &m->l, &m->jj);
+        /* the back half of a block whose form excluded it: not tested, as if it had failed */
+        while (m->l > 0 && (m->jj & 1) && m->back_valid[m->l - 1] && m->back_index[m->l - 1] == m->jj >> 1) {
+            w->c.halves_excluded++;
+            m->j = (m->jj + 1) << (m->k - m->l);
+            if (m->j >= m->end) {
+                m->result = 0;
+                m->l = UINT32_MAX;
+                return 0;
+            }
+            block_from(m->k, m->j, &m->l, &m->jj);
+        }
     }
     uint32_t l = m->l;
     uint64_t jj = m->jj;
@@ -108,8 +124,22 @@ static void march_take(worker *w, march_state *m, int hit, const cell *t) {
             m->result = 1;
             return;
         }
+        /* into the block: its front half first, unless the block's form excludes it (its test's
+         * halves along t, where t is the axis it found: docs/renderer.md, "Marching") */
+        int empty = axis_of_code(t->axis) == 't' ? t->empty : 0;
+        if (empty == 3) { /* (neither half: as if it had failed) */
+            w->c.halves_excluded += 2;
+            m->j = (jj + 1) << (m->k - l);
+            m->l = UINT32_MAX;
+            return;
+        }
+        m->back_valid[l] = (empty & 2) != 0, m->back_index[l] = jj;
         m->l = l + 1;
         m->jj = jj << 1;
+        if (empty & 1) { /* the front half: not tested, as if it had failed */
+            w->c.halves_excluded++;
+            m->jj |= 1;
+        }
     } else {
         m->j = (jj + 1) << (m->k - l);
         m->l = UINT32_MAX;
