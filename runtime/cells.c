@@ -92,15 +92,20 @@ void raa_over(worker *w, uint32_t spec, double ua, double ub, double va, double 
     if (eval_box(w, spec, ua, ub, va, vb, ta, tb, f)) memset(w->decided, ISF_CHOICE_BOTH, isf_specs_nchoices(w->specs));
 }
 
-/* The halves of the split along axis ('u', 'v', 't') of a box with range f that f's affine form
- * excludes (docs/renderer.md, "The refinement loop"): 1 the first (lower u, v or t), 2 the second.  Over
- * a half the form's symbol along the axis spans [-1, 0] or [0, 1], so its range there is
+/* The halves of the split along axis ('u', 'v', 't') of a box [ta, tb] in depth with range f that f's
+ * affine form excludes (docs/renderer.md, "The refinement loop"): 1 the first (lower u, v or t), 2 the
+ * second.  Over a half the form's symbol along the axis spans [-1, 0] or [0, 1], so its range there is
  * c -+ a / 2 +- (R - |a| / 2) with a the axis's coefficient and R = |u| + |v| + |t| + k; the half is
- * excluded when that range lies on one side of 0 (with the rounding of these sums). */
-static int halves_empty(const isf_raa *f, int axis) {
+ * excluded when that range lies on one side of 0 (with the rounding of these sums).  The image-plane
+ * halves meet at the box's centre exactly (floats whose mean is exact); the depth halves of a t-split
+ * meet at the t-tree's boundary t_near + (2i + 1) h, which may lie a few ulps from the centre the
+ * coordinates use, 0.5 (ta + tb): at most 8 U (|ta| + |tb|) away (t_near >= 0), i.e. 16 U (|ta| + |tb|) /
+ * (tb - ta) of the symbol, over which the form moves by |a| times that: added to the radius. */
+static int halves_empty(const isf_raa *f, int axis, double ta, double tb) {
     if (!axis || !affine_ok(f)) return 0;
     double a = axis == 't' ? f->t : axis == 'u' ? f->u : f->v;
-    double rest = (fabs(f->u) + fabs(f->v) + fabs(f->t) - 0.5 * fabs(a) + f->k) * (1 + 8 * U) +
+    double shift = axis == 't' ? fabs(a) * (16 * U * (fabs(ta) + fabs(tb)) / (tb - ta)) : 0.0; /* (NaN: none) */
+    double rest = (fabs(f->u) + fabs(f->v) + fabs(f->t) - 0.5 * fabs(a) + f->k + shift) * (1 + 8 * U) +
                   8 * U * (fabs(f->c) + fabs(a));
     return (fabs(f->c - 0.5 * a) > rest ? 1 : 0) | (fabs(f->c + 0.5 * a) > rest ? 2 : 0);
 }
@@ -166,7 +171,7 @@ static void take_box(worker *w, box_test *b, const isf_raa *f, int decided) {
     uint32_t spec = b->spec;
     b->hit = take_result(w, spec, f, decided, &b->var, &b->spec);
     b->band = b->axis && b->hit && band_of(w->r, f, b->wt, b->ua, b->ub, b->va, b->vb, b->ta, b->tb);
-    b->empty = b->hit ? (uint8_t)halves_empty(f, b->axis) : 0;
+    b->empty = b->hit ? (uint8_t)halves_empty(f, b->axis ? b->axis : b->t_halves ? 't' : 0, b->ta, b->tb) : 0;
     if (b->band) band_keep(w, b, f);
 }
 
@@ -195,6 +200,7 @@ void box_of_cell(const isf_renderer *r, const cell *c, box_test *b) {
     double wu, wv, foot;
     cell_extents(r, c, &wu, &wv, &b->wt, &foot);
     b->axis = (uint8_t)split_axis_of(r, c, wu, wv, b->wt);
+    b->t_halves = 0;
 }
 void cell_took(cell *c, const box_test *b) {
     c->axis = axis_code(b->axis);

@@ -65,6 +65,7 @@ static int root_next(const worker *w, root_search *s, box_test *b) {
         b->ta = s->touch_a, b->tb = s->touch_b;
         b->spec = s->touch_spec;
         b->axis = 0;
+        b->t_halves = 0;
         return 1;
     }
     if (s->sp == 0 && s->next < s->end) { /* a leaf's search: the next block behind it */
@@ -87,7 +88,8 @@ static int root_next(const worker *w, root_search *s, box_test *b) {
     b->ta = s->stack[s->sp].a;
     b->tb = s->stack[s->sp].b;
     b->spec = s->stack[s->sp].spec;
-    b->axis = 0; /* (a ray's interval: no band, no halves) */
+    b->axis = 0; /* (a ray's interval: no band; the halves in t) */
+    b->t_halves = 1;
     return 1;
 }
 
@@ -135,21 +137,28 @@ static void root_take(worker *w, root_search *s, const box_test *b) {
             return;
         }
     }
-    s->stack[s->sp].a = mid;
-    s->stack[s->sp].b = tb;
-    s->stack[s->sp].spec = held;
-    s->sp++;
-    s->stack[s->sp].a = ta;
-    s->stack[s->sp].b = mid;
-    s->stack[s->sp].spec = held;
-    s->sp++;
+    /* the halves, front first, but for those the interval's form excludes (its range over each:
+     * halves_empty; mid is the coordinates' centre, the same double) */
+    if (b->empty) w->c.halves_excluded += (b->empty & 1) + (b->empty >> 1);
+    if (!(b->empty & 2)) {
+        s->stack[s->sp].a = mid;
+        s->stack[s->sp].b = tb;
+        s->stack[s->sp].spec = held;
+        s->sp++;
+    }
+    if (!(b->empty & 1)) {
+        s->stack[s->sp].a = ta;
+        s->stack[s->sp].b = mid;
+        s->stack[s->sp].spec = held;
+        s->sp++;
+    }
 }
 
 /* Runs the search s (begun) to its end, a test at a time. */
 void first_roots_one(worker *w, root_search *s) {
     box_test b;
     while (root_next(w, s, &b)) {
-        test_box(w, &b); /* (a ray's interval: axis 0, no band, no halves) */
+        test_box(w, &b); /* (a ray's interval: axis 0, no band; its halves in t) */
         root_take(w, s, &b);
     }
 }

@@ -329,8 +329,9 @@ typedef struct box_test {
     float var;     /* on return: <f> */
     int hit;       /* on return: whether 0 may lie in the range */
     uint8_t axis;  /* a cell's split_axis ('u', 'v', 't'; band and empty are then computed), else 0 */
+    uint8_t t_halves; /* without axis: empty is computed for the halves in t (a ray's interval), no band */
     uint8_t band;  /* on return: whether it showed a thin sheet across the box (band_of) */
-    uint8_t empty; /* on return: the halves along axis its affine form excludes (halves_empty) */
+    uint8_t empty; /* on return: the halves along axis (or t) its affine form excludes (halves_empty) */
     double wt;     /* where axis: the box's half-depth along its central ray (cell_extents'), for band_of */
 } box_test;
 void test_box(worker *w, box_test *b); /* test_cell of b, with band and empty where b->axis */
