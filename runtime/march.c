@@ -2,7 +2,7 @@
  * Depth marching (section 2.3, fig. 3): behind a cell that cannot hold the surface, the first cell of
  * its column that may, found by walking the binary tree of t-splits.  A march is a state that asks
  * for one test at a time (march_next) and takes its result (march_take): march() runs one with
- * test_cell, march_batch() runs several side by side, their tests batched (test_children).
+ * test_box, march_batch() runs several side by side, their tests batched (test_boxes).
  */
 #include "render_internal.h"
 
@@ -94,8 +94,18 @@ static int march_next(worker *w, march_state *m, cell *t) {
     return 1;
 }
 
-/* The result of the test march_next asked for: hit, with t's <f> and refined specialisation. */
-static void march_take(worker *w, march_state *m, int hit, const cell *t) {
+/* The box of m's block t to test: a block above c's level is only entered, so its test computes the
+ * halves in t its form excludes (no band, no split of its own); c's level's is the cell found, with
+ * everything a cell's test finds. */
+static void march_box(const worker *w, const march_state *m, const cell *t, box_test *b) {
+    box_of_cell(w->r, t, b);
+    if (t->level < m->k) b->axis = 0, b->t_halves = 1;
+}
+
+/* The result of the test march_next asked for (b, tested; t took it): hit, with t's <f> and refined
+ * specialisation, and for a block above c's level the halves in t its form excludes (b->empty). */
+static void march_take(worker *w, march_state *m, const box_test *b, const cell *t) {
+    int hit = b->hit;
     cell *c = m->c;
     uint32_t l = m->l;
     uint64_t jj = m->jj;
@@ -126,7 +136,7 @@ static void march_take(worker *w, march_state *m, int hit, const cell *t) {
         }
         /* into the block: its front half first, unless the block's form excludes it (its test's
          * halves along t, where t is the axis it found: docs/renderer.md, "Marching") */
-        int empty = axis_of_code(t->axis) == 't' ? t->empty : 0;
+        int empty = b->empty;
         if (empty == 3) { /* (neither half: as if it had failed) */
             w->c.halves_excluded += 2;
             m->j = (jj + 1) << (m->k - l);
@@ -154,34 +164,37 @@ PROFILED int march(worker *w, cell *c) {
     cell t;
     while (march_next(w, &m, &t)) {
         box_test b;
-        box_of_cell(w->r, &t, &b);
+        march_box(w, &m, &t, &b);
         test_box(w, &b);
         cell_took(&t, &b);
-        march_take(w, &m, b.hit, &t);
+        march_take(w, &m, &b, &t);
     }
     return m.result;
 }
 
 /* march on each of n <= 2 BATCH_CELLS cells, side by side: every round tests the next block of each
- * unfinished march in one batch (test_children; batched kernels needed).  result[i] as march returns
+ * unfinished march in one batch (test_boxes; batched kernels needed).  result[i] as march returns
  * for c[i]: the same tests and results as one march after the other (a march depends on its cell and
  * the t-ancestry, which marching does not change). */
 PROFILED void march_batch(worker *w, cell *const *c, int n, int *result) {
     march_state m[2 * BATCH_CELLS];
     cell t[2 * BATCH_CELLS];
-    cell *tp[2 * BATCH_CELLS];
-    int who[2 * BATCH_CELLS], hit[2 * BATCH_CELLS];
+    box_test b[2 * BATCH_CELLS];
+    int who[2 * BATCH_CELLS];
     for (int i = 0; i < n; i++) march_begin(&m[i], c[i]);
     while (1) {
         int nt = 0;
         for (int i = 0; i < n; i++)
             if (march_next(w, &m[i], &t[nt])) {
-                tp[nt] = &t[nt];
+                march_box(w, &m[i], &t[nt], &b[nt]);
                 who[nt++] = i;
             }
         if (!nt) break;
-        test_children(w, tp, nt, hit);
-        for (int q = 0; q < nt; q++) march_take(w, &m[who[q]], hit[q], &t[q]);
+        test_boxes(w, b, nt);
+        for (int q = 0; q < nt; q++) {
+            cell_took(&t[q], &b[q]);
+            march_take(w, &m[who[q]], &b[q], &t[q]);
+        }
     }
     for (int i = 0; i < n; i++) result[i] = m[i].result;
 }
