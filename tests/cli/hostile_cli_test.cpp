@@ -139,8 +139,8 @@ TEST_CASE("render limits degrade gracefully and say so", "[cli][hostile]") {
     std::string d = fresh_dir("degrade");
     // the queue cap: the render completes, coarser where cells did not fit, with a warning
     // (one thread: with several, how full the queues get depends on who refines what)
-    // (800 x 600: at 400 x 300 the band leaves keep the sphere's queue under 1 MiB)
-    Run q = limited({"render", kSphere, "-o", "q.png", "--width", "800", "--height", "600", "--max-queue-mb", "1",
+    // (1200 x 900: at 800 x 600 the band leaves keep the sphere's queue under 1 MiB, 0.57 MB)
+    Run q = limited({"render", kSphere, "-o", "q.png", "--width", "1200", "--height", "900", "--max-queue-mb", "1",
                      "--stats", "q.json", "--threads", "1"},
                     d);
     INFO(q.err);
@@ -151,7 +151,7 @@ TEST_CASE("render limits degrade gracefully and say so", "[cli][hostile]") {
     CHECK_FALSE(has(stats, "\"queue_dropped\": 0,"));
     CHECK(has(q.err, "isfc: warning: the cell queue reached its cap (26214 cells, 1.0 MiB)"));
     // several threads: the cap holds over all their queues together
-    Run q3 = limited({"render", kSphere, "-o", "q3.png", "--width", "800", "--height", "600", "--max-queue-mb", "1",
+    Run q3 = limited({"render", kSphere, "-o", "q3.png", "--width", "1200", "--height", "900", "--max-queue-mb", "1",
                       "--stats", "q3.json", "--threads", "3"},
                      d);
     CHECK(q3.status == 0);

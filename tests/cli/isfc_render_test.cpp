@@ -198,9 +198,9 @@ TEST_CASE("isfc render: snapshots every N iterations and at listed iterations", 
 
     std::string d2 = fresh_dir("snaps-at");
     Run a = isfc({"render", kSphere, "-o", d2 + "/final.png", "--width", "200", "--height", "150", "--snapshots", d2, "--at",
-                  "100,1000,5000"});
+                  "100,1000,3000"});
     REQUIRE(a.status == 0);
-    for (const char* f : {"snapshot_000000100.png", "snapshot_000001000.png", "snapshot_000005000.png"}) CHECK(exists(d2 + "/" + f));
+    for (const char* f : {"snapshot_000000100.png", "snapshot_000001000.png", "snapshot_000003000.png"}) CHECK(exists(d2 + "/" + f));
 
     // a missing snapshot directory is made; one whose parent is missing is an error, and nothing is written
     std::string d3 = fresh_dir("snaps-new");

@@ -20,9 +20,11 @@ TEST_CASE("record compaction: bounded records, the same image", "[golden][render
         isf_render_options_default(&o);
         o.threads = 1;
         o.max_records = UINT64_MAX; // never compacted
-        Rendered plain = SceneRenderer(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o).finish_previewed(100);
+        // (320 x 240: at 96 x 72 the band leaves finish the sphere in too few records to compact often)
+        const int W = 320, H = 240;
+        Rendered plain = SceneRenderer(src, W, H, ISF_METHOD_PROGRESSIVE, &o).finish_previewed(100);
         o.max_records = 1000; // compacted many times
-        Rendered packed = SceneRenderer(src, 96, 72, ISF_METHOD_PROGRESSIVE, &o).finish_previewed(100);
+        Rendered packed = SceneRenderer(src, W, H, ISF_METHOD_PROGRESSIVE, &o).finish_previewed(100);
         INFO(file << ": " << plain.stats.records << " records written, " << packed.stats.compactions << " compactions");
         REQUIRE(plain.stats.done);
         REQUIRE(packed.stats.done);
@@ -34,7 +36,7 @@ TEST_CASE("record compaction: bounded records, the same image", "[golden][render
         // threshold doubles what survived)
         CHECK(plain.stats.records_live == plain.stats.records);
         CHECK(packed.stats.records_live < plain.stats.records_live);
-        CHECK(packed.stats.records_live <= 2 * (96 * 72 + 1));
+        CHECK(packed.stats.records_live <= 2 * (W * H + 1));
         require_same_buffers(plain, packed);
     }
 }
