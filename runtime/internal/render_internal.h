@@ -74,9 +74,9 @@ typedef struct cell {
 /* A band leaf (progressive.c) covers at most this many pixels, and its band meets it at no fewer than
  * this fraction of its pixel centres (band_of in cells.c) */
 #define BAND_MAX_PIXELS 4096.0
-#define BAND_INSIDE 0.4
+#define BAND_INSIDE 0.5
 /* and its band is at most this many leaf depths deep (searched a leaf depth a step) */
-#define BAND_DEPTH 8
+#define BAND_DEPTH 4
 /* the chains of a worker's kept band ranges (cells.c, band_kept) */
 #define BAND_HEADS 64
 
