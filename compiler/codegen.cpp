@@ -936,9 +936,7 @@ class RaaGen {
         switch (nd.op) {
         case Op::Const: call("isf_raa_const", {z, c(nd.value)}); break;
         case Op::BConst: store_exact(z, c(nd.value)); break;
-        case Op::Param:
-            call("isf_raa_const", {z, b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, params, nd.iarg))});
-            break;
+        case Op::Param: call("isf_raa_const", {z, param_value(params, nd.iarg)}); break;
         case Op::VarX:
         case Op::VarY:
         case Op::VarZ: {
@@ -1157,9 +1155,7 @@ class RaaBatchGen {
         switch (nd.op) {
         case Op::Const: call("isf_raa_const_n", {n_, z, c(nd.value)}); break;
         case Op::BConst: call("isf_raa_exact_n", {n_, z, c(nd.value)}); break;
-        case Op::Param:
-            call("isf_raa_const_n", {n_, z, b_.CreateLoad(dbl, b_.CreateConstGEP1_32(dbl, params, nd.iarg))});
-            break;
+        case Op::Param: call("isf_raa_const_n", {n_, z, param_value(params, nd.iarg)}); break;
         case Op::VarX:
         case Op::VarY:
         case Op::VarZ:

@@ -100,7 +100,8 @@ void raa_over(worker *w, uint32_t spec, double ua, double ub, double va, double 
  * halves meet at the box's centre exactly (floats whose mean is exact); the depth halves of a t-split
  * meet at the t-tree's boundary t_near + (2i + 1) h, which may lie a few ulps from the centre the
  * coordinates use, 0.5 (ta + tb): at most 8 U (|ta| + |tb|) away (t_near >= 0), i.e. 16 U (|ta| + |tb|) /
- * (tb - ta) of the symbol, over which the form moves by |a| times that: added to the radius. */
+ * (tb - ta) of the symbol, over which the form moves by |a| times that: added to the radius (a ray's
+ * interval is halved at 0.5 (ta + tb) itself, where it is only slack). */
 static int halves_empty(const isf_raa *f, int axis, double ta, double tb) {
     if (!axis || !affine_ok(f)) return 0;
     double a = axis == 't' ? f->t : axis == 'u' ? f->u : f->v;
@@ -110,8 +111,6 @@ static int halves_empty(const isf_raa *f, int axis, double ta, double tb) {
     return (fabs(f->c - 0.5 * a) > rest ? 1 : 0) | (fabs(f->c + 0.5 * a) > rest ? 2 : 0);
 }
 
-/* What a test of b found, f: b's hit, var and refined spec (take_result), and for a cell's box its band
- * and the halves its form excludes. */
 /* A box's range kept for its band leaf: the box, the specialisation its cell took, its range. */
 typedef struct band_form {
     double box[6];
@@ -167,6 +166,9 @@ int band_kept(worker *w, uint32_t spec, double ua, double ub, double va, double 
     return 0;
 }
 
+/* What a test of b found, f: b's hit, var and refined spec (take_result), and for a cell's box its band
+ * (its range then kept for band_leaf) and the halves its form excludes (a ray's interval or a march's
+ * block: the halves in t). */
 static void take_box(worker *w, box_test *b, const isf_raa *f, int decided) {
     uint32_t spec = b->spec;
     b->hit = take_result(w, spec, f, decided, &b->var, &b->spec);

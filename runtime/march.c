@@ -23,8 +23,8 @@ typedef struct {
     uint64_t pass_index[MAX_LEVEL + 1];
     uint32_t pass_spec[MAX_LEVEL + 1];
     uint8_t pass_valid[MAX_LEVEL + 1];
-    /* per level, the block that passed whose form excludes its back half in t (halves_empty, cell.empty):
-     * that half is not tested when the front one fails */
+    /* per level, the block that passed whose form excludes its back half in t (its test's halves,
+     * box_test.empty): that half is not tested when the front one fails */
     uint64_t back_index[MAX_LEVEL + 1];
     uint8_t back_valid[MAX_LEVEL + 1];
     uint32_t col; /* holds behind c; the found cell's */
@@ -46,6 +46,12 @@ static void march_begin(march_state *m, cell *c) {
     m->l = UINT32_MAX; /* (no block under test: the next starts at j) */
 }
 
+/* Block (l, jj) of m, and everything under it, excluded: the march goes on behind it. */
+static void pass_over(march_state *m, uint32_t l, uint64_t jj) {
+    m->j = (jj + 1) << (m->k - l);
+    m->l = UINT32_MAX;
+}
+
 /* The next test of m: the block (l, jj) under *spec, as a cell in *t; 0 when m is finished (result). */
 static int march_next(worker *w, march_state *m, cell *t) {
     cell *c = m->c;
@@ -65,10 +71,9 @@ static int march_next(worker *w, march_state *m, cell *t) {
         /* the back half of a block whose form excluded it: not tested, as if it had failed */
         while (m->l > 0 && (m->jj & 1) && m->back_valid[m->l - 1] && m->back_index[m->l - 1] == m->jj >> 1) {
             w->c.halves_excluded++;
-            m->j = (m->jj + 1) << (m->k - m->l);
+            pass_over(m, m->l, m->jj);
             if (m->j >= m->end) {
                 m->result = 0;
-                m->l = UINT32_MAX;
                 return 0;
             }
             block_from(m->k, m->j, &m->l, &m->jj);
@@ -135,12 +140,11 @@ static void march_take(worker *w, march_state *m, const box_test *b, const cell 
             return;
         }
         /* into the block: its front half first, unless the block's form excludes it (its test's
-         * halves along t, where t is the axis it found: docs/renderer.md, "Marching") */
+         * halves in t, march_box: docs/renderer.md, "Halves the parent excludes") */
         int empty = b->empty;
         if (empty == 3) { /* (neither half: as if it had failed) */
             w->c.halves_excluded += 2;
-            m->j = (jj + 1) << (m->k - l);
-            m->l = UINT32_MAX;
+            pass_over(m, l, jj);
             return;
         }
         m->back_valid[l] = (empty & 2) != 0, m->back_index[l] = jj;
@@ -151,8 +155,7 @@ static void march_take(worker *w, march_state *m, const box_test *b, const cell 
             m->jj |= 1;
         }
     } else {
-        m->j = (jj + 1) << (m->k - l);
-        m->l = UINT32_MAX;
+        pass_over(m, l, jj);
     }
 }
 
